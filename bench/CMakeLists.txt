@@ -1,0 +1,15 @@
+find_package(benchmark REQUIRED)
+
+# mwarp_bench(<name> SOURCES ... DEPS ...): one Google Benchmark executable.
+function(mwarp_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_DEPS} benchmark::benchmark mwarp_warnings)
+  target_compile_definitions(${name} PRIVATE MWARP_SHARED_MOCAP_DIR="${MWARP_SHARED_DIR}/mocap")
+endfunction()
+
+foreach(dir bvh ik warp edit)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs what mwarp needs (Debian 12 packages) and builds it in build/ (Release).
+# Idempotent: installs only missing packages, and a second build only rebuilds what changed.
+# Usage: scripts/setup.sh            (sourced by demo.sh and test.sh; also fine on its own)
+# Environment: MWARP_BUILD_DIR (default build), MWARP_CMAKE_ARGS (extra configure arguments).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+packages=(build-essential cmake ninja-build libeigen3-dev nlohmann-json3-dev libcli11-dev
+          libspdlog-dev libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  sudo=""
+  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+build_dir=${MWARP_BUILD_DIR:-build}
+# shellcheck disable=SC2086
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release ${MWARP_CMAKE_ARGS:-} >/dev/null
+cmake --build "$build_dir" -j "$(nproc)"

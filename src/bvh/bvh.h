@@ -1,0 +1,102 @@
+// BVH reading and writing, byte-exact.
+//
+// Format: HIERARCHY, ROOT/JOINT/End Site blocks with OFFSET and CHANNELS (any subset and order of
+// Xposition Yposition Zposition Xrotation Yrotation Zrotation on any joint), then MOTION,
+// "Frames: N", "Frame Time: T" and one line of numbers per frame. Tabs, CRLF, blank lines,
+// trailing spaces, exponents and leading +/- are accepted; a UTF-8 byte order mark is skipped.
+//
+// Exactness: a Clip keeps the file's bytes. Write() copies everything but the frame lines verbatim
+// (the HIERARCHY section, the MOTION header, blank lines, the missing or present final newline),
+// and a frame line whose values all compare bitwise-equal to the parsed ones is copied as its
+// original bytes. In a changed line each unchanged number keeps its original text and each changed
+// number is written as the shortest decimal that parses back to the same double (std::to_chars),
+// with the original separators and line ending kept. Parse(Write(clip)) gives the same doubles
+// exactly.
+//
+// Frame count: `Frames:` is a claim, not a size to allocate. Frame lines are counted as they are
+// read. More lines than declared: all are kept as frames and a warning is recorded (real files,
+// e.g. assimp's Boxing_Toes, have one extra). Fewer lines than declared: error "truncated" at the
+// end of the file: a clip with missing frames cannot be edited safely.
+//
+// Units: OFFSET and position values in file units, rotation values in degrees; Clip stores them
+// exactly as parsed (no conversion). Joints are in file (depth-first) order: parent < child.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types.h"
+
+namespace mwarp::bvh {
+
+enum class Channel : std::uint8_t { kXpos, kYpos, kZpos, kXrot, kYrot, kZrot };
+
+inline bool IsRotation(Channel c) { return c >= Channel::kXrot; }
+// 0 = X, 1 = Y, 2 = Z, for position and rotation channels alike.
+inline int AxisOf(Channel c) { return static_cast<int>(c) % 3; }
+// "Xposition" ... "Zrotation".
+std::string_view ChannelName(Channel c);
+
+struct Joint {
+  std::string name;
+  int parent = kNoParent;               // index into Clip::joints; kNoParent for a ROOT
+  Vec3 offset = Vec3::Zero();           // OFFSET, parent frame, file units
+  std::vector<Channel> channels;        // as listed on the CHANNELS line, in order
+  int first_channel = 0;                // index of channels[0] in a frame's values
+  bool has_end_site = false;            // an "End Site" child block
+  Vec3 end_site_offset = Vec3::Zero();  // its OFFSET, in this joint's frame, file units
+  int line = 0;                         // 1-based line of the ROOT/JOINT keyword
+};
+
+// Byte range of one frame line in Clip::text, without its line ending.
+struct LineSpan {
+  std::uint64_t begin = 0;
+  std::uint64_t end = 0;
+};
+
+struct Clip {
+  std::string source;  // path as given by the user, "-" for standard input; used in messages
+  std::string text;    // the file's bytes, unchanged
+
+  std::vector<Joint> joints;  // file order; joints[0] is the (first) ROOT
+  int num_channels = 0;       // sum of the joints' channel counts
+  int declared_frames = 0;    // the number after "Frames:"
+  double frame_time = 0.0;    // seconds, > 0
+  int num_frames = 0;         // frame lines actually present (>= declared_frames)
+
+  // values[f * num_channels + c]: channel c of frame f, as parsed (degrees / file units).
+  std::vector<double> values;
+  std::vector<LineSpan> frame_lines;  // one per frame
+  std::string eol = "\n";             // the file's line ending: "\n" or "\r\n" (of its first line)
+
+  // Messages about accepted oddities (frame-count mismatch, ...), without file prefix.
+  std::vector<std::string> warnings;
+
+  std::span<const double> Frame(int f) const {
+    return {values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(num_channels),
+            static_cast<std::size_t>(num_channels)};
+  }
+  int FindJoint(std::string_view name) const;  // index or -1
+};
+
+// Limits that keep a hostile file from costing a crash or unbounded memory.
+inline constexpr int kMaxDepth = 1000;  // nesting of ROOT/JOINT/End Site blocks
+
+// Parses `text` (the whole file). `source` names the file in error messages. Throws InputError with
+// 1-based line and column for every malformed input: truncated file, unknown keyword, a CHANNELS
+// count that does not match the names, a motion line with too few or too many numbers, a token
+// that is not a number, NaN or Inf, frame time <= 0, duplicate joint names, nesting deeper than
+// kMaxDepth, fewer frame lines than declared.
+Clip Parse(std::string text, std::string source);
+
+// Reads a file ("-" = standard input) and parses it. Throws IoError if it cannot be read.
+Clip ReadFile(const std::string& path);
+
+// The file's bytes with the frames replaced by `values` (same layout as Clip::values). Values must
+// be finite (MWARP_ASSERT: the solvers never hand NaN or Inf to the writer).
+std::string Write(const Clip& clip, std::span<const double> values);
+
+}  // namespace mwarp::bvh

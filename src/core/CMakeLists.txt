@@ -1,0 +1,1 @@
+mwarp_module(core SOURCES euler.cc DEPS Eigen3::Eigen)

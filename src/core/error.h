@@ -1,0 +1,74 @@
+// mwarp errors.
+//
+// InputError is bad input from a user's file or command line: it carries the file, line and column
+// (1-based; 0 where unknown) and a message that says what was expected and what was found. `main`
+// prints what() once and exits with ExitCode::kBadInput. Programmer bugs use MWARP_ASSERT, which
+// aborts with file:line; they are never used for anything a user's file can cause.
+#pragma once
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+namespace mwarp {
+
+// Process exit codes of `mwarp`, documented in README.md and in `mwarp --help`.
+enum class ExitCode : int {
+  kOk = 0,               // everything asked for was done (all constraints met)
+  kInternal = 1,         // a bug in mwarp (assertion, unexpected exception)
+  kUsage = 2,            // bad command line
+  kBadInput = 3,         // a clip, constraint, roles or limits file is malformed or inconsistent
+  kUnreachable = 4,      // output written, but some constraints could not be met
+  kIo = 5,               // a file could not be read or written (nothing was written)
+  kRolesIncomplete = 6,  // `mwarp info`: some of the 18 roles could not be mapped
+};
+
+class InputError : public std::runtime_error {
+ public:
+  // `file` is the path as the user gave it ("-" for standard input). line/column 1-based, 0 = none.
+  InputError(std::string file, int line, int column, std::string message)
+      : std::runtime_error(Format(file, line, column, message)),
+        file_(std::move(file)),
+        line_(line),
+        column_(column),
+        message_(std::move(message)) {}
+
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  // The message without the "file:line:column: error: " prefix.
+  const std::string& message() const { return message_; }
+
+ private:
+  static std::string Format(const std::string& file, int line, int column, const std::string& msg) {
+    std::string s = file;
+    if (line > 0) {
+      s += ':' + std::to_string(line);
+      if (column > 0) s += ':' + std::to_string(column);
+    }
+    s += ": error: ";
+    s += msg;
+    return s;
+  }
+  std::string file_;
+  int line_;
+  int column_;
+  std::string message_;
+};
+
+// An output or input file could not be opened, read, written or renamed.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace mwarp
+
+#define MWARP_ASSERT(cond, msg)                                                                  \
+  do {                                                                                           \
+    if (!(cond)) {                                                                               \
+      std::fprintf(stderr, "%s:%d: assertion failed: %s: %s\n", __FILE__, __LINE__, #cond, msg); \
+      std::abort();                                                                              \
+    }                                                                                            \
+  } while (false)

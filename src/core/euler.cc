@@ -1,0 +1,130 @@
+#include "core/euler.h"
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace mwarp {
+
+std::optional<EulerOrder> EulerOrder::FromString(std::string_view letters) {
+  if (letters.size() != 3) return std::nullopt;
+  EulerOrder order;
+  bool seen[3] = {false, false, false};
+  for (int i = 0; i < 3; ++i) {
+    const char c = letters[static_cast<size_t>(i)];
+    if (c < 'X' || c > 'Z') return std::nullopt;
+    const int axis = c - 'X';
+    if (seen[axis]) return std::nullopt;
+    seen[axis] = true;
+    order.axes[static_cast<size_t>(i)] = axis;
+  }
+  return order;
+}
+
+std::string EulerOrder::ToString() const {
+  std::string s;
+  for (int a : axes) s += static_cast<char>('X' + a);
+  return s;
+}
+
+Mat3 AxisRotation(int axis, double angle) {
+  const double c = std::cos(angle);
+  const double s = std::sin(angle);
+  const int a1 = (axis + 1) % 3;
+  const int a2 = (axis + 2) % 3;
+  Mat3 r = Mat3::Zero();
+  r(axis, axis) = 1.0;
+  r(a1, a1) = c;
+  r(a2, a2) = c;
+  r(a2, a1) = s;
+  r(a1, a2) = -s;
+  return r;
+}
+
+Mat3 EulerToMatrix(const EulerOrder& order, const Vec3& angles) {
+  return AxisRotation(order.axes[0], angles[0]) * AxisRotation(order.axes[1], angles[1]) *
+         AxisRotation(order.axes[2], angles[2]);
+}
+
+namespace {
+
+// +1 for the cyclic orders XYZ, YZX, ZXY; -1 for the others.
+double Parity(const EulerOrder& order) {
+  return order.axes[1] == (order.axes[0] + 1) % 3 ? 1.0 : -1.0;
+}
+
+// Angle c of a rotation about `axis` whose row `row` (row != axis) is given by m.
+double AngleFromRow(int axis, int row, const Mat3& m) {
+  const int a1 = (axis + 1) % 3;
+  const int a2 = (axis + 2) % 3;
+  if (row == a1) return std::atan2(-m(a1, a2), m(a1, a1));
+  return std::atan2(m(a2, a1), m(a2, a2));
+}
+
+// Given the first angle a0, the middle and last angles that best reproduce r. Exact (to rounding)
+// whenever a0 belongs to a decomposition of r, which keeps the result accurate near gimbal lock.
+Vec3 SolveRest(const EulerOrder& order, const Mat3& r, double a0) {
+  const int i = order.axes[0];
+  const int j = order.axes[1];
+  const int k = order.axes[2];
+  const Mat3 n = AxisRotation(i, a0).transpose() * r;  // = R_j(a1) * R_k(a2)
+  const double a2 = AngleFromRow(k, j, n);
+  const Mat3 m = n * AxisRotation(k, a2).transpose();  // = R_j(a1)
+  const int j1 = (j + 1) % 3;
+  const int j2 = (j + 2) % 3;
+  const double a1 = std::atan2(m(j2, j1), m(j1, j1));
+  return {a0, a1, a2};
+}
+
+}  // namespace
+
+Vec3 MatrixToEuler(const EulerOrder& order, const Mat3& r) {
+  const int j = order.axes[1];
+  const int k = order.axes[2];
+  const double s = Parity(order);
+  const double a0 = std::atan2(-s * r(j, k), r(k, k));
+  return SolveRest(order, r, a0);
+}
+
+double WrapNearest(double angle, double reference) {
+  const double two_pi = 2.0 * kPi;
+  return angle + two_pi * std::round((reference - angle) / two_pi);
+}
+
+Vec3 MatrixToEulerNearest(const EulerOrder& order, const Mat3& r, const Vec3& reference) {
+  const Vec3 principal = MatrixToEuler(order, r);
+  std::vector<double> first_angles = {principal[0], principal[0] + kPi};
+  // Near gimbal lock the first angle is (nearly) free: also try the one that splits the change of
+  // a0 +- a2 evenly between the two, measured from the reference.
+  if (std::abs(std::cos(principal[1])) < 1e-6) {
+    const Vec3 rest = SolveRest(order, r, reference[0]);
+    const double c0 = WrapNearest(rest[2], reference[2]);
+    // Which sign keeps the matrix: rotating a0 by t and a2 by -sigma*t.
+    const Mat3 probe = EulerToMatrix(order, Vec3(reference[0] + 0.1, rest[1], c0 - 0.1));
+    const double sigma = (probe - r).norm() < 1e-3 ? 1.0 : -1.0;
+    const double t = sigma * (c0 - reference[2]) / 2.0;
+    first_angles.push_back(reference[0] + t);
+    first_angles.push_back(reference[0]);
+  }
+  Vec3 best = principal;
+  double best_distance = std::numeric_limits<double>::infinity();
+  double best_error = std::numeric_limits<double>::infinity();
+  for (double a0 : first_angles) {
+    Vec3 e = SolveRest(order, r, a0);
+    for (int n = 0; n < 3; ++n) e[n] = WrapNearest(e[n], reference[n]);
+    const double error = (EulerToMatrix(order, e) - r).norm();
+    const double distance = (e - reference).squaredNorm();
+    // A candidate must reproduce r; among those, the closest to the reference wins.
+    const bool exact = error < 1e-12;
+    const bool best_exact = best_error < 1e-12;
+    if ((exact && (!best_exact || distance < best_distance)) ||
+        (!exact && !best_exact && error < best_error)) {
+      best = e;
+      best_distance = distance;
+      best_error = error;
+    }
+  }
+  return best;
+}
+
+}  // namespace mwarp

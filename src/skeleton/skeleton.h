@@ -1,0 +1,114 @@
+// Skeleton (joint tree, rest offsets, channel layout) and forward kinematics.
+//
+// Local transform of a joint, parent frame <- joint frame (the DESIGN.md convention, the same as
+// three.js BVHLoader and Blender):
+//     parent_T_joint = Translate(t) * R,
+//     R = R_{c0}(v0) * R_{c1}(v1) * ...   over the joint's rotation channels in listed order
+//                                         (intrinsic; acting on column vectors; degrees on disk),
+//     t = OFFSET + (x, y, z)   when the joint's position channels are added   (PositionMode::kAdd)
+//     t = (x, y, z)            when they replace the OFFSET (PositionMode::kReplace)
+// where (x, y, z) are the Xposition/Yposition/Zposition values in any listed order (a missing one
+// counts as 0 with kAdd and as the OFFSET's coordinate with kReplace). A joint without position
+// channels is translated by its OFFSET. World: world_T_joint = world_T_parent * parent_T_joint;
+// a ROOT's parent is the world. End Sites sit at their OFFSET in their joint's frame.
+//
+// Position channels are ambiguous in real files, so the reading is a policy, chosen per clip by
+// DetectPositionPolicy (or forced with `--position-channels add|replace`) and reported by
+// `mwarp info`:
+// - root: kReplace when the root has a non-zero OFFSET and its position values lie nearer to the
+//   OFFSET than to the origin (absolute positions, e.g. CMU 10_01, bvh-toolbox walk01, MakeHuman):
+//   adding would double the hip height. Otherwise kAdd.
+// - other joints with position channels: kReplace when, at frame 0, every such joint's values equal
+//   its OFFSET (Bandai Namco, LAFAN1-resolved Geno: adding would double every bone); otherwise kAdd
+//   (e.g. MakeHuman's zero position channels).
+// Units: file units and radians in memory, double precision.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "core/euler.h"
+#include "core/types.h"
+
+namespace mwarp::skeleton {
+
+enum class PositionMode { kAdd, kReplace };
+
+struct PositionPolicy {
+  PositionMode root = PositionMode::kAdd;    // ROOT joints with position channels
+  PositionMode others = PositionMode::kAdd;  // non-root joints with position channels
+  std::string reason;  // one sentence: which reading and why ("forced by --position-channels")
+};
+
+// The policy for this clip, with its reason (see the header comment for the rules).
+PositionPolicy DetectPositionPolicy(const bvh::Clip& clip);
+// Both modes forced to `mode`.
+PositionPolicy ForcedPolicy(PositionMode mode);
+
+struct Joint {
+  std::string name;
+  int parent = kNoParent;      // parent < own index
+  std::vector<int> children;   // indices, file order
+  Vec3 offset = Vec3::Zero();  // parent frame, file units
+  bool has_end_site = false;
+  Vec3 end_site_offset = Vec3::Zero();  // this joint's frame
+  // Index into a frame's values of the X, Y, Z position channel, -1 where absent.
+  std::array<int, 3> position_channel{-1, -1, -1};
+  PositionMode position_mode = PositionMode::kAdd;
+  // Rotation channels in listed order: (axis 0..2, index into a frame's values).
+  std::vector<std::array<int, 2>> rotation_channels;
+  // Set when the joint has exactly three rotation channels on three distinct axes: the only joints
+  // whose rotation an IK solver may set freely.
+  std::optional<EulerOrder> euler_order;
+};
+
+class Skeleton {
+ public:
+  Skeleton(const bvh::Clip& clip, PositionPolicy policy);
+
+  int size() const { return static_cast<int>(joints_.size()); }
+  const Joint& joint(int i) const { return joints_[static_cast<std::size_t>(i)]; }
+  const std::vector<Joint>& joints() const { return joints_; }
+  int num_channels() const { return num_channels_; }
+  const PositionPolicy& policy() const { return policy_; }
+  int Find(std::string_view name) const;  // index or -1
+
+  // parent_R_joint from the frame's rotation channels (identity when the joint has none).
+  Mat3 LocalRotation(int j, std::span<const double> frame) const;
+  // Translation part of parent_T_joint (file units), per the position policy.
+  Vec3 LocalTranslation(int j, std::span<const double> frame) const;
+
+  // Writes parent_R_joint into the joint's three rotation channels of `frame` (degrees), choosing
+  // the Euler branch and 360-degree wraps nearest to `reference` (a frame of the same layout,
+  // usually the original one). Requires joint(j).euler_order.
+  void SetLocalRotation(int j, const Mat3& parent_R_joint, std::span<const double> reference,
+                        std::span<double> frame) const;
+  // Writes a translation of parent_T_joint into the joint's position channels per its mode
+  // (inverse of LocalTranslation; axes without a channel are left alone).
+  void SetLocalTranslation(int j, const Vec3& t, std::span<double> frame) const;
+
+ private:
+  std::vector<Joint> joints_;
+  int num_channels_ = 0;
+  PositionPolicy policy_;
+};
+
+// World transforms of every joint at one frame.
+struct Pose {
+  std::vector<Vec3> p_world;                      // joint origin, world frame, file units
+  std::vector<Mat3> world_R_joint;                // joint orientation
+  Vec3 EndSite(const Skeleton& s, int j) const {  // world position of joint j's End Site
+    return p_world[static_cast<std::size_t>(j)] +
+           world_R_joint[static_cast<std::size_t>(j)] * s.joint(j).end_site_offset;
+  }
+};
+
+// Forward kinematics of `frame` (num_channels values). `pose` is resized as needed; reusing one
+// Pose across calls does not allocate.
+void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
+
+}  // namespace mwarp::skeleton
