@@ -4,6 +4,11 @@
 // Xposition Yposition Zposition Xrotation Yrotation Zrotation on any joint), then MOTION,
 // "Frames: N", "Frame Time: T" and one line of numbers per frame. Tabs, CRLF, blank lines,
 // trailing spaces, exponents and leading +/- are accepted; a UTF-8 byte order mark is skipped.
+// A joint's name is the rest of its ROOT/JOINT line, trimmed (it may contain spaces, as 3ds Max
+// Biped names do). Several ROOTs are accepted, each with parent kNoParent. Keywords are
+// case-sensitive. Blank lines in the motion section are kept by Write() but are not frames.
+// Error positions: 1-based line; 1-based byte column (a tab is one column; on line 1 the column
+// counts from after a byte order mark).
 //
 // Exactness: a Clip keeps the file's bytes. Write() copies everything but the frame lines verbatim
 // (the HIERARCHY section, the MOTION header, blank lines, the missing or present final newline),
@@ -83,7 +88,7 @@ struct Clip {
 };
 
 // Limits that keep a hostile file from costing a crash or unbounded memory.
-inline constexpr int kMaxDepth = 1000;  // nesting of ROOT/JOINT/End Site blocks
+inline constexpr int kMaxDepth = 1000;  // nesting of ROOT/JOINT/End Site blocks (each a level)
 
 // Parses `text` (the whole file). `source` names the file in error messages. Throws InputError with
 // 1-based line and column for every malformed input: truncated file, unknown keyword, a CHANNELS

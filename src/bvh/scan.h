@@ -10,9 +10,7 @@ namespace mwarp::bvh::internal {
 
 // Whitespace inside a line. '\n' ends a line and is not in this class; a '\r' anywhere in a line
 // (the CR of CRLF, or a stray one) separates tokens like a space.
-inline bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
+inline bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 inline bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
 enum class NumberStatus : std::uint8_t {
