@@ -1,1 +1,1 @@
-mwarp_module(bvh SOURCES bvh.cc parse.cc write.cc DEPS mwarp::core)
+mwarp_module(bvh SOURCES bvh.cc parse.cc write.cc DEPS mwarp::core mwarp::io)

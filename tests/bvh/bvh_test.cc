@@ -324,7 +324,7 @@ TEST(BvhReadFile, MissingFileIsAnIoError) {
     FAIL() << "expected IoError";
   } catch (const IoError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "cannot open '" + path + "' for reading: No such file or directory");
+              path + ": error: cannot open for reading: No such file or directory");
   }
 }
 
@@ -333,7 +333,7 @@ TEST(BvhReadFile, DirectoryIsAnIoError) {
     ReadFile(MocapDir().string());
     FAIL() << "expected IoError";
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("Is a directory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
   }
 }
 

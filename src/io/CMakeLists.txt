@@ -1,0 +1,1 @@
+mwarp_module(io SOURCES io.cc DEPS mwarp::core)

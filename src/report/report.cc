@@ -1,0 +1,107 @@
+#include "report/report.h"
+
+#include <charconv>
+
+namespace mwarp::report {
+
+namespace {
+
+nlohmann::ordered_json Vec(const Vec3& v) {
+  return nlohmann::ordered_json::array({v.x(), v.y(), v.z()});
+}
+
+template <typename T>
+nlohmann::ordered_json Optional(const std::optional<T>& v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+
+// Shortest round-trip decimal, as in the JSON form.
+std::string Num(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const std::string& item : items) {
+    if (!s.empty()) s += ';';
+    s += item;
+  }
+  return s;
+}
+
+std::string OptionalNum(const std::optional<double>& v) { return v ? Num(*v) : ""; }
+
+}  // namespace
+
+nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r) {
+  nlohmann::ordered_json j;
+  j["index"] = r.index;
+  j["frame"] = r.frame;
+  j["effector"] = r.effector;
+  j["joint"] = r.joint;
+  j["target"] = Vec(r.target);
+  j["achieved"] = Vec(r.achieved);
+  j["error"] = r.error;
+  j["orientation_error_deg"] = Optional(r.orientation_error_deg);
+  j["status"] = r.status;
+  j["adjustments"] = r.adjustments;
+  j["clamped"] = r.clamped;
+  j["phi_deg"] = Optional(r.phi_deg);
+  j["beta_deg"] = Optional(r.beta_deg);
+  return j;
+}
+
+std::string ToJson(const Report& r) {
+  nlohmann::ordered_json j;
+  j["clip"] = r.clip;
+  j["constraints_file"] = r.constraints;
+  j["options"] = r.options;
+  j["summary"] = {{"constraints", r.constraint_records.size()},
+                  {"met", r.met},
+                  {"unreachable", r.unreachable},
+                  {"worst_error", r.worst_error},
+                  {"frames", r.frame_records.size()},
+                  {"frames_changed", r.frames_changed},
+                  {"max_fit_levels", r.max_fit_levels},
+                  {"fit_tolerance_met", r.fit_tolerance_met},
+                  {"max_fit_residual", r.max_fit_residual}};
+  nlohmann::ordered_json constraints = nlohmann::ordered_json::array();
+  for (const ConstraintRecord& c : r.constraint_records) constraints.push_back(ConstraintToJson(c));
+  j["constraints"] = std::move(constraints);
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (const FrameRecord& f : r.frame_records) {
+    frames.push_back({{"frame", f.frame},
+                      {"changed", f.changed},
+                      {"channels_changed", f.channels_changed},
+                      {"max_angle_change_deg", f.max_angle_change_deg},
+                      {"root_displacement", Vec(f.root_displacement)}});
+  }
+  j["frames"] = std::move(frames);
+  return j.dump(2) + "\n";
+}
+
+std::string ToCsv(const Report& r) {
+  std::string s =
+      "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
+      "achieved_z,error,orientation_error_deg,status,adjustments,clamped,phi_deg,beta_deg\n";
+  for (const ConstraintRecord& c : r.constraint_records) {
+    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + c.effector + ',' +
+         c.joint + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' + Num(c.target.z()) +
+         ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' + Num(c.achieved.z()) + ',' +
+         Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) + ',' + c.status + ',' +
+         Join(c.adjustments) + ',' + Join(c.clamped) + ',' + OptionalNum(c.phi_deg) + ',' +
+         OptionalNum(c.beta_deg) + '\n';
+  }
+  s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n";
+  for (const FrameRecord& f : r.frame_records) {
+    s += std::to_string(f.frame) + ',' + (f.changed ? "1" : "0") + ',' +
+         std::to_string(f.channels_changed) + ',' + Num(f.max_angle_change_deg) + ',' +
+         Num(f.root_displacement.x()) + ',' + Num(f.root_displacement.y()) + ',' +
+         Num(f.root_displacement.z()) + '\n';
+  }
+  return s;
+}
+
+}  // namespace mwarp::report

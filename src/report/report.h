@@ -1,0 +1,68 @@
+// The per-run report of `mwarp edit` (and the record printed by `mwarp solve`): plain data plus
+// its JSON and CSV forms. Never opens files.
+//
+// Units: positions and errors in the clip's file units, world frame; angles in degrees. Every
+// number is written with the shortest decimal that round-trips (nlohmann::json's default), so the
+// same run gives the same bytes. No wall-clock times are in the report (they would break
+// byte-identical reruns); the one-line stderr summary carries them.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace mwarp::report {
+
+// One constraint, as met by the written file (FK of the edited frame, not the solver's own claim).
+struct ConstraintRecord {
+  int index = 0;                 // position in the constraint file's "constraints" array
+  int frame = 0;                 // 0-based
+  std::string effector;          // "right_hand", "root", ...
+  std::string joint;             // the effector's joint name ("" for root)
+  Vec3 target = Vec3::Zero();    // world position asked for (offsets resolved), file units
+  Vec3 achieved = Vec3::Zero();  // world position in the written file, file units
+  double error = 0.0;            // |achieved - target|, file units
+  std::optional<double> orientation_error_deg;  // angle between asked and written orientation
+  std::string status;  // reached, reached_with_collar, reached_with_chest, limited, unreachable
+  std::vector<std::string> adjustments;  // "collar", "chest", "root" where the solver used them
+  std::vector<std::string> clamped;      // joint names held at a joint limit
+  std::optional<double> phi_deg;         // elbow swivel used (hands)
+  std::optional<double> beta_deg;        // hand orientation angle used (hands)
+};
+
+// One frame of the clip.
+struct FrameRecord {
+  int frame = 0;
+  bool changed = false;                   // any channel value differs from the input
+  int channels_changed = 0;               // how many
+  double max_angle_change_deg = 0.0;      // largest |new - old| over the rotation channels
+  Vec3 root_displacement = Vec3::Zero();  // new - old world position of the first root joint
+};
+
+struct Report {
+  std::string clip;         // the clip's path as given
+  std::string constraints;  // the constraint file's path as given
+  nlohmann::ordered_json options = nlohmann::ordered_json::object();  // the run's settings
+  std::vector<ConstraintRecord> constraint_records;
+  std::vector<FrameRecord> frame_records;
+  // Summary.
+  int met = 0;  // constraints whose status is not unreachable
+  int unreachable = 0;
+  double worst_error = 0.0;  // max error over the constraints, file units
+  int frames_changed = 0;
+  int max_fit_levels = 0;         // most B-spline levels any channel needed
+  bool fit_tolerance_met = true;  // every displacement point met within the fit tolerance
+  double max_fit_residual = 0.0;  // worst |d - b(t)| at a constrained frame, degrees / file units
+};
+
+nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r);
+// The whole report as pretty JSON (2-space indent, trailing newline).
+std::string ToJson(const Report& r);
+// Two CSV tables separated by one empty line: the constraints (header "constraint,frame,effector,
+// ...") and the frames (header "frame,changed,..."). Lists are joined with ';'. LF line endings.
+std::string ToCsv(const Report& r);
+
+}  // namespace mwarp::report
