@@ -84,12 +84,21 @@ void AtomicOutputs::RemoveTemporaries() {
 }
 
 void AtomicOutputs::Commit() {
-  // 1. Every file output to a temporary file beside its target.
+  // Outputs that are not regular files (standard output, /dev/null, /dev/full, a pipe) cannot be
+  // replaced by a rename: they are written directly, after every temporary file is complete.
   for (Pending& p : pending_) {
-    if (p.path == "-") continue;
+    struct stat st {};
+    p.direct = p.path == "-" || (::stat(p.path.c_str(), &st) == 0 && !S_ISREG(st.st_mode));
+  }
+  // 1. Every regular file output to a temporary file beside its target.
+  for (Pending& p : pending_) {
+    if (p.direct) continue;
     const std::filesystem::path target(p.path);
     const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
-    std::string temp = (dir / ("." + target.filename().string() + ".mwarp-XXXXXX")).string();
+    std::string name = ".";  // built piecewise: gcc 12 warns falsely (-Wrestrict) on "." + string
+    name += target.filename().string();
+    name += ".mwarp-XXXXXX";
+    std::string temp = (dir / name).string();
     const int fd = ::mkstemp(temp.data());
     if (fd < 0) {
       const std::string reason = Reason();
@@ -107,17 +116,25 @@ void AtomicOutputs::Commit() {
       throw IoError(p.path + ": error: cannot write: " + why);
     }
   }
-  // 2. Standard output, then the renames.
+  // 2. The direct outputs, then the renames.
   for (Pending& p : pending_) {
-    if (p.path != "-") continue;
-    if (!WriteAll(STDOUT_FILENO, p.bytes)) {
-      const std::string reason = Reason();
+    if (!p.direct) continue;
+    const bool is_stdout = p.path == "-";
+    const int fd =
+        is_stdout ? STDOUT_FILENO : ::open(p.path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    bool ok = fd >= 0 && WriteAll(fd, p.bytes);
+    std::string reason = ok ? "" : Reason();
+    if (fd >= 0 && !is_stdout && ::close(fd) != 0 && ok) {
+      ok = false;
+      reason = Reason();
+    }
+    if (!ok) {
       RemoveTemporaries();
-      throw IoError("-: error: cannot write to standard output: " + reason);
+      throw IoError(p.path + ": error: cannot write: " + reason);
     }
   }
   for (Pending& p : pending_) {
-    if (p.path == "-") continue;
+    if (p.direct) continue;
     if (::rename(p.temp.c_str(), p.path.c_str()) != 0) {
       const std::string reason = Reason();
       RemoveTemporaries();

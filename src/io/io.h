@@ -5,7 +5,8 @@
 // only when every byte was written. On any failure the temporary file is removed and the target is
 // left as it was. Several outputs of one run are committed together (AtomicOutputs): all are
 // written first, then renamed one after the other, so a failed write of one leaves all untouched.
-// The path "-" means standard input / standard output.
+// The path "-" means standard input / standard output. A target that exists and is not a regular
+// file (/dev/null, /dev/full, a FIFO) is written in place, after all temporary files are complete.
 #pragma once
 
 #include <string>
@@ -39,7 +40,8 @@ class AtomicOutputs {
   struct Pending {
     std::string path;
     std::string bytes;
-    std::string temp;  // temporary file name once created
+    std::string temp;     // temporary file name once created
+    bool direct = false;  // not a regular file: written in place (see Commit)
   };
   void RemoveTemporaries();
   std::vector<Pending> pending_;
