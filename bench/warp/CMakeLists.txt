@@ -1,0 +1,1 @@
+mwarp_bench(warp_bench SOURCES warp_bench.cc DEPS mwarp::warp)

@@ -1,0 +1,1 @@
+mwarp_module(warp SOURCES mlbspline.cc windows.cc DEPS mwarp_core)
