@@ -1,8 +1,8 @@
 #include "core/euler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 namespace mwarp {
 
@@ -93,7 +93,10 @@ double WrapNearest(double angle, double reference) {
 
 Vec3 MatrixToEulerNearest(const EulerOrder& order, const Mat3& r, const Vec3& reference) {
   const Vec3 principal = MatrixToEuler(order, r);
-  std::vector<double> first_angles = {principal[0], principal[0] + kPi};
+  // Candidate first angles: both branches, and the reference's own a0 (which, when r came from the
+  // reference, gives back the reference to rounding even where a0 is ill-conditioned).
+  double first_angles[4] = {principal[0], principal[0] + kPi, reference[0], 0.0};
+  int num_first = 3;
   // Near gimbal lock the first angle is (nearly) free: also try the one that splits the change of
   // a0 +- a2 evenly between the two, measured from the reference.
   if (std::abs(std::cos(principal[1])) < 1e-6) {
@@ -103,25 +106,36 @@ Vec3 MatrixToEulerNearest(const EulerOrder& order, const Mat3& r, const Vec3& re
     const Mat3 probe = EulerToMatrix(order, Vec3(reference[0] + 0.1, rest[1], c0 - 0.1));
     const double sigma = (probe - r).norm() < 1e-3 ? 1.0 : -1.0;
     const double t = sigma * (c0 - reference[2]) / 2.0;
-    first_angles.push_back(reference[0] + t);
-    first_angles.push_back(reference[0]);
+    first_angles[num_first++] = reference[0] + t;
   }
-  Vec3 best = principal;
-  double best_distance = std::numeric_limits<double>::infinity();
-  double best_error = std::numeric_limits<double>::infinity();
-  for (double a0 : first_angles) {
+  // A candidate must reproduce r; among those, the closest to the reference wins. "Reproduce" is
+  // relative to the best candidate: a matrix assembled by long chains of products is off SO(3) by
+  // ~1e-12..1e-10, and then every branch has that error; choosing by error alone would pick a
+  // branch at random.
+  struct Candidate {
+    Vec3 angles;
+    double error;
+  };
+  Candidate candidates[4];
+  int count = 0;
+  double min_error = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < num_first; ++c) {
+    const double a0 = first_angles[c];
     Vec3 e = SolveRest(order, r, a0);
     for (int n = 0; n < 3; ++n) e[n] = WrapNearest(e[n], reference[n]);
     const double error = (EulerToMatrix(order, e) - r).norm();
-    const double distance = (e - reference).squaredNorm();
-    // A candidate must reproduce r; among those, the closest to the reference wins.
-    const bool exact = error < 1e-12;
-    const bool best_exact = best_error < 1e-12;
-    if ((exact && (!best_exact || distance < best_distance)) ||
-        (!exact && !best_exact && error < best_error)) {
-      best = e;
+    candidates[count++] = {e, error};
+    min_error = std::min(min_error, error);
+  }
+  const double accept = 2.0 * min_error + 1e-12;
+  Vec3 best = principal;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < count; ++c) {
+    if (!(candidates[c].error <= accept)) continue;
+    const double distance = (candidates[c].angles - reference).squaredNorm();
+    if (distance < best_distance) {
+      best = candidates[c].angles;
       best_distance = distance;
-      best_error = error;
     }
   }
   return best;

@@ -16,11 +16,20 @@
 // DetectPositionPolicy (or forced with `--position-channels add|replace`) and reported by
 // `mwarp info`:
 // - root: kReplace when the root has a non-zero OFFSET and its position values lie nearer to the
-//   OFFSET than to the origin (absolute positions, e.g. CMU 10_01, bvh-toolbox walk01, MakeHuman):
-//   adding would double the hip height. Otherwise kAdd.
-// - other joints with position channels: kReplace when, at frame 0, every such joint's values equal
-//   its OFFSET (Bandai Namco, LAFAN1-resolved Geno: adding would double every bone); otherwise kAdd
-//   (e.g. MakeHuman's zero position channels).
+//   OFFSET than to the origin (absolute positions, e.g. CMU 10_01, bvh-toolbox walk01,
+//   LAFAN1-resolved Geno, MakeHuman's T-pose): adding would count the OFFSET twice. "Nearer" is
+//   summed over the axes that have a channel, each axis weighted by 1 / (its variance over all
+//   frames + (1e-3 |OFFSET|)^2): sum_a ((mean_a - o_a)^2 - mean_a^2) / (var_a + floor) < 0. The
+//   weight lets the steady height axis decide over the travelling ground axes (CMU 10_01 runs
+//   50 units along Z but keeps its hips within 1.4 units of the OFFSET's height). Otherwise kAdd
+//   (a zero OFFSET, where both readings agree; or values near the origin, e.g. MakeHuman's face
+//   pose units, whose root positions are all 0). With several ROOTs, kReplace needs every one
+//   with a non-zero OFFSET to agree.
+// - other joints with position channels: kReplace when, at frame 0, at least one such joint's
+//   values lie nearer to its OFFSET than to the origin and none lies nearer to the origin (Bandai
+//   Namco, LAFAN1-resolved Geno, whose values equal the OFFSETs up to ~1e-5, except Bandai's Hips,
+//   which carries the body's motion: adding would double every bone); otherwise kAdd (e.g.
+//   MakeHuman's T-pose, whose 143 non-root position channels are 0 under non-zero OFFSETs).
 // Units: file units and radians in memory, double precision.
 #pragma once
 
@@ -44,7 +53,11 @@ struct PositionPolicy {
   std::string reason;  // one sentence: which reading and why ("forced by --position-channels")
 };
 
-// The policy for this clip, with its reason (see the header comment for the rules).
+// The policy for this clip, with its reason (see the header comment for the rules). The reason
+// names, for the root and for the other joints, the reading and the evidence, e.g. "root: position
+// channels replace OFFSET, because ROOT Hips has OFFSET (0, 103.511, 0) and its position channels
+// average (...) over 101 frames, nearer to the OFFSET than to the origin (...); other joints: no
+// position channels."
 PositionPolicy DetectPositionPolicy(const bvh::Clip& clip);
 // Both modes forced to `mode`.
 PositionPolicy ForcedPolicy(PositionMode mode);
@@ -65,6 +78,10 @@ struct Joint {
   // whose rotation an IK solver may set freely.
   std::optional<EulerOrder> euler_order;
 };
+
+struct Pose;
+class Skeleton;
+void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
 
 class Skeleton {
  public:
@@ -92,9 +109,25 @@ class Skeleton {
   void SetLocalTranslation(int j, const Vec3& t, std::span<double> frame) const;
 
  private:
+  friend void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
+  void ComputePoseImpl(std::span<const double> frame, Pose* pose) const;
+
+  // Flat per-joint data for ComputePose, filled by the constructor (no per-call lookups).
+  struct FkJoint {
+    int parent = kNoParent;
+    Vec3 offset = Vec3::Zero();
+    std::array<int, 3> position_channel{-1, -1, -1};
+    bool has_positions = false;
+    bool replace = false;    // position_mode == kReplace
+    int rotation_begin = 0;  // into fk_rotations_
+    int rotation_count = 0;
+  };
+
   std::vector<Joint> joints_;
   int num_channels_ = 0;
   PositionPolicy policy_;
+  std::vector<FkJoint> fk_;
+  std::vector<std::array<int, 2>> fk_rotations_;  // (axis, value index), all joints concatenated
 };
 
 // World transforms of every joint at one frame.

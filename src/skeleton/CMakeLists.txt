@@ -1,0 +1,1 @@
+mwarp_module(skeleton SOURCES skeleton.cc DEPS mwarp::bvh mwarp::core)
