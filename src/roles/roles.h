@@ -5,7 +5,28 @@
 // without "mixamorig:" prefix, LAFAN1/Geno, Bandai Namco "_L/_R", MakeHuman ".L/.R", MocapBank)
 // and the paper's own names (Hip, Chest, Neck, Head, rCollar ... lAnkle). Where the spine has
 // several joints, chest is the joint the collars hang from (their nearest common ancestor on the
-// spine). Overrides (constraint file `skeleton.roles`, or `--roles FILE` with the same shape
+// spine).
+//
+// Detection (DetectRoles), name-based with structural checks:
+// - A name is split into side and base word: a namespace up to the last ':' or '|' is dropped
+//   ("mixamorig:"), case is ignored, "left"/"right" anywhere, "_L" ".R" "-l" suffixes, "L_"
+//   prefixes and camel-case "l"/"r" prefixes ("lShldr", "LHipJoint") give the side; the base keeps
+//   letters only ("upperarm01.L" -> left "upperarm").
+// - Limbs are found from their end upwards, each joint among the same-side ancestors of the one
+//   below (so side and parent/child order hold): wrist hand|wrist; elbow forearm|elbow|lowerarm;
+//   shoulder arm|upperarm|shldr|humerus, else shoulder; collar collar|clavicle, else shoulder;
+//   ankle foot|ankle; knee leg|knee|shin|lowerleg|calf; hip upleg|thigh|upperleg|hip|femur. Where
+//   several joints of one chain match (twist joints: upperarm01/upperarm02), the one nearest the
+//   body wins. A limb whose end is missing is searched from its middle joint.
+// - chest: nearest common ancestor of the two arms' attachment points (first unsided ancestor);
+//   without arms, the nearest chest/spine/abdomen-named ancestor of the head.
+// - head: an unsided "head" below the chest; neck: strictly between chest and head, a joint named
+//   "neck" (digits ignored) before names that contain it ("lowerneck"), else the nearest the chest.
+// - hips: an unsided hips|hip|pelvis|root joint that is an ancestor of chest and legs, else the
+//   legs' and chest's nearest common ancestor.
+// Roles that cannot be found stay -1; nothing is guessed from another side or another role.
+//
+// Overrides (constraint file `skeleton.roles`, or `--roles FILE` with the same shape
 // `{"roles": {"right_wrist": "RightHand", ...}}`) replace single entries.
 #pragma once
 
@@ -79,7 +100,10 @@ struct BodyMeasures {
   Vec3 up = Vec3::UnitY();       // unit world axis (+-X/Y/Z) from ankles/hips towards the head
   std::string up_label = "+Y";   // "+Y", "+Z", "-X" ...
 };
-// Measures at `frame` (usually frame 0). Roles that are unmapped give 0 lengths.
+// Measures at `frame` (usually frame 0) by forward kinematics. Roles that are unmapped give 0
+// lengths. Up: the world axis (with sign) nearest to head - feet, where head is the first mapped of
+// head, neck, chest and feet the mean of the mapped ankles, else the hips; +Y when neither end is
+// mapped. Height: max - min over all joints and End Sites of their coordinate along `up`.
 BodyMeasures Measure(const skeleton::Skeleton& s, const RoleMap& map,
                      std::span<const double> frame);
 

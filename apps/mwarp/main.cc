@@ -1,0 +1,130 @@
+// mwarp command line: CLI11 subcommands -> option structs -> cli::Run*() -> exit code.
+//
+// Errors: InputError prints its message once on standard error and exits 3, IoError exits 5, a
+// command-line error exits 2, anything else exits 1 (see kExitCodes below and core/error.h).
+//
+// Adding a subcommand (solve, edit ...): write an Add<Name>(CLI::App&, std::vector<Command>*)
+// function like AddInfo below that declares its options into a shared_ptr'd options struct and
+// pushes {subcommand, [options] { return cli::Run<Name>(*options); }}, then call it in main.
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/cli.h"
+#include "core/error.h"
+
+namespace {
+
+using mwarp::ExitCode;
+
+constexpr const char* kExitCodes =
+    "Exit codes:\n"
+    "  0  success\n"
+    "  1  internal error (a bug in mwarp)\n"
+    "  2  bad command line\n"
+    "  3  bad input: a clip, constraint, roles or limits file is malformed or inconsistent\n"
+    "  4  output written, but some constraints could not be met\n"
+    "  5  a file could not be read or written (nothing was written)\n"
+    "  6  mwarp info: some of the 18 roles could not be mapped\n";
+
+struct Command {
+  CLI::App* app;
+  std::function<ExitCode()> run;
+};
+
+// --position-channels add|replace, stored into `target` (nullopt = detect per clip).
+void AddPositionChannelsOption(CLI::App* cmd,
+                               std::optional<mwarp::skeleton::PositionMode>* target) {
+  static const std::map<std::string, mwarp::skeleton::PositionMode> kModes = {
+      {"add", mwarp::skeleton::PositionMode::kAdd},
+      {"replace", mwarp::skeleton::PositionMode::kReplace}};
+  cmd->add_option_function<std::string>(
+         "--position-channels", [target](const std::string& v) { *target = kModes.at(v); },
+         "Read position channels as added to OFFSET or replacing it, on every joint "
+         "(default: detected per clip, and reported by info)")
+      ->check(CLI::IsMember({"add", "replace"}));
+}
+
+void AddInfo(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::InfoOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "info", "Describe a clip: joints, channels, roles, limb lengths, height, up axis");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
+  cmd->add_option("--roles", options->roles_path,
+                  "Role overrides, a JSON file {\"roles\": {\"right_wrist\": \"RightHand\"}}");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunInfo(*options); }});
+}
+
+void AddCheck(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::CheckOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("check", "Validate a constraint file against a clip, without solving");
+  cmd->add_option("clip", options->clip_path, "BVH clip")->required();
+  cmd->add_option("constraints", options->constraints_path, "Constraint file (JSON, version 1)")
+      ->required();
+  cmd->add_option("--roles", options->roles_path,
+                  "Role overrides, applied after the constraint file's skeleton.roles");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunCheck(*options); }});
+}
+
+int RunGuarded(const std::function<ExitCode()>& run) {
+  try {
+    return static_cast<int>(run());
+  } catch (const mwarp::InputError& e) {
+    spdlog::error("{}", e.what());
+    return static_cast<int>(ExitCode::kBadInput);
+  } catch (const mwarp::IoError& e) {  // "path: error: reason", like InputError
+    spdlog::error("{}", e.what());
+    return static_cast<int>(ExitCode::kIo);
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return static_cast<int>(ExitCode::kInternal);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto logger = spdlog::stderr_logger_st("mwarp");
+  logger->set_pattern("%v");
+  spdlog::set_default_logger(logger);
+
+  CLI::App app{"mwarp: edit BVH motion with constraints (analytic IK + multilevel B-splines)",
+               "mwarp"};
+  app.footer(kExitCodes);
+  app.require_subcommand(1);
+  app.fallthrough();  // -q / -v are accepted after the subcommand too
+  bool quiet = false;
+  bool verbose = false;
+  app.add_flag("-q,--quiet", quiet, "Print errors only");
+  app.add_flag("-v,--verbose", verbose, "Print debugging detail");
+
+  std::vector<Command> commands;
+  AddInfo(app, &commands);
+  AddCheck(app, &commands);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help, or the error with a hint
+    return rc == 0 ? 0 : static_cast<int>(ExitCode::kUsage);
+  }
+  spdlog::set_level(quiet     ? spdlog::level::err
+                    : verbose ? spdlog::level::debug
+                              : spdlog::level::info);
+
+  for (const Command& c : commands) {
+    if (c.app->parsed()) return RunGuarded(c.run);
+  }
+  return static_cast<int>(ExitCode::kUsage);  // unreachable: require_subcommand(1)
+}

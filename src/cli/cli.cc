@@ -1,0 +1,209 @@
+#include "cli/cli.h"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "constraints/constraints.h"
+
+namespace mwarp::cli {
+
+namespace {
+
+using roles::Role;
+
+std::string_view ModeName(skeleton::PositionMode m) {
+  return m == skeleton::PositionMode::kAdd ? "add" : "replace";
+}
+
+void WriteStdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("-: error: cannot write to standard output");
+  }
+}
+
+std::string ChannelList(const bvh::Joint& j) {
+  std::string s;
+  for (bvh::Channel c : j.channels) {
+    if (!s.empty()) s += ' ';
+    s += bvh::ChannelName(c);
+  }
+  return s;
+}
+
+struct Limb {
+  const char* name;
+  double upper;
+  double lower;
+};
+
+std::vector<Limb> Limbs(const roles::BodyMeasures& m) {
+  return {{"left_arm", m.upper_arm[0], m.lower_arm[0]},
+          {"right_arm", m.upper_arm[1], m.lower_arm[1]},
+          {"left_leg", m.upper_leg[0], m.lower_leg[0]},
+          {"right_leg", m.upper_leg[1], m.lower_leg[1]}};
+}
+
+}  // namespace
+
+skeleton::PositionPolicy ChoosePolicy(const bvh::Clip& clip,
+                                      std::optional<skeleton::PositionMode> forced) {
+  return forced ? skeleton::ForcedPolicy(*forced) : skeleton::DetectPositionPolicy(clip);
+}
+
+roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,
+                        const std::string& file_source, const std::string& roles_path) {
+  roles::RoleMap map = roles::DetectRoles(s);
+  roles::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
+  if (!roles_path.empty()) {
+    roles::ApplyOverrides(s, roles::ReadRolesFile(roles_path), roles_path, "roles", &map);
+  }
+  return map;
+}
+
+void LogClipWarnings(const bvh::Clip& clip) {
+  for (const std::string& w : clip.warnings) spdlog::warn("{}: warning: {}", clip.source, w);
+}
+
+ExitCode RunInfo(const InfoOptions& options) {
+  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+  LogClipWarnings(clip);
+  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  const std::vector<Role> missing = map.Missing();
+  // Measured at frame 0; a clip without frames has nothing to measure.
+  std::optional<roles::BodyMeasures> measures;
+  if (clip.num_frames > 0) measures = roles::Measure(skel, map, clip.Frame(0));
+  const skeleton::PositionPolicy& policy = skel.policy();
+
+  std::string out;
+  if (options.json) {
+    nlohmann::ordered_json j;
+    j["file"] = clip.source;
+    j["frames"] = clip.num_frames;
+    j["declared_frames"] = clip.declared_frames;
+    j["frame_time"] = clip.frame_time;
+    nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+    for (const bvh::Joint& bj : clip.joints) {
+      nlohmann::ordered_json e;
+      e["name"] = bj.name;
+      e["parent"] =
+          bj.parent == kNoParent
+              ? nlohmann::ordered_json(nullptr)
+              : nlohmann::ordered_json(clip.joints[static_cast<std::size_t>(bj.parent)].name);
+      nlohmann::ordered_json ch = nlohmann::ordered_json::array();
+      for (bvh::Channel c : bj.channels) ch.push_back(bvh::ChannelName(c));
+      e["channels"] = ch;
+      joints.push_back(e);
+    }
+    j["joints"] = joints;
+    nlohmann::ordered_json r = nlohmann::ordered_json::object();
+    nlohmann::ordered_json overridden = nlohmann::ordered_json::array();
+    for (int i = 0; i < roles::kNumRoles; ++i) {
+      const Role role = static_cast<Role>(i);
+      if (map[role] >= 0) r[std::string(roles::RoleKey(role))] = skel.joint(map[role]).name;
+      if (map.overridden[static_cast<std::size_t>(i)]) overridden.push_back(roles::RoleKey(role));
+    }
+    j["roles"] = r;
+    nlohmann::ordered_json miss = nlohmann::ordered_json::array();
+    for (Role role : missing) miss.push_back(roles::RoleKey(role));
+    j["missing_roles"] = miss;
+    j["overridden_roles"] = overridden;
+    if (measures) {
+      nlohmann::ordered_json m;
+      for (const Limb& l : Limbs(*measures)) {
+        m[l.name] = {{"upper", l.upper}, {"lower", l.lower}, {"reach", l.upper + l.lower}};
+      }
+      m["height"] = measures->height;
+      m["up_axis"] = measures->up_label;
+      m["frame"] = 0;
+      j["measures"] = m;
+    } else {
+      j["measures"] = nullptr;
+    }
+    j["position_channels"] = {{"root", ModeName(policy.root)},
+                              {"others", ModeName(policy.others)},
+                              {"reason", policy.reason}};
+    j["warnings"] = clip.warnings;
+    out = j.dump(2) + "\n";
+  } else {
+    out += fmt::format("file: {}\n", clip.source);
+    out += fmt::format("frames: {} (declared {}), frame time {} s ({:.3f} fps)\n", clip.num_frames,
+                       clip.declared_frames, clip.frame_time, 1.0 / clip.frame_time);
+    out += fmt::format("position channels: root {}, others {}: {}\n", ModeName(policy.root),
+                       ModeName(policy.others), policy.reason);
+    out += fmt::format("joints: {}, channels: {}\n", clip.joints.size(), clip.num_channels);
+    for (const bvh::Joint& bj : clip.joints) {
+      const std::string parent =
+          bj.parent == kNoParent ? "-" : clip.joints[static_cast<std::size_t>(bj.parent)].name;
+      out += fmt::format("  {:<24} parent {:<24} {}\n", bj.name, parent, ChannelList(bj));
+    }
+    out += "roles:\n";
+    for (int i = 0; i < roles::kNumRoles; ++i) {
+      const Role role = static_cast<Role>(i);
+      const std::string joint = map[role] >= 0 ? skel.joint(map[role]).name : "- (not mapped)";
+      out += fmt::format("  {:<15} {}{}\n", roles::RoleKey(role), joint,
+                         map.overridden[static_cast<std::size_t>(i)] ? " (override)" : "");
+    }
+    if (measures) {
+      out += "measures (frame 0, file units):\n";
+      for (const Limb& l : Limbs(*measures)) {
+        out += fmt::format("  {:<10} upper {:.6g}  lower {:.6g}  reach {:.6g}\n", l.name, l.upper,
+                           l.lower, l.upper + l.lower);
+      }
+      out += fmt::format("  height     {:.6g} along {} (up axis guess: feet to head)\n",
+                         measures->height, measures->up_label);
+    }
+  }
+  WriteStdout(out);
+
+  if (!missing.empty()) {
+    std::string names;
+    for (Role role : missing) {
+      if (!names.empty()) names += ", ";
+      names += roles::RoleKey(role);
+    }
+    spdlog::error("{}: error: could not map {} of {} roles: {} (map them with --roles FILE)",
+                  clip.source, missing.size(), roles::kNumRoles, names);
+    return ExitCode::kRolesIncomplete;
+  }
+  return ExitCode::kOk;
+}
+
+ExitCode RunCheck(const CheckOptions& options) {
+  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+  LogClipWarnings(clip);
+  const constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
+  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const roles::RoleMap map =
+      MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
+  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+
+  std::map<constraints::Effector, int> per_effector;
+  int first = 0, last = 0;
+  for (std::size_t i = 0; i < set.constraints.size(); ++i) {
+    const constraints::Constraint& c = set.constraints[i];
+    ++per_effector[c.effector];
+    first = i == 0 ? c.frame : std::min(first, c.frame);
+    last = i == 0 ? c.frame : std::max(last, c.frame);
+  }
+  std::string effectors;
+  for (const auto& [e, n] : per_effector) {
+    effectors +=
+        fmt::format("{}{} {}", effectors.empty() ? "" : ", ", constraints::EffectorName(e), n);
+  }
+  std::string line =
+      fmt::format("{}: ok: {} constraint{} on {} ({} frames)", set.source, set.constraints.size(),
+                  set.constraints.size() == 1 ? "" : "s", clip.source, clip.num_frames);
+  if (!set.constraints.empty()) {
+    line += fmt::format(", frames {}..{}, effectors: {}", first, last, effectors);
+  }
+  WriteStdout(line + "\n");
+  return ExitCode::kOk;
+}
+
+}  // namespace mwarp::cli

@@ -1,0 +1,129 @@
+# End-to-end tests of the `mwarp` binary's first commands (info, check): exit codes and output.
+# Each test runs the binary once through run_expect.cmake (exit code, stdout/stderr regexes, JSON
+# fields). Clips come from ../shared/mocap, read where they are; a missing clip fails (exit 5).
+set(MOCAP ${MWARP_SHARED_DIR}/mocap)
+set(DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+# mwarp_cli_test(<name> RC <exit code> ARGS <arg>... [STDOUT <regex>] [STDERR <regex>]
+#                [ERRORS <count of "error:" on stderr>] [JSON <path/key=value>...])
+function(mwarp_cli_test name)
+  cmake_parse_arguments(T "" "RC;STDOUT;STDERR;ERRORS" "ARGS;JSON" ${ARGN})
+  list(JOIN T_ARGS "|" args)
+  set(defs -DMWARP=$<TARGET_FILE:mwarp> "-DARGS=${args}" -DEXPECT_RC=${T_RC})
+  if(DEFINED T_STDOUT)
+    list(APPEND defs "-DSTDOUT_REGEX=${T_STDOUT}")
+  endif()
+  if(DEFINED T_STDERR)
+    list(APPEND defs "-DSTDERR_REGEX=${T_STDERR}")
+  endif()
+  if(DEFINED T_ERRORS)
+    list(APPEND defs "-DSTDERR_ERRORS=${T_ERRORS}")
+  endif()
+  if(T_JSON)
+    list(JOIN T_JSON "|" checks)
+    list(APPEND defs "-DJSON_CHECKS=${checks}")
+  endif()
+  add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} ${defs} -P
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 60)
+endfunction()
+
+# --- help and command line ---
+mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
+  STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  output written, but some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
+mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
+mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
+mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate)
+mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
+mwarp_cli_test(bad_position_channels_value_is_usage_error RC 2
+  ARGS info ${MOCAP}/cmu_02_01_walk.bvh --position-channels double)
+
+# --- info maps every human clip of ../shared/mocap ---
+foreach(clip
+    assimp_boxing_toes bandai1_kick_normal_001 bandai2_raise_up_right_hand_normal_001
+    bandai2_wave_right_hand_normal_001 bvhtoolbox_walk01_root_offset cmu_01_01_jumps
+    cmu_01_03_climb_swing cmu_02_01_walk cmu_02_02_walk_daz cmu_05_02_dance_pirouette
+    cmu_05_20_dance_daz cmu_05_20_dance_mb cmu_06_14_basketball_dribble_shoot
+    cmu_10_01_soccer_kick_cs cmu_131_01_walk_3dsmax cmu_60_12_salsa_daz_meters
+    lafan1_resolved_geno_stance makehuman_face_poseunits_zup makehuman_tpose_zup
+    mixamorig_test_freebvh mocapbank_test_crlf opencollar_sl_kneel pybvh_test1_zup_mixed_orders
+    pybvh_test2_yxz_crlf threejs_pirouette_2016)
+  mwarp_cli_test(info_maps_all_roles.${clip} RC 0 ARGS info -q ${MOCAP}/${clip}.bvh
+    STDOUT "roles:.*right_ankle +[^ -]")
+endforeach()
+
+mwarp_cli_test(info_text_lists_joints_channels_and_measures RC 0 ARGS info ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "frames: 343 \\(declared 343\\), frame time 0.008333 s.*position channels: root add, others add: .*joints: 31, channels: 96.*  Hips +parent - +Xposition Yposition Zposition Zrotation Yrotation Xrotation.*  right_wrist +RightHand.*left_arm +upper [0-9.]+  lower [0-9.]+  reach [0-9.]+.*height +[0-9.]+ along \\+Y")
+# The JSON numbers are checked against SOURCES.md (frames, frame time) and the role map. The frame
+# time is matched in the text: CMake's JSON reader re-prints numbers with 17 digits.
+mwarp_cli_test(info_json RC 0 ARGS info --json ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "\"frame_time\": 0.008333,\n"
+  JSON frames=343 declared_frames=343 roles/right_wrist=RightHand
+       roles/chest=Spine1 roles/hips=Hips joints/0/name=Hips joints/0/channels/0=Xposition
+       joints/1/parent=Hips measures/up_axis=+Y position_channels/root=add)
+mwarp_cli_test(info_json_zup RC 0 ARGS info --json ${MOCAP}/makehuman_tpose_zup.bvh
+  JSON measures/up_axis=+Z roles/left_wrist=wrist.L frames=1)
+mwarp_cli_test(info_json_mixamo_prefix RC 0 ARGS info --json ${MOCAP}/mixamorig_test_freebvh.bvh
+  JSON roles/right_wrist=mixamorig:RightHand roles/chest=mixamorig:Spine2)
+mwarp_cli_test(info_prints_parse_warnings RC 0 ARGS info ${MOCAP}/assimp_boxing_toes.bvh
+  STDERR "assimp_boxing_toes.bvh: warning: .*3069.*3070")
+mwarp_cli_test(info_quiet_hides_warnings RC 0 ARGS -q info ${MOCAP}/assimp_boxing_toes.bvh
+  STDERR "^$")
+mwarp_cli_test(info_json_lists_warnings RC 0 ARGS info --json -q ${MOCAP}/assimp_boxing_toes.bvh
+  JSON frames=3070 declared_frames=3069)
+mwarp_cli_test(info_position_channels_forced RC 0
+  ARGS info --json ${MOCAP}/bandai1_kick_normal_001.bvh --position-channels add
+  JSON position_channels/root=add position_channels/others=add)
+mwarp_cli_test(info_position_channels_detected_bandai RC 0
+  ARGS info --json ${MOCAP}/bandai1_kick_normal_001.bvh JSON position_channels/others=replace)
+
+# --- incomplete role maps: exit 6, naming every missing role ---
+mwarp_cli_test(info_incomplete_roles_exit_6 RC 6 ARGS info ${MOCAP}/pybvh_full_precision_frame_time.bvh
+  STDERR "could not map 16 of 18 roles: chest, neck, left_collar, left_shoulder, left_elbow, left_wrist, right_collar, right_shoulder, right_elbow, right_wrist, left_hip, left_knee, left_ankle, right_hip, right_knee, right_ankle"
+  ERRORS 1)
+mwarp_cli_test(info_incomplete_roles_json RC 6 ARGS info --json ${MOCAP}/pybvh_rotation_first_root.bvh
+  JSON roles/hips=Hips roles/chest=Spine roles/head=Head roles/left_knee=LeftLeg missing_roles/0=neck
+       missing_roles/13=right_ankle)
+mwarp_cli_test(info_roles_file_overrides RC 0
+  ARGS info --json --roles ${DATA}/roles_chest_spine.json ${MOCAP}/cmu_02_01_walk.bvh
+  JSON roles/chest=Spine overridden_roles/0=chest roles/neck=Neck)
+mwarp_cli_test(info_roles_file_completes_nothing_else RC 6
+  ARGS info --roles ${DATA}/roles_complete_pybvh_full_precision.json
+       ${MOCAP}/pybvh_full_precision_frame_time.bvh
+  STDERR "could not map 14 of 18 roles: left_collar,")
+mwarp_cli_test(info_roles_file_unknown_role RC 3
+  ARGS info --roles ${DATA}/roles_unknown_key.json ${MOCAP}/cmu_02_01_walk.bvh
+  STDERR "roles_unknown_key.json: error: roles.torso: unknown role" ERRORS 1)
+mwarp_cli_test(info_roles_file_missing RC 5
+  ARGS info --roles ${DATA}/no_such_roles.json ${MOCAP}/cmu_02_01_walk.bvh
+  STDERR "no_such_roles.json")
+mwarp_cli_test(info_missing_clip_is_io_error RC 5 ARGS info ${DATA}/no_such_clip.bvh
+  STDERR "no_such_clip.bvh" ERRORS 1)
+mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_chest_spine.json
+  STDERR "roles_chest_spine.json:1:[0-9]+: error: " ERRORS 1)
+
+# --- check ---
+mwarp_cli_test(check_ok RC 0 ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_ok.json
+  STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\n$")
+mwarp_cli_test(check_frame_out_of_range RC 3
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_frame_out_of_range.json
+  STDERR "cmu_02_01_frame_out_of_range.json: error: constraints\\[1\\].frame = 900 is outside \\[0, 342\\]"
+  ERRORS 1)
+mwarp_cli_test(check_trailing_comma_line_column RC 3
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/trailing_comma.json
+  STDERR "trailing_comma.json:4:3: error: invalid JSON: " ERRORS 1)
+mwarp_cli_test(check_skeleton_roles_bad_joint RC 3
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/bad_role_joint.json
+  STDERR "bad_role_joint.json: error: skeleton.roles.right_wrist: the clip has no joint named \"RightWrist\"")
+mwarp_cli_test(check_frame_beyond_short_clip RC 3
+  ARGS check ${MOCAP}/pybvh_rotation_first_root.bvh ${DATA}/cmu_02_01_ok.json
+  STDERR "constraints\\[0\\].frame = 120 is outside \\[0, 3\\]")
+mwarp_cli_test(check_roles_needed_by_effector RC 3
+  ARGS check ${MOCAP}/pybvh_rotation_first_root.bvh ${DATA}/right_hand_frame1.json
+  STDERR "constraints\\[0\\].effector: right_hand needs roles that are not mapped in this clip: right_collar, right_shoulder, right_elbow, right_wrist")
+mwarp_cli_test(check_roles_file_completes_the_map RC 0
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/right_hand_frame1.json
+       --roles ${DATA}/roles_chest_spine.json
+  STDOUT "ok: 1 constraint on ")
+mwarp_cli_test(check_missing_constraints_file RC 5
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/no_such.json STDERR "no_such.json")
