@@ -1,0 +1,3 @@
+mwarp_bench(ik_bench SOURCES arm_bench.cc DEPS mwarp::ik mwarp::bvh)
+# The numerical reference lives with the tests (tests/ik/numerical_reference.h).
+target_include_directories(ik_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/ik)

@@ -1,0 +1,142 @@
+// Arm IK throughput on one core: analytic solves on a prepared frame (goals in reach, and goals
+// beyond reach that need the collar/chest adjustment), Prepare + Solve from raw channel values,
+// and the numerical 12-DOF reference (Levenberg-Marquardt) on the same in-reach goals.
+// Clip: cmu_02_01_walk.bvh from ../shared/mocap (right arm).
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "ik/ik.h"
+#include "numerical_reference.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::ik {
+namespace {
+
+struct Fixture {
+  bvh::Clip clip;
+  std::unique_ptr<skeleton::Skeleton> s;
+  roles::RoleMap roles;
+  std::unique_ptr<ArmSolver> solver;
+  std::vector<ArmFrame> frames;     // prepared frames, one per goal
+  std::vector<ArmGoal> near_goals;  // reachable without adjustment
+  std::vector<ArmGoal> far_goals;   // 5% beyond the straight arm: collar / chest adjustment
+};
+
+const Fixture& Get() {
+  static Fixture* f = [] {
+    auto* x = new Fixture;
+    const std::string path = std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh";
+    x->clip = bvh::ReadFile(path);
+    x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
+    x->roles = roles::DetectRoles(*x->s);
+    x->solver = std::make_unique<ArmSolver>(*x->s, x->roles, Side::kRight, DefaultJointLimits(),
+                                            x->clip.Frame(0));
+    std::mt19937 rng(1);
+    std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
+    std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+    const int w = x->solver->chain()[4];
+    const int sh = x->solver->chain()[2];
+    skeleton::Pose pose;
+    for (int n = 0; n < 256; ++n) {
+      const int i = pick(rng);
+      ArmFrame af;
+      x->solver->Prepare(x->clip.Frame(i), &af);
+      skeleton::ComputePose(*x->s, x->clip.Frame(i), &pose);
+      const double len = af.prev_p_joint[3].norm() + af.prev_p_joint[4].norm();
+      const Vec3 wrist = pose.p_world[static_cast<std::size_t>(w)];
+      const Vec3 shoulder = pose.p_world[static_cast<std::size_t>(sh)];
+      ArmGoal near;
+      near.p_world_wrist = wrist + len * Vec3(jitter(rng), jitter(rng), jitter(rng));
+      near.world_R_wrist = Quat(pose.world_R_joint[static_cast<std::size_t>(w)]);
+      ArmResult probe;
+      x->solver->Solve(af, near, &probe);
+      if (probe.status != ArmStatus::kReached) continue;
+      ArmGoal far;
+      far.p_world_wrist = shoulder + 1.05 * len * (wrist - shoulder).normalized();
+      x->frames.push_back(std::move(af));
+      x->near_goals.push_back(near);
+      x->far_goals.push_back(far);
+    }
+    if (x->frames.empty()) {
+      std::fprintf(stderr, "no reachable goals built\n");
+      std::abort();
+    }
+    return x;
+  }();
+  return *f;
+}
+
+void BM_ArmSolve(benchmark::State& state) {
+  const Fixture& f = Get();
+  ArmResult r;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    f.solver->Solve(f.frames[k], f.near_goals[k], &r);
+    benchmark::DoNotOptimize(r.frame.data());
+    if (++k == f.frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmSolve);
+
+void BM_ArmSolveWithAdjustment(benchmark::State& state) {
+  const Fixture& f = Get();
+  ArmResult r;
+  std::size_t k = 0;
+  int adjusted = 0;
+  for (auto _ : state) {
+    f.solver->Solve(f.frames[k], f.far_goals[k], &r);
+    adjusted += r.collar_moved || r.chest_moved;
+    benchmark::DoNotOptimize(r.frame.data());
+    if (++k == f.frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["adjusted_fraction"] =
+      static_cast<double>(adjusted) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ArmSolveWithAdjustment);
+
+void BM_ArmPrepareAndSolve(benchmark::State& state) {
+  const Fixture& f = Get();
+  ArmFrame af;
+  ArmResult r;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    f.solver->Prepare(f.frames[k].values, &af);
+    f.solver->Solve(af, f.near_goals[k], &r);
+    benchmark::DoNotOptimize(r.frame.data());
+    if (++k == f.frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmPrepareAndSolve);
+
+void BM_NumericalReference(benchmark::State& state) {
+  const Fixture& f = Get();
+  std::size_t k = 0;
+  int converged = 0;
+  for (auto _ : state) {
+    const test::NumericalArm arm(f.frames[k]);
+    const test::NumericalResult r =
+        arm.Solve(f.near_goals[k].p_world_wrist, f.near_goals[k].world_R_wrist->toRotationMatrix());
+    converged += r.converged;
+    benchmark::DoNotOptimize(r);
+    if (++k == f.frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["converged_fraction"] =
+      static_cast<double>(converged) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_NumericalReference);
+
+}  // namespace
+}  // namespace mwarp::ik
+
+BENCHMARK_MAIN();

@@ -1,0 +1,2 @@
+mwarp_module(ik SOURCES arm.cc json.cc limits.cc swivel.cc two_bone.cc
+             DEPS mwarp::skeleton mwarp::roles nlohmann_json::nlohmann_json)

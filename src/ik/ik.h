@@ -1,0 +1,236 @@
+// Analytic 12-DOF arm IK (chest 3, collar 2, shoulder 3, elbow 1, wrist 3), after section 4 of
+// the paper, made to work on any BVH skeleton. No iteration, no numerical optimisation.
+//
+// Geometry is done in world space on the pose of the frame being edited (bone vectors are
+// measured from that pose, so joints between mapped roles, such as MakeHuman's shoulder01 or
+// extra spine joints, stay as captured and simply ride along). Each changed joint's new local
+// rotation goes back into its own channel order with the Euler branch and 360-degree wraps
+// nearest to the frame's original values: the contract of Skeleton::SetLocalRotation, computed by
+// a closed-form equivalent (euler_fast.h, tested equal) because it is most of a solve's cost.
+// Joints the solve does not change keep their channel values bit for bit.
+//
+// Steps (one solve):
+//  1. R = |goal - shoulder|. If R > Lmax = LU + LL, or R < Rmin (the elbow would have to close
+//     below its interior-angle limit), adjust: (a) swing the collar (2 DOF, no roll: the least
+//     rotation of the clavicle) just far enough that the shoulder is at Lmax (Rmin) from the goal,
+//     within the collar's cone; (b) if that is not enough, turn the chest about its joint: in the
+//     plane (chest, shoulder, goal) intersect the circle around the chest through the shoulder
+//     with the circle of radius Lmax (Rmin) around the goal, take the intersection nearer the
+//     shoulder, and turn the chest by the least rotation carrying the shoulder there. No
+//     intersection: `unreachable`, the arm points straight at the goal from the nearest shoulder.
+//     As in the paper ("restart the whole process"), (a)-(b) are repeated from the moved chest,
+//     at most eight times, until the goal is in reach.
+//  2. Elbow interior angle from the law of cosines.
+//  3. Elbow on its circle at swivel phi (swivel.h: phi = 0 lowest point w.r.t. the chest's up
+//     axis, positive lifts the elbow outwards, mirrored for the left arm). phi comes from the
+//     goal's elbow position when given, else from the hand roll beta through Table 1, either
+//     absolute (kTable) or relative to the captured elbow (kRelative, default):
+//         phi = phi_captured + TablePhi(beta_new) - TablePhi(beta_captured).
+//  4. Shoulder: the unique rotation putting elbow and wrist in place (the paper's "two Euler
+//     solutions" are two Euler triples of this one rotation; SetLocalRotation keeps the one nearest
+//     to the captured angles). The elbow's 1-DOF bend is applied about its hinge axis on top of the
+//     captured elbow rotation (two_bone.h), so the forearm's captured twist survives.
+//  5. Wrist: the rotation that gives the hand the goal orientation exactly (captured world
+//     orientation when the goal has none).
+//  6. If the shoulder leaves its cone, turn the chest (within its limits) by the rotation that
+//     brings the cone back around the arm, and redo 2-5. If the chest would break its limits
+//     doing so, it is clamped and the result is `unreachable` (best-effort pose, errors reported).
+//
+// Anatomical chest frame (measured once per skeleton from the rest pose, i.e. all rotation
+// channels zero, with the reference frame's translations): up = chest -> neck (head if no neck),
+// right = left shoulder -> right shoulder made perpendicular to up, forward = up x right. These
+// are chest-local vectors; at a frame they turn with the chest. Hand axes (wrist-local): long
+// axis h = the rest direction elbow -> wrist (every rig in ../shared/mocap rests with the hand in
+// line with the forearm), side axis s = chest forward at rest made perpendicular to h (the thumb
+// side of a T-pose hand with palm down).
+//
+// Joint limits (data/joint_limits.json, JointLimits below) use that anatomical frame, so they
+// mean the same on every skeleton whatever its rest pose or local axes (Bandai rests with every
+// bone along its parent's +X; a rest-pose-relative cone would put its arms along the spine).
+// Captured poses beyond a limit are not pulled back: each limit is widened to include the
+// captured value at the frame being solved, so an edit never makes a joint worse than the capture
+// and solving the captured goal changes nothing. Every solve checks every limit and lists the
+// joints it had to hold at a limit in ArmResult::clamped.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types.h"
+#include "ik/two_bone.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::ik {
+
+enum class Side { kLeft, kRight };
+std::string_view SideName(Side s);  // "left", "right"
+
+enum class SwivelMode {
+  kRelative,  // phi_captured + TablePhi(beta_new) - TablePhi(beta_captured) (default)
+  kTable,     // TablePhi(beta_new), the paper's absolute table
+};
+std::string_view SwivelModeName(SwivelMode m);  // "relative", "table"
+
+// Limits of one ball joint. Directions are in the chest's anatomical frame in right-arm
+// coordinates: x = lateral (outwards: towards the body's right for the right arm; x is negated
+// for the left arm), y = up, z = forward.
+struct ConeLimit {
+  Vec3 axis = Vec3::UnitX();  // cone axis, unit (normalised on reading)
+  double swing_max = kPi;     // half-angle of the cone, radians, in [0, pi]
+};
+
+struct JointLimits {
+  // Chest, relative to its parent at the rest pose (every rig's spine is straight at rest):
+  // swing = angle by which the chest's up axis leaves its rest direction in the parent frame,
+  // twist = rotation about the chest's up axis (swing-twist decomposition of the chest's local
+  // rotation). Radians.
+  double chest_swing_max = 30.0 * kDegToRad;
+  double chest_twist_min = -30.0 * kDegToRad;
+  double chest_twist_max = 30.0 * kDegToRad;
+  // Collar: direction collar -> shoulder (the clavicle) in the chest's anatomical frame.
+  ConeLimit collar{Vec3(1, 0, 0), 30.0 * kDegToRad};
+  // Shoulder: direction shoulder -> elbow (the humerus) in the chest's anatomical frame.
+  ConeLimit shoulder{Vec3(1, 0, 1).normalized(), 130.0 * kDegToRad};
+  // Elbow interior angle between upper and lower arm, radians: 180 deg = straight.
+  double elbow_interior_min = 30.25 * kDegToRad;
+  // Wrist: angle between the hand's long axis and the forearm (elbow -> wrist), radians.
+  double wrist_swing_max = 75.0 * kDegToRad;
+
+  // Empty string when valid, else the first broken rule: 1. all numbers finite; 2. swing maxima
+  // in [0, 180] deg; 3. twist_min <= 0 <= twist_max, both within [-180, 180] deg; 4. cone axes
+  // non-zero; 5. elbow_interior_min in [0, 180) deg.
+  std::string Validate() const;
+};
+
+// The built-in limits: the same numbers as data/joint_limits.json (a test checks they agree).
+JointLimits DefaultJointLimits();
+// Parses a limits file (format: data/joint_limits.json; unknown keys are errors). Throws
+// InputError(source, line, col, msg) for broken JSON, InputError(source, 0, 0, "<key>: ...")
+// for missing, mistyped or invalid values.
+JointLimits ParseJointLimits(std::string_view text, const std::string& source);
+// Reads and parses a file. Throws IoError if it cannot be read.
+JointLimits ReadJointLimits(const std::string& path);
+
+struct ArmGoal {
+  // Wrist target. World frame, file units. No default.
+  Vec3 p_world_wrist = Vec3::Zero();
+  // Hand (wrist joint) world orientation world_R_wrist, unit quaternion. nullopt: keep the
+  // captured world orientation of the hand.
+  std::optional<Quat> world_R_wrist;
+  // Elbow position to swivel towards (world, file units): phi is taken from its projection on
+  // the elbow circle. nullopt: phi from `swivel`. Ignored (falls back to `swivel`) if it lies on
+  // the shoulder-wrist axis.
+  std::optional<Vec3> p_world_elbow;
+  SwivelMode swivel = SwivelMode::kRelative;
+};
+
+enum class ArmStatus {
+  kReached,            // goal met, collar and chest as captured
+  kReachedWithCollar,  // goal met after the collar adjustment
+  kReachedWithChest,   // goal met after turning the chest (reach adjustment or step 6)
+  kLimited,            // in reach, but a joint held at a limit leaves a position/orientation error
+  kUnreachable,        // out of reach even with collar and chest (or chest limits): best effort
+  kDegenerate,         // the chain cannot be solved: zero-length upper or lower arm
+};
+std::string_view StatusName(ArmStatus s);  // "reached", "reached_with_collar", ...
+
+// Goal met means: position error <= 1e-6 * (LU + LL) and orientation error <= 1e-4 degrees.
+struct ArmResult {
+  ArmStatus status = ArmStatus::kDegenerate;
+  Vec3 p_world_wrist = Vec3::Zero();   // achieved wrist position, world, file units
+  double position_error = 0.0;         // |achieved - goal|, file units
+  double orientation_error_deg = 0.0;  // angle between achieved and wanted hand orientation
+  std::vector<roles::Role> clamped;    // joints held at a limit, chain order, no repeats
+  double phi_deg = 0.0;                // swivel used, degrees (swivel.h convention)
+  double beta_deg = 0.0;               // hand roll of the achieved hand, degrees, [0, 360)
+  bool elbow_from_goal = false;        // phi came from ArmGoal::p_world_elbow
+  bool collar_moved = false;
+  bool chest_moved = false;
+  double arm_length = 0.0;  // LU + LL at this frame, file units
+  // The whole frame with the new channel values (degrees / file units, Clip layout). Only
+  // chest, collar, shoulder, elbow and wrist rotation channels can differ from the input.
+  std::vector<double> frame;
+};
+
+// The captured chain at one frame (what Solve needs from FK). Index k: 0 chest, 1 collar,
+// 2 shoulder, 3 elbow, 4 wrist.
+struct ArmFrame {
+  std::vector<double> values;  // the frame's channel values, copied
+  Mat3 world_R_chest_parent;   // world orientation of the chest's parent (identity: root)
+  Vec3 p_world_chest;          // chest origin, world
+  Mat3 parent_R_joint[5];      // captured local rotation of each chain joint
+  Mat3 prev_R_parent[5];       // k >= 1: chain joint k-1 frame <- parent of joint k frame
+  Vec3 prev_p_joint[5];        // k >= 1: joint k origin in chain joint k-1 frame
+  // Captured world pose of the chain (FK of the above).
+  Mat3 world_R_joint[5];
+  Vec3 p_world_joint[5];
+  // Captured measures, radians (conventions of swivel.h and JointLimits): hand roll beta, swivel
+  // phi (TablePhi(beta) when the captured arm is straight), elbow interior angle, the cone angles
+  // of clavicle, humerus and hand, and the chest's rest-relative swing and twist. Solve widens
+  // each limit to include these (ik.h header comment).
+  double beta = 0, phi = 0, elbow_interior = 0;
+  double collar_swing = 0, shoulder_swing = 0, wrist_swing = 0;
+  double chest_swing = 0, chest_twist = 0;
+};
+
+class ArmSolver {
+ public:
+  // Throws InputError("", 0, 0, msg) if a chain role is unmapped, the chain is not a descendant
+  // chain chest > collar > shoulder > elbow > wrist, a chain joint lacks three distinct rotation
+  // channels, or `limits` fails Validate(). `reference_frame` (usually frame 0) gives the
+  // translations of the rest pose used for the anatomical frame.
+  ArmSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles, Side side,
+            const JointLimits& limits, std::span<const double> reference_frame);
+
+  // FK of the chain at `frame` (values in the Clip layout).
+  void Prepare(std::span<const double> frame, ArmFrame* out) const;
+  // Solves one goal on a prepared frame. `out` is overwritten; reusing it avoids allocation.
+  void Solve(const ArmFrame& frame, const ArmGoal& goal, ArmResult* out) const;
+  // Prepare + Solve.
+  ArmResult Solve(std::span<const double> frame, const ArmGoal& goal) const;
+
+  Side side() const { return side_; }
+  const JointLimits& limits() const { return limits_; }
+  // Chain joint indices: chest, collar, shoulder, elbow, wrist.
+  const std::array<int, 5>& chain() const { return chain_; }
+  // Anatomical chest axes in the chest frame (unit, orthonormal) and hand axes in the wrist frame.
+  const Vec3& chest_up() const { return chest_up_; }
+  const Vec3& chest_right() const { return chest_right_; }
+  const Vec3& chest_forward() const { return chest_forward_; }
+  const Vec3& hand_axis() const { return hand_axis_; }
+  const Vec3& hand_side() const { return hand_side_; }
+  // Hand roll beta (radians) of a hand with world orientation world_R_wrist, for a chest with
+  // world orientation world_R_chest.
+  double HandRollOf(const Mat3& world_R_wrist, const Mat3& world_R_chest) const;
+  // Chest-frame direction of a limit axis given in right-arm coordinates, for this side.
+  Vec3 AnatomicalToChest(const Vec3& right_arm_coords) const;
+
+ private:
+  const skeleton::Skeleton* skeleton_;
+  Side side_;
+  double mirror_;  // +1 right, -1 left
+  JointLimits limits_;
+  std::array<int, 5> chain_{};
+  std::array<roles::Role, 5> chain_roles_{};
+  Vec3 chest_up_, chest_right_, chest_forward_;
+  Vec3 hand_axis_, hand_side_;
+  Vec3 collar_axis_c_, shoulder_axis_c_;  // limit cone axes in the chest frame, this side
+};
+
+// The result record as JSON, for `mwarp solve`:
+//   {"status": "reached", "effector": "right_hand", "position": [x,y,z], "position_error": e,
+//    "orientation_error_deg": e, "clamped": ["right_shoulder"], "phi_deg": p, "beta_deg": b,
+//    "elbow_from_goal": false, "collar_moved": false, "chest_moved": false, "arm_length": L,
+//    "joints": {"<joint name>": {"role": "right_shoulder", "channels": {"Zrotation": v, ...}}},
+//    "frame": [all channel values]}
+// "joints" lists the five chain joints with their new rotation channel values (degrees).
+nlohmann::json ToJson(const ArmResult& result, const ArmSolver& solver,
+                      const skeleton::Skeleton& skeleton);
+
+}  // namespace mwarp::ik

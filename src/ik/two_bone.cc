@@ -1,0 +1,116 @@
+#include "ik/two_bone.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ik/geometry.h"
+
+namespace mwarp::ik {
+
+using internal::AngleBetween;
+using internal::AnyPerpendicular;
+using internal::kTiny;
+using internal::MinimalRotation;
+
+TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal,
+                             const Vec3& pole_world, double min_interior) {
+  TwoBoneSolution out;
+  const Vec3& a = chain.root_p_mid;
+  const Vec3 b = chain.root_R_mid * chain.mid_p_end;  // lower bone, root frame, captured
+  const double lu = a.norm();
+  const double ll = b.norm();
+  const double scale = lu + ll;
+
+  // Root -> goal axis. A goal on the root joint has no direction: keep the captured one.
+  const Vec3 g = p_world_goal - chain.p_world_root;
+  const double dist = g.norm();
+  Vec3 u;
+  if (dist > kTiny * scale) {
+    u = g / dist;
+  } else {
+    const Vec3 c0 = chain.world_R_root * (a + b);
+    u = c0.norm() > kTiny * scale ? Vec3(c0.normalized())
+                                  : Vec3(chain.world_R_root * a).normalized();
+  }
+
+  const double d_max = lu + ll;
+  const double cos_min = std::cos(std::clamp(min_interior, 0.0, kPi));
+  const double d_min = std::sqrt(std::max(0.0, lu * lu + ll * ll - 2.0 * lu * ll * cos_min));
+  const double slack = 1e-12 * scale;
+  out.in_reach = dist <= d_max + slack && dist >= d_min - slack;
+  const double d = std::clamp(dist, d_min, d_max);
+
+  // Interior angle at the middle joint (law of cosines) and the circle's half-angle alpha at the
+  // root between u and the upper bone.
+  const double cos_interior = std::clamp((lu * lu + ll * ll - d * d) / (2.0 * lu * ll), -1.0, 1.0);
+  const double interior = std::acos(cos_interior);
+  double cos_alpha = 1.0;
+  if (d > kTiny * scale) {
+    cos_alpha = std::clamp((lu * lu + d * d - ll * ll) / (2.0 * lu * d), -1.0, 1.0);
+  }
+  const double sin_alpha = std::sqrt(std::max(0.0, 1.0 - cos_alpha * cos_alpha));
+
+  // Pole perpendicular to u.
+  Vec3 pole = pole_world - pole_world.dot(u) * u;
+  if (pole.norm() < 1e-9 * std::max(1.0, pole_world.norm())) pole = AnyPerpendicular(u);
+  pole.normalize();
+  const Vec3 e_dir = cos_alpha * u + sin_alpha * pole;  // unit, root -> middle joint
+
+  // Hinge axis in the root frame.
+  Vec3 n = a.cross(b);
+  if (n.norm() > 1e-9 * lu * ll) {
+    n.normalize();
+  } else {
+    // Straight (or folded) captured limb: the hinge the circle's tangent would give, carried
+    // back into the root frame by the least rotation that brings the upper bone into place.
+    const Vec3 n_target = pole.cross(u);  // unit: u and pole are orthonormal
+    const Mat3 q = MinimalRotation(chain.world_R_root * a, e_dir) * chain.world_R_root;
+    n = q.transpose() * n_target;
+    const Vec3 ua = a / lu;
+    n -= n.dot(ua) * ua;
+    n = n.norm() > 1e-9 ? Vec3(n.normalized()) : AnyPerpendicular(ua);
+  }
+
+  // Bend: turning b about n by +t opens the angle between a and b by t, so the interior angle
+  // (between -a and b) falls by t.
+  const double interior0 = AngleBetween(-a, b);
+  const double bend = interior0 - interior;
+  const Mat3 bend_root = Eigen::AngleAxisd(bend, n).toRotationMatrix();
+  const Vec3 b_new = bend_root * b;
+  const Vec3 c = a + b_new;
+
+  // Align the source frame (c, elbow side) in the root frame with (u, pole) in the world. The
+  // elbow lies on the side c x n of the axis (n = a x b / |a x b|).
+  Vec3 xs = c.norm() > kTiny * scale ? Vec3(c.normalized()) : Vec3(n.cross(a).normalized());
+  Vec3 ys = xs.cross(n);
+  ys = ys.norm() > kTiny ? Vec3(ys.normalized()) : AnyPerpendicular(xs);
+  const Vec3 zs = xs.cross(ys);
+  const Vec3 zt = u.cross(pole);  // image of -n: zs = xs x (xs x n) = -n
+  Mat3 fs;
+  fs << xs, ys, zs;
+  Mat3 ft;
+  ft << u, pole, zt;
+  out.world_R_root = ft * fs.transpose();
+
+  out.hinge_root = n;
+  out.bend = bend;
+  out.interior_angle = interior;
+  const Vec3 n_mid = chain.root_R_mid.transpose() * n;
+  out.mid_R_bend = Eigen::AngleAxisd(bend, n_mid).toRotationMatrix();
+  out.p_world_mid = chain.p_world_root + out.world_R_root * a;
+  out.p_world_end = out.p_world_mid + out.world_R_root * b_new;
+  return out;
+}
+
+Vec3 CapturedPole(const TwoBoneChain& chain) {
+  const Vec3 a = chain.world_R_root * chain.root_p_mid;
+  const Vec3 c = a + chain.world_R_root * (chain.root_R_mid * chain.mid_p_end);
+  const double cn = c.norm();
+  if (cn < kTiny * (a.norm() + 1.0)) return Vec3::Zero();
+  const Vec3 u = c / cn;
+  const Vec3 perp = a - a.dot(u) * u;
+  if (perp.norm() < 1e-9 * a.norm()) return Vec3::Zero();
+  return perp.normalized();
+}
+
+}  // namespace mwarp::ik

@@ -1,0 +1,3 @@
+mwarp_test(ik_test
+  SOURCES euler_fast_test.cc two_bone_test.cc swivel_test.cc limits_test.cc arm_test.cc reference_test.cc
+  DEPS mwarp::ik mwarp::bvh)

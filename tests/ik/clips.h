@@ -1,0 +1,65 @@
+// The human clips of ../shared/mocap, loaded once per test binary. Missing folder or a clip that
+// no longer parses is a test failure (never a skip).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::ik::test {
+
+struct LoadedClip {
+  std::string name;  // file name
+  bvh::Clip clip;
+  std::unique_ptr<skeleton::Skeleton> skeleton;
+  roles::RoleMap roles;
+};
+
+// Every clip whose detected roles cover both arm chains (chest, collars, shoulders, elbows,
+// wrists). The pybvh parser fixtures without arms are the only clips expected to be left out.
+inline const std::vector<LoadedClip>& HumanClips() {
+  static const std::vector<LoadedClip> clips = [] {
+    std::vector<LoadedClip> out;
+    const std::filesystem::path dir = MWARP_SHARED_MOCAP_DIR;
+    if (!std::filesystem::is_directory(dir)) {
+      ADD_FAILURE() << "shared mocap folder missing: " << dir;
+      return out;
+    }
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      if (e.path().extension() == ".bvh") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    using roles::Role;
+    for (const auto& p : files) {
+      LoadedClip c;
+      c.name = p.filename().string();
+      c.clip = bvh::ReadFile(p.string());
+      c.skeleton =
+          std::make_unique<skeleton::Skeleton>(c.clip, skeleton::DetectPositionPolicy(c.clip));
+      c.roles = roles::DetectRoles(*c.skeleton);
+      bool arms = true;
+      for (Role r : {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
+                     Role::kLeftWrist, Role::kRightCollar, Role::kRightShoulder, Role::kRightElbow,
+                     Role::kRightWrist}) {
+        arms = arms && c.roles[r] >= 0;
+      }
+      if (arms) out.push_back(std::move(c));
+    }
+    return out;
+  }();
+  return clips;
+}
+
+// 25 of the 27 clips in ../shared/mocap (SOURCES.md) are human figures with arms (all but the
+// two synthetic pybvh fixtures); the count guards against silently testing fewer.
+inline constexpr std::size_t kExpectedHumanClips = 25;
+
+}  // namespace mwarp::ik::test
