@@ -77,6 +77,62 @@ void AddCheck(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunCheck(*options); }});
 }
 
+void AddEdit(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::EditOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "edit", "Solve the constraints, warp the clip, write the edited BVH and a report");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_option("constraints", options->constraints_path,
+                  "Constraint file, JSON version 1 ('-' = standard input)")
+      ->required();
+  cmd->add_option("-o,--output", options->output_path, "Edited BVH ('-' = standard output)")
+      ->required();
+  cmd->add_option("--report", options->report_path,
+                  "Per-constraint and per-frame report: REPORT.json, or REPORT.csv for CSV");
+  cmd->add_option("--roles", options->roles_path,
+                  "Role overrides, applied after the constraint file's skeleton.roles");
+  cmd->add_option("--limits", options->limits_path,
+                  "Joint limits file (format of data/joint_limits.json; default: built in)");
+  cmd->add_option("--k", options->k,
+                  "Influence radius in frames for constraints that do not set their own k")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--swivel", options->swivel,
+                  "Elbow swivel from hand orientation: relative (default) or table")
+      ->check(CLI::IsMember({"relative", "table"}));
+  cmd->add_flag("--strict", options->strict,
+                "Treat an unmet constraint as an error: exit 4 and write nothing");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunEdit(*options); }});
+}
+
+void AddSolve(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::SolveOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve", "Solve one effector goal at one frame and print the result record as JSON");
+  cmd->add_option("clip", options->clip_path, "BVH clip")->required();
+  cmd->add_option("--frame", options->frame, "Frame, 0-based")->required();
+  cmd->add_option("--effector", options->effector,
+                  "left_hand, right_hand, left_foot, right_foot, head or root")
+      ->required();
+  auto* position = cmd->add_option("--position", options->position, "World target X Y Z");
+  auto* offset =
+      cmd->add_option("--offset", options->offset, "Offset X Y Z from the current position");
+  position->excludes(offset);
+  auto* quaternion = cmd->add_option("--quaternion", options->quaternion,
+                                     "World orientation as a quaternion W X Y Z");
+  auto* euler = cmd->add_option("--euler", options->euler_deg,
+                                "World orientation as Euler angles A B C in degrees (--order)");
+  quaternion->excludes(euler);
+  cmd->add_option("--order", options->order, "Euler order of --euler (default ZXY)");
+  cmd->add_option("--elbow", options->elbow, "Elbow position X Y Z to swivel towards (hands)");
+  cmd->add_option("--swivel", options->swivel, "relative (default) or table")
+      ->check(CLI::IsMember({"relative", "table"}));
+  cmd->add_option("--roles", options->roles_path, "Role overrides file");
+  cmd->add_option("--limits", options->limits_path, "Joint limits file");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunSolve(*options); }});
+}
+
 int RunGuarded(const std::function<ExitCode()>& run) {
   try {
     return static_cast<int>(run());
@@ -112,6 +168,8 @@ int main(int argc, char** argv) {
   std::vector<Command> commands;
   AddInfo(app, &commands);
   AddCheck(app, &commands);
+  AddSolve(app, &commands);
+  AddEdit(app, &commands);
 
   try {
     app.parse(argc, argv);

@@ -1,2 +1,3 @@
 mwarp_module(cli SOURCES cli.cc DEPS
-                 mwarp::constraints mwarp::roles mwarp::skeleton mwarp::bvh spdlog::spdlog)
+                 mwarp::edit mwarp::report mwarp::io mwarp::constraints mwarp::roles
+                 mwarp::skeleton mwarp::bvh spdlog::spdlog)

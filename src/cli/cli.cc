@@ -3,12 +3,16 @@
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "constraints/constraints.h"
+#include "edit/edit.h"
+#include "io/io.h"
+#include "report/report.h"
 
 namespace mwarp::cli {
 
@@ -204,6 +208,158 @@ ExitCode RunCheck(const CheckOptions& options) {
   }
   WriteStdout(line + "\n");
   return ExitCode::kOk;
+}
+
+namespace {
+
+ik::SwivelMode ParseSwivel(const std::string& s) {
+  return s == "table" ? ik::SwivelMode::kTable : ik::SwivelMode::kRelative;
+}
+
+bool EndsWith(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// An output must never be one of the inputs (also through a symlink or another spelling).
+void RefuseOverwrite(const std::string& output, const std::string& what,
+                     std::initializer_list<std::string> inputs) {
+  if (output.empty() || output == "-") return;
+  for (const std::string& in : inputs) {
+    if (in.empty() || in == "-") continue;
+    if (output == in || io::SameFile(output, in)) {
+      throw InputError(
+          output, 0, 0,
+          what + " would overwrite the input '" + in + "'; choose another output path");
+    }
+  }
+}
+
+struct Prepared {
+  bvh::Clip clip;
+  std::optional<skeleton::Skeleton> skeleton;
+  roles::RoleMap roles;
+};
+
+edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel) {
+  edit::EditOptions o;
+  o.swivel = ParseSwivel(swivel);
+  if (!limits_path.empty()) o.limits = ik::ReadJointLimits(limits_path);
+  return o;
+}
+
+nlohmann::ordered_json OptionsJson(const std::string& swivel, const std::string& limits_path,
+                                   const std::string& roles_path, std::optional<int> k, bool strict,
+                                   const skeleton::PositionPolicy& policy) {
+  nlohmann::ordered_json o;
+  o["swivel"] = swivel;
+  o["limits"] = limits_path.empty() ? "built-in" : limits_path;
+  o["roles"] =
+      roles_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(roles_path);
+  o["k"] = k ? nlohmann::ordered_json(*k) : nlohmann::ordered_json(nullptr);
+  o["strict"] = strict;
+  o["position_channels"] = {{"root", ModeName(policy.root)}, {"others", ModeName(policy.others)}};
+  return o;
+}
+
+}  // namespace
+
+ExitCode RunEdit(const EditOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.clip_path == "-" && options.constraints_path == "-") {
+    throw InputError("-", 0, 0,
+                     "the clip and the constraints cannot both come from standard input");
+  }
+  RefuseOverwrite(options.output_path, "-o", {options.clip_path, options.constraints_path});
+  RefuseOverwrite(options.report_path, "--report",
+                  {options.clip_path, options.constraints_path, options.output_path});
+  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+  LogClipWarnings(clip);
+  constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
+  if (options.k) {
+    for (constraints::Constraint& c : set.constraints) {
+      if (!c.k_given) c.k = *options.k;
+    }
+  }
+  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const roles::RoleMap map =
+      MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
+  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+  const edit::EditOptions edit_options = MakeEditOptions(options.limits_path, options.swivel);
+
+  edit::EditResult result = edit::Edit(clip, skel, map, set, edit_options);
+  report::Report& rep = result.report;
+  rep.clip = options.clip_path;
+  rep.constraints = options.constraints_path;
+  rep.options = OptionsJson(options.swivel, options.limits_path, options.roles_path, options.k,
+                            options.strict, skel.policy());
+
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const std::string summary = fmt::format(
+      "{}: {} of {} constraints met, {} unreachable, worst error {:.3g}, {} of {} frames changed, "
+      "{:.1f} ms",
+      options.output_path, rep.met, rep.constraint_records.size(), rep.unreachable, rep.worst_error,
+      rep.frames_changed, clip.num_frames, ms);
+  if (options.strict && !result.all_met) {
+    for (const report::ConstraintRecord& r : rep.constraint_records) {
+      if (r.status == "unreachable" || r.status == "limited") {
+        spdlog::error("{}: error: constraints[{}] ({} at frame {}) not met: {}, error {:.3g}",
+                      options.constraints_path, r.index, r.effector, r.frame, r.status, r.error);
+      }
+    }
+    spdlog::error("{} (--strict: nothing written)", summary);
+    return ExitCode::kUnreachable;
+  }
+  io::AtomicOutputs out;
+  out.Add(options.output_path, bvh::Write(clip, result.values));
+  if (!options.report_path.empty()) {
+    out.Add(options.report_path,
+            EndsWith(options.report_path, ".csv") ? report::ToCsv(rep) : report::ToJson(rep));
+  }
+  out.Commit();
+  spdlog::info("{}", summary);
+  return result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
+}
+
+ExitCode RunSolve(const SolveOptions& options) {
+  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+  LogClipWarnings(clip);
+  // The command line becomes a one-constraint file, validated like any other.
+  nlohmann::json c = {{"frame", options.frame}, {"effector", options.effector}, {"k", 0}};
+  if (options.position) c["position"] = *options.position;
+  if (options.offset) c["offset"] = *options.offset;
+  if (options.quaternion) c["orientation"] = {{"quaternion", *options.quaternion}};
+  if (options.euler_deg) {
+    c["orientation"] = {{"euler_deg", *options.euler_deg}, {"order", options.order}};
+  }
+  if (options.elbow) c["elbow"] = *options.elbow;
+  const nlohmann::json file = {{"version", 1}, {"constraints", nlohmann::json::array({c})}};
+  const constraints::ConstraintSet set = constraints::Parse(file.dump(), "command line");
+  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+  const edit::EditResult result =
+      edit::Edit(clip, skel, map, set, MakeEditOptions(options.limits_path, options.swivel));
+
+  nlohmann::ordered_json out;
+  out["clip"] = options.clip_path;
+  out["result"] = report::ConstraintToJson(result.report.constraint_records.at(0));
+  nlohmann::ordered_json joints = nlohmann::ordered_json::object();
+  const std::span<const double> before = clip.Frame(options.frame);
+  const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
+  for (const bvh::Joint& j : clip.joints) {
+    nlohmann::ordered_json channels = nlohmann::ordered_json::object();
+    for (std::size_t i = 0; i < j.channels.size(); ++i) {
+      const std::size_t ch = static_cast<std::size_t>(j.first_channel) + i;
+      const double v = result.values[static_cast<std::size_t>(options.frame) * nc + ch];
+      if (v != before[ch]) channels[std::string(bvh::ChannelName(j.channels[i]))] = v;
+    }
+    if (!channels.empty()) joints[j.name] = std::move(channels);
+  }
+  out["changed_channels"] = std::move(joints);
+  WriteStdout(out.dump(2) + "\n");
+  return result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
 }
 
 }  // namespace mwarp::cli

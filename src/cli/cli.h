@@ -8,6 +8,7 @@
 // (core/error.h ExitCode). This is the only part of src/ that logs.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,46 @@ struct CheckOptions {
   std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
 };
+
+struct EditOptions {
+  std::string clip_path;         // BVH clip, "-" = standard input. Required.
+  std::string constraints_path;  // constraint JSON, "-" = standard input (not both). Required.
+  std::string output_path;       // -o: edited BVH, "-" = standard output. Required.
+  std::string report_path;       // --report: ".csv" gives CSV, anything else JSON; empty = none
+  std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
+  std::string limits_path;       // --limits FILE (data/joint_limits.json format); empty = built-in
+  std::optional<int> k;          // --k N: radius of constraints that do not set their own k
+  std::string swivel = "relative";  // --swivel relative|table
+  bool strict = false;  // --strict: an unmet constraint is an error and nothing is written
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+};
+
+struct SolveOptions {
+  std::string clip_path;                          // BVH clip. Required.
+  int frame = 0;                                  // --frame F, 0-based
+  std::string effector;                           // --effector left_hand|right_hand|root|...
+  std::optional<std::array<double, 3>> position;  // --position X Y Z (world, file units)
+  std::optional<std::array<double, 3>> offset;    // --offset X Y Z (added to the current position)
+  std::optional<std::array<double, 4>> quaternion;  // --quaternion W X Y Z (world orientation)
+  std::optional<std::array<double, 3>> euler_deg;   // --euler A B C with --order (default ZXY)
+  std::string order = "ZXY";
+  std::optional<std::array<double, 3>> elbow;  // --elbow X Y Z (world)
+  std::string swivel = "relative";
+  std::string roles_path;
+  std::string limits_path;
+  std::optional<skeleton::PositionMode> position_channels;
+};
+
+// `mwarp edit`: solves every constraint, warps the clip and writes the edited BVH (and the report)
+// atomically. kOk when every constraint is met, kUnreachable when the output was written but some
+// were not (with --strict: throws nothing is written, kUnreachable). Refuses (InputError) an output
+// path that names one of its inputs. Logs a one-line summary (info level).
+ExitCode RunEdit(const EditOptions& options);
+
+// `mwarp solve`: one constraint at one frame (k = 0), printed as JSON on standard output: the
+// report's constraint record and the new values of every channel that changed. kOk when met,
+// kUnreachable otherwise.
+ExitCode RunSolve(const SolveOptions& options);
 
 // `mwarp info`: joints and channels, role map, frame count and time, limb lengths, height, up axis
 // guess and the position-channel policy. kOk, or kRolesIncomplete (after printing everything)

@@ -222,7 +222,8 @@ class Validator {
       }
       out.elbow = Vector(c["elbow"], path + ".elbow");
     }
-    out.k = c.contains("k") ? NonNegativeInt(c["k"], path + ".k") : default_k;
+    out.k_given = c.contains("k");
+    out.k = out.k_given ? NonNegativeInt(c["k"], path + ".k") : default_k;
     return out;
   }
 

@@ -44,6 +44,7 @@ struct Constraint {
   std::optional<Quat> orientation;  // world_R_effector, unit
   std::optional<Vec3> elbow;        // world frame, file units; hands only
   int k = 20;                       // influence radius in frames, >= 0
+  bool k_given = false;             // the constraint itself set k (else k came from the default)
 };
 
 struct ConstraintSet {

@@ -351,6 +351,7 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
   // Turns the chest by world rotation q about its joint, within its limits. Returns false if
   // the chest had to be clamped.
   auto turn_chest = [&](const Mat3& q) {
+    if (goal.hold_chest) return false;  // another chain of this frame owns the chest
     Mat3 new_local = f.world_R_chest_parent.transpose() * q * cur.world_R[kChest];
     const bool clamped =
         ClampSwingTwist(chest_up_, chest_swing_max, chest_twist_min, chest_twist_max, &new_local);
@@ -395,7 +396,7 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
     }
     // (b) Chest: intersect the circle around the chest through the shoulder with the circle of
     // radius `target` around the goal, in the plane (chest, shoulder, goal).
-    if (out_of_range(reach)) {
+    if (out_of_range(reach) && !goal.hold_chest) {
       const Vec3 ch = cur.p_world[kChest];
       const Vec3 sv = cur.p_world[kShoulder] - ch;
       const double rho = sv.norm();
@@ -550,8 +551,10 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
   const bool wrist_clamped = std::find(out->clamped.begin(), out->clamped.end(),
                                        chain_roles_[kWrist]) != out->clamped.end();
   finish_errors(wrist_clamped ? std::optional<double>() : std::optional<double>(last_beta));
+  // Without an orientation goal, keeping the captured hand orientation is a preference, not a
+  // goal: a wrist held at its limit then is reported in `clamped` but does not make the goal unmet.
   const bool met = out->position_error <= kPositionTolerance * scale &&
-                   out->orientation_error_deg <= kOrientationToleranceDeg;
+                   (!goal.world_R_wrist || out->orientation_error_deg <= kOrientationToleranceDeg);
   if (unreachable) {
     out->status = ArmStatus::kUnreachable;
   } else if (!met) {

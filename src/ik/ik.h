@@ -128,15 +128,18 @@ struct ArmGoal {
   // the shoulder-wrist axis.
   std::optional<Vec3> p_world_elbow;
   SwivelMode swivel = SwivelMode::kRelative;
+  // Keep the chest as it is in the frame (no reach adjustment, no step-6 turn): set when another
+  // chain solved at the same frame has placed the chest and must stay met. Collar still adjusts.
+  bool hold_chest = false;
 };
 
 enum class ArmStatus {
   kReached,            // goal met, collar and chest as captured
   kReachedWithCollar,  // goal met after the collar adjustment
   kReachedWithChest,   // goal met after turning the chest (reach adjustment or step 6)
-  kLimited,            // in reach, but a joint held at a limit leaves a position/orientation error
-  kUnreachable,        // out of reach even with collar and chest (or chest limits): best effort
-  kDegenerate,         // the chain cannot be solved: zero-length upper or lower arm
+  kLimited,  // in reach, but a joint held at a limit leaves a position or (goal) orientation error
+  kUnreachable,  // out of reach even with collar and chest (or chest limits): best effort
+  kDegenerate,   // the chain cannot be solved: zero-length upper or lower arm
 };
 std::string_view StatusName(ArmStatus s);  // "reached", "reached_with_collar", ...
 

@@ -1,0 +1,329 @@
+#include "edit/edit.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/error.h"
+
+namespace mwarp::edit {
+
+namespace {
+
+using constraints::Constraint;
+using constraints::Effector;
+using roles::Role;
+
+bool IsHand(Effector e) { return e == Effector::kLeftHand || e == Effector::kRightHand; }
+
+Role EffectorRole(Effector e) {
+  switch (e) {
+    case Effector::kLeftHand:
+      return Role::kLeftWrist;
+    case Effector::kRightHand:
+      return Role::kRightWrist;
+    case Effector::kLeftFoot:
+      return Role::kLeftAnkle;
+    case Effector::kRightFoot:
+      return Role::kRightAnkle;
+    case Effector::kHead:
+      return Role::kHead;
+    case Effector::kRoot:
+      break;
+  }
+  return Role::kHips;
+}
+
+double AngleBetweenDeg(const Mat3& a, const Mat3& b) {
+  const Mat3 r = a.transpose() * b;
+  const double c = std::clamp((r.trace() - 1.0) / 2.0, -1.0, 1.0);
+  const Vec3 skew(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));
+  return std::atan2(skew.norm() / 2.0, c) * kRadToDeg;
+}
+
+// Per-frame state of one non-root constraint while its frame is solved.
+struct Solved {
+  const Constraint* constraint = nullptr;
+  Vec3 target = Vec3::Zero();
+  ik::ArmResult arm;
+  std::vector<int> joints;  // chain joints this constraint's solver may change
+  double chain_length = 0.0;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const bvh::Clip& clip, const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+           const constraints::ConstraintSet& set, const EditOptions& options)
+      : clip_(clip),
+        skeleton_(skeleton),
+        roles_(roles),
+        set_(set),
+        options_(options),
+        nc_(static_cast<std::size_t>(clip.num_channels)),
+        points_(nc_) {}
+
+  EditResult Run() {
+    result_.values = clip_.values;
+    result_.report.constraint_records.resize(set_.constraints.size());
+    WarpRoot();
+    SolveChains();
+    WarpChannels(/*root_only=*/false);
+    Measure();
+    return std::move(result_);
+  }
+
+ private:
+  std::span<double> Frame(std::vector<double>& v, int f) {
+    return {v.data() + static_cast<std::size_t>(f) * nc_, nc_};
+  }
+  std::span<const double> Original(int f) const { return clip_.Frame(f); }
+
+  const ik::ArmSolver& Arm(Effector e) {
+    const int side = e == Effector::kLeftHand ? 0 : 1;
+    if (!arms_[side]) {
+      arms_[side] = std::make_unique<ik::ArmSolver>(skeleton_, roles_,
+                                                    side == 0 ? ik::Side::kLeft : ik::Side::kRight,
+                                                    options_.limits, clip_.Frame(0));
+    }
+    return *arms_[side];
+  }
+
+  // 1. Root constraints: displacement points on the root's position channels, warped at once.
+  void WarpRoot() {
+    const skeleton::Joint& root = skeleton_.joint(0);
+    for (const Constraint& c : set_.constraints) {
+      if (c.effector != Effector::kRoot) continue;
+      const Vec3 p0 = skeleton_.LocalTranslation(0, Original(c.frame));
+      const Vec3 delta = c.is_offset ? c.target : Vec3(c.target - p0);
+      for (int a = 0; a < 3; ++a) {
+        const int ch = root.position_channel[static_cast<std::size_t>(a)];
+        if (ch >= 0) points_[static_cast<std::size_t>(ch)].push_back({c.frame, delta[a], c.k});
+      }
+      report::ConstraintRecord& r = Record(c);
+      r.target = p0 + delta;
+      r.joint = root.name;
+    }
+    WarpChannels(/*root_only=*/true);
+  }
+
+  report::ConstraintRecord& Record(const Constraint& c) {
+    report::ConstraintRecord& r =
+        result_.report.constraint_records[static_cast<std::size_t>(c.index)];
+    r.index = c.index;
+    r.frame = c.frame;
+    r.effector = std::string(constraints::EffectorName(c.effector));
+    return r;
+  }
+
+  // 2. Every other constraint, frame by frame, on the root-displaced motion.
+  void SolveChains() {
+    std::map<int, std::vector<const Constraint*>> by_frame;
+    for (const Constraint& c : set_.constraints) {
+      if (c.effector != Effector::kRoot) by_frame[c.frame].push_back(&c);
+    }
+    skeleton::Pose pose;
+    for (const auto& [m, list] : by_frame) {
+      // The root-displaced frame: the original with the root's channels as warped in step 1.
+      const std::span<double> warped = Frame(result_.values, m);
+      std::vector<double> frame(warped.begin(), warped.end());
+      skeleton::ComputePose(skeleton_, frame, &pose);
+      std::vector<Solved> solved;
+      for (const Constraint* c : list) {
+        Solved s;
+        s.constraint = c;
+        const int joint = roles_[EffectorRole(c->effector)];
+        const Vec3 p = pose.p_world[static_cast<std::size_t>(joint)];
+        s.target = c->is_offset ? Vec3(p + c->target) : c->target;
+        solved.push_back(std::move(s));
+      }
+      for (std::size_t i = 0; i < solved.size(); ++i) {
+        SolveOne(&solved[i], /*hold_shared=*/false, &frame);
+        // A later chain that moved a joint shared with earlier ones: solve those again with the
+        // shared joints held (issue 4/5: every goal of the frame holds together).
+        if (i > 0 && SharedJointMoved(solved, i)) {
+          for (std::size_t j = 0; j < i; ++j) SolveOne(&solved[j], /*hold_shared=*/true, &frame);
+        }
+      }
+      // Displacement points of every channel of every chain solved at m.
+      std::map<int, int> radius;  // channel -> largest k among the chains containing it
+      for (const Solved& s : solved) {
+        for (int j : s.joints) {
+          for (const auto& [axis, ch] : skeleton_.joint(j).rotation_channels) {
+            (void)axis;
+            int& k = radius[ch];
+            k = std::max(k, s.constraint->k);
+          }
+        }
+      }
+      const std::span<const double> original = Original(m);
+      for (const auto& [ch, k] : radius) {
+        const std::size_t c = static_cast<std::size_t>(ch);
+        points_[c].push_back({m, frame[c] - original[c], k});
+      }
+      for (const Solved& s : solved) RecordSolve(s);
+    }
+  }
+
+  bool SharedJointMoved(const std::vector<Solved>& solved, std::size_t i) const {
+    const Solved& later = solved[i];
+    if (!later.arm.chest_moved) return false;
+    const int chest = roles_[Role::kChest];
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::find(solved[j].joints.begin(), solved[j].joints.end(), chest) !=
+          solved[j].joints.end()) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void SolveOne(Solved* s, bool hold_shared, std::vector<double>* frame) {
+    const Constraint& c = *s->constraint;
+    if (!IsHand(c.effector)) {
+      throw InputError(set_.source, 0, 0,
+                       "constraints[" + std::to_string(c.index) + "].effector: '" +
+                           std::string(constraints::EffectorName(c.effector)) +
+                           "' is not supported by this version of mwarp (hands and root are)");
+    }
+    const ik::ArmSolver& solver = Arm(c.effector);
+    ik::ArmGoal goal;
+    goal.p_world_wrist = s->target;
+    goal.world_R_wrist = c.orientation;
+    goal.p_world_elbow = c.elbow;
+    goal.swivel = options_.swivel;
+    goal.hold_chest = hold_shared;
+    s->arm = solver.Solve(*frame, goal);
+    *frame = s->arm.frame;
+    s->joints.assign(solver.chain().begin(), solver.chain().end());
+    s->chain_length = s->arm.arm_length;
+  }
+
+  void RecordSolve(const Solved& s) {
+    report::ConstraintRecord& r = Record(*s.constraint);
+    r.target = s.target;
+    r.joint = skeleton_.joint(roles_[EffectorRole(s.constraint->effector)]).name;
+    r.status = std::string(ik::StatusName(s.arm.status));
+    r.adjustments.clear();
+    if (s.arm.collar_moved) r.adjustments.push_back("collar");
+    if (s.arm.chest_moved) r.adjustments.push_back("chest");
+    r.clamped.clear();
+    for (Role role : s.arm.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
+    r.phi_deg = s.arm.phi_deg;
+    r.beta_deg = s.arm.beta_deg;
+    chain_length_[static_cast<std::size_t>(s.constraint->index)] = s.chain_length;
+  }
+
+  // 3. Fits every channel's points and adds the displacement (root channels only in step 1).
+  void WarpChannels(bool root_only) {
+    const skeleton::Joint& root = skeleton_.joint(0);
+    std::vector<bool> is_root_channel(nc_, false);
+    for (int ch : root.position_channel) {
+      if (ch >= 0) is_root_channel[static_cast<std::size_t>(ch)] = true;
+    }
+    for (std::size_t c = 0; c < nc_; ++c) {
+      if (points_[c].empty() || is_root_channel[c] != root_only) continue;
+      const warp::ChannelDisplacement d =
+          warp::FitChannelDisplacement(points_[c], clip_.num_frames, options_.fit);
+      for (const warp::WindowGroup& g : d.groups) {
+        for (std::int64_t f = g.first; f <= g.last; ++f) {
+          const double delta = d.per_frame[static_cast<std::size_t>(f)];
+          // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
+          if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
+        }
+      }
+      report::Report& rep = result_.report;
+      rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
+      rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
+      rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
+    }
+  }
+
+  // 4. The report: FK of the edited values at every constrained frame, and per-frame changes.
+  void Measure() {
+    report::Report& rep = result_.report;
+    skeleton::Pose pose;
+    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
+    for (const Constraint& c : set_.constraints) {
+      report::ConstraintRecord& r = Record(c);
+      skeleton::ComputePose(skeleton_, Frame(result_.values, c.frame), &pose);
+      const int joint = c.effector == Effector::kRoot ? 0 : roles_[EffectorRole(c.effector)];
+      r.achieved = pose.p_world[static_cast<std::size_t>(joint)];
+      if (c.effector == Effector::kRoot) {
+        r.achieved = skeleton_.LocalTranslation(0, Frame(result_.values, c.frame));
+      }
+      r.error = (r.achieved - r.target).norm();
+      bool met = true;
+      if (c.orientation) {
+        r.orientation_error_deg = AngleBetweenDeg(
+            c.orientation->toRotationMatrix(), pose.world_R_joint[static_cast<std::size_t>(joint)]);
+        met = *r.orientation_error_deg <= kOrientationToleranceDeg;
+      }
+      double scale = chain_length_.count(c.index) ? chain_length_[c.index] : body.height;
+      if (scale <= 0.0) scale = 1.0;
+      met = met && r.error <= kPositionTolerance * scale;
+      if (c.effector == Effector::kRoot) r.status = met ? "reached" : "unreachable";
+      if (met) {
+        ++rep.met;
+      } else {
+        ++rep.unreachable;
+        result_.all_met = false;
+      }
+      rep.worst_error = std::max(rep.worst_error, r.error);
+    }
+    std::vector<bool> rotation(nc_, false);
+    for (const skeleton::Joint& j : skeleton_.joints()) {
+      for (const auto& [axis, ch] : j.rotation_channels) {
+        (void)axis;
+        rotation[static_cast<std::size_t>(ch)] = true;
+      }
+    }
+    rep.frame_records.resize(static_cast<std::size_t>(clip_.num_frames));
+    for (int f = 0; f < clip_.num_frames; ++f) {
+      report::FrameRecord& fr = rep.frame_records[static_cast<std::size_t>(f)];
+      fr.frame = f;
+      const std::span<const double> before = Original(f);
+      const std::span<double> after = Frame(result_.values, f);
+      for (std::size_t c = 0; c < nc_; ++c) {
+        if (std::bit_cast<std::uint64_t>(before[c]) == std::bit_cast<std::uint64_t>(after[c])) {
+          continue;
+        }
+        ++fr.channels_changed;
+        if (rotation[c]) {
+          fr.max_angle_change_deg =
+              std::max(fr.max_angle_change_deg, std::abs(after[c] - before[c]));
+        }
+      }
+      fr.changed = fr.channels_changed > 0;
+      if (fr.changed) {
+        ++rep.frames_changed;
+        fr.root_displacement =
+            skeleton_.LocalTranslation(0, after) - skeleton_.LocalTranslation(0, before);
+      }
+    }
+  }
+
+  const bvh::Clip& clip_;
+  const skeleton::Skeleton& skeleton_;
+  const roles::RoleMap& roles_;
+  const constraints::ConstraintSet& set_;
+  const EditOptions& options_;
+  std::size_t nc_;
+  std::vector<std::vector<warp::WindowedPoint>> points_;  // per channel
+  std::unique_ptr<ik::ArmSolver> arms_[2];
+  std::map<int, double> chain_length_;  // constraint index -> chain length at its frame
+  EditResult result_;
+};
+
+}  // namespace
+
+EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
+                const roles::RoleMap& roles, const constraints::ConstraintSet& set,
+                const EditOptions& options) {
+  return Pipeline(clip, skeleton, roles, set, options).Run();
+}
+
+}  // namespace mwarp::edit
