@@ -44,9 +44,7 @@ function(mwarp_module name)
 endfunction()
 
 add_subdirectory(src)
-if(TARGET mwarp_cli)  # TEMPORARY while modules land
-  add_subdirectory(apps/mwarp)
-endif()
+add_subdirectory(apps/mwarp)
 
 if(MWARP_BUILD_TESTS)
   enable_testing()
@@ -58,6 +56,4 @@ endif()
 # The generator of data/walk.bvh (the project's own example clip); a test checks the file is its output.
 add_executable(mwarp_make_walk scripts/make_walk.cc)
 target_link_libraries(mwarp_make_walk PRIVATE mwarp::core mwarp_warnings)
-if(TARGET mwarp)
-  install(TARGETS mwarp RUNTIME DESTINATION bin)
-endif()
+install(TARGETS mwarp RUNTIME DESTINATION bin)
