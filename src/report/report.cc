@@ -22,6 +22,13 @@ std::string Num(double v) {
   return std::string(buf, res.ptr);
 }
 
+// Like Num, with ".0" on integral values, as nlohmann::json writes doubles.
+std::string JsonNum(double v) {
+  std::string s = Num(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
 std::string Join(const std::vector<std::string>& items) {
   std::string s;
   for (const std::string& item : items) {
@@ -70,16 +77,23 @@ std::string ToJson(const Report& r) {
   nlohmann::ordered_json constraints = nlohmann::ordered_json::array();
   for (const ConstraintRecord& c : r.constraint_records) constraints.push_back(ConstraintToJson(c));
   j["constraints"] = std::move(constraints);
-  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
-  for (const FrameRecord& f : r.frame_records) {
-    frames.push_back({{"frame", f.frame},
-                      {"changed", f.changed},
-                      {"channels_changed", f.channels_changed},
-                      {"max_angle_change_deg", f.max_angle_change_deg},
-                      {"root_displacement", Vec(f.root_displacement)}});
+  // The frames, one compact object per line: written directly, since a JSON tree of thousands of
+  // small objects costs more than the whole edit (bench/edit). Numbers as in nlohmann's output.
+  std::string s = j.dump(2);
+  s.pop_back();  // the closing brace
+  s += ",\n  \"frames\": [";
+  for (std::size_t i = 0; i < r.frame_records.size(); ++i) {
+    const FrameRecord& f = r.frame_records[i];
+    s += i ? ",\n    " : "\n    ";
+    s += "{\"frame\": " + std::to_string(f.frame) +
+         ", \"changed\": " + (f.changed ? "true" : "false") +
+         ", \"channels_changed\": " + std::to_string(f.channels_changed) +
+         ", \"max_angle_change_deg\": " + JsonNum(f.max_angle_change_deg) +
+         ", \"root_displacement\": [" + JsonNum(f.root_displacement.x()) + ", " +
+         JsonNum(f.root_displacement.y()) + ", " + JsonNum(f.root_displacement.z()) + "]}";
   }
-  j["frames"] = std::move(frames);
-  return j.dump(2) + "\n";
+  s += r.frame_records.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return s;
 }
 
 std::string ToCsv(const Report& r) {
