@@ -30,7 +30,8 @@ constexpr const char* kExitCodes =
     "  1  internal error (a bug in mwarp)\n"
     "  2  bad command line\n"
     "  3  bad input: a clip, constraint, roles or limits file is malformed or inconsistent\n"
-    "  4  output written, but some constraints could not be met\n"
+    "  4  some constraints could not be met: output written anyway (with --strict: nothing "
+    "written)\n"
     "  5  a file could not be read or written (nothing was written)\n"
     "  6  mwarp info: some of the 18 roles could not be mapped\n";
 

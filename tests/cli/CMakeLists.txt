@@ -30,7 +30,7 @@ endfunction()
 
 # --- help and command line ---
 mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
-  STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  output written, but some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
+  STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate)
