@@ -38,6 +38,17 @@ std::string Join(const std::vector<std::string>& items) {
   return s;
 }
 
+// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
+std::string Field(const std::string& v) {
+  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + '"';
+}
+
 std::string OptionalNum(const std::optional<double>& v) { return v ? Num(*v) : ""; }
 
 }  // namespace
@@ -102,11 +113,11 @@ std::string ToCsv(const Report& r) {
       "achieved_z,error,orientation_error_deg,status,adjustments,clamped,phi_deg,beta_deg\n";
   for (const ConstraintRecord& c : r.constraint_records) {
     s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + c.effector + ',' +
-         c.joint + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' + Num(c.target.z()) +
-         ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' + Num(c.achieved.z()) + ',' +
-         Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) + ',' + c.status + ',' +
-         Join(c.adjustments) + ',' + Join(c.clamped) + ',' + OptionalNum(c.phi_deg) + ',' +
-         OptionalNum(c.beta_deg) + '\n';
+         Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
+         Num(c.target.z()) + ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' +
+         Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +
+         ',' + c.status + ',' + Join(c.adjustments) + ',' + Field(Join(c.clamped)) + ',' +
+         OptionalNum(c.phi_deg) + ',' + OptionalNum(c.beta_deg) + '\n';
   }
   s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n";
   for (const FrameRecord& f : r.frame_records) {

@@ -18,3 +18,13 @@ foreach(example ${example_files})
                    -DGOLDEN=tests/golden/walk_${name} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/golden/${name}
                    -DEXPECT_RC=0 -P ${CMAKE_CURRENT_SOURCE_DIR}/golden.cmake)
 endforeach()
+
+# mwarp edit as a pipeline stage (edit_cli.cmake has one scenario per case).
+foreach(case stdin_to_stdout constraints_from_stdin unreachable_is_written_with_exit_4
+             strict_writes_nothing csv_report failed_run_keeps_previous_output
+             output_into_missing_folder refuses_to_overwrite_input)
+  add_test(NAME edit_cli.${case}
+           COMMAND ${CMAKE_COMMAND} -DMWARP=$<TARGET_FILE:mwarp> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/edit_cli/${case}/work -DCASE=${case}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/edit_cli.cmake)
+endforeach()

@@ -1,0 +1,89 @@
+// report: the JSON form parses back to the same numbers, the CSV form has both tables and quotes
+// fields that need it.
+#include "report/report.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <nlohmann/json.hpp>
+
+namespace mwarp::report {
+namespace {
+
+Report Sample() {
+  Report r;
+  r.clip = "in.bvh";
+  r.constraints = "c.json";
+  ConstraintRecord c;
+  c.index = 0;
+  c.frame = 7;
+  c.effector = "right_hand";
+  c.joint = "Right,Hand";  // BVH joint names may hold any character but white space
+  c.target = Vec3(1.0, 0.1, -2.5);
+  c.achieved = Vec3(1.0, 0.1 + 1e-17, -2.5);
+  c.error = 1e-17;
+  c.status = "reached_with_collar";
+  c.adjustments = {"collar"};
+  c.clamped = {"Right,Hand", "RightArm"};
+  c.phi_deg = 42.0;
+  r.constraint_records.push_back(c);
+  for (int f = 0; f < 3; ++f) {
+    FrameRecord fr;
+    fr.frame = f;
+    fr.changed = f == 1;
+    fr.channels_changed = f == 1 ? 3 : 0;
+    fr.max_angle_change_deg = f == 1 ? 0.1 + 0.2 : 0.0;
+    fr.root_displacement = Vec3(0, f == 1 ? -0.0 : 0.0, 1e-300);
+    r.frame_records.push_back(fr);
+  }
+  r.met = 1;
+  r.frames_changed = 1;
+  return r;
+}
+
+TEST(Report, JsonRoundTripsEveryNumberExactly) {
+  const Report r = Sample();
+  const nlohmann::json j = nlohmann::json::parse(ToJson(r));
+  EXPECT_EQ(j["summary"]["met"], 1);
+  EXPECT_EQ(j["constraints"][0]["joint"], "Right,Hand");
+  EXPECT_EQ(j["constraints"][0]["achieved"][1].get<double>(), 0.1 + 1e-17);
+  EXPECT_TRUE(j["constraints"][0]["beta_deg"].is_null());
+  EXPECT_EQ(j["constraints"][0]["phi_deg"].get<double>(), 42.0);
+  ASSERT_EQ(j["frames"].size(), 3u);
+  EXPECT_EQ(j["frames"][1]["max_angle_change_deg"].get<double>(), 0.1 + 0.2);  // shortest form
+  EXPECT_EQ(j["frames"][2]["root_displacement"][2].get<double>(), 1e-300);
+  EXPECT_EQ(j["frames"][1]["changed"], true);
+  // The compact frame lines are valid JSON numbers: integral doubles keep their ".0".
+  EXPECT_NE(ToJson(r).find("\"max_angle_change_deg\": 0.0,"), std::string::npos);
+}
+
+TEST(Report, JsonWithoutFramesIsValid) {
+  Report r;
+  const nlohmann::json j = nlohmann::json::parse(ToJson(r));
+  EXPECT_TRUE(j["frames"].is_array());
+  EXPECT_TRUE(j["frames"].empty());
+}
+
+TEST(Report, CsvHasBothTablesAndQuotes) {
+  const std::string csv = ToCsv(Sample());
+  const std::size_t blank = csv.find("\n\n");
+  ASSERT_NE(blank, std::string::npos);
+  const std::string constraints = csv.substr(0, blank + 1);
+  const std::string frames = csv.substr(blank + 2);
+  EXPECT_EQ(constraints.substr(0, constraints.find('\n')),
+            "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
+            "achieved_z,error,orientation_error_deg,status,adjustments,clamped,phi_deg,beta_deg");
+  EXPECT_NE(constraints.find("\n0,7,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"), std::string::npos)
+      << constraints;
+  EXPECT_NE(constraints.find(",reached_with_collar,collar,\"Right,Hand;RightArm\",42,\n"),
+            std::string::npos)
+      << constraints;
+  EXPECT_EQ(frames,
+            "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n"
+            "0,0,0,0,0,0,1e-300\n"
+            "1,1,3,0.30000000000000004,0,-0,1e-300\n"
+            "2,0,0,0,0,0,1e-300\n");
+}
+
+}  // namespace
+}  // namespace mwarp::report
