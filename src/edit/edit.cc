@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 
 #include "core/error.h"
@@ -45,12 +47,19 @@ double AngleBetweenDeg(const Mat3& a, const Mat3& b) {
   return std::atan2(skew.norm() / 2.0, c) * kRadToDeg;
 }
 
-// Per-frame state of one non-root constraint while its frame is solved.
+bool IsFoot(Effector e) { return e == Effector::kLeftFoot || e == Effector::kRightFoot; }
+
+// Per-frame state of one non-root constraint while its frame is solved: the generic chain result
+// (whichever solver ran), enough for the displacement points and the report.
 struct Solved {
   const Constraint* constraint = nullptr;
   Vec3 target = Vec3::Zero();
-  ik::ArmResult arm;
-  std::vector<int> joints;  // chain joints this constraint's solver may change
+  std::string status;                       // StatusName of the solver's status
+  std::vector<Role> clamped;                // joints held at a limit
+  std::vector<std::string> adjustments;     // "collar", "chest", "root"
+  std::optional<double> phi_deg, beta_deg;  // hands only
+  bool chest_moved = false;                 // the solve changed the chest's channels
+  std::vector<int> joints;                  // chain joints this constraint's solver may change
   double chain_length = 0.0;
 };
 
@@ -72,6 +81,7 @@ class Pipeline {
     WarpRoot();
     SolveChains();
     WarpChannels(/*root_only=*/false);
+    WarpAdjustments();
     Measure();
     return std::move(result_);
   }
@@ -119,6 +129,23 @@ class Pipeline {
     return r;
   }
 
+  const ik::LegSolver& Leg(Effector e) {
+    const int side = e == Effector::kLeftFoot ? 0 : 1;
+    if (!legs_[side]) {
+      legs_[side] = std::make_unique<ik::LegSolver>(skeleton_, roles_,
+                                                    side == 0 ? ik::Side::kLeft : ik::Side::kRight,
+                                                    options_.limits, clip_.Frame(0));
+    }
+    return *legs_[side];
+  }
+
+  const ik::HeadSolver& Head() {
+    if (!head_) {
+      head_ = std::make_unique<ik::HeadSolver>(skeleton_, roles_, options_.limits, clip_.Frame(0));
+    }
+    return *head_;
+  }
+
   // 2. Every other constraint, frame by frame, on the root-displaced motion.
   void SolveChains() {
     std::map<int, std::vector<const Constraint*>> by_frame;
@@ -126,26 +153,40 @@ class Pipeline {
       if (c.effector != Effector::kRoot) by_frame[c.frame].push_back(&c);
     }
     skeleton::Pose pose;
+    std::map<int, int> frame_radius;  // constrained frame -> largest k there (root frames too)
+    for (const Constraint& c : set_.constraints) {
+      int& k = frame_radius[c.frame];
+      k = std::max(k, c.k);
+    }
     for (const auto& [m, list] : by_frame) {
       // The root-displaced frame: the original with the root's channels as warped in step 1.
       const std::span<double> warped = Frame(result_.values, m);
       std::vector<double> frame(warped.begin(), warped.end());
       skeleton::ComputePose(skeleton_, frame, &pose);
       std::vector<Solved> solved;
+      bool has_head = false;
       for (const Constraint* c : list) {
         Solved s;
         s.constraint = c;
         const int joint = roles_[EffectorRole(c->effector)];
         const Vec3 p = pose.p_world[static_cast<std::size_t>(joint)];
         s.target = c->is_offset ? Vec3(p + c->target) : c->target;
+        has_head = has_head || c->effector == Effector::kHead;
         solved.push_back(std::move(s));
       }
+      const bool root_adjusted = AdjustRoot(m, solved, &frame);
       for (std::size_t i = 0; i < solved.size(); ++i) {
-        SolveOne(&solved[i], /*hold_shared=*/false, &frame);
+        // With a head goal at this frame the head chain owns the chest (its 3-DOF root); hands
+        // keep the chest as the head leaves it and adjust with the collar only.
+        SolveOne(&solved[i], /*hold_shared=*/has_head, &frame);
         // A later chain that moved a joint shared with earlier ones: solve those again with the
         // shared joints held (issue 4/5: every goal of the frame holds together).
         if (i > 0 && SharedJointMoved(solved, i)) {
-          for (std::size_t j = 0; j < i; ++j) SolveOne(&solved[j], /*hold_shared=*/true, &frame);
+          for (std::size_t j = 0; j < i; ++j) {
+            if (IsHand(solved[j].constraint->effector)) {
+              SolveOne(&solved[j], /*hold_shared=*/true, &frame);
+            }
+          }
         }
       }
       // Displacement points of every channel of every chain solved at m.
@@ -164,13 +205,80 @@ class Pipeline {
         const std::size_t c = static_cast<std::size_t>(ch);
         points_[c].push_back({m, frame[c] - original[c], k});
       }
-      for (const Solved& s : solved) RecordSolve(s);
+      if (root_adjusted) {
+        // The hips' channels relative to the root-displaced values, fitted in a pass of their own
+        // (step 1's root warp is already in result_.values).
+        int k = 0;
+        for (const Solved& s : solved) k = std::max(k, s.constraint->k);
+        for (int ch : HipsChannels()) {
+          const std::size_t c = static_cast<std::size_t>(ch);
+          adjust_points_[ch].push_back({m, frame[c] - warped[c], k});
+        }
+        adjusted_frames_.insert(m);
+      }
+      for (Solved& s : solved) {
+        if (root_adjusted && IsFoot(s.constraint->effector)) s.adjustments.push_back("root");
+        RecordSolve(s);
+      }
     }
+    // Every other constrained frame keeps the hips as they are there (zero points), so a root
+    // adjustment at one frame does not move the goals of its neighbours.
+    if (!adjust_points_.empty()) {
+      for (const auto& [m, k] : frame_radius) {
+        if (adjusted_frames_.count(m)) continue;
+        for (auto& [ch, pts] : adjust_points_) pts.push_back({m, 0.0, k});
+      }
+    }
+  }
+
+  int HipsJoint() const {
+    const int hips = roles_[Role::kHips];
+    return hips >= 0 ? hips : 0;
+  }
+
+  std::vector<int> HipsChannels() const {
+    const skeleton::Joint& j = skeleton_.joint(HipsJoint());
+    std::vector<int> out;
+    for (int ch : j.position_channel) {
+      if (ch >= 0) out.push_back(ch);
+    }
+    for (const auto& [axis, ch] : j.rotation_channels) {
+      (void)axis;
+      out.push_back(ch);
+    }
+    return out;
+  }
+
+  // Root (hips) adjustment: when a foot goal of this frame is out of its leg's reach, the least
+  // move of the hips that brings every foot goal of the frame into reach (ik::SolveRootAdjustment),
+  // written into `frame` before any chain is solved. Returns true if the hips moved.
+  bool AdjustRoot(int m, const std::vector<Solved>& solved, std::vector<double>* frame) {
+    (void)m;
+    std::vector<ik::LegReach> reach;
+    ik::LegFrame lf;
+    for (const Solved& s : solved) {
+      if (!IsFoot(s.constraint->effector)) continue;
+      const ik::LegSolver& leg = Leg(s.constraint->effector);
+      leg.Prepare(*frame, &lf);
+      ik::LegReach r;
+      leg.Reach(lf, &r.p_world_hip, &r.d_min, &r.d_max);
+      r.p_world_goal = s.target;
+      reach.push_back(r);
+    }
+    if (reach.empty()) return false;
+    skeleton::Pose pose;
+    skeleton::ComputePose(skeleton_, *frame, &pose);
+    const int hips = HipsJoint();
+    const ik::RootAdjustment adj =
+        ik::SolveRootAdjustment(reach, pose.p_world[static_cast<std::size_t>(hips)]);
+    if (!adj.needed) return false;
+    const std::vector<double> reference = *frame;
+    return ik::ApplyRootAdjustment(skeleton_, hips, adj, reference, *frame);
   }
 
   bool SharedJointMoved(const std::vector<Solved>& solved, std::size_t i) const {
     const Solved& later = solved[i];
-    if (!later.arm.chest_moved) return false;
+    if (!later.chest_moved) return false;
     const int chest = roles_[Role::kChest];
     for (std::size_t j = 0; j < i; ++j) {
       if (std::find(solved[j].joints.begin(), solved[j].joints.end(), chest) !=
@@ -183,38 +291,87 @@ class Pipeline {
 
   void SolveOne(Solved* s, bool hold_shared, std::vector<double>* frame) {
     const Constraint& c = *s->constraint;
-    if (!IsHand(c.effector)) {
-      throw InputError(set_.source, 0, 0,
-                       "constraints[" + std::to_string(c.index) + "].effector: '" +
-                           std::string(constraints::EffectorName(c.effector)) +
-                           "' is not supported by this version of mwarp (hands and root are)");
+    s->adjustments.clear();
+    s->phi_deg.reset();
+    s->beta_deg.reset();
+    if (IsHand(c.effector)) {
+      const ik::ArmSolver& solver = Arm(c.effector);
+      ik::ArmGoal goal;
+      goal.p_world_wrist = s->target;
+      goal.world_R_wrist = c.orientation;
+      goal.p_world_elbow = c.elbow;
+      goal.swivel = options_.swivel;
+      goal.hold_chest = hold_shared;
+      ik::ArmResult r = solver.Solve(*frame, goal);
+      *frame = std::move(r.frame);
+      s->status = std::string(ik::StatusName(r.status));
+      s->clamped = r.clamped;
+      if (r.collar_moved) s->adjustments.push_back("collar");
+      if (r.chest_moved) s->adjustments.push_back("chest");
+      s->phi_deg = r.phi_deg;
+      s->beta_deg = r.beta_deg;
+      s->chest_moved = r.chest_moved;
+      s->joints.assign(solver.chain().begin(), solver.chain().end());
+      s->chain_length = r.arm_length;
+    } else if (IsFoot(c.effector)) {
+      const ik::LegSolver& solver = Leg(c.effector);
+      ik::LegGoal goal;
+      goal.p_world_ankle = s->target;
+      goal.world_R_ankle = c.orientation;
+      ik::LegResult r = solver.Solve(*frame, goal);
+      *frame = std::move(r.frame);
+      s->status = std::string(ik::StatusName(r.status));
+      s->clamped = r.clamped;
+      s->chest_moved = false;
+      s->joints.assign(solver.chain().begin(), solver.chain().end());
+      s->chain_length = r.leg_length;
+    } else if (c.effector == Effector::kHead) {
+      const ik::HeadSolver& solver = Head();
+      ik::HeadGoal goal;
+      goal.p_world_head = s->target;
+      goal.world_R_head = c.orientation;
+      ik::HeadResult r = solver.Solve(*frame, goal);
+      *frame = std::move(r.frame);
+      s->status = std::string(ik::StatusName(r.status));
+      s->clamped = r.clamped;
+      s->chest_moved = r.chest_moved;
+      s->joints.assign(solver.chain().begin(), solver.chain().end());
+      s->chain_length = r.chain_length;
+    } else {
+      MWARP_ASSERT(false, "root constraints are not solved per chain");
     }
-    const ik::ArmSolver& solver = Arm(c.effector);
-    ik::ArmGoal goal;
-    goal.p_world_wrist = s->target;
-    goal.world_R_wrist = c.orientation;
-    goal.p_world_elbow = c.elbow;
-    goal.swivel = options_.swivel;
-    goal.hold_chest = hold_shared;
-    s->arm = solver.Solve(*frame, goal);
-    *frame = s->arm.frame;
-    s->joints.assign(solver.chain().begin(), solver.chain().end());
-    s->chain_length = s->arm.arm_length;
   }
 
   void RecordSolve(const Solved& s) {
     report::ConstraintRecord& r = Record(*s.constraint);
     r.target = s.target;
     r.joint = skeleton_.joint(roles_[EffectorRole(s.constraint->effector)]).name;
-    r.status = std::string(ik::StatusName(s.arm.status));
-    r.adjustments.clear();
-    if (s.arm.collar_moved) r.adjustments.push_back("collar");
-    if (s.arm.chest_moved) r.adjustments.push_back("chest");
+    r.status = s.status;
+    r.adjustments = s.adjustments;
     r.clamped.clear();
-    for (Role role : s.arm.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
-    r.phi_deg = s.arm.phi_deg;
-    r.beta_deg = s.arm.beta_deg;
+    for (Role role : s.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
+    r.phi_deg = s.phi_deg;
+    r.beta_deg = s.beta_deg;
     chain_length_[static_cast<std::size_t>(s.constraint->index)] = s.chain_length;
+  }
+
+  // 2b. The root-adjustment points: fitted per hips channel and added to the edited values.
+  void WarpAdjustments() {
+    for (const auto& [ch, pts] : adjust_points_) {
+      const std::size_t c = static_cast<std::size_t>(ch);
+      const warp::ChannelDisplacement d =
+          warp::FitChannelDisplacement(pts, clip_.num_frames, options_.fit);
+      for (const warp::WindowGroup& g : d.groups) {
+        for (std::int64_t f = g.first; f <= g.last; ++f) {
+          const double delta = d.per_frame[static_cast<std::size_t>(f)];
+          if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
+        }
+      }
+      report::Report& rep = result_.report;
+      rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
+      rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
+      rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
+    }
   }
 
   // 3. Fits every channel's points and adds the displacement (root channels only in step 1).
@@ -314,15 +471,51 @@ class Pipeline {
   std::size_t nc_;
   std::vector<std::vector<warp::WindowedPoint>> points_;  // per channel
   std::unique_ptr<ik::ArmSolver> arms_[2];
+  std::unique_ptr<ik::LegSolver> legs_[2];
+  std::unique_ptr<ik::HeadSolver> head_;
+  std::map<int, std::vector<warp::WindowedPoint>> adjust_points_;  // hips channel -> points
+  std::set<int> adjusted_frames_;                                  // frames whose root moved
   std::map<int, double> chain_length_;  // constraint index -> chain length at its frame
   EditResult result_;
 };
 
 }  // namespace
 
+namespace {
+
+// The solvers square lengths: a pose whose joints lie beyond 1e12 file units would overflow to
+// Inf or NaN (a clip with 1e308 in an OFFSET or a position channel), so such a clip is refused
+// before solving (a root move only adds, which rounds but cannot overflow). Constraint coordinates
+// are bounded by 1e12 as well (constraints::Parse), so every solved pose stays within a few 1e12
+// and its squares within the range of a double.
+void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
+                     const constraints::ConstraintSet& set) {
+  constexpr double kMaxMagnitude = 1e12;
+  skeleton::Pose pose;
+  std::set<int> frames;
+  for (const constraints::Constraint& c : set.constraints) {
+    if (c.effector != constraints::Effector::kRoot) frames.insert(c.frame);  // solved frames
+  }
+  for (int m : frames) {
+    skeleton::ComputePose(skeleton, clip.Frame(m), &pose);
+    for (std::size_t j = 0; j < pose.p_world.size(); ++j) {
+      if (!(pose.p_world[j].cwiseAbs().maxCoeff() <= kMaxMagnitude)) {
+        throw InputError(clip.source, 0, 0,
+                         "frame " + std::to_string(m) + ": joint '" +
+                             skeleton.joint(static_cast<int>(j)).name +
+                             "' lies farther than 1e12 units from the origin; mwarp cannot "
+                             "solve a pose this large");
+      }
+    }
+  }
+}
+
+}  // namespace
+
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
+  CheckMagnitudes(clip, skeleton, set);
   return Pipeline(clip, skeleton, roles, set, options).Run();
 }
 

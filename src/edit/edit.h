@@ -12,6 +12,13 @@
 //     moved body"). Chains at one frame are solved in file order; when a later chain moved a joint
 //     an earlier chain shares (the chest, for two hands), the earlier chains are solved again with
 //     that joint held, so every goal of the frame holds together.
+//  2b. (issue 5) Before the chains of frame m: if a foot goal there is out of its leg's reach, the
+//     hips (role hips) move by the least translation (and turn, where translation is not enough)
+//     that brings every foot goal of m into reach (ik::SolveRootAdjustment); all chains of m are
+//     then solved on the moved body, and the foot records list "root" in adjustments. The hips'
+//     position and rotation channels get points (m, new - root-displaced value), fitted in a pass
+//     of their own, with zero points at every other constrained frame so neighbours keep theirs.
+//     With a head goal at m the head chain owns the chest: hands at m are solved with it held.
 //  3. Each channel of every chain solved at m gets the point (m, new - original), in degrees
 //     (SetLocalRotation keeps new values on the original's Euler branch and 360-degree wrap, so no
 //     false 360-degree jump), with the constraint's radius k; a channel two chains share at m gets
@@ -54,7 +61,7 @@ struct EditResult {
 
 // Runs the pipeline. `roles` must map every role the constraints need (CheckAgainstClip);
 // throws InputError for a chain the skeleton cannot be solved on (e.g. a joint without three
-// rotation channels) or an effector no solver exists for yet.
+// rotation channels).
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options);

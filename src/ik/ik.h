@@ -102,9 +102,34 @@ struct JointLimits {
   // Wrist: angle between the hand's long axis and the forearm (elbow -> wrist), radians.
   double wrist_swing_max = 75.0 * kDegToRad;
 
+  // Leg and head chains (issue 5). The pelvis frame is the hips joint's anatomical frame,
+  // measured like the chest's from the rest pose: up = hips -> chest, right = left hip -> right
+  // hip made perpendicular to up, forward = up x right; directions in right-leg coordinates
+  // (x lateral, negated for the left leg; y up; z forward).
+  // Hip: direction hip -> knee (the femur) in the pelvis frame within `hip.swing_max` of
+  // `hip.axis`; twist = rotation of the hip joint relative to the hips joint (both frames
+  // coincide at rest) about the femur's rest direction, in [hip_twist_min, hip_twist_max].
+  ConeLimit hip{Vec3(0, -1, 1).normalized(), 80.0 * kDegToRad};
+  double hip_twist_min = -45.0 * kDegToRad;
+  double hip_twist_max = 45.0 * kDegToRad;
+  // Knee interior angle between thigh and shank, radians: 180 deg = straight.
+  double knee_interior_min = 45.0 * kDegToRad;
+  // Ankle: angle between the foot's long axis (ankle -> toe, or the ankle's End Site) and the
+  // shank (knee -> ankle), radians, in [ankle_min, ankle_max]; about 100 deg standing.
+  double ankle_min = 60.0 * kDegToRad;
+  double ankle_max = 160.0 * kDegToRad;
+  // Neck interior angle between chest -> neck and neck -> head reversed (180 deg = straight).
+  double neck_interior_min = 135.0 * kDegToRad;
+  // Head orientation relative to the chest (both frames coincide at rest): swing of the chest's
+  // up axis, and twist about it. Radians.
+  double head_swing_max = 60.0 * kDegToRad;
+  double head_twist_min = -80.0 * kDegToRad;
+  double head_twist_max = 80.0 * kDegToRad;
+
   // Empty string when valid, else the first broken rule: 1. all numbers finite; 2. swing maxima
   // in [0, 180] deg; 3. twist_min <= 0 <= twist_max, both within [-180, 180] deg; 4. cone axes
-  // non-zero; 5. elbow_interior_min in [0, 180) deg.
+  // non-zero; 5. elbow_interior_min in [0, 180) deg; 6. knee and neck interior minima in
+  // [0, 180) deg; 7. 0 <= ankle_min <= ankle_max <= 180 deg.
   std::string Validate() const;
 };
 
@@ -225,6 +250,205 @@ class ArmSolver {
   Vec3 hand_axis_, hand_side_;
   Vec3 collar_axis_c_, shoulder_axis_c_;  // limit cone axes in the chest frame, this side
 };
+
+// ---------------------------------------------------------------------------------------------
+// Leg (hip 3, knee 1, ankle 3) and head (chest 3, neck 1, head 3) chains, issue 5. Both are the
+// two-bone core (two_bone.h) with the conventions of the arm above: world-space geometry on the
+// frame's pose, the hinge bend applied on top of the captured middle rotation, nearest-branch
+// Euler write-back, limits widened to include the captured value, untouched channels bit for bit.
+//
+// Leg steps: (1) R = |goal - hip|; outside [d_min, LL + LU] (d_min from the knee limit) the leg
+// cannot reach: the caller may move the root (SolveRootAdjustment below) and solve again; the
+// solver itself points the leg at the goal (`unreachable`). (2) Knee bend from the law of
+// cosines. (3) Knee swivel as captured: the pole is the captured knee's direction from the
+// hip -> ankle axis (the pelvis forward axis for a straight captured leg), so the knee keeps
+// pointing where it pointed. (4) Hip: the rotation putting knee and ankle in place. (5) Ankle:
+// the foot's world orientation is the goal's, else the captured one (a planted foot stays flat).
+//
+// Head steps, after the paper's section 4.8: the head's end E (End Site or first child of the
+// head joint), head H, neck N and chest C lie in one plane. H is the goal; E follows from H and
+// the wanted head orientation (goal, else captured world orientation: the gaze survives the
+// move); N is on the circle of the known lengths |CN|, |NH| at the place in the plane (E, H, C),
+// on the same side as captured. Generalisation: a captured neck slightly off that plane keeps its
+// captured angle from the plane (the paper's plane is the case angle = 0), so solving the
+// captured goal changes nothing. The chest turns to carry the neck there, the neck bends about
+// its hinge, the head turns for the orientation.
+// ---------------------------------------------------------------------------------------------
+
+enum class ChainStatus {
+  kReached,      // goal met
+  kLimited,      // in reach, but a joint held at a limit leaves a position/orientation error
+  kUnreachable,  // goal outside the chain's reach: best effort (chain pointed at the goal)
+  kDegenerate,   // zero-length bone: the chain cannot be solved
+};
+std::string_view StatusName(ChainStatus s);  // "reached", "limited", "unreachable", "degenerate"
+
+struct LegGoal {
+  // Ankle target. World frame, file units. No default.
+  Vec3 p_world_ankle = Vec3::Zero();
+  // Foot (ankle joint) world orientation world_R_ankle, unit quaternion. nullopt: captured.
+  std::optional<Quat> world_R_ankle;
+};
+
+// Goal met: position error <= 1e-6 * (LU + LL), orientation error <= 1e-4 degrees.
+struct LegResult {
+  ChainStatus status = ChainStatus::kDegenerate;
+  Vec3 p_world_ankle = Vec3::Zero();   // achieved ankle, world, file units
+  double position_error = 0.0;         // file units
+  double orientation_error_deg = 0.0;  // achieved vs wanted foot orientation, degrees
+  std::vector<roles::Role> clamped;    // joints held at a limit, role order, no repeats
+  double leg_length = 0.0;             // LU + LL, file units
+  double knee_interior_deg = 0.0;      // achieved knee interior angle, degrees (180 straight)
+  // The whole frame with the new channel values (Clip layout); only hip, knee and ankle
+  // rotation channels can differ from the input.
+  std::vector<double> frame;
+};
+
+// The captured leg at one frame. Index k: 0 hip, 1 knee, 2 ankle.
+struct LegFrame {
+  std::vector<double> values;  // the frame's channel values, copied
+  Mat3 world_R_hip_parent;     // world orientation of the hip's parent
+  Mat3 world_R_hips;           // world orientation of the hips (pelvis) joint
+  Mat3 parent_R_joint[3];      // captured local rotations
+  Mat3 prev_R_parent[3];       // k >= 1: joint k-1 frame <- parent of joint k frame
+  Vec3 prev_p_joint[3];        // k >= 1: joint k origin in joint k-1 frame
+  Mat3 world_R_joint[3];       // captured world pose
+  Vec3 p_world_joint[3];
+  // Captured measures (radians): knee interior angle, femur cone angle, hip twist, foot-shank
+  // angle. Solve widens each limit to include them.
+  double knee_interior = 0, hip_swing = 0, hip_twist = 0, ankle_angle = 0;
+};
+
+class LegSolver {
+ public:
+  // Throws InputError("", 0, 0, msg) if hip, knee or ankle is unmapped, they are not a descendant
+  // chain, one lacks three distinct rotation channels, or `limits` fails Validate(). The hips
+  // role gives the pelvis frame (the hip's parent when unmapped).
+  LegSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles, Side side,
+            const JointLimits& limits, std::span<const double> reference_frame);
+
+  void Prepare(std::span<const double> frame, LegFrame* out) const;
+  void Solve(const LegFrame& frame, const LegGoal& goal, LegResult* out) const;
+  LegResult Solve(std::span<const double> frame, const LegGoal& goal) const;
+  // Reach of the prepared leg: hip position (world) and the goal distances [d_min, d_max] from
+  // it that the leg can meet (d_min from the knee limit widened by the captured knee).
+  void Reach(const LegFrame& frame, Vec3* p_world_hip, double* d_min, double* d_max) const;
+
+  Side side() const { return side_; }
+  const JointLimits& limits() const { return limits_; }
+  const std::array<int, 3>& chain() const { return chain_; }  // hip, knee, ankle
+  int hips_joint() const { return hips_; }
+  // Pelvis anatomical axes in the hips frame; femur rest direction in the hip frame; foot long
+  // axis in the ankle frame. Unit.
+  const Vec3& pelvis_up() const { return up_; }
+  const Vec3& pelvis_forward() const { return forward_; }
+  const Vec3& femur_axis() const { return femur_axis_; }
+  const Vec3& foot_axis() const { return foot_axis_; }
+  // Hips-frame direction of a limit axis in right-leg coordinates, for this side.
+  Vec3 AnatomicalToPelvis(const Vec3& right_leg_coords) const;
+  // Hip twist (radians) of a hip local rotation relative to the hips joint (rel = hips^T * hip).
+  double HipTwistOf(const Mat3& hips_R_hip) const;
+
+ private:
+  const skeleton::Skeleton* skeleton_;
+  Side side_;
+  double mirror_;
+  JointLimits limits_;
+  std::array<int, 3> chain_{};
+  std::array<roles::Role, 3> chain_roles_{};
+  int hips_ = -1;
+  Vec3 up_, right_, forward_;
+  Vec3 femur_axis_, foot_axis_;
+  Vec3 hip_axis_p_;  // hip cone axis in the hips frame, this side
+};
+
+struct HeadGoal {
+  // Head joint target. World frame, file units. No default.
+  Vec3 p_world_head = Vec3::Zero();
+  // Head world orientation world_R_head, unit quaternion. nullopt: captured (the gaze survives).
+  std::optional<Quat> world_R_head;
+};
+
+// Goal met: position error <= 1e-6 * (|CN| + |NH|), orientation error <= 1e-4 degrees.
+struct HeadResult {
+  ChainStatus status = ChainStatus::kDegenerate;
+  Vec3 p_world_head = Vec3::Zero();  // achieved head, world, file units
+  double position_error = 0.0;
+  double orientation_error_deg = 0.0;
+  std::vector<roles::Role> clamped;
+  double chain_length = 0.0;  // |CN| + |NH|, file units
+  bool chest_moved = false;   // the chest's channels changed
+  // Whole frame, new values; only chest, neck and head rotation channels can differ.
+  std::vector<double> frame;
+};
+
+// The captured head chain at one frame. Index k: 0 chest, 1 neck, 2 head.
+struct HeadFrame {
+  std::vector<double> values;
+  Mat3 world_R_chest_parent;
+  Mat3 parent_R_joint[3];
+  Mat3 prev_R_parent[3];
+  Vec3 prev_p_joint[3];
+  Mat3 world_R_joint[3];
+  Vec3 p_world_joint[3];
+  // Captured measures (radians): neck interior, chest swing/twist (as for the arm), head
+  // swing/twist relative to the chest, and the captured neck's angle from the (E, H, C) plane
+  // about the C -> H axis (0 when the neck lies in the plane on the head end's side).
+  double neck_interior = 0, chest_swing = 0, chest_twist = 0, head_swing = 0, head_twist = 0;
+  double plane_angle = 0;
+};
+
+class HeadSolver {
+ public:
+  // Throws InputError as LegSolver for chest, neck, head.
+  HeadSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+             const JointLimits& limits, std::span<const double> reference_frame);
+
+  void Prepare(std::span<const double> frame, HeadFrame* out) const;
+  void Solve(const HeadFrame& frame, const HeadGoal& goal, HeadResult* out) const;
+  HeadResult Solve(std::span<const double> frame, const HeadGoal& goal) const;
+
+  const JointLimits& limits() const { return limits_; }
+  // Chest, neck, head joints. The neck is the neck role's joint, or, when that joint sits at the
+  // chest's origin at rest (CMU's Neck), the first joint towards the head that does not.
+  const std::array<int, 3>& chain() const { return chain_; }
+  const Vec3& chest_up() const { return up_; }             // chest frame, unit
+  const Vec3& head_end_axis() const { return end_axis_; }  // head frame: head -> end, unit
+
+ private:
+  const skeleton::Skeleton* skeleton_;
+  JointLimits limits_;
+  std::array<int, 3> chain_{};
+  Vec3 up_;
+  Vec3 end_axis_;
+};
+
+// Smallest root (hips) move that brings every leg goal of a frame into reach.
+struct LegReach {
+  Vec3 p_world_hip = Vec3::Zero();   // hip joint, world, before the move
+  Vec3 p_world_goal = Vec3::Zero();  // ankle goal, world
+  double d_min = 0.0, d_max = 0.0;   // reachable goal distances from the hip (LegSolver::Reach)
+};
+struct RootAdjustment {
+  bool needed = false;    // some goal was out of reach
+  bool feasible = false;  // after the move every goal is in reach (within 1e-12 relative)
+  // New world hip positions: p' = pivot + world_R_turn * (p - pivot) + translation.
+  Vec3 translation = Vec3::Zero();
+  Mat3 world_R_turn = Mat3::Identity();
+  Vec3 pivot = Vec3::Zero();  // the hips joint, world
+};
+// Translation first: of the candidates (radial projections onto each goal's reach shell, and the
+// points of pairwise shell intersections nearest to no move), the shortest one that puts every
+// hip within reach. When no translation can (the goals are farther apart, or closer, than the
+// hips allow), the pelvis turns about `pivot` by the least rotation aligning the hip -> hip
+// direction with the goal -> goal direction, and translation is tried again. Output finite.
+RootAdjustment SolveRootAdjustment(std::span<const LegReach> legs, const Vec3& pivot);
+// Writes an adjustment into the `hips` joint's position and rotation channels of `frame`
+// (nearest Euler branch to `reference`). Returns false (frame unchanged) if the joint lacks
+// position channels for a non-zero translation or rotation channels for a non-identity turn.
+bool ApplyRootAdjustment(const skeleton::Skeleton& skeleton, int hips,
+                         const RootAdjustment& adjustment, std::span<const double> reference,
+                         std::span<double> frame);
 
 // The result record as JSON, for `mwarp solve`:
 //   {"status": "reached", "effector": "right_hand", "position": [x,y,z], "position_error": e,

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "core/error.h"
 #include "ik/ik.h"
@@ -96,6 +97,27 @@ std::string JointLimits::Validate() const {
   if (elbow_interior_min < 0.0 || elbow_interior_min >= kPi) {
     return "5. elbow interior_min must lie in [0, 180) degrees";
   }
+  for (double a : {hip.swing_max, knee_interior_min, ankle_min, ankle_max, neck_interior_min,
+                   head_swing_max, hip_twist_min, hip_twist_max, head_twist_min, head_twist_max}) {
+    if (!std::isfinite(a)) return "1. every number must be finite";
+  }
+  if (!Finite(hip.axis)) return "1. every number must be finite";
+  for (double a : {hip.swing_max, head_swing_max}) {
+    if (a < 0.0 || a > kPi) return "2. swing maxima must lie in [0, 180] degrees";
+  }
+  for (auto [lo, hi] :
+       {std::pair{hip_twist_min, hip_twist_max}, std::pair{head_twist_min, head_twist_max}}) {
+    if (lo > 0.0 || hi < 0.0 || lo < -kPi || hi > kPi) {
+      return "3. twist_min <= 0 <= twist_max, within [-180, 180] degrees";
+    }
+  }
+  if (hip.axis.norm() < 1e-12) return "4. cone axes must be non-zero";
+  for (double a : {knee_interior_min, neck_interior_min}) {
+    if (a < 0.0 || a >= kPi) return "6. knee and neck interior_min must lie in [0, 180) degrees";
+  }
+  if (ankle_min < 0.0 || ankle_min > ankle_max || ankle_max > kPi) {
+    return "7. 0 <= ankle min_deg <= max_deg <= 180";
+  }
   return {};
 }
 
@@ -107,7 +129,7 @@ JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
   if (!doc.is_object()) r.Fail("(top level)", "expected an object");
   r.CheckKeys(doc, "(top level)",
               {"version", "description", "frame", "sources", "chest", "collar", "shoulder", "elbow",
-               "wrist"});
+               "wrist", "hip", "knee", "ankle", "neck", "head"});
   if (!doc.contains("version") || !doc.at("version").is_number_integer() ||
       doc.at("version").get<int>() != 1) {
     r.Fail("version", "expected 1");
@@ -134,7 +156,38 @@ JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
   l.elbow_interior_min = r.Number(elbow, "interior_min_deg", "elbow") * kDegToRad;
   const json& wrist = r.Object(doc, "wrist", "wrist", with({"swing_max_deg"}));
   l.wrist_swing_max = r.Number(wrist, "swing_max_deg", "wrist") * kDegToRad;
+  // Leg and head sections (issue 5) are optional: a file written for the arm alone keeps the
+  // built-in leg and head limits.
+  if (doc.contains("hip")) {
+    const json& hip = r.Object(
+        doc, "hip", "hip", with({"cone_axis", "swing_max_deg", "twist_min_deg", "twist_max_deg"}));
+    l.hip.axis = r.Vector(hip, "cone_axis", "hip");
+    l.hip.swing_max = r.Number(hip, "swing_max_deg", "hip") * kDegToRad;
+    l.hip_twist_min = r.Number(hip, "twist_min_deg", "hip") * kDegToRad;
+    l.hip_twist_max = r.Number(hip, "twist_max_deg", "hip") * kDegToRad;
+  }
+  if (doc.contains("knee")) {
+    const json& knee = r.Object(doc, "knee", "knee", with({"interior_min_deg"}));
+    l.knee_interior_min = r.Number(knee, "interior_min_deg", "knee") * kDegToRad;
+  }
+  if (doc.contains("ankle")) {
+    const json& ankle = r.Object(doc, "ankle", "ankle", with({"min_deg", "max_deg"}));
+    l.ankle_min = r.Number(ankle, "min_deg", "ankle") * kDegToRad;
+    l.ankle_max = r.Number(ankle, "max_deg", "ankle") * kDegToRad;
+  }
+  if (doc.contains("neck")) {
+    const json& neck = r.Object(doc, "neck", "neck", with({"interior_min_deg"}));
+    l.neck_interior_min = r.Number(neck, "interior_min_deg", "neck") * kDegToRad;
+  }
+  if (doc.contains("head")) {
+    const json& head =
+        r.Object(doc, "head", "head", with({"swing_max_deg", "twist_min_deg", "twist_max_deg"}));
+    l.head_swing_max = r.Number(head, "swing_max_deg", "head") * kDegToRad;
+    l.head_twist_min = r.Number(head, "twist_min_deg", "head") * kDegToRad;
+    l.head_twist_max = r.Number(head, "twist_max_deg", "head") * kDegToRad;
+  }
   if (const std::string msg = l.Validate(); !msg.empty()) r.Fail("limits", msg);
+  if (l.hip.axis.norm() > 0) l.hip.axis.normalize();
   if (l.collar.axis.norm() > 0) l.collar.axis.normalize();
   if (l.shoulder.axis.norm() > 0) l.shoulder.axis.normalize();
   return l;
