@@ -54,7 +54,6 @@
 #pragma once
 
 #include <array>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
@@ -450,14 +449,5 @@ bool ApplyRootAdjustment(const skeleton::Skeleton& skeleton, int hips,
                          const RootAdjustment& adjustment, std::span<const double> reference,
                          std::span<double> frame);
 
-// The result record as JSON, for `mwarp solve`:
-//   {"status": "reached", "effector": "right_hand", "position": [x,y,z], "position_error": e,
-//    "orientation_error_deg": e, "clamped": ["right_shoulder"], "phi_deg": p, "beta_deg": b,
-//    "elbow_from_goal": false, "collar_moved": false, "chest_moved": false, "arm_length": L,
-//    "joints": {"<joint name>": {"role": "right_shoulder", "channels": {"Zrotation": v, ...}}},
-//    "frame": [all channel values]}
-// "joints" lists the five chain joints with their new rotation channel values (degrees).
-nlohmann::json ToJson(const ArmResult& result, const ArmSolver& solver,
-                      const skeleton::Skeleton& skeleton);
 
 }  // namespace mwarp::ik

@@ -430,21 +430,5 @@ TEST(ArmSynthetic, MissingRoleOrBadLimitsThrow) {
   EXPECT_THROW(ArmSolver(*x.s, x.roles, Side::kRight, bad, x.clip.Frame(0)), InputError);
 }
 
-TEST(ArmSynthetic, JsonRecordHasTheResultFields) {
-  const Synthetic x = MakeSynthetic();
-  const ArmSolver right(*x.s, x.roles, Side::kRight, DefaultJointLimits(), x.clip.Frame(0));
-  ArmGoal g;
-  g.p_world_wrist = Vec3(-12, 22, 8);
-  const ArmResult r = right.Solve(x.clip.Frame(0), g);
-  const nlohmann::json j = ToJson(r, right, *x.s);
-  EXPECT_EQ(j.at("status"), std::string(StatusName(r.status)));
-  EXPECT_EQ(j.at("effector"), "right_hand");
-  EXPECT_EQ(j.at("frame").size(), r.frame.size());
-  EXPECT_EQ(j.at("joints").size(), 5u);
-  EXPECT_EQ(j.at("joints").at("RightShoulder").at("role"), "right_shoulder");
-  EXPECT_DOUBLE_EQ(j.at("position_error").get<double>(), r.position_error);
-  EXPECT_TRUE(j.at("clamped").is_array());
-}
-
 }  // namespace
 }  // namespace mwarp::ik
