@@ -357,21 +357,24 @@ class Pipeline {
 
   // 2b. The root-adjustment points: fitted per hips channel and added to the edited values.
   void WarpAdjustments() {
-    for (const auto& [ch, pts] : adjust_points_) {
-      const std::size_t c = static_cast<std::size_t>(ch);
-      const warp::ChannelDisplacement d =
-          warp::FitChannelDisplacement(pts, clip_.num_frames, options_.fit);
-      for (const warp::WindowGroup& g : d.groups) {
-        for (std::int64_t f = g.first; f <= g.last; ++f) {
-          const double delta = d.per_frame[static_cast<std::size_t>(f)];
-          if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
-        }
+    for (const auto& [ch, pts] : adjust_points_) AddDisplacement(static_cast<std::size_t>(ch), pts);
+  }
+
+  // Fits one channel's points and adds the displacement to the edited values.
+  void AddDisplacement(std::size_t c, std::span<const warp::WindowedPoint> points) {
+    const warp::ChannelDisplacement d =
+        warp::FitChannelDisplacement(points, clip_.num_frames, options_.fit);
+    for (const warp::WindowGroup& g : d.groups) {
+      for (std::int64_t f = g.first; f <= g.last; ++f) {
+        const double delta = d.per_frame[static_cast<std::size_t>(f)];
+        // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
+        if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
       }
-      report::Report& rep = result_.report;
-      rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
-      rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
-      rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
     }
+    report::Report& rep = result_.report;
+    rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
+    rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
+    rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
   }
 
   // 3. Fits every channel's points and adds the displacement (root channels only in step 1).
@@ -382,20 +385,7 @@ class Pipeline {
       if (ch >= 0) is_root_channel[static_cast<std::size_t>(ch)] = true;
     }
     for (std::size_t c = 0; c < nc_; ++c) {
-      if (points_[c].empty() || is_root_channel[c] != root_only) continue;
-      const warp::ChannelDisplacement d =
-          warp::FitChannelDisplacement(points_[c], clip_.num_frames, options_.fit);
-      for (const warp::WindowGroup& g : d.groups) {
-        for (std::int64_t f = g.first; f <= g.last; ++f) {
-          const double delta = d.per_frame[static_cast<std::size_t>(f)];
-          // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
-          if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
-        }
-      }
-      report::Report& rep = result_.report;
-      rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
-      rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
-      rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
+      if (!points_[c].empty() && is_root_channel[c] == root_only) AddDisplacement(c, points_[c]);
     }
   }
 

@@ -11,7 +11,7 @@
 
 #include "bvh/mocap.h"
 #include "constraints/constraints.h"
-#include "io/io.h"
+#include "edit_support.h"
 
 namespace mwarp::edit {
 namespace {
@@ -19,18 +19,9 @@ namespace {
 using constraints::Constraint;
 using constraints::ConstraintSet;
 using constraints::Effector;
-
-struct Loaded {
-  bvh::Clip clip;
-  skeleton::Skeleton skeleton;
-  roles::RoleMap roles;
-  explicit Loaded(bvh::Clip c)
-      : clip(std::move(c)),
-        skeleton(clip, skeleton::DetectPositionPolicy(clip)),
-        roles(roles::DetectRoles(skeleton)) {}
-};
-
-Loaded Walk() { return Loaded(bvh::ReadFile(std::string(MWARP_SOURCE_DIR) + "/data/walk.bvh")); }
+using testing::Loaded;
+using testing::MakeConstraint;
+using testing::Walk;
 
 bool SameBits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
@@ -60,21 +51,10 @@ void ExpectUntouchedOutsideWindows(const Loaded& l, const ConstraintSet& set,
   }
 }
 
-Constraint Hand(int index, int frame, Effector e, Vec3 target, bool offset, int k) {
-  Constraint c;
-  c.index = index;
-  c.frame = frame;
-  c.effector = e;
-  c.target = target;
-  c.is_offset = offset;
-  c.k = k;
-  return c;
-}
-
 TEST(Edit, HandOffsetIsMetAndOnlyItsWindowChanges) {
   const Loaded l = Walk();
   ConstraintSet set;
-  set.constraints.push_back(Hand(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
+  set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
   ASSERT_EQ(r.report.constraint_records.size(), 1u);
   const report::ConstraintRecord& rec = r.report.constraint_records[0];
@@ -102,7 +82,7 @@ TEST(Edit, HandOffsetIsMetAndOnlyItsWindowChanges) {
 TEST(Edit, RadiusZeroChangesTheFrameAlone) {
   const Loaded l = Walk();
   ConstraintSet set;
-  set.constraints.push_back(Hand(0, 30, Effector::kLeftHand, {3, 10, 5}, true, 0));
+  set.constraints.push_back(MakeConstraint(0, 30, Effector::kLeftHand, {3, 10, 5}, true, 0));
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
   EXPECT_TRUE(r.all_met);
   EXPECT_EQ(r.report.frames_changed, 1);
@@ -112,8 +92,8 @@ TEST(Edit, RadiusZeroChangesTheFrameAlone) {
 TEST(Edit, OverlappingWindowsMeetBothConstraints) {
   const Loaded l = Walk();
   ConstraintSet set;
-  set.constraints.push_back(Hand(0, 50, Effector::kRightHand, {0, 20, 10}, true, 15));
-  set.constraints.push_back(Hand(1, 56, Effector::kRightHand, {-10, 30, 20}, true, 15));
+  set.constraints.push_back(MakeConstraint(0, 50, Effector::kRightHand, {0, 20, 10}, true, 15));
+  set.constraints.push_back(MakeConstraint(1, 56, Effector::kRightHand, {-10, 30, 20}, true, 15));
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
   for (const report::ConstraintRecord& rec : r.report.constraint_records) {
     EXPECT_LT(rec.error, 53e-6) << rec.index;
@@ -154,8 +134,8 @@ TEST(Edit, TwoHandsAndRootAtOneFrameAreAllMet) {
   root.target = Vec3(0, -4, 0);
   root.k = 15;
   set.constraints.push_back(root);
-  set.constraints.push_back(Hand(1, 60, Effector::kRightHand, {-10, 40, 25}, true, 15));
-  set.constraints.push_back(Hand(2, 60, Effector::kLeftHand, {10, 40, 25}, true, 15));
+  set.constraints.push_back(MakeConstraint(1, 60, Effector::kRightHand, {-10, 40, 25}, true, 15));
+  set.constraints.push_back(MakeConstraint(2, 60, Effector::kLeftHand, {10, 40, 25}, true, 15));
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
   for (const report::ConstraintRecord& rec : r.report.constraint_records) {
     EXPECT_LT(rec.error, 53e-6) << rec.index << " " << rec.status;
@@ -166,7 +146,7 @@ TEST(Edit, TwoHandsAndRootAtOneFrameAreAllMet) {
 TEST(Edit, SameInputGivesSameBytes) {
   const Loaded l = Walk();
   ConstraintSet set;
-  set.constraints.push_back(Hand(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
+  set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
   const EditResult a = Edit(l.clip, l.skeleton, l.roles, set, {});
   const EditResult b = Edit(l.clip, l.skeleton, l.roles, set, {});
   EXPECT_EQ(bvh::Write(l.clip, a.values), bvh::Write(l.clip, b.values));
@@ -182,7 +162,7 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
   int total = 0;
   int reached = 0;
   for (const auto& path : files) {
-    Loaded l(bvh::ReadFile(path.string()));
+    Loaded l(path.string());
     if (!l.roles.Missing().empty() || l.clip.num_frames < 40) continue;
     SCOPED_TRACE(path.filename().string());
     std::mt19937 rng(12345);
@@ -202,7 +182,7 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
       const int wrist =
           l.roles[e == Effector::kLeftHand ? roles::Role::kLeftWrist : roles::Role::kRightWrist];
       set.constraints.push_back(
-          Hand(i, m, e, pose.p_world[static_cast<std::size_t>(wrist)], false, k));
+          MakeConstraint(i, m, e, pose.p_world[static_cast<std::size_t>(wrist)], false, k));
     }
     const roles::BodyMeasures body = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
     Constraint root;

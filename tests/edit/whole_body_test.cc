@@ -13,6 +13,7 @@
 
 #include "constraints/constraints.h"
 #include "edit/edit.h"
+#include "edit_support.h"
 
 namespace mwarp::edit {
 namespace {
@@ -22,28 +23,14 @@ using constraints::ConstraintSet;
 using constraints::Effector;
 using roles::Role;
 
-struct Loaded {
-  std::string name;
-  bvh::Clip clip;
-  skeleton::Skeleton skeleton;
-  roles::RoleMap roles;
-  explicit Loaded(const std::string& file)
-      : name(file),
-        clip(bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + file)),
-        skeleton(clip, skeleton::DetectPositionPolicy(clip)),
-        roles(roles::DetectRoles(skeleton)) {}
-};
+using testing::MakeConstraint;
 
-Constraint Make(int index, int frame, Effector e, Vec3 target, bool offset, int k) {
-  Constraint c;
-  c.index = index;
-  c.frame = frame;
-  c.effector = e;
-  c.target = target;
-  c.is_offset = offset;
-  c.k = k;
-  return c;
-}
+// A shared clip, with its file name for messages.
+struct Loaded : testing::Loaded {
+  std::string name;
+  explicit Loaded(const std::string& file)
+      : testing::Loaded(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + file), name(file) {}
+};
 
 Role EffectorJoint(Effector e) {
   switch (e) {
@@ -82,10 +69,11 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
   for (int f = kFirst; f < kFirst + kCount; ++f) {
     skeleton::ComputePose(l.skeleton, l.clip.Frame(f), &pose);
     const double push = (f < kFirst + kCount / 2 ? -0.12 : 0.08) * leg;
-    set.constraints.push_back(Make(index++, f, Effector::kRoot, body.up * push, true, 10));
+    set.constraints.push_back(
+        MakeConstraint(index++, f, Effector::kRoot, body.up * push, true, 10));
     for (Effector e : {Effector::kLeftFoot, Effector::kRightFoot}) {
       const Vec3 ankle = pose.p_world[static_cast<std::size_t>(l.roles[EffectorJoint(e)])];
-      set.constraints.push_back(Make(index++, f, e, ankle, false, 10));
+      set.constraints.push_back(MakeConstraint(index++, f, e, ankle, false, 10));
     }
   }
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
@@ -152,23 +140,23 @@ void FiveEffectors(const Loaded& l, bool head_first, int* met, int* total) {
   for (auto [e, sh, wr] :
        {std::tuple{Effector::kRightHand, Role::kRightShoulder, Role::kRightWrist},
         std::tuple{Effector::kLeftHand, Role::kLeftShoulder, Role::kLeftWrist}}) {
-    list.push_back(Make(0, m, e, 0.05 * arm * (at(sh) - at(wr)).normalized(), true, 5));
+    list.push_back(MakeConstraint(0, m, e, 0.05 * arm * (at(sh) - at(wr)).normalized(), true, 5));
   }
   // Left foot swung 3 degrees backward about its hip (same hip distance: in reach of a straight
   // leg as of a folded one), right foot kept where it is.
   const Vec3 side_axis = (at(Role::kRightShoulder) - at(Role::kLeftShoulder)).normalized();
   const Vec3 hip_l = at(Role::kLeftHip);
-  list.push_back(
-      Make(0, m, Effector::kLeftFoot,
-           hip_l + Eigen::AngleAxisd(-3.0 * kDegToRad, side_axis) * (at(Role::kLeftAnkle) - hip_l),
-           false, 5));
-  list.push_back(Make(0, m, Effector::kRightFoot, Vec3::Zero(), true, 5));
+  list.push_back(MakeConstraint(
+      0, m, Effector::kLeftFoot,
+      hip_l + Eigen::AngleAxisd(-3.0 * kDegToRad, side_axis) * (at(Role::kLeftAnkle) - hip_l),
+      false, 5));
+  list.push_back(MakeConstraint(0, m, Effector::kRightFoot, Vec3::Zero(), true, 5));
   // Head: lean 5 degrees about the chest's sideways axis (the distance chest-head is kept).
   const Vec3 chest = at(Role::kChest);
   const Vec3 side = (at(Role::kRightShoulder) - at(Role::kLeftShoulder)).normalized();
   const Vec3 head = at(Role::kHead);
   const Vec3 lean = chest + Eigen::AngleAxisd(5.0 * kDegToRad, side) * (head - chest);
-  Constraint h = Make(0, m, Effector::kHead, lean, false, 5);
+  Constraint h = MakeConstraint(0, m, Effector::kHead, lean, false, 5);
   if (head_first) {
     list.insert(list.begin(), h);
   } else {
