@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "bvh/bvh.h"
 #include "ik/ik.h"
 #include "numerical_reference.h"
@@ -76,29 +77,16 @@ const Fixture& Get() {
 
 void BM_ArmSolve(benchmark::State& state) {
   const Fixture& f = Get();
-  ArmResult r;
-  std::size_t k = 0;
-  for (auto _ : state) {
-    f.solver->Solve(f.frames[k], f.near_goals[k], &r);
-    benchmark::DoNotOptimize(r.frame.data());
-    if (++k == f.frames.size()) k = 0;
-  }
-  state.SetItemsProcessed(state.iterations());
+  bench::SolveRoundRobin<ArmResult>(state, *f.solver, f.frames, f.near_goals);
 }
 BENCHMARK(BM_ArmSolve);
 
 void BM_ArmSolveWithAdjustment(benchmark::State& state) {
   const Fixture& f = Get();
-  ArmResult r;
-  std::size_t k = 0;
   int adjusted = 0;
-  for (auto _ : state) {
-    f.solver->Solve(f.frames[k], f.far_goals[k], &r);
-    adjusted += r.collar_moved || r.chest_moved;
-    benchmark::DoNotOptimize(r.frame.data());
-    if (++k == f.frames.size()) k = 0;
-  }
-  state.SetItemsProcessed(state.iterations());
+  bench::SolveRoundRobin<ArmResult>(
+      state, *f.solver, f.frames, f.far_goals,
+      [&](const ArmResult& r) { adjusted += r.collar_moved || r.chest_moved; });
   state.counters["adjusted_fraction"] =
       static_cast<double>(adjusted) / static_cast<double>(state.iterations());
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "edit/edit.h"
@@ -54,11 +55,9 @@ const BodyFixture& Body() {
       x->leg_goals.push_back(g);
       HeadFrame hf;
       x->head->Prepare(x->clip.Frame(i), &hf);
-      const double hl = hf.prev_p_joint[1].norm() + hf.prev_p_joint[2].norm();
       HeadGoal h;
       h.p_world_head = hf.p_world_joint[0] + Eigen::AngleAxisd(0.1, Vec3::UnitX()) *
                                                  (hf.p_world_joint[2] - hf.p_world_joint[0]);
-      (void)hl;
       x->head_frames.push_back(hf);
       x->head_goals.push_back(h);
     }
@@ -69,27 +68,13 @@ const BodyFixture& Body() {
 
 void BM_LegSolve(benchmark::State& state) {
   const BodyFixture& f = Body();
-  LegResult r;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    f.leg->Solve(f.leg_frames[i], f.leg_goals[i], &r);
-    benchmark::DoNotOptimize(r.p_world_ankle);
-    i = (i + 1) % f.leg_frames.size();
-  }
-  state.SetItemsProcessed(state.iterations());
+  bench::SolveRoundRobin<LegResult>(state, *f.leg, f.leg_frames, f.leg_goals);
 }
 BENCHMARK(BM_LegSolve);
 
 void BM_HeadSolve(benchmark::State& state) {
   const BodyFixture& f = Body();
-  HeadResult r;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    f.head->Solve(f.head_frames[i], f.head_goals[i], &r);
-    benchmark::DoNotOptimize(r.p_world_head);
-    i = (i + 1) % f.head_frames.size();
-  }
-  state.SetItemsProcessed(state.iterations());
+  bench::SolveRoundRobin<HeadResult>(state, *f.head, f.head_frames, f.head_goals);
 }
 BENCHMARK(BM_HeadSolve);
 

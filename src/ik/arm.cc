@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "ik/chain3.h"
 #include "ik/euler_fast.h"
 #include "ik/geometry.h"
 #include "ik/ik.h"
@@ -12,13 +13,16 @@
 
 namespace mwarp::ik {
 
+using internal::AddClamped;
 using internal::AngleBetween;
 using internal::AnyPerpendicular;
+using internal::ClampSwingTwist;
 using internal::ClampToCone;
+using internal::kLimitSlack;
 using internal::kTiny;
 using internal::MinimalRotation;
+using internal::NormalizedOr;
 using internal::RotationAngle;
-using internal::TwistAbout;
 
 namespace {
 
@@ -28,64 +32,11 @@ constexpr int kShoulder = 2;
 constexpr int kElbow = 3;
 constexpr int kWrist = 4;
 
-// Tolerances of "goal met" (ik.h, ArmResult): relative position, absolute orientation (degrees).
-constexpr double kPositionTolerance = 1e-6;
-constexpr double kOrientationToleranceDeg = 1e-4;
-// A limit counts as broken only beyond this many radians (rounding of the solve itself).
-constexpr double kLimitSlack = 1e-9;
-
-// World transforms of the five chain joints for given local rotations.
-struct ChainPose {
-  Mat3 world_R[5];
-  Vec3 p_world[5];
-};
+using ChainPose = internal::ChainPose<5>;
 
 // Recomputes joints first..4 (the ones above `first` must already be in c).
-void ChainFk(const ArmFrame& f, const Mat3 (&local)[5], ChainPose* c, int first = 0) {
-  if (first == 0) {
-    c->p_world[0] = f.p_world_chest;
-    c->world_R[0] = f.world_R_chest_parent * local[0];
-    first = 1;
-  }
-  for (int k = first; k < 5; ++k) {
-    c->p_world[k] = c->p_world[k - 1] + c->world_R[k - 1] * f.prev_p_joint[k];
-    c->world_R[k] = c->world_R[k - 1] * f.prev_R_parent[k] * local[k];
-  }
-}
-
-Vec3 NormalizedOr(const Vec3& v, const Vec3& fallback) {
-  const double n = v.norm();
-  return n > 0.0 ? Vec3(v / n) : fallback;
-}
-
-// Swing-twist limits of a local rotation about unit axis v. Returns true (and rewrites r) when
-// the swing exceeded swing_max or the twist left [twist_min, twist_max].
-bool ClampSwingTwist(const Vec3& v, double swing_max, double twist_min, double twist_max, Mat3* r) {
-  const Vec3 rv = *r * v;
-  const double swing = AngleBetween(v, rv);
-  Mat3 swing_r = MinimalRotation(v, rv);
-  const double twist = TwistAbout(swing_r.transpose() * *r, v);
-  bool clamped = false;
-  if (swing > swing_max + kLimitSlack) {
-    Vec3 axis = v.cross(rv);
-    axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(v);
-    swing_r = Eigen::AngleAxisd(swing_max, axis).toRotationMatrix();
-    clamped = true;
-  }
-  double t = twist;
-  if (t < twist_min - kLimitSlack) {
-    t = twist_min;
-    clamped = true;
-  } else if (t > twist_max + kLimitSlack) {
-    t = twist_max;
-    clamped = true;
-  }
-  if (clamped) *r = swing_r * Eigen::AngleAxisd(t, v).toRotationMatrix();
-  return clamped;
-}
-
-void AddClamped(roles::Role r, std::vector<roles::Role>* list) {
-  if (std::find(list->begin(), list->end(), r) == list->end()) list->push_back(r);
+void ChainFk(const ArmFrame& f, const Mat3 (&local)[5], ChainPose* c, std::size_t first = 0) {
+  internal::ChainFk(f, f.world_R_chest_parent, f.p_world_chest, local, c, first);
 }
 
 }  // namespace
@@ -126,46 +77,14 @@ ArmSolver::ArmSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& r
                   right ? Role::kRightShoulder : Role::kLeftShoulder,
                   right ? Role::kRightElbow : Role::kLeftElbow,
                   right ? Role::kRightWrist : Role::kLeftWrist};
-  if (const std::string msg = limits.Validate(); !msg.empty()) {
-    throw InputError("", 0, 0, "joint limits: " + msg);
-  }
-  for (int k = 0; k < 5; ++k) {
-    const int j = roles[chain_roles_[static_cast<std::size_t>(k)]];
-    if (j < 0) {
-      throw InputError("", 0, 0,
-                       "arm IK needs role " +
-                           std::string(roles::RoleKey(chain_roles_[static_cast<std::size_t>(k)])) +
-                           ", which is not mapped");
-    }
-    if (!skeleton.joint(j).euler_order) {
-      throw InputError("", 0, 0,
-                       "arm IK: joint " + skeleton.joint(j).name +
-                           " needs three rotation channels on distinct axes");
-    }
-    chain_[static_cast<std::size_t>(k)] = j;
-  }
-  for (int k = 1; k < 5; ++k) {
-    int j = chain_[static_cast<std::size_t>(k)];
-    const int want = chain_[static_cast<std::size_t>(k - 1)];
-    while (j != kNoParent && j != want) j = skeleton.joint(j).parent;
-    if (j != want) {
-      throw InputError("", 0, 0,
-                       "arm IK: " + skeleton.joint(chain_[static_cast<std::size_t>(k)]).name +
-                           " is not below " + skeleton.joint(want).name);
-    }
-  }
+  internal::CheckLimits(limits);
+  chain_ = internal::MapChain(skeleton, roles, chain_roles_, "arm", /*allow_repeats=*/true);
   MWARP_ASSERT(reference_frame.size() >= static_cast<std::size_t>(skeleton.num_channels()),
                "reference frame too short");
 
   // Rest pose (rotations zero): every joint frame has the root's orientation, so positions
   // summed from translations are chest-frame (and wrist-frame) vectors directly.
-  std::vector<Vec3> rest(static_cast<std::size_t>(skeleton.size()), Vec3::Zero());
-  for (int j = 0; j < skeleton.size(); ++j) {
-    const int p = skeleton.joint(j).parent;
-    rest[static_cast<std::size_t>(j)] =
-        (p == kNoParent ? Vec3::Zero() : rest[static_cast<std::size_t>(p)]) +
-        skeleton.LocalTranslation(j, reference_frame);
-  }
+  const std::vector<Vec3> rest = internal::RestPositions(skeleton, reference_frame);
   auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
   const Vec3 chest = at(chain_[kChest]);
   const int ls = roles[Role::kLeftShoulder];
@@ -179,22 +98,19 @@ ArmSolver::ArmSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& r
   }
   if (up.norm() < kTiny) up = Vec3::UnitY();
   up.normalize();
-  right_dir -= right_dir.dot(up) * up;
-  right_dir = right_dir.norm() > kTiny ? Vec3(right_dir.normalized()) : AnyPerpendicular(up);
-  chest_right_ = right_dir;
-  chest_forward_ = up.cross(right_dir).normalized();
-  chest_up_ = chest_right_.cross(chest_forward_);
-  hand_axis_ = NormalizedOr(at(chain_[kWrist]) - at(chain_[kElbow]),
-                            NormalizedOr(at(chain_[kElbow]) - at(chain_[kShoulder]), chest_right_));
+  internal::AnatomicalAxes(up, right_dir, &chest_right_, &chest_forward_, &chest_up_);
+  hand_axis_ = NormalizedOr(
+      at(chain_[kWrist]) - at(chain_[kElbow]),
+      NormalizedOr(at(chain_[kElbow]) - at(chain_[kShoulder]), chest_right_, 0.0), 0.0);
   Vec3 side_dir = chest_forward_ - chest_forward_.dot(hand_axis_) * hand_axis_;
   if (side_dir.norm() < 1e-6) side_dir = chest_up_ - chest_up_.dot(hand_axis_) * hand_axis_;
-  hand_side_ = side_dir.norm() > kTiny ? Vec3(side_dir.normalized()) : AnyPerpendicular(hand_axis_);
+  hand_side_ = NormalizedOr(side_dir, AnyPerpendicular(hand_axis_));
   collar_axis_c_ = AnatomicalToChest(limits_.collar.axis);
   shoulder_axis_c_ = AnatomicalToChest(limits_.shoulder.axis);
 }
 
 Vec3 ArmSolver::AnatomicalToChest(const Vec3& c) const {
-  return (mirror_ * c.x() * chest_right_ + c.y() * chest_up_ + c.z() * chest_forward_).normalized();
+  return internal::AnatomicalDirection(c, mirror_, chest_right_, chest_up_, chest_forward_);
 }
 
 double ArmSolver::HandRollOf(const Mat3& world_R_wrist, const Mat3& world_R_chest) const {
@@ -204,47 +120,13 @@ double ArmSolver::HandRollOf(const Mat3& world_R_wrist, const Mat3& world_R_ches
 
 void ArmSolver::Prepare(std::span<const double> frame, ArmFrame* out) const {
   const skeleton::Skeleton& s = *skeleton_;
-  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
-  out->values.assign(frame.begin(), frame.begin() + s.num_channels());
-  // World transforms along the path root -> wrist only.
-  int path[256];
-  int n = 0;
-  for (int j = chain_[kWrist]; j != kNoParent; j = s.joint(j).parent) {
-    MWARP_ASSERT(n < 256, "arm chain deeper than 256 joints");
-    path[n++] = j;
-  }
-  Mat3 world_R[256];
-  Vec3 p_world[256];
-  Mat3 parent_R = Mat3::Identity();
-  Vec3 parent_p = Vec3::Zero();
-  int slot_of[5] = {-1, -1, -1, -1, -1};
-  for (int i = n - 1, slot = 0; i >= 0; --i, ++slot) {
-    const int j = path[i];
-    p_world[slot] = parent_p + parent_R * s.LocalTranslation(j, frame);
-    world_R[slot] = parent_R * s.LocalRotation(j, frame);
-    parent_R = world_R[slot];
-    parent_p = p_world[slot];
-    for (int k = 0; k < 5; ++k) {
-      if (chain_[static_cast<std::size_t>(k)] == j) slot_of[k] = slot;
-    }
-  }
-  for (int k = 0; k < 5; ++k) {
-    const int j = chain_[static_cast<std::size_t>(k)];
-    out->parent_R_joint[k] = s.LocalRotation(j, frame);
-    const int slot = slot_of[k];
-    if (k == 0) {
-      out->world_R_chest_parent = slot > 0 ? world_R[slot - 1] : Mat3::Identity();
-      out->p_world_chest = p_world[slot];
-      out->prev_R_parent[0] = Mat3::Identity();
-      out->prev_p_joint[0] = Vec3::Zero();
-      continue;
-    }
-    const int prev = slot_of[k - 1];
-    const Mat3& prev_R = world_R[prev];
-    out->prev_R_parent[k] =
-        slot - 1 == prev ? Mat3::Identity() : Mat3(prev_R.transpose() * world_R[slot - 1]);
-    out->prev_p_joint[k] = prev_R.transpose() * (p_world[slot] - p_world[prev]);
-  }
+  internal::CopyFrame(s, frame, &out->values);
+  // World transforms along the path root -> wrist only. The captured world pose is then
+  // recomposed from the chain's relative transforms, as Solve composes it.
+  internal::PrepareChain(s, chain_, frame, &out->world_R_chest_parent, out->parent_R_joint,
+                         out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
+                         out->p_world_joint);
+  out->p_world_chest = out->p_world_joint[kChest];
   ChainPose cap;
   ChainFk(*out, out->parent_R_joint, &cap);
   for (int k = 0; k < 5; ++k) {
@@ -270,10 +152,8 @@ void ArmSolver::Prepare(std::span<const double> frame, ArmFrame* out) const {
                                    AnatomicalToChest(limits_.collar.axis));
   out->shoulder_swing = AngleBetween(chest_inv * upper, AnatomicalToChest(limits_.shoulder.axis));
   out->wrist_swing = AngleBetween(cap.world_R[kWrist] * hand_axis_, lower);
-  const Vec3 rv = out->parent_R_joint[kChest] * chest_up_;
-  out->chest_swing = AngleBetween(chest_up_, rv);
-  out->chest_twist = TwistAbout(
-      MinimalRotation(chest_up_, rv).transpose() * out->parent_R_joint[kChest], chest_up_);
+  internal::SwingTwist(chest_up_, out->parent_R_joint[kChest], &out->chest_swing,
+                       &out->chest_twist);
 }
 
 ArmResult ArmSolver::Solve(std::span<const double> frame, const ArmGoal& goal) const {
@@ -293,16 +173,11 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
 
   Mat3 local[5];
   for (int k = 0; k < 5; ++k) local[k] = f.parent_R_joint[k];
-  ChainPose cap;
-  for (int k = 0; k < 5; ++k) {
-    cap.world_R[k] = f.world_R_joint[k];
-    cap.p_world[k] = f.p_world_joint[k];
-  }
+  const ChainPose cap = internal::CapturedPose<5>(f);
   ChainPose cur = cap;
 
   const Vec3& goal_p = goal.p_world_wrist;
-  const Mat3 target_R = goal.world_R_wrist ? goal.world_R_wrist->normalized().toRotationMatrix()
-                                           : cap.world_R[kWrist];
+  const Mat3 target_R = internal::TargetRotation(goal.world_R_wrist, cap.world_R[kWrist]);
   const double lu = f.prev_p_joint[kElbow].norm();
   const double ll = f.prev_p_joint[kWrist].norm();
   const double scale = lu + ll;
@@ -312,14 +187,13 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
   auto finish_errors = [&](std::optional<double> known_beta) {
     out->p_world_wrist = cur.p_world[kWrist];
     out->position_error = (cur.p_world[kWrist] - goal_p).norm();
-    out->orientation_error_deg =
-        RotationAngle(cur.world_R[kWrist].transpose() * target_R) * kRadToDeg;
+    out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kWrist], target_R);
     out->beta_deg =
         (known_beta ? *known_beta : HandRollOf(cur.world_R[kWrist], cur.world_R[kChest])) *
         kRadToDeg;
   };
 
-  if (!(lu > 1e-9 * std::max(scale, 1e-300)) || !(ll > 1e-9 * std::max(scale, 1e-300))) {
+  if (internal::IsDegenerate(lu, ll)) {
     out->status = ArmStatus::kDegenerate;
     out->phi_deg = 0.0;
     finish_errors(std::nullopt);
@@ -343,7 +217,7 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
 
   bool unreachable = false;
   const double cos_min = std::cos(min_interior);
-  const double d_min = std::sqrt(std::max(0.0, lu * lu + ll * ll - 2.0 * lu * ll * cos_min));
+  const double d_min = internal::MinReach(lu, ll, cos_min);
   const double d_max = lu + ll;
   const double slack = 1e-12 * scale;
   auto out_of_range = [&](double r) { return r > d_max + slack || r < d_min - slack; };
@@ -353,8 +227,8 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
   auto turn_chest = [&](const Mat3& q) {
     if (goal.hold_chest) return false;  // another chain of this frame owns the chest
     Mat3 new_local = f.world_R_chest_parent.transpose() * q * cur.world_R[kChest];
-    const bool clamped =
-        ClampSwingTwist(chest_up_, chest_swing_max, chest_twist_min, chest_twist_max, &new_local);
+    const bool clamped = ClampSwingTwist(chest_up_, chest_swing_max, chest_twist_min,
+                                         chest_twist_max, kLimitSlack, &new_local);
     local[kChest] = new_local;
     out->chest_moved = true;
     if (clamped) AddClamped(chain_roles_[kChest], &out->clamped);
@@ -435,18 +309,14 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
     } else {
       cur = cap;
     }
-    TwoBoneChain tb;
-    tb.p_world_root = cur.p_world[kShoulder];
-    tb.world_R_root = cur.world_R[kShoulder];
-    tb.root_p_mid = f.prev_p_joint[kElbow];
-    tb.root_R_mid = f.prev_R_parent[kElbow] * f.parent_R_joint[kElbow];
-    tb.mid_p_end = f.prev_p_joint[kWrist];
+    const TwoBoneChain tb =
+        internal::TwoBoneAt(f, kElbow, cur.p_world[kShoulder], cur.world_R[kShoulder]);
     const Vec3 up = cur.world_R[kChest] * chest_up_;
     const Vec3 fwd = cur.world_R[kChest] * chest_forward_;
     const Vec3 g = goal_p - cur.p_world[kShoulder];
     const Vec3 axis = g.norm() > kTiny * scale
                           ? Vec3(g.normalized())
-                          : NormalizedOr(cur.p_world[kWrist] - cur.p_world[kShoulder], up);
+                          : NormalizedOr(cur.p_world[kWrist] - cur.p_world[kShoulder], up, 0.0);
     const SwivelFrame sf = MakeSwivelFrame(axis, up, fwd, mirror_);
     const double beta_new =
         HandRoll(target_R * hand_axis_, target_R * hand_side_, up, fwd, mirror_);
@@ -530,9 +400,8 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
       want = MinimalRotation(h, ClampToCone(h, forearm, wrist_max)) * want;
       AddClamped(chain_roles_[kWrist], &out->clamped);
     }
-    const Mat3 world_R_wrist_parent = cur.world_R[kElbow] * f.prev_R_parent[kWrist];
-    local[kWrist] = world_R_wrist_parent.transpose() * want;
-    cur.world_R[kWrist] = world_R_wrist_parent * local[kWrist];
+    internal::OrientJoint(cur.world_R[kElbow] * f.prev_R_parent[kWrist], want, &local[kWrist],
+                          &cur.world_R[kWrist]);
   }
 
   // Channels: chest and collar only when they moved, so untouched joints stay bit-identical.
@@ -553,8 +422,8 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
   finish_errors(wrist_clamped ? std::optional<double>() : std::optional<double>(last_beta));
   // Without an orientation goal, keeping the captured hand orientation is a preference, not a
   // goal: a wrist held at its limit then is reported in `clamped` but does not make the goal unmet.
-  const bool met = out->position_error <= kPositionTolerance * scale &&
-                   (!goal.world_R_wrist || out->orientation_error_deg <= kOrientationToleranceDeg);
+  const bool met = internal::GoalMet(out->position_error, scale, goal.world_R_wrist.has_value(),
+                                     out->orientation_error_deg);
   if (unreachable) {
     out->status = ArmStatus::kUnreachable;
   } else if (!met) {

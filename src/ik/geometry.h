@@ -78,6 +78,12 @@ inline Vec3 ClampToCone(const Vec3& d, const Vec3& axis, double max_angle) {
   return Eigen::AngleAxisd(max_angle, n.normalized()) * axis;
 }
 
+// Shortest distance between the ends of two bones of lengths lu and ll whose interior angle is
+// at least the angle of cosine cos_min_interior (law of cosines).
+inline double MinReach(double lu, double ll, double cos_min_interior) {
+  return std::sqrt(std::max(0.0, lu * lu + ll * ll - 2.0 * lu * ll * cos_min_interior));
+}
+
 // Twist angle (radians, (-pi, pi]) of rotation r about unit axis v in the swing-twist
 // decomposition r = swing * twist, twist about v.
 inline double TwistAbout(const Mat3& r, const Vec3& v) {

@@ -15,11 +15,11 @@ namespace mwarp::ik {
 using internal::AddClamped;
 using internal::AngleBetween;
 using internal::ClampSwingTwist;
+using internal::kLimitSlack;
 using internal::kTiny;
 using internal::MapChain;
 using internal::NormalizedOr;
 using internal::RestPositions;
-using internal::RotationAngle;
 using internal::SignedAngleAbout;
 using internal::SwingTwist;
 
@@ -28,12 +28,6 @@ namespace {
 constexpr int kChest = 0;
 constexpr int kNeck = 1;
 constexpr int kHead = 2;
-
-// "Goal met" (ik.h, HeadResult): relative position, absolute orientation (degrees).
-constexpr double kPositionTolerance = 1e-6;
-constexpr double kOrientationToleranceDeg = 1e-4;
-// A limit counts as broken only beyond this many radians (rounding of the solve itself).
-constexpr double kLimitSlack = 1e-9;
 
 // Unit component of v perpendicular to unit u; zero when v is (almost) along u.
 Vec3 PerpendicularPart(const Vec3& v, const Vec3& u) {
@@ -47,10 +41,8 @@ HeadSolver::HeadSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap&
                        const JointLimits& limits, std::span<const double> reference_frame)
     : skeleton_(&skeleton), limits_(limits) {
   using roles::Role;
-  if (const std::string msg = limits.Validate(); !msg.empty()) {
-    throw InputError("", 0, 0, "joint limits: " + msg);
-  }
-  chain_ = MapChain(skeleton, roles, {Role::kChest, Role::kNeck, Role::kHead}, "head");
+  internal::CheckLimits(limits);
+  chain_ = MapChain<3>(skeleton, roles, {Role::kChest, Role::kNeck, Role::kHead}, "head");
   MWARP_ASSERT(reference_frame.size() >= static_cast<std::size_t>(skeleton.num_channels()),
                "reference frame too short");
   const std::vector<Vec3> rest = RestPositions(skeleton, reference_frame);
@@ -76,23 +68,15 @@ HeadSolver::HeadSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap&
   up_ = NormalizedOr(at(chain_[kNeck]) - at(chain_[kChest]),
                      NormalizedOr(at(chain_[kHead]) - at(chain_[kChest]), Vec3::UnitY()));
   // Head end E: the head's first child joint with a non-zero offset, else its End Site.
-  const skeleton::Joint& head = skeleton.joint(chain_[kHead]);
-  Vec3 end = Vec3::Zero();
-  for (int c : head.children) {
-    end = skeleton.LocalTranslation(c, reference_frame);
-    if (end.norm() > kTiny) break;
-  }
-  if (end.norm() < kTiny && head.has_end_site) end = head.end_site_offset;
-  end_axis_ = NormalizedOr(end, up_);
+  end_axis_ = NormalizedOr(internal::EndBoneOffset(skeleton, chain_[kHead], reference_frame), up_);
 }
 
 void HeadSolver::Prepare(std::span<const double> frame, HeadFrame* out) const {
   const skeleton::Skeleton& s = *skeleton_;
-  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
-  out->values.assign(frame.begin(), frame.begin() + s.num_channels());
-  internal::PrepareThreeJointChain(s, chain_, frame, &out->world_R_chest_parent,
-                                   out->parent_R_joint, out->prev_R_parent, out->prev_p_joint,
-                                   out->world_R_joint, out->p_world_joint, -1, nullptr);
+  internal::CopyFrame(s, frame, &out->values);
+  internal::PrepareChain(s, chain_, frame, &out->world_R_chest_parent, out->parent_R_joint,
+                         out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
+                         out->p_world_joint);
   const Vec3* p = out->p_world_joint;
   out->neck_interior = AngleBetween(p[kChest] - p[kNeck], p[kHead] - p[kNeck]);
   SwingTwist(up_, out->parent_R_joint[kChest], &out->chest_swing, &out->chest_twist);
@@ -121,28 +105,19 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out
   out->clamped.clear();
   out->chest_moved = false;
   Mat3 local[3] = {f.parent_R_joint[0], f.parent_R_joint[1], f.parent_R_joint[2]};
-  Mat3 world_R[3] = {f.world_R_joint[0], f.world_R_joint[1], f.world_R_joint[2]};
-  Vec3 p_world[3] = {f.p_world_joint[0], f.p_world_joint[1], f.p_world_joint[2]};
-  auto fk = [&]() {
-    world_R[kChest] = f.world_R_chest_parent * local[kChest];
-    for (int k = 1; k < 3; ++k) {
-      p_world[k] = p_world[k - 1] + world_R[k - 1] * f.prev_p_joint[k];
-      world_R[k] = world_R[k - 1] * f.prev_R_parent[k] * local[k];
-    }
-  };
+  internal::ChainPose<3> cur = internal::CapturedPose<3>(f);
   const Vec3& goal_p = goal.p_world_head;
-  const Mat3 target_R = goal.world_R_head ? goal.world_R_head->normalized().toRotationMatrix()
-                                          : f.world_R_joint[kHead];
+  const Mat3 target_R = internal::TargetRotation(goal.world_R_head, f.world_R_joint[kHead]);
   const double lu = f.prev_p_joint[kNeck].norm();
   const double ll = f.prev_p_joint[kHead].norm();
   const double scale = lu + ll;
   out->chain_length = scale;
   auto finish = [&]() {
-    out->p_world_head = p_world[kHead];
-    out->position_error = (p_world[kHead] - goal_p).norm();
-    out->orientation_error_deg = RotationAngle(world_R[kHead].transpose() * target_R) * kRadToDeg;
+    out->p_world_head = cur.p_world[kHead];
+    out->position_error = (cur.p_world[kHead] - goal_p).norm();
+    out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kHead], target_R);
   };
-  if (!(lu > 1e-9 * std::max(scale, 1e-300)) || !(ll > 1e-9 * std::max(scale, 1e-300))) {
+  if (internal::IsDegenerate(lu, ll)) {
     out->status = ChainStatus::kDegenerate;
     finish();
     return;
@@ -151,12 +126,8 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out
   bool chest_neck_changed = false;
   // The captured head position is met by the captured chest and neck (kept exactly).
   if ((goal_p - f.p_world_joint[kHead]).norm() > 1e-12 * scale) {
-    TwoBoneChain tb;
-    tb.p_world_root = f.p_world_joint[kChest];
-    tb.world_R_root = f.world_R_joint[kChest];
-    tb.root_p_mid = f.prev_p_joint[kNeck];
-    tb.root_R_mid = f.prev_R_parent[kNeck] * f.parent_R_joint[kNeck];
-    tb.mid_p_end = f.prev_p_joint[kHead];
+    const TwoBoneChain tb =
+        internal::TwoBoneAt(f, kNeck, f.p_world_joint[kChest], f.world_R_joint[kChest]);
     // The plane (E, H, C): E = H + |EH| * (target_R * end axis). The neck goes on the circle at
     // the captured angle from that plane (0 for the paper's planar neck).
     // When E lies almost on the C -> H line (an upright head on a straight neck) that plane is
@@ -200,21 +171,20 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out
                         &local[kChest])) {
       AddClamped(roles::Role::kChest, &out->clamped);
     }
-    fk();
+    internal::ChainFk(f, f.world_R_chest_parent, f.p_world_joint[kChest], local, &cur);
   }
   // Head: the wanted orientation, held within its swing / twist relative to the chest.
   const bool keep_head = !chest_neck_changed && !goal.world_R_head;
   if (!keep_head) {
-    Mat3 rel = world_R[kChest].transpose() * target_R;
+    Mat3 rel = cur.world_R[kChest].transpose() * target_R;
     if (ClampSwingTwist(up_, std::max(limits_.head_swing_max, f.head_swing),
                         std::min(limits_.head_twist_min, f.head_twist),
                         std::max(limits_.head_twist_max, f.head_twist), kLimitSlack, &rel)) {
       AddClamped(roles::Role::kHead, &out->clamped);
     }
-    const Mat3 want = world_R[kChest] * rel;
-    const Mat3 world_R_head_parent = world_R[kNeck] * f.prev_R_parent[kHead];
-    local[kHead] = world_R_head_parent.transpose() * want;
-    world_R[kHead] = world_R_head_parent * local[kHead];
+    const Mat3 want = cur.world_R[kChest] * rel;
+    internal::OrientJoint(cur.world_R[kNeck] * f.prev_R_parent[kHead], want, &local[kHead],
+                          &cur.world_R[kHead]);
   }
   const skeleton::Skeleton& s = *skeleton_;
   std::span<double> dst(out->frame);
@@ -226,15 +196,9 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out
   }
   if (!keep_head) internal::SetLocalRotationFast(s, chain_[kHead], local[kHead], ref, dst);
   finish();
-  const bool met = out->position_error <= kPositionTolerance * scale &&
-                   (!goal.world_R_head || out->orientation_error_deg <= kOrientationToleranceDeg);
-  if (unreachable) {
-    out->status = ChainStatus::kUnreachable;
-  } else if (!met) {
-    out->status = ChainStatus::kLimited;
-  } else {
-    out->status = ChainStatus::kReached;
-  }
+  out->status = internal::ChainStatusOf(
+      unreachable, internal::GoalMet(out->position_error, scale, goal.world_R_head.has_value(),
+                                     out->orientation_error_deg));
   std::sort(out->clamped.begin(), out->clamped.end());
 }
 

@@ -19,13 +19,13 @@ using internal::AngleBetween;
 using internal::AnyPerpendicular;
 using internal::ClampToCone;
 using internal::IsAncestor;
+using internal::kLimitSlack;
 using internal::kTiny;
 using internal::MapChain;
 using internal::MinimalRotation;
 using internal::NormalizedOr;
 using internal::RestPositions;
 using internal::RotationAngle;
-using internal::TwistAbout;
 
 namespace {
 
@@ -33,67 +33,13 @@ constexpr int kHip = 0;
 constexpr int kKnee = 1;
 constexpr int kAnkle = 2;
 
-// "Goal met" (ik.h, LegResult): relative position, absolute orientation (degrees).
-constexpr double kPositionTolerance = 1e-6;
-constexpr double kOrientationToleranceDeg = 1e-4;
-// A limit counts as broken only beyond this many radians (rounding of the solve itself).
-constexpr double kLimitSlack = 1e-9;
-
-}  // namespace
-
-namespace internal {
-
-// FK of the path root -> `end`: world transforms of the three chain joints, the chain's
-// relative transforms, and (optionally) the world orientation of `extra` (an ancestor on the
-// path). Used by the leg and head Prepare.
-void PrepareThreeJointChain(const skeleton::Skeleton& s, const std::array<int, 3>& chain,
-                            std::span<const double> frame, Mat3* world_R_first_parent,
-                            Mat3 (&parent_R_joint)[3], Mat3 (&prev_R_parent)[3],
-                            Vec3 (&prev_p_joint)[3], Mat3 (&world_R_joint)[3],
-                            Vec3 (&p_world_joint)[3], int extra, Mat3* world_R_extra) {
-  int path[256];
-  int n = 0;
-  for (int j = chain[2]; j != kNoParent; j = s.joint(j).parent) {
-    MWARP_ASSERT(n < 256, "chain deeper than 256 joints");
-    path[n++] = j;
-  }
-  Mat3 world_R[256];
-  Vec3 p_world[256];
-  Mat3 parent_R = Mat3::Identity();
-  Vec3 parent_p = Vec3::Zero();
-  int slot_of[3] = {-1, -1, -1};
-  if (world_R_extra != nullptr) *world_R_extra = Mat3::Identity();
-  for (int i = n - 1, slot = 0; i >= 0; --i, ++slot) {
-    const int j = path[i];
-    p_world[slot] = parent_p + parent_R * s.LocalTranslation(j, frame);
-    world_R[slot] = parent_R * s.LocalRotation(j, frame);
-    parent_R = world_R[slot];
-    parent_p = p_world[slot];
-    for (int k = 0; k < 3; ++k) {
-      if (chain[static_cast<std::size_t>(k)] == j) slot_of[k] = slot;
-    }
-    if (j == extra && world_R_extra != nullptr) *world_R_extra = world_R[slot];
-  }
-  for (int k = 0; k < 3; ++k) {
-    const int slot = slot_of[k];
-    parent_R_joint[k] = s.LocalRotation(chain[static_cast<std::size_t>(k)], frame);
-    world_R_joint[k] = world_R[slot];
-    p_world_joint[k] = p_world[slot];
-    if (k == 0) {
-      *world_R_first_parent = slot > 0 ? world_R[slot - 1] : Mat3::Identity();
-      prev_R_parent[0] = Mat3::Identity();
-      prev_p_joint[0] = Vec3::Zero();
-      continue;
-    }
-    const int prev = slot_of[k - 1];
-    const Mat3& prev_R = world_R[prev];
-    prev_R_parent[k] =
-        slot - 1 == prev ? Mat3::Identity() : Mat3(prev_R.transpose() * world_R[slot - 1]);
-    prev_p_joint[k] = prev_R.transpose() * (p_world[slot] - p_world[prev]);
-  }
+// The knee limit widened by the captured knee, less 1e-9 rad so that a goal at the captured
+// distance is not lost to rounding at the boundary.
+double KneeInteriorMin(const JointLimits& limits, const LegFrame& f) {
+  return std::min(limits.knee_interior_min, f.knee_interior - 1e-9);
 }
 
-}  // namespace internal
+}  // namespace
 
 std::string_view StatusName(ChainStatus s) {
   switch (s) {
@@ -120,9 +66,7 @@ LegSolver::LegSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& r
   chain_roles_ = {right ? Role::kRightHip : Role::kLeftHip,
                   right ? Role::kRightKnee : Role::kLeftKnee,
                   right ? Role::kRightAnkle : Role::kLeftAnkle};
-  if (const std::string msg = limits.Validate(); !msg.empty()) {
-    throw InputError("", 0, 0, "joint limits: " + msg);
-  }
+  internal::CheckLimits(limits);
   chain_ = MapChain(skeleton, roles, chain_roles_, "leg");
   MWARP_ASSERT(reference_frame.size() >= static_cast<std::size_t>(skeleton.num_channels()),
                "reference frame too short");
@@ -145,39 +89,28 @@ LegSolver::LegSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& r
   Vec3 right_dir = Vec3::Zero();
   if (lh >= 0 && rh >= 0) right_dir = at(rh) - at(lh);
   if (right_dir.norm() < kTiny) right_dir = mirror_ * (at(chain_[kHip]) - hips);
-  right_dir -= right_dir.dot(up) * up;
-  right_ = NormalizedOr(right_dir, AnyPerpendicular(up));
-  forward_ = up.cross(right_).normalized();
-  up_ = right_.cross(forward_);
+  internal::AnatomicalAxes(up, right_dir, &right_, &forward_, &up_);
   femur_axis_ = NormalizedOr(at(chain_[kKnee]) - at(chain_[kHip]), -up_);
   // Foot axis: towards the ankle's first child joint (the toe), else its End Site.
-  const skeleton::Joint& ankle = skeleton.joint(chain_[kAnkle]);
-  Vec3 foot = Vec3::Zero();
-  for (int c : ankle.children) {
-    foot = skeleton.LocalTranslation(c, reference_frame);
-    if (foot.norm() > kTiny) break;
-  }
-  if (foot.norm() < kTiny && ankle.has_end_site) foot = ankle.end_site_offset;
-  foot_axis_ = NormalizedOr(foot, forward_);
+  foot_axis_ =
+      NormalizedOr(internal::EndBoneOffset(skeleton, chain_[kAnkle], reference_frame), forward_);
   hip_axis_p_ = AnatomicalToPelvis(limits_.hip.axis);
 }
 
 Vec3 LegSolver::AnatomicalToPelvis(const Vec3& c) const {
-  return (mirror_ * c.x() * right_ + c.y() * up_ + c.z() * forward_).normalized();
+  return internal::AnatomicalDirection(c, mirror_, right_, up_, forward_);
 }
 
 double LegSolver::HipTwistOf(const Mat3& hips_R_hip) const {
-  const Vec3 rv = hips_R_hip * femur_axis_;
-  return TwistAbout(MinimalRotation(femur_axis_, rv).transpose() * hips_R_hip, femur_axis_);
+  return internal::TwistAfterSwing(femur_axis_, hips_R_hip);
 }
 
 void LegSolver::Prepare(std::span<const double> frame, LegFrame* out) const {
   const skeleton::Skeleton& s = *skeleton_;
-  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
-  out->values.assign(frame.begin(), frame.begin() + s.num_channels());
-  internal::PrepareThreeJointChain(s, chain_, frame, &out->world_R_hip_parent, out->parent_R_joint,
-                                   out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
-                                   out->p_world_joint, hips_, &out->world_R_hips);
+  internal::CopyFrame(s, frame, &out->values);
+  internal::PrepareChain(s, chain_, frame, &out->world_R_hip_parent, out->parent_R_joint,
+                         out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
+                         out->p_world_joint, hips_, &out->world_R_hips);
   const Vec3* p = out->p_world_joint;
   out->knee_interior = AngleBetween(p[kHip] - p[kKnee], p[kAnkle] - p[kKnee]);
   out->hip_swing = AngleBetween(out->world_R_hips.transpose() * (p[kKnee] - p[kHip]), hip_axis_p_);
@@ -188,9 +121,9 @@ void LegSolver::Prepare(std::span<const double> frame, LegFrame* out) const {
 void LegSolver::Reach(const LegFrame& f, Vec3* p_world_hip, double* d_min, double* d_max) const {
   const double lu = f.prev_p_joint[kKnee].norm();
   const double ll = f.prev_p_joint[kAnkle].norm();
-  const double min_interior = std::min(limits_.knee_interior_min, f.knee_interior - 1e-9);
+  const double min_interior = KneeInteriorMin(limits_, f);
   *p_world_hip = f.p_world_joint[kHip];
-  *d_min = std::sqrt(std::max(0.0, lu * lu + ll * ll - 2.0 * lu * ll * std::cos(min_interior)));
+  *d_min = internal::MinReach(lu, ll, std::cos(min_interior));
   *d_max = lu + ll;
 }
 
@@ -206,46 +139,37 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, LegResult* out) co
   out->frame.assign(f.values.begin(), f.values.end());
   out->clamped.clear();
   Mat3 local[3] = {f.parent_R_joint[0], f.parent_R_joint[1], f.parent_R_joint[2]};
-  Mat3 world_R[3] = {f.world_R_joint[0], f.world_R_joint[1], f.world_R_joint[2]};
-  Vec3 p_world[3] = {f.p_world_joint[0], f.p_world_joint[1], f.p_world_joint[2]};
+  internal::ChainPose<3> cur = internal::CapturedPose<3>(f);
   auto fk = [&]() {
-    world_R[kHip] = f.world_R_hip_parent * local[kHip];
-    for (int k = 1; k < 3; ++k) {
-      p_world[k] = p_world[k - 1] + world_R[k - 1] * f.prev_p_joint[k];
-      world_R[k] = world_R[k - 1] * f.prev_R_parent[k] * local[k];
-    }
+    internal::ChainFk(f, f.world_R_hip_parent, f.p_world_joint[kHip], local, &cur);
   };
   const Vec3& goal_p = goal.p_world_ankle;
-  const Mat3 target_R = goal.world_R_ankle ? goal.world_R_ankle->normalized().toRotationMatrix()
-                                           : f.world_R_joint[kAnkle];
+  const Mat3 target_R = internal::TargetRotation(goal.world_R_ankle, f.world_R_joint[kAnkle]);
   const double lu = f.prev_p_joint[kKnee].norm();
   const double ll = f.prev_p_joint[kAnkle].norm();
   const double scale = lu + ll;
   out->leg_length = scale;
   auto finish = [&]() {
-    out->p_world_ankle = p_world[kAnkle];
-    out->position_error = (p_world[kAnkle] - goal_p).norm();
-    out->orientation_error_deg = RotationAngle(world_R[kAnkle].transpose() * target_R) * kRadToDeg;
-    out->knee_interior_deg =
-        AngleBetween(p_world[kHip] - p_world[kKnee], p_world[kAnkle] - p_world[kKnee]) * kRadToDeg;
+    out->p_world_ankle = cur.p_world[kAnkle];
+    out->position_error = (cur.p_world[kAnkle] - goal_p).norm();
+    out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kAnkle], target_R);
+    out->knee_interior_deg = AngleBetween(cur.p_world[kHip] - cur.p_world[kKnee],
+                                          cur.p_world[kAnkle] - cur.p_world[kKnee]) *
+                             kRadToDeg;
   };
-  if (!(lu > 1e-9 * std::max(scale, 1e-300)) || !(ll > 1e-9 * std::max(scale, 1e-300))) {
+  if (internal::IsDegenerate(lu, ll)) {
     out->status = ChainStatus::kDegenerate;
     finish();
     return;
   }
-  const double min_interior = std::min(limits_.knee_interior_min, f.knee_interior - 1e-9);
+  const double min_interior = KneeInteriorMin(limits_, f);
   bool unreachable = false;
   bool hip_knee_changed = false;
   // The captured ankle is the captured leg: keep hip and knee exactly (re-deriving them near a
   // straight knee would turn rounding into sqrt(eps) bends).
   if ((goal_p - f.p_world_joint[kAnkle]).norm() > 1e-12 * scale) {
-    TwoBoneChain tb;
-    tb.p_world_root = f.p_world_joint[kHip];
-    tb.world_R_root = f.world_R_joint[kHip];
-    tb.root_p_mid = f.prev_p_joint[kKnee];
-    tb.root_R_mid = f.prev_R_parent[kKnee] * f.parent_R_joint[kKnee];
-    tb.mid_p_end = f.prev_p_joint[kAnkle];
+    const TwoBoneChain tb =
+        internal::TwoBoneAt(f, kKnee, f.p_world_joint[kHip], f.world_R_joint[kHip]);
     Vec3 pole = CapturedPole(tb);
     if (pole.norm() < 0.5) pole = f.world_R_hips * forward_;
     const TwoBoneSolution sol = SolveTwoBone(tb, goal_p, pole, min_interior);
@@ -261,17 +185,17 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, LegResult* out) co
     }
     // Hip cone: hold the femur on the cone's boundary (the ankle then misses the goal).
     const Vec3 cone_w = f.world_R_hips * hip_axis_p_;
-    const Vec3 femur = p_world[kKnee] - p_world[kHip];
+    const Vec3 femur = cur.p_world[kKnee] - cur.p_world[kHip];
     const double cone_max = std::max(limits_.hip.swing_max, f.hip_swing);
     if (AngleBetween(femur, cone_w) > cone_max + kLimitSlack) {
       const Vec3 on_cone = ClampToCone(femur.normalized(), cone_w, cone_max);
       local[kHip] =
-          f.world_R_hip_parent.transpose() * MinimalRotation(femur, on_cone) * world_R[kHip];
+          f.world_R_hip_parent.transpose() * MinimalRotation(femur, on_cone) * cur.world_R[kHip];
       AddClamped(chain_roles_[kHip], &out->clamped);
       fk();
     }
     // Hip twist about the femur, relative to the pelvis.
-    const double twist = HipTwistOf(f.world_R_hips.transpose() * world_R[kHip]);
+    const double twist = HipTwistOf(f.world_R_hips.transpose() * cur.world_R[kHip]);
     const double tmin = std::min(limits_.hip_twist_min, f.hip_twist);
     const double tmax = std::max(limits_.hip_twist_max, f.hip_twist);
     if (twist < tmin - kLimitSlack || twist > tmax + kLimitSlack) {
@@ -285,7 +209,7 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, LegResult* out) co
   const bool keep_ankle = !hip_knee_changed && !goal.world_R_ankle;
   if (!keep_ankle) {
     Mat3 want = target_R;
-    const Vec3 shank = p_world[kAnkle] - p_world[kKnee];
+    const Vec3 shank = cur.p_world[kAnkle] - cur.p_world[kKnee];
     const Vec3 foot = want * foot_axis_;
     const double angle = AngleBetween(foot, shank);
     const double lo = std::min(limits_.ankle_min, f.ankle_angle);
@@ -296,9 +220,8 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, LegResult* out) co
       want = Eigen::AngleAxisd(std::clamp(angle, lo, hi) - angle, axis).toRotationMatrix() * want;
       AddClamped(chain_roles_[kAnkle], &out->clamped);
     }
-    const Mat3 world_R_ankle_parent = world_R[kKnee] * f.prev_R_parent[kAnkle];
-    local[kAnkle] = world_R_ankle_parent.transpose() * want;
-    world_R[kAnkle] = world_R_ankle_parent * local[kAnkle];
+    internal::OrientJoint(cur.world_R[kKnee] * f.prev_R_parent[kAnkle], want, &local[kAnkle],
+                          &cur.world_R[kAnkle]);
   }
   const skeleton::Skeleton& s = *skeleton_;
   std::span<double> dst(out->frame);
@@ -309,15 +232,9 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, LegResult* out) co
   }
   if (!keep_ankle) internal::SetLocalRotationFast(s, chain_[kAnkle], local[kAnkle], ref, dst);
   finish();
-  const bool met = out->position_error <= kPositionTolerance * scale &&
-                   (!goal.world_R_ankle || out->orientation_error_deg <= kOrientationToleranceDeg);
-  if (unreachable) {
-    out->status = ChainStatus::kUnreachable;
-  } else if (!met) {
-    out->status = ChainStatus::kLimited;
-  } else {
-    out->status = ChainStatus::kReached;
-  }
+  out->status = internal::ChainStatusOf(
+      unreachable, internal::GoalMet(out->position_error, scale, goal.world_R_ankle.has_value(),
+                                     out->orientation_error_deg));
   std::sort(out->clamped.begin(), out->clamped.end());
 }
 

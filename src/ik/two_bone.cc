@@ -35,7 +35,7 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
 
   const double d_max = lu + ll;
   const double cos_min = std::cos(std::clamp(min_interior, 0.0, kPi));
-  const double d_min = std::sqrt(std::max(0.0, lu * lu + ll * ll - 2.0 * lu * ll * cos_min));
+  const double d_min = internal::MinReach(lu, ll, cos_min);
   const double slack = 1e-12 * scale;
   out.in_reach = dist <= d_max + slack && dist >= d_min - slack;
   const double d = std::clamp(dist, d_min, d_max);

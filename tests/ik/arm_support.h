@@ -1,5 +1,7 @@
-// Shared helpers of the arm tests: independent FK checks on solver output.
+// Shared helpers of the ik tests (arm, leg, head): independent FK checks on solver output.
 #pragma once
+
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bvh/bvh.h"
 #include "ik/ik.h"
 #include "ik/swivel.h"
 #include "ik_tolerances.h"
@@ -86,9 +89,11 @@ inline std::string LimitViolations(const skeleton::Skeleton& s, const ArmSolver&
   return out.str();
 }
 
-// Channels outside the five chain joints' rotation channels must be bit-identical.
-inline std::string ChangedOutsideChain(const skeleton::Skeleton& s, const ArmSolver& solver,
-                                       std::span<const double> a, std::span<const double> b) {
+// Channels outside the chain joints' rotation channels must be bit-identical (any solver with
+// chain()).
+template <typename Solver>
+std::string ChangedOutsideChain(const skeleton::Skeleton& s, const Solver& solver,
+                                std::span<const double> a, std::span<const double> b) {
   std::vector<bool> chain(a.size(), false);
   for (int j : solver.chain()) {
     for (const auto& rc : s.joint(j).rotation_channels)
@@ -99,6 +104,28 @@ inline std::string ChangedOutsideChain(const skeleton::Skeleton& s, const ArmSol
     if (!chain[i] && a[i] != b[i]) out << "channel " << i << " " << a[i] << " -> " << b[i] << "; ";
   }
   return out.str();
+}
+
+// The captured goal changes nothing (leg and head, issue 5), on every 20th frame of the clip:
+// `solve(i, false)` (captured position, no orientation goal) gives frame i back bit for bit;
+// `solve(i, true)` (with the captured orientation) moves no channel by more than kNoFlipDeg. Both
+// must be `reached`. Call inside ASSERT_NO_FATAL_FAILURE: it stops at the first failure.
+template <typename Solve>
+void CheckCapturedGoalKeepsFrame(const bvh::Clip& clip, const std::string& name, Solve solve) {
+  const int step = std::max(1, clip.num_frames / 20);
+  for (int i = 0; i < clip.num_frames; i += step) {
+    const std::string where = name + " frame " + std::to_string(i);
+    auto r = solve(i, false);
+    ASSERT_EQ(r.status, ChainStatus::kReached) << where;
+    for (std::size_t k = 0; k < r.frame.size(); ++k) {
+      ASSERT_EQ(r.frame[k], clip.Frame(i)[k]) << where << " channel " << k;
+    }
+    r = solve(i, true);
+    ASSERT_EQ(r.status, ChainStatus::kReached) << where;
+    for (std::size_t k = 0; k < r.frame.size(); ++k) {
+      ASSERT_NEAR(r.frame[k], clip.Frame(i)[k], kNoFlipDeg) << where << " ch " << k;
+    }
+  }
 }
 
 inline bool IsReached(ArmStatus s) {

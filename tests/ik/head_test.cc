@@ -190,24 +190,14 @@ TEST(HeadClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     const HeadSolver solver(s, c.roles, DefaultJointLimits(), c.clip.Frame(0));
-    const int step = std::max(1, c.clip.num_frames / 20);
-    for (int i = 0; i < c.clip.num_frames; i += step) {
-      const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
-      HeadGoal goal;
-      goal.p_world_head = cap.p[2];
-      HeadResult r = solver.Solve(c.clip.Frame(i), goal);
-      const std::string where = c.name + " frame " + std::to_string(i);
-      ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-      for (std::size_t k = 0; k < r.frame.size(); ++k) {
-        ASSERT_EQ(r.frame[k], c.clip.Frame(i)[k]) << where << " channel " << k;
-      }
-      goal.world_R_head = Quat(cap.r[2]);
-      r = solver.Solve(c.clip.Frame(i), goal);
-      ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-      for (std::size_t k = 0; k < r.frame.size(); ++k) {
-        ASSERT_NEAR(r.frame[k], c.clip.Frame(i)[k], test::kNoFlipDeg) << where << " ch " << k;
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE(
+        test::CheckCapturedGoalKeepsFrame(c.clip, c.name, [&](int i, bool with_orientation) {
+          const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
+          HeadGoal goal;
+          goal.p_world_head = cap.p[2];
+          if (with_orientation) goal.world_R_head = Quat(cap.r[2]);
+          return solver.Solve(c.clip.Frame(i), goal);
+        }));
   }
 }
 

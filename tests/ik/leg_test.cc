@@ -72,20 +72,6 @@ std::string LegLimitViolations(const skeleton::Skeleton& s, const LegSolver& sol
   return out.str();
 }
 
-std::string ChangedOutsideLeg(const skeleton::Skeleton& s, const LegSolver& solver,
-                              std::span<const double> a, std::span<const double> b) {
-  std::vector<bool> chain(a.size(), false);
-  for (int j : solver.chain()) {
-    for (const auto& rc : s.joint(j).rotation_channels)
-      chain[static_cast<std::size_t>(rc[1])] = true;
-  }
-  std::ostringstream out;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!chain[i] && a[i] != b[i]) out << "channel " << i << "; ";
-  }
-  return out.str();
-}
-
 bool HasLegs(const test::LoadedClip& c) {
   using roles::Role;
   for (Role r : {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle, Role::kRightHip,
@@ -128,7 +114,7 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
         for (double v : r.frame) ASSERT_TRUE(std::isfinite(v)) << where;
         const LegFk out = Fk(s, solver, r.frame);
         ASSERT_LT((out.p[2] - r.p_world_ankle).norm(), test::kPositionRel * r.leg_length) << where;
-        ASSERT_EQ(ChangedOutsideLeg(s, solver, c.clip.Frame(i), r.frame), "") << where;
+        ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), r.frame), "") << where;
         ASSERT_EQ(LegLimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
         // The hip-to-ankle distance is the same bones' own: always within the straight leg.
         if (r.status == ChainStatus::kReached) {
@@ -196,24 +182,14 @@ TEST(LegClips, IdentityGoalDoesNotFlipEuler) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
       const LegSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
-      const int step = std::max(1, c.clip.num_frames / 20);
-      for (int i = 0; i < c.clip.num_frames; i += step) {
-        const LegFk cap = Fk(s, solver, c.clip.Frame(i));
-        LegGoal goal;
-        goal.p_world_ankle = cap.p[2];
-        LegResult r = solver.Solve(c.clip.Frame(i), goal);
-        const std::string where = c.name + " frame " + std::to_string(i);
-        ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-        for (std::size_t k = 0; k < r.frame.size(); ++k) {
-          ASSERT_EQ(r.frame[k], c.clip.Frame(i)[k]) << where << " channel " << k;
-        }
-        goal.world_R_ankle = Quat(cap.r[2]);
-        r = solver.Solve(c.clip.Frame(i), goal);
-        ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-        for (std::size_t k = 0; k < r.frame.size(); ++k) {
-          ASSERT_NEAR(r.frame[k], c.clip.Frame(i)[k], test::kNoFlipDeg) << where << " ch " << k;
-        }
-      }
+      ASSERT_NO_FATAL_FAILURE(
+          test::CheckCapturedGoalKeepsFrame(c.clip, c.name, [&](int i, bool with_orientation) {
+            const LegFk cap = Fk(s, solver, c.clip.Frame(i));
+            LegGoal goal;
+            goal.p_world_ankle = cap.p[2];
+            if (with_orientation) goal.world_R_ankle = Quat(cap.r[2]);
+            return solver.Solve(c.clip.Frame(i), goal);
+          }));
     }
   }
 }
