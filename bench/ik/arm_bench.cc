@@ -1,6 +1,7 @@
 // Arm IK throughput on one core: analytic solves on a prepared frame (goals in reach, and goals
 // beyond reach that need the collar/chest adjustment), Prepare + Solve from raw channel values,
-// and the numerical 12-DOF reference (Levenberg-Marquardt) on the same in-reach goals.
+// and the numerical 12-DOF reference (Levenberg-Marquardt) on the same in-reach goals; then both
+// on edit-sized goals (another frame's hand pose carried onto this frame's chest).
 // Clip: cmu_02_01_walk.bvh from ../shared/mocap (right arm).
 #include <benchmark/benchmark.h>
 
@@ -29,6 +30,10 @@ struct Fixture {
   std::vector<ArmFrame> frames;     // prepared frames, one per goal
   std::vector<ArmGoal> near_goals;  // reachable without adjustment
   std::vector<ArmGoal> far_goals;   // 5% beyond the straight arm: collar / chest adjustment
+  // Edit-sized goals: the hand pose (position and orientation) of another random frame, carried
+  // onto this frame's chest, as the round-trip tests ask; only those reached without adjustment.
+  std::vector<ArmFrame> edit_frames;
+  std::vector<ArmGoal> edit_goals;
 };
 
 const Fixture& Get() {
@@ -66,7 +71,27 @@ const Fixture& Get() {
       x->near_goals.push_back(near);
       x->far_goals.push_back(far);
     }
-    if (x->frames.empty()) {
+    const int ch = x->solver->chain()[0];
+    skeleton::Pose other;
+    for (int n = 0; n < 512 && x->edit_goals.size() < 256; ++n) {
+      const int i = pick(rng);
+      const int j = pick(rng);
+      skeleton::ComputePose(*x->s, x->clip.Frame(i), &pose);
+      skeleton::ComputePose(*x->s, x->clip.Frame(j), &other);
+      const auto u = [](int k) { return static_cast<std::size_t>(k); };
+      const Mat3 carry = pose.world_R_joint[u(ch)] * other.world_R_joint[u(ch)].transpose();
+      ArmGoal g;
+      g.p_world_wrist = pose.p_world[u(ch)] + carry * (other.p_world[u(w)] - other.p_world[u(ch)]);
+      g.world_R_wrist = Quat(carry * other.world_R_joint[u(w)]);
+      ArmFrame af;
+      x->solver->Prepare(x->clip.Frame(i), &af);
+      ArmResult probe;
+      x->solver->Solve(af, g, &probe);
+      if (probe.status != ArmStatus::kReached) continue;
+      x->edit_frames.push_back(std::move(af));
+      x->edit_goals.push_back(g);
+    }
+    if (x->frames.empty() || x->edit_frames.empty()) {
       std::fprintf(stderr, "no reachable goals built\n");
       std::abort();
     }
@@ -107,23 +132,40 @@ void BM_ArmPrepareAndSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_ArmPrepareAndSolve);
 
-void BM_NumericalReference(benchmark::State& state) {
-  const Fixture& f = Get();
+// Levenberg-Marquardt on the same 12 DOF from the captured pose, on the given goals.
+void NumericalOn(benchmark::State& state, const std::vector<ArmFrame>& frames,
+                 const std::vector<ArmGoal>& goals) {
   std::size_t k = 0;
   int converged = 0;
   for (auto _ : state) {
-    const test::NumericalArm arm(f.frames[k]);
+    const test::NumericalArm arm(frames[k]);
     const test::NumericalResult r =
-        arm.Solve(f.near_goals[k].p_world_wrist, f.near_goals[k].world_R_wrist->toRotationMatrix());
+        arm.Solve(goals[k].p_world_wrist, goals[k].world_R_wrist->toRotationMatrix());
     converged += r.converged;
     benchmark::DoNotOptimize(r);
-    if (++k == f.frames.size()) k = 0;
+    if (++k == frames.size()) k = 0;
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["converged_fraction"] =
       static_cast<double>(converged) / static_cast<double>(state.iterations());
 }
+
+void BM_NumericalReference(benchmark::State& state) {
+  NumericalOn(state, Get().frames, Get().near_goals);
+}
 BENCHMARK(BM_NumericalReference);
+
+// The analytic solver and the reference on edit-sized goals (another frame's hand pose).
+void BM_ArmSolveEditGoals(benchmark::State& state) {
+  const Fixture& f = Get();
+  bench::SolveRoundRobin<ArmResult>(state, *f.solver, f.edit_frames, f.edit_goals);
+}
+BENCHMARK(BM_ArmSolveEditGoals);
+
+void BM_NumericalReferenceEditGoals(benchmark::State& state) {
+  NumericalOn(state, Get().edit_frames, Get().edit_goals);
+}
+BENCHMARK(BM_NumericalReferenceEditGoals);
 
 }  // namespace
 }  // namespace mwarp::ik
