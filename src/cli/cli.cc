@@ -133,7 +133,7 @@ ExitCode RunInfo(const InfoOptions& options) {
                               {"others", ModeName(policy.others)},
                               {"reason", policy.reason}};
     j["warnings"] = clip.warnings;
-    out = j.dump(2) + "\n";
+    out = j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
   } else {
     out += fmt::format("file: {}\n", clip.source);
     out += fmt::format("frames: {} (declared {}), frame time {} s ({:.3f} fps)\n", clip.num_frames,
@@ -358,7 +358,7 @@ ExitCode RunSolve(const SolveOptions& options) {
     if (!channels.empty()) joints[j.name] = std::move(channels);
   }
   out["changed_channels"] = std::move(joints);
-  WriteStdout(out.dump(2) + "\n");
+  WriteStdout(out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n");
   return result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
 }
 

@@ -27,6 +27,11 @@ constexpr std::array<std::string_view, 6> kEffectorNames = {"left_hand",  "right
 // more than 1e9, so its direction is meaningless.
 constexpr double kMinQuaternionNorm = 1e-9;
 
+// Largest magnitude of any number in a position, offset, elbow, quaternion or Euler angle. Beyond
+// it the solver's squared lengths (and a root moved by it) leave the range of a double; 1e12 is
+// a million kilometres in millimetres.
+constexpr double kMaxMagnitude = 1e12;
+
 std::string Join(std::initializer_list<std::string_view> words) {
   std::string s;
   for (std::string_view w : words) {
@@ -85,6 +90,9 @@ class Validator {
       out[static_cast<std::size_t>(i)] = e.get<double>();
       if (!std::isfinite(out[static_cast<std::size_t>(i)])) {
         Fail(ep, "expected a finite number, found " + Describe(e));
+      }
+      if (std::abs(out[static_cast<std::size_t>(i)]) > kMaxMagnitude) {
+        Fail(ep, "expected a number of magnitude at most 1e12, found " + Describe(e));
       }
     }
     return out;
@@ -293,7 +301,9 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
       for (int a : skeleton.joint(0).position_channel) has_position = has_position || a >= 0;
       if (!has_position) {
         fail(path + ".effector: root needs position channels on the root joint " +
-             nlohmann::json(skeleton.joint(0).name).dump() + ", which has none");
+             nlohmann::json(skeleton.joint(0).name)
+                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+             ", which has none");
       }
     }
     auto [it, inserted] = seen.emplace(std::make_pair(c.frame, c.effector), c.index);

@@ -18,6 +18,8 @@
 //   listed order, degrees). Not allowed on root.
 // - elbow: world position the elbow should swivel towards; hands only.
 // - k: influence radius in frames, integer >= 0; default defaults.k, else 20.
+// - Every number in position, offset, elbow, quaternion and euler_deg is finite and of magnitude
+//   at most 1e12 (beyond it squared lengths overflow a double).
 // Unknown keys are errors. JSON comments and trailing commas are rejected with line:column.
 // Every error names the JSON path, e.g. "constraints[3].position: expected 3 numbers, found 2".
 #pragma once

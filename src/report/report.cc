@@ -90,7 +90,8 @@ std::string ToJson(const Report& r) {
   j["constraints"] = std::move(constraints);
   // The frames, one compact object per line: written directly, since a JSON tree of thousands of
   // small objects costs more than the whole edit (bench/edit). Numbers as in nlohmann's output.
-  std::string s = j.dump(2);
+  // Joint names come from the BVH file and may be any bytes: invalid UTF-8 becomes U+FFFD.
+  std::string s = j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
   s.pop_back();  // the closing brace
   s += ",\n  \"frames\": [";
   for (std::size_t i = 0; i < r.frame_records.size(); ++i) {

@@ -15,8 +15,14 @@ std::string Describe(const nlohmann::json& value) {
       return value.get<bool>() ? "true" : "false";
     case nlohmann::json::value_t::string: {
       std::string s = value.get<std::string>();
-      if (s.size() > 40) s = s.substr(0, 37) + "...";
-      return "string " + nlohmann::json(s).dump();
+      if (s.size() > 40) {
+        std::size_t cut = 37;  // not inside a UTF-8 sequence (continuation bytes are 10xxxxxx)
+        while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+        s = s.substr(0, cut) + "...";
+      }
+      // Invalid UTF-8 (possible only in names from a BVH file) is shown as U+FFFD.
+      return "string " +
+             nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     }
     case nlohmann::json::value_t::array:
       return "an array of " + std::to_string(value.size());

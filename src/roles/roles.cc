@@ -375,9 +375,10 @@ void ApplyOverrides(const skeleton::Skeleton& s, const RoleOverrides& overrides,
     }
     const int j = s.Find(joint_name);
     if (j < 0) {
-      throw InputError(
-          source, 0, 0,
-          where + ": the clip has no joint named " + nlohmann::json(joint_name).dump());
+      throw InputError(source, 0, 0,
+                       where + ": the clip has no joint named " +
+                           nlohmann::json(joint_name)
+                               .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     }
     (*map)[*role] = j;
     map->overridden[static_cast<std::size_t>(*role)] = true;
