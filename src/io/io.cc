@@ -1,9 +1,11 @@
 #include "io/io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -27,6 +29,63 @@ bool WriteAll(int fd, std::string_view bytes) {
     bytes.remove_prefix(static_cast<size_t>(n));
   }
   return true;
+}
+
+// Temporary files that exist right now, for the signal handler: fixed storage, no allocation, so
+// that the handler touches nothing but these bytes, unlink(), signal() and raise(), all
+// async-signal-safe. A slot is marked used before mkstemp() fills its name in, and freed only after
+// the file was renamed or removed (unlink of a name that no longer exists is harmless).
+constexpr int kSlots = 16;
+constexpr std::size_t kSlotPath = 4096;
+struct TempSlot {
+  volatile sig_atomic_t used = 0;
+  char path[kSlotPath] = {};
+};
+TempSlot g_slots[kSlots];
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE};
+
+extern "C" void RemoveTemporariesAndReraise(int sig) {
+  for (TempSlot& slot : g_slots) {
+    if (slot.used) ::unlink(slot.path);
+  }
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+// Installs the handler for each signal whose disposition is the default (an ignored signal, as
+// SIGHUP under nohup, stays ignored). Once per process.
+void InstallSignalCleanup() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  for (int sig : kCleanupSignals) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
+    struct sigaction sa {};
+    sa.sa_handler = RemoveTemporariesAndReraise;
+    sigemptyset(&sa.sa_mask);
+    for (int other : kCleanupSignals) sigaddset(&sa.sa_mask, other);
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+// A free slot holding `name` (a mkstemp template), or -1 when the name is too long or all are in
+// use (the file is then still removed on every failure, just not on a signal).
+int TakeSlot(const std::string& name) {
+  if (name.size() >= kSlotPath) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    TempSlot& slot = g_slots[i];
+    if (slot.used) continue;
+    std::memcpy(slot.path, name.c_str(), name.size() + 1);
+    std::atomic_signal_fence(std::memory_order_seq_cst);
+    slot.used = 1;
+    return i;
+  }
+  return -1;
+}
+
+void FreeSlot(int i) {
+  if (i >= 0) g_slots[i].used = 0;
 }
 
 mode_t CurrentUmask() {
@@ -80,6 +139,8 @@ void AtomicOutputs::RemoveTemporaries() {
   for (Pending& p : pending_) {
     if (!p.temp.empty()) ::unlink(p.temp.c_str());
     p.temp.clear();
+    FreeSlot(p.slot);
+    p.slot = -1;
   }
 }
 
@@ -90,7 +151,9 @@ void AtomicOutputs::Commit() {
     struct stat st {};
     p.direct = p.path == "-" || (::stat(p.path.c_str(), &st) == 0 && !S_ISREG(st.st_mode));
   }
-  // 1. Every regular file output to a temporary file beside its target.
+  // 1. Every regular file output to a temporary file beside its target. A signal that stops the
+  // process from here on removes the temporary files (InstallSignalCleanup).
+  InstallSignalCleanup();
   for (Pending& p : pending_) {
     if (p.direct) continue;
     const std::filesystem::path target(p.path);
@@ -99,7 +162,9 @@ void AtomicOutputs::Commit() {
     name += target.filename().string();
     name += ".mwarp-XXXXXX";
     std::string temp = (dir / name).string();
-    const int fd = ::mkstemp(temp.data());
+    p.slot = TakeSlot(temp);
+    const int fd = ::mkstemp(p.slot >= 0 ? g_slots[p.slot].path : temp.data());
+    if (p.slot >= 0) temp = g_slots[p.slot].path;
     if (fd < 0) {
       const std::string reason = Reason();
       RemoveTemporaries();
@@ -141,6 +206,8 @@ void AtomicOutputs::Commit() {
       throw IoError(p.path + ": error: cannot replace the file: " + reason);
     }
     p.temp.clear();
+    FreeSlot(p.slot);
+    p.slot = -1;
   }
   pending_.clear();
 }

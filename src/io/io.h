@@ -7,6 +7,10 @@
 // written first, then renamed one after the other, so a failed write of one leaves all untouched.
 // The path "-" means standard input / standard output. A target that exists and is not a regular
 // file (/dev/null, /dev/full, a FIFO) is written in place, after all temporary files are complete.
+// Signals: the first Commit() installs a handler for SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE
+// (each only if its disposition is still the default) that removes the temporary files that exist
+// at that moment, using only async-signal-safe calls, then re-raises the signal with the default
+// action, so a run stopped inside Commit() leaves the targets as they were and nothing beside them.
 #pragma once
 
 #include <string>
@@ -42,6 +46,7 @@ class AtomicOutputs {
     std::string bytes;
     std::string temp;     // temporary file name once created
     bool direct = false;  // not a regular file: written in place (see Commit)
+    int slot = -1;        // the temporary file's entry in the signal handler's table, or -1
   };
   void RemoveTemporaries();
   std::vector<Pending> pending_;
