@@ -13,10 +13,12 @@ option(MWARP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MWARP_BUILD_BENCH "Build the Google Benchmark executables in bench/" ON)
 option(MWARP_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MWARP_WARNINGS_AS_ERRORS "Turn warnings into errors" OFF)
+option(MWARP_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; adds ASan + UBSan)" OFF)
 set(MWARP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared folder beside the checkout (mocap clips for tests and benchmarks)")
 message(STATUS "mwarp: MWARP_BUILD_TESTS=${MWARP_BUILD_TESTS} MWARP_BUILD_BENCH=${MWARP_BUILD_BENCH} "
-               "MWARP_SANITIZE=${MWARP_SANITIZE} MWARP_WARNINGS_AS_ERRORS=${MWARP_WARNINGS_AS_ERRORS}")
+               "MWARP_SANITIZE=${MWARP_SANITIZE} MWARP_WARNINGS_AS_ERRORS=${MWARP_WARNINGS_AS_ERRORS} "
+               "MWARP_FUZZ=${MWARP_FUZZ}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -30,6 +32,14 @@ target_compile_options(mwarp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 
 if(MWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MWARP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MWARP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -52,6 +62,9 @@ if(MWARP_BUILD_TESTS)
 endif()
 if(MWARP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(MWARP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 # The generator of data/walk.bvh (the project's own example clip); a test checks the file is its output.
 add_executable(mwarp_make_walk scripts/make_walk.cc)

@@ -1,7 +1,33 @@
 #!/usr/bin/env bash
-# Sets up and builds mwarp (scripts/setup.sh), then runs the whole test suite with CTest.
+# The whole test suite, three ways:
+#  1. scripts/setup.sh (install what is missing, Release build in build/), then CTest;
+#  2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (-DMWARP_SANITIZE=ON,
+#     RelWithDebInfo) in build-asan/, under CTest;
+#  3. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
+# Any failure, sanitizer report, leak or fuzzing finding fails the script.
 # The tests read real clips from ../shared/mocap (beside the checkout) and fail if it is missing.
+# Environment: MWARP_BUILD_DIR (default build), MWARP_ASAN_BUILD_DIR (default build-asan),
+# MWARP_FUZZ_SECONDS (default 60; 0 skips fuzzing), MWARP_SANITIZE_SUITE (default 1; 0 skips 2.).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+start=$SECONDS
 scripts/setup.sh
 ctest --test-dir "${MWARP_BUILD_DIR:-build}" --output-on-failure -j "$(nproc)" --timeout 900
+echo "test: release suite passed ($((SECONDS - start)) s)"
+
+if [[ ${MWARP_SANITIZE_SUITE:-1} != 0 ]]; then
+  asan_dir=${MWARP_ASAN_BUILD_DIR:-build-asan}
+  MWARP_BUILD_DIR=$asan_dir \
+    MWARP_CMAKE_ARGS="-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_SANITIZE=ON -DMWARP_BUILD_BENCH=OFF" \
+    scripts/setup.sh
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ctest --test-dir "$asan_dir" --output-on-failure -j "$(nproc)" --timeout 900
+  echo "test: sanitizer suite passed ($((SECONDS - start)) s)"
+fi
+
+fuzz_seconds=${MWARP_FUZZ_SECONDS:-60}
+if [[ $fuzz_seconds != 0 ]]; then
+  scripts/fuzz.sh "$fuzz_seconds"
+  echo "test: fuzzing passed ($((SECONDS - start)) s)"
+fi

@@ -1,0 +1,16 @@
+# libFuzzer harnesses (MWARP_FUZZ=ON; clang only). The top CMakeLists.txt compiles the whole project
+# with -fsanitize=fuzzer-no-link,address,undefined under MWARP_FUZZ; each harness links
+# -fsanitize=fuzzer. scripts/fuzz.sh builds them in build-fuzz and runs each for a bounded time.
+# The targets themselves (targets.cc) are also replayed over corpus/ and regressions/ by
+# replay/replay_test.cc in the normal suite.
+add_library(mwarp_fuzz_targets STATIC targets.cc)
+target_include_directories(mwarp_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(mwarp_fuzz_targets PRIVATE MWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(mwarp_fuzz_targets
+  PUBLIC mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::roles mwarp::skeleton
+  PRIVATE mwarp_warnings)
+foreach(harness bvh constraints edit)
+  add_executable(fuzz_${harness} fuzz_${harness}.cc)
+  target_link_libraries(fuzz_${harness} PRIVATE mwarp_fuzz_targets mwarp_warnings)
+  target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+endforeach()
