@@ -1,2 +1,2 @@
 mwarp_module(constraints SOURCES constraints.cc
-             DEPS mwarp::roles mwarp::io nlohmann_json::nlohmann_json)
+             DEPS mwarp::roles mwarp::io mwarp::json)

@@ -11,14 +11,14 @@
 #include "core/error.h"
 #include "core/euler.h"
 #include "io/io.h"
-#include "roles/json_text.h"
+#include "json/json.h"
 
 namespace mwarp::constraints {
 
 namespace {
 
+using json_text::Describe;
 using nlohmann::json;
-using roles::internal::Describe;
 
 constexpr std::array<std::string_view, 6> kEffectorNames = {"left_hand",  "right_hand", "left_foot",
                                                             "right_foot", "head",       "root"};
@@ -243,7 +243,7 @@ class Validator {
 std::string_view EffectorName(Effector e) { return kEffectorNames[static_cast<std::size_t>(e)]; }
 
 ConstraintSet Parse(std::string_view text, const std::string& source) {
-  const json doc = roles::internal::ParseJsonText(text, source);
+  const json doc = json_text::ParseJsonText(text, source);
   return Validator(source).Run(doc);
 }
 

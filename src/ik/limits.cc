@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "ik/ik.h"
 #include "io/io.h"
-#include "roles/json_text.h"
+#include "json/json.h"
 
 namespace mwarp::ik {
 
@@ -30,7 +30,7 @@ class Reader {
     if (!parent.contains(key)) Fail(path, "missing");
     const json& v = parent.at(key);
     if (!v.is_object()) {
-      Fail(path, "expected an object, found " + roles::internal::Describe(v));
+      Fail(path, "expected an object, found " + json_text::Describe(v));
     }
     CheckKeys(v, path, allowed);
     return v;
@@ -47,7 +47,7 @@ class Reader {
     if (!obj.contains(key)) Fail(path + "." + key, "missing");
     const json& v = obj.at(key);
     if (!v.is_number()) {
-      Fail(path + "." + key, "expected a number, found " + roles::internal::Describe(v));
+      Fail(path + "." + key, "expected a number, found " + json_text::Describe(v));
     }
     return v.get<double>();
   }
@@ -56,14 +56,14 @@ class Reader {
     if (!obj.contains(key)) Fail(path + "." + key, "missing");
     const json& v = obj.at(key);
     if (!v.is_array() || v.size() != 3) {
-      Fail(path + "." + key, "expected 3 numbers, found " + roles::internal::Describe(v));
+      Fail(path + "." + key, "expected 3 numbers, found " + json_text::Describe(v));
     }
     Vec3 out;
     for (int i = 0; i < 3; ++i) {
       const json& e = v.at(static_cast<std::size_t>(i));
       if (!e.is_number()) {
         Fail(path + "." + key + "[" + std::to_string(i) + "]",
-             "expected a number, found " + roles::internal::Describe(e));
+             "expected a number, found " + json_text::Describe(e));
       }
       out[i] = e.get<double>();
     }
@@ -124,7 +124,7 @@ std::string JointLimits::Validate() const {
 JointLimits DefaultJointLimits() { return JointLimits{}; }
 
 JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
-  const json doc = roles::internal::ParseJsonText(text, source);
+  const json doc = json_text::ParseJsonText(text, source);
   const Reader r(source);
   if (!doc.is_object()) r.Fail("(top level)", "expected an object");
   r.CheckKeys(doc, "(top level)",

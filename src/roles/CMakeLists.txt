@@ -1,2 +1,2 @@
-mwarp_module(roles SOURCES roles.cc json_text.cc
-             DEPS mwarp::skeleton mwarp::io nlohmann_json::nlohmann_json)
+mwarp_module(roles SOURCES roles.cc
+             DEPS mwarp::skeleton mwarp::io mwarp::json)

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "io/io.h"
-#include "roles/json_text.h"
+#include "json/json.h"
 
 namespace mwarp::roles {
 
@@ -387,10 +387,10 @@ void ApplyOverrides(const skeleton::Skeleton& s, const RoleOverrides& overrides,
 
 RoleOverrides ReadRolesFile(const std::string& path) {
   const std::string text = io::ReadWholeFile(path);
-  const nlohmann::json doc = internal::ParseJsonText(text, path);
+  const nlohmann::json doc = json_text::ParseJsonText(text, path);
   if (!doc.is_object()) {
     throw InputError(path, 0, 0,
-                     "expected an object {\"roles\": {...}}, found " + internal::Describe(doc));
+                     "expected an object {\"roles\": {...}}, found " + json_text::Describe(doc));
   }
   RoleOverrides out;
   for (const auto& [key, value] : doc.items()) {
@@ -403,7 +403,7 @@ RoleOverrides ReadRolesFile(const std::string& path) {
   if (!roles.is_object()) {
     throw InputError(
         path, 0, 0,
-        "roles: expected an object of role: joint name, found " + internal::Describe(roles));
+        "roles: expected an object of role: joint name, found " + json_text::Describe(roles));
   }
   for (const auto& [key, value] : roles.items()) {
     if (!RoleFromKey(key)) {
@@ -412,7 +412,7 @@ RoleOverrides ReadRolesFile(const std::string& path) {
     if (!value.is_string()) {
       throw InputError(
           path, 0, 0,
-          "roles." + key + ": expected a joint name (string), found " + internal::Describe(value));
+          "roles." + key + ": expected a joint name (string), found " + json_text::Describe(value));
     }
     out[key] = value.get<std::string>();
   }

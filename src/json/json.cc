@@ -1,11 +1,11 @@
-#include "roles/json_text.h"
+#include "json/json.h"
 
 #include <set>
 #include <vector>
 
 #include "core/error.h"
 
-namespace mwarp::roles::internal {
+namespace mwarp::json_text {
 
 std::string Describe(const nlohmann::json& value) {
   switch (value.type()) {
@@ -143,4 +143,4 @@ nlohmann::json ParseJsonText(std::string_view text, const std::string& source) {
   }
 }
 
-}  // namespace mwarp::roles::internal
+}  // namespace mwarp::json_text
