@@ -273,6 +273,12 @@ std::vector<roles::Role> RequiredRoles(Effector e) {
   return {};
 }
 
+std::optional<roles::Role> EffectorRole(Effector e) {
+  const std::vector<roles::Role> chain = RequiredRoles(e);
+  if (chain.empty()) return std::nullopt;
+  return chain.back();
+}
+
 void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
                       const skeleton::Skeleton& skeleton) {
   auto fail = [&](const std::string& msg) { throw InputError(set.source, 0, 0, msg); };

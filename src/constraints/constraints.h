@@ -71,5 +71,8 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
 // The roles a constraint on effector `e` needs mapped (e.g. right_hand: chest, right_collar,
 // right_shoulder, right_elbow, right_wrist). Empty for root.
 std::vector<roles::Role> RequiredRoles(Effector e);
+// The role of the joint an effector's target is about: the wrist, ankle or head (the last of
+// RequiredRoles). nullopt for root, which moves the first ROOT joint.
+std::optional<roles::Role> EffectorRole(Effector e);
 
 }  // namespace mwarp::constraints

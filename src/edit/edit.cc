@@ -22,23 +22,8 @@ using roles::Role;
 
 bool IsHand(Effector e) { return e == Effector::kLeftHand || e == Effector::kRightHand; }
 
-Role EffectorRole(Effector e) {
-  switch (e) {
-    case Effector::kLeftHand:
-      return Role::kLeftWrist;
-    case Effector::kRightHand:
-      return Role::kRightWrist;
-    case Effector::kLeftFoot:
-      return Role::kLeftAnkle;
-    case Effector::kRightFoot:
-      return Role::kRightAnkle;
-    case Effector::kHead:
-      return Role::kHead;
-    case Effector::kRoot:
-      break;
-  }
-  return Role::kHips;
-}
+// The effector's joint role (wrist, ankle, head); callers handle root first.
+Role TargetRole(Effector e) { return *constraints::EffectorRole(e); }
 
 double AngleBetweenDeg(const Mat3& a, const Mat3& b) {
   const Mat3 r = a.transpose() * b;
@@ -168,7 +153,7 @@ class Pipeline {
       for (const Constraint* c : list) {
         Solved s;
         s.constraint = c;
-        const int joint = roles_[EffectorRole(c->effector)];
+        const int joint = roles_[TargetRole(c->effector)];
         const Vec3 p = pose.p_world[static_cast<std::size_t>(joint)];
         s.target = c->is_offset ? Vec3(p + c->target) : c->target;
         has_head = has_head || c->effector == Effector::kHead;
@@ -345,7 +330,7 @@ class Pipeline {
   void RecordSolve(const Solved& s) {
     report::ConstraintRecord& r = Record(*s.constraint);
     r.target = s.target;
-    r.joint = skeleton_.joint(roles_[EffectorRole(s.constraint->effector)]).name;
+    r.joint = skeleton_.joint(roles_[TargetRole(s.constraint->effector)]).name;
     r.status = s.status;
     r.adjustments = s.adjustments;
     r.clamped.clear();
@@ -397,7 +382,7 @@ class Pipeline {
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
       skeleton::ComputePose(skeleton_, Frame(result_.values, c.frame), &pose);
-      const int joint = c.effector == Effector::kRoot ? 0 : roles_[EffectorRole(c.effector)];
+      const int joint = c.effector == Effector::kRoot ? 0 : roles_[TargetRole(c.effector)];
       r.achieved = pose.p_world[static_cast<std::size_t>(joint)];
       if (c.effector == Effector::kRoot) {
         r.achieved = skeleton_.LocalTranslation(0, Frame(result_.values, c.frame));

@@ -32,20 +32,7 @@ struct Loaded : testing::Loaded {
       : testing::Loaded(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + file), name(file) {}
 };
 
-Role EffectorJoint(Effector e) {
-  switch (e) {
-    case Effector::kLeftHand:
-      return Role::kLeftWrist;
-    case Effector::kRightHand:
-      return Role::kRightWrist;
-    case Effector::kLeftFoot:
-      return Role::kLeftAnkle;
-    case Effector::kRightFoot:
-      return Role::kRightAnkle;
-    default:
-      return Role::kHead;
-  }
-}
+Role EffectorJoint(Effector e) { return *constraints::EffectorRole(e); }
 
 double Angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
