@@ -449,5 +449,4 @@ bool ApplyRootAdjustment(const skeleton::Skeleton& skeleton, int hips,
                          const RootAdjustment& adjustment, std::span<const double> reference,
                          std::span<double> frame);
 
-
 }  // namespace mwarp::ik
