@@ -111,7 +111,9 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
   CLI::App* cmd = app.add_subcommand(
       "solve", "Solve one effector goal at one frame and print the result record as JSON");
   cmd->add_option("clip", options->clip_path, "BVH clip")->required();
-  cmd->add_option("--frame", options->frame, "Frame, 0-based")->required();
+  cmd->add_option("--frame", options->frame, "Frame, 0-based")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--effector", options->effector,
                   "left_hand, right_hand, left_foot, right_foot, head or root")
       ->required();
@@ -124,7 +126,7 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
   auto* euler = cmd->add_option("--euler", options->euler_deg,
                                 "World orientation as Euler angles A B C in degrees (--order)");
   quaternion->excludes(euler);
-  cmd->add_option("--order", options->order, "Euler order of --euler (default ZXY)");
+  cmd->add_option("--order", options->order, "Euler order of --euler (default ZXY)")->needs(euler);
   cmd->add_option("--elbow", options->elbow, "Elbow position X Y Z to swivel towards (hands)");
   cmd->add_option("--swivel", options->swivel, "relative (default) or table")
       ->check(CLI::IsMember({"relative", "table"}));
@@ -140,6 +142,9 @@ int RunGuarded(const std::function<ExitCode()>& run) {
   } catch (const mwarp::InputError& e) {
     spdlog::error("{}", e.what());
     return static_cast<int>(ExitCode::kBadInput);
+  } catch (const mwarp::UsageError& e) {
+    spdlog::error("error: {}", e.what());
+    return static_cast<int>(ExitCode::kUsage);
   } catch (const mwarp::IoError& e) {  // "path: error: reason", like InputError
     spdlog::error("{}", e.what());
     return static_cast<int>(ExitCode::kIo);

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -221,25 +222,43 @@ bool EndsWith(const std::string& s, std::string_view suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// An output must never be one of the inputs (also through a symlink or another spelling).
-void RefuseOverwrite(const std::string& output, const std::string& what,
-                     std::initializer_list<std::string> inputs) {
-  if (output.empty() || output == "-") return;
-  for (const std::string& in : inputs) {
-    if (in.empty() || in == "-") continue;
-    if (output == in || io::SameFile(output, in)) {
-      throw InputError(
-          output, 0, 0,
-          what + " would overwrite the input '" + in + "'; choose another output path");
-    }
-  }
+// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
+// the same normalised path (for files that do not exist yet). "-" is standard input or output.
+bool SamePath(const std::string& a, const std::string& b) {
+  if (a == "-" || b == "-") return a == b;
+  if (a == b || io::SameFile(a, b)) return true;
+  std::error_code ea, eb;
+  // absolute() first: weakly_canonical leaves a relative path with no existing prefix relative.
+  const std::filesystem::path ca =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(a), ea);
+  const std::filesystem::path cb =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(b), eb);
+  return !ea && !eb && ca == cb;
 }
 
-struct Prepared {
-  bvh::Clip clip;
-  std::optional<skeleton::Skeleton> skeleton;
-  roles::RoleMap roles;
-};
+// No output may be one of the inputs, and the two outputs must be two places (standard output
+// carries at most one of them).
+void CheckOutputs(const EditOptions& o) {
+  const std::pair<const std::string*, const char*> outputs[] = {{&o.output_path, "-o"},
+                                                                {&o.report_path, "--report"}};
+  for (const auto& [output, what] : outputs) {
+    if (output->empty() || *output == "-") continue;
+    for (const std::string* in :
+         {&o.clip_path, &o.constraints_path, &o.roles_path, &o.limits_path}) {
+      if (in->empty() || *in == "-") continue;
+      if (SamePath(*output, *in)) {
+        throw InputError(*output, 0, 0,
+                         std::string(what) + " would overwrite the input '" + *in +
+                             "'; choose another output path");
+      }
+    }
+  }
+  if (!o.report_path.empty() && SamePath(o.output_path, o.report_path)) {
+    throw UsageError(o.output_path == "-"
+                         ? "-o - and --report - cannot both write to standard output"
+                         : "-o and --report name the same file '" + o.report_path + "'");
+  }
+}
 
 edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel) {
   edit::EditOptions o;
@@ -270,9 +289,7 @@ ExitCode RunEdit(const EditOptions& options) {
     throw InputError("-", 0, 0,
                      "the clip and the constraints cannot both come from standard input");
   }
-  RefuseOverwrite(options.output_path, "-o", {options.clip_path, options.constraints_path});
-  RefuseOverwrite(options.report_path, "--report",
-                  {options.clip_path, options.constraints_path, options.output_path});
+  CheckOutputs(options);
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
   constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
@@ -303,7 +320,7 @@ ExitCode RunEdit(const EditOptions& options) {
       rep.frames_changed, clip.num_frames, ms);
   if (options.strict && !result.all_met) {
     for (const report::ConstraintRecord& r : rep.constraint_records) {
-      if (r.status == "unreachable" || r.status == "limited") {
+      if (!r.met) {
         spdlog::error("{}: error: constraints[{}] ({} at frame {}) not met: {}, error {:.3g}",
                       options.constraints_path, r.index, r.effector, r.frame, r.status, r.error);
       }
@@ -323,6 +340,9 @@ ExitCode RunEdit(const EditOptions& options) {
 }
 
 ExitCode RunSolve(const SolveOptions& options) {
+  if (!options.position == !options.offset) {
+    throw UsageError("mwarp solve: give exactly one of --position X Y Z and --offset X Y Z");
+  }
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
   // The command line becomes a one-constraint file, validated like any other.

@@ -66,7 +66,7 @@ struct SolveOptions {
 
 // `mwarp edit`: solves every constraint, warps the clip and writes the edited BVH (and the report)
 // atomically. kOk when every constraint is met, kUnreachable when the output was written but some
-// were not (with --strict: throws nothing is written, kUnreachable). Refuses (InputError) an output
+// were not (with --strict: nothing is written, kUnreachable). Refuses (InputError) an output
 // path that names one of its inputs. Logs a one-line summary (info level).
 ExitCode RunEdit(const EditOptions& options);
 
@@ -85,7 +85,7 @@ ExitCode RunInfo(const InfoOptions& options);
 // (kBadInput).
 ExitCode RunCheck(const CheckOptions& options);
 
-// Shared by the commands (and by later ones such as solve/edit).
+// Shared by the commands.
 // The policy: forced when `forced` is set, otherwise detected.
 skeleton::PositionPolicy ChoosePolicy(const bvh::Clip& clip,
                                       std::optional<skeleton::PositionMode> forced);

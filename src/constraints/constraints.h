@@ -11,7 +11,7 @@
 // - frame: 0-based integer. effector: left_hand | right_hand (wrist joint), left_foot | right_foot
 //   (ankle joint), head (head joint), root (every joint moves by one vector).
 // - Exactly one of position (absolute world position, file units) and offset (added to the
-//   effector's original world position at that frame).
+//   effector's world position at that frame once the frame's root constraints moved the body).
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
 // z],
 //   non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h (intrinsic,

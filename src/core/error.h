@@ -57,6 +57,13 @@ class InputError : public std::runtime_error {
   std::string message_;
 };
 
+// A command line that parsed but makes no sense (two outputs on standard output, a missing
+// target). `main` prints "error: <message>" and exits with ExitCode::kUsage.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // An output or input file could not be opened, read, written or renamed.
 class IoError : public std::runtime_error {
  public:

@@ -397,6 +397,7 @@ class Pipeline {
       double scale = chain_length_.count(c.index) ? chain_length_[c.index] : body.height;
       if (scale <= 0.0) scale = 1.0;
       met = met && r.error <= kPositionTolerance * scale;
+      r.met = met;
       if (c.effector == Effector::kRoot) r.status = met ? "reached" : "unreachable";
       if (met) {
         ++rep.met;

@@ -42,7 +42,8 @@ struct TempSlot {
   char path[kSlotPath] = {};
 };
 TempSlot g_slots[kSlots];
-constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE};
+// SIGABRT too: a failed MWARP_ASSERT inside Commit() must not leave temporaries behind.
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGABRT};
 
 extern "C" void RemoveTemporariesAndReraise(int sig) {
   for (TempSlot& slot : g_slots) {

@@ -7,9 +7,9 @@
 // written first, then renamed one after the other, so a failed write of one leaves all untouched.
 // The path "-" means standard input / standard output. A target that exists and is not a regular
 // file (/dev/null, /dev/full, a FIFO) is written in place, after all temporary files are complete.
-// Signals: the first Commit() installs a handler for SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE
-// (each only if its disposition is still the default) that removes the temporary files that exist
-// at that moment, using only async-signal-safe calls, then re-raises the signal with the default
+// Signals: the first Commit() installs a handler for SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE
+// and SIGABRT (each only if its disposition is still the default) that removes the temporary files
+// that exist at that moment, using only async-signal-safe calls, then re-raises the signal with the default
 // action, so a run stopped inside Commit() leaves the targets as they were and nothing beside them.
 #pragma once
 

@@ -64,6 +64,7 @@ nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r) {
   j["error"] = r.error;
   j["orientation_error_deg"] = Optional(r.orientation_error_deg);
   j["status"] = r.status;
+  j["met"] = r.met;
   j["adjustments"] = r.adjustments;
   j["clamped"] = r.clamped;
   j["phi_deg"] = Optional(r.phi_deg);
@@ -111,14 +112,15 @@ std::string ToJson(const Report& r) {
 std::string ToCsv(const Report& r) {
   std::string s =
       "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-      "achieved_z,error,orientation_error_deg,status,adjustments,clamped,phi_deg,beta_deg\n";
+      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg\n";
   for (const ConstraintRecord& c : r.constraint_records) {
     s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + c.effector + ',' +
          Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
          Num(c.target.z()) + ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' +
          Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +
-         ',' + c.status + ',' + Join(c.adjustments) + ',' + Field(Join(c.clamped)) + ',' +
-         OptionalNum(c.phi_deg) + ',' + OptionalNum(c.beta_deg) + '\n';
+         ',' + c.status + ',' + (c.met ? "1" : "0") + ',' + Join(c.adjustments) + ',' +
+         Field(Join(c.clamped)) + ',' + OptionalNum(c.phi_deg) + ',' + OptionalNum(c.beta_deg) +
+         '\n';
   }
   s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n";
   for (const FrameRecord& f : r.frame_records) {

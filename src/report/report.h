@@ -26,7 +26,12 @@ struct ConstraintRecord {
   Vec3 achieved = Vec3::Zero();  // world position in the written file, file units
   double error = 0.0;            // |achieved - target|, file units
   std::optional<double> orientation_error_deg;  // angle between asked and written orientation
-  std::string status;  // reached, reached_with_collar, reached_with_chest, limited, unreachable
+  // The solver's word: reached, reached_with_collar, reached_with_chest, limited, unreachable,
+  // degenerate.
+  std::string status;
+  // Within tolerance by FK of the written values (edit.h: kPositionTolerance x chain length,
+  // kOrientationToleranceDeg); what summary.met counts and --strict checks.
+  bool met = false;
   std::vector<std::string> adjustments;  // "collar", "chest", "root" where the solver used them
   std::vector<std::string> clamped;      // joint names held at a joint limit
   std::optional<double> phi_deg;         // elbow swivel used (hands)

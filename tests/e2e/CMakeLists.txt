@@ -22,7 +22,8 @@ endforeach()
 # mwarp edit as a pipeline stage (edit_cli.cmake has one scenario per case).
 foreach(case stdin_to_stdout constraints_from_stdin unreachable_is_written_with_exit_4
              strict_writes_nothing csv_report failed_run_keeps_previous_output
-             output_into_missing_folder refuses_to_overwrite_input)
+             output_into_missing_folder refuses_to_overwrite_input outputs_must_differ
+             roles_and_limits_files_are_inputs solve_usage_errors)
   add_test(NAME edit_cli.${case}
            COMMAND ${CMAKE_COMMAND} -DMWARP=$<TARGET_FILE:mwarp> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/edit_cli/${case}/work -DCASE=${case}

@@ -23,6 +23,7 @@ Report Sample() {
   c.achieved = Vec3(1.0, 0.1 + 1e-17, -2.5);
   c.error = 1e-17;
   c.status = "reached_with_collar";
+  c.met = true;
   c.adjustments = {"collar"};
   c.clamped = {"Right,Hand", "RightArm"};
   c.phi_deg = 42.0;
@@ -45,6 +46,7 @@ TEST(Report, JsonRoundTripsEveryNumberExactly) {
   const Report r = Sample();
   const nlohmann::json j = nlohmann::json::parse(ToJson(r));
   EXPECT_EQ(j["summary"]["met"], 1);
+  EXPECT_EQ(j["constraints"][0]["met"], true);
   EXPECT_EQ(j["constraints"][0]["joint"], "Right,Hand");
   EXPECT_EQ(j["constraints"][0]["achieved"][1].get<double>(), 0.1 + 1e-17);
   EXPECT_TRUE(j["constraints"][0]["beta_deg"].is_null());
@@ -72,10 +74,10 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
   const std::string frames = csv.substr(blank + 2);
   EXPECT_EQ(constraints.substr(0, constraints.find('\n')),
             "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-            "achieved_z,error,orientation_error_deg,status,adjustments,clamped,phi_deg,beta_deg");
+            "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg");
   EXPECT_NE(constraints.find("\n0,7,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"), std::string::npos)
       << constraints;
-  EXPECT_NE(constraints.find(",reached_with_collar,collar,\"Right,Hand;RightArm\",42,\n"),
+  EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,\n"),
             std::string::npos)
       << constraints;
   EXPECT_EQ(frames,
