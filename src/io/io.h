@@ -9,8 +9,9 @@
 // file (/dev/null, /dev/full, a FIFO) is written in place, after all temporary files are complete.
 // Signals: the first Commit() installs a handler for SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE
 // and SIGABRT (each only if its disposition is still the default) that removes the temporary files
-// that exist at that moment, using only async-signal-safe calls, then re-raises the signal with the default
-// action, so a run stopped inside Commit() leaves the targets as they were and nothing beside them.
+// that exist at that moment, using only async-signal-safe calls, then re-raises the signal with
+// the default action, so a run stopped inside Commit() leaves the targets as they were and nothing
+// beside them.
 #pragma once
 
 #include <string>
