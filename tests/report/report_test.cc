@@ -72,9 +72,10 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
   ASSERT_NE(blank, std::string::npos);
   const std::string constraints = csv.substr(0, blank + 1);
   const std::string frames = csv.substr(blank + 2);
-  EXPECT_EQ(constraints.substr(0, constraints.find('\n')),
-            "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-            "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg");
+  EXPECT_EQ(
+      constraints.substr(0, constraints.find('\n')),
+      "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
+      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg");
   EXPECT_NE(constraints.find("\n0,7,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"), std::string::npos)
       << constraints;
   EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,\n"),
