@@ -34,8 +34,8 @@ std::vector<mwarp::warp::WindowedPoint> Random(int count, std::uint64_t seed) {
   return cs;
 }
 
-void BM_FitChannelEven(benchmark::State& state) {
-  const auto cs = Even(static_cast<int>(state.range(0)), 30);
+// Fit + evaluation of one channel with the constraints `cs`; counter "levels" = levels used.
+void FitChannel(benchmark::State& state, const std::vector<mwarp::warp::WindowedPoint>& cs) {
   int levels = 0;
   for (auto _ : state) {
     auto r = mwarp::warp::FitChannelDisplacement(cs, kFrames);
@@ -44,17 +44,14 @@ void BM_FitChannelEven(benchmark::State& state) {
   }
   state.counters["levels"] = levels;
 }
+
+void BM_FitChannelEven(benchmark::State& state) {
+  FitChannel(state, Even(static_cast<int>(state.range(0)), 30));
+}
 BENCHMARK(BM_FitChannelEven)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 void BM_FitChannelRandom(benchmark::State& state) {
-  const auto cs = Random(static_cast<int>(state.range(0)), 12345);
-  int levels = 0;
-  for (auto _ : state) {
-    auto r = mwarp::warp::FitChannelDisplacement(cs, kFrames);
-    levels = r.max_levels;
-    benchmark::DoNotOptimize(r.per_frame.data());
-  }
-  state.counters["levels"] = levels;
+  FitChannel(state, Random(static_cast<int>(state.range(0)), 12345));
 }
 BENCHMARK(BM_FitChannelRandom)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
 
