@@ -295,8 +295,54 @@ void Skeleton::SetLocalTranslation(int j, const Vec3& t, std::span<double> frame
   }
 }
 
+// Joint i's world transform from its parent's (already in `pose`).
+inline void Skeleton::ComputeJoint(std::size_t i, const double* values, Pose* pose) const {
+  Vec3* p_world = pose->p_world.data();
+  Mat3* world_R = pose->world_R_joint.data();
+  const FkJoint& fk = fk_[i];
+  Vec3 t = fk.offset;
+  if (fk.has_positions) {
+    for (int a = 0; a < 3; ++a) {
+      const int index = fk.position_channel[static_cast<std::size_t>(a)];
+      if (index < 0) continue;
+      t[a] = fk.replace ? values[index] : t[a] + values[index];
+    }
+  }
+  Mat3 r;
+  if (fk.parent == kNoParent) {
+    p_world[i] = t;
+    r.setIdentity();
+  } else {
+    const auto parent = static_cast<std::size_t>(fk.parent);
+    r = world_R[parent];
+    p_world[i] = p_world[parent] + r * t;
+  }
+  const std::array<int, 2>* rc = fk_rotations_.data() + fk.rotation_begin;
+  for (int k = 0; k < fk.rotation_count; ++k) {
+    const double deg = values[rc[k][1]];
+    // Zero is common (CMU's fixed fingers and thumbs) and exactly the identity: skip its sin/cos.
+    if (deg == 0.0) continue;
+    RotateColumns(r, rc[k][0], deg * kDegToRad);
+  }
+  world_R[i] = r;
+}
+
 void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose) {
   s.ComputePoseImpl(frame, pose);
+}
+
+void ComputePose(const Skeleton& s, std::span<const double> frame, std::span<const int> joints,
+                 Pose* pose) {
+  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels_), "frame too short");
+  const std::size_t n = s.fk_.size();
+  if (pose->p_world.size() != n) pose->p_world.resize(n);
+  if (pose->world_R_joint.size() != n) pose->world_R_joint.resize(n);
+  int previous = -1;
+  for (int j : joints) {
+    MWARP_ASSERT(j > previous && static_cast<std::size_t>(j) < n, "joints not ascending");
+    previous = j;
+    s.ComputeJoint(static_cast<std::size_t>(j), frame.data(), pose);
+  }
 }
 
 void Skeleton::ComputePoseImpl(std::span<const double> frame, Pose* pose) const {
@@ -304,37 +350,7 @@ void Skeleton::ComputePoseImpl(std::span<const double> frame, Pose* pose) const 
   const std::size_t n = fk_.size();
   if (pose->p_world.size() != n) pose->p_world.resize(n);
   if (pose->world_R_joint.size() != n) pose->world_R_joint.resize(n);
-  const double* values = frame.data();
-  Vec3* p_world = pose->p_world.data();
-  Mat3* world_R = pose->world_R_joint.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const FkJoint& fk = fk_[i];
-    Vec3 t = fk.offset;
-    if (fk.has_positions) {
-      for (int a = 0; a < 3; ++a) {
-        const int index = fk.position_channel[static_cast<std::size_t>(a)];
-        if (index < 0) continue;
-        t[a] = fk.replace ? values[index] : t[a] + values[index];
-      }
-    }
-    Mat3 r;
-    if (fk.parent == kNoParent) {
-      p_world[i] = t;
-      r.setIdentity();
-    } else {
-      const auto parent = static_cast<std::size_t>(fk.parent);
-      r = world_R[parent];
-      p_world[i] = p_world[parent] + r * t;
-    }
-    const std::array<int, 2>* rc = fk_rotations_.data() + fk.rotation_begin;
-    for (int k = 0; k < fk.rotation_count; ++k) {
-      const double deg = values[rc[k][1]];
-      // Zero is common (CMU's fixed fingers and thumbs) and exactly the identity: skip its sin/cos.
-      if (deg == 0.0) continue;
-      RotateColumns(r, rc[k][0], deg * kDegToRad);
-    }
-    world_R[i] = r;
-  }
+  for (std::size_t i = 0; i < n; ++i) ComputeJoint(i, frame.data(), pose);
 }
 
 }  // namespace mwarp::skeleton

@@ -110,7 +110,10 @@ class Skeleton {
 
  private:
   friend void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
+  friend void ComputePose(const Skeleton& s, std::span<const double> frame,
+                          std::span<const int> joints, Pose* pose);
   void ComputePoseImpl(std::span<const double> frame, Pose* pose) const;
+  void ComputeJoint(std::size_t i, const double* values, Pose* pose) const;
 
   // Flat per-joint data for ComputePose, filled by the constructor (no per-call lookups).
   struct FkJoint {
@@ -143,5 +146,9 @@ struct Pose {
 // Forward kinematics of `frame` (num_channels values). `pose` is resized as needed; reusing one
 // Pose across calls does not allocate.
 void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
+// The same for the joints `joints` only (ascending; every listed joint's parent is listed too):
+// their entries equal ComputePose's bit for bit, the others keep whatever they held.
+void ComputePose(const Skeleton& s, std::span<const double> frame, std::span<const int> joints,
+                 Pose* pose);
 
 }  // namespace mwarp::skeleton

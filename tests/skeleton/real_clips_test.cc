@@ -290,6 +290,36 @@ TEST(RealClips, ComputePoseMatchesIndependentComposition) {
   }
 }
 
+// FK of a joint list (every listed joint's parent listed too) equals full FK bit for bit on the
+// listed joints and leaves the others as they were.
+TEST(RealClips, ComputePoseOfAJointListMatchesFullPoseExactly) {
+  for (const Loaded& l : Clips()) {
+    SCOPED_TRACE(l.name);
+    const Skeleton s(l.clip, DetectPositionPolicy(l.clip));
+    // The path from the last joint up to the root, and from the middle one.
+    std::vector<int> joints;
+    for (int start : {s.size() - 1, s.size() / 2}) {
+      for (int j = start; j != kNoParent; j = s.joint(j).parent) joints.push_back(j);
+    }
+    std::sort(joints.begin(), joints.end());
+    joints.erase(std::unique(joints.begin(), joints.end()), joints.end());
+    Pose full;
+    Pose part;
+    const auto frame = l.clip.Frame(l.clip.num_frames / 3);
+    ComputePose(s, frame, &full);
+    ComputePose(s, l.clip.Frame(0), &part);
+    const Pose before = part;
+    ComputePose(s, frame, joints, &part);
+    for (int j = 0; j < s.size(); ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      const bool listed = std::binary_search(joints.begin(), joints.end(), j);
+      const Pose& want = listed ? full : before;
+      ASSERT_EQ(part.p_world[uj], want.p_world[uj]) << s.joint(j).name;
+      ASSERT_EQ(part.world_R_joint[uj], want.world_R_joint[uj]) << s.joint(j).name;
+    }
+  }
+}
+
 // A motion fact from SOURCES.md, found by FK: in CMU 10_01 the figure runs in and the right foot
 // rises at about frame 160 (the kick).
 TEST(RealClips, Cmu1001RightFootRisesForTheKick) {
