@@ -24,6 +24,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)  # formatting in the library (spdlog uses the same)
 
 # Warnings: a non-exported INTERFACE target, linked PRIVATE by every mwarp target.
 add_library(mwarp_warnings INTERFACE)

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake ninja-build libeigen3-dev nlohmann-json3-dev libcli11-dev
-          libspdlog-dev libgtest-dev libbenchmark-dev
+          libspdlog-dev libfmt-dev libgtest-dev libbenchmark-dev
           clang libclang-rt-14-dev)  # clang + libFuzzer for scripts/fuzz.sh
 missing=()
 for p in "${packages[@]}"; do

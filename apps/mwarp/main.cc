@@ -98,8 +98,13 @@ void AddEdit(CLI::App& app, std::vector<Command>* commands) {
                   "Influence radius in frames for constraints that do not set their own k")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--swivel", options->swivel,
-                  "Elbow swivel from hand orientation: relative (default) or table")
-      ->check(CLI::IsMember({"relative", "table"}));
+                  "Elbow swivel: keep (default: the captured elbow), relative or table (the "
+                  "paper's Table 1 from the hand's roll)")
+      ->check(CLI::IsMember({"keep", "relative", "table"}));
+  cmd->add_option("--soft-reach", options->soft_reach,
+                  "Approach full reach smoothly within this share of a limb's length, 0..0.5 "
+                  "(default 0: keys exact; the hand or foot stops up to 0.37 x that short)")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--strict", options->strict,
                 "Treat an unmet constraint as an error: exit 4 and write nothing");
   AddPositionChannelsOption(cmd, &options->position_channels);
@@ -128,8 +133,10 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
   quaternion->excludes(euler);
   cmd->add_option("--order", options->order, "Euler order of --euler (default ZXY)")->needs(euler);
   cmd->add_option("--elbow", options->elbow, "Elbow position X Y Z to swivel towards (hands)");
-  cmd->add_option("--swivel", options->swivel, "relative (default) or table")
-      ->check(CLI::IsMember({"relative", "table"}));
+  cmd->add_option("--swivel", options->swivel, "keep (default), relative or table")
+      ->check(CLI::IsMember({"keep", "relative", "table"}));
+  cmd->add_option("--soft-reach", options->soft_reach, "Soft reach, 0..0.5 (default 0)")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--roles", options->roles_path, "Role overrides file");
   cmd->add_option("--limits", options->limits_path, "Joint limits file");
   AddPositionChannelsOption(cmd, &options->position_channels);

@@ -26,8 +26,10 @@ struct Fixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   roles::RoleMap roles;
+  std::unique_ptr<Anatomy> anatomy;
   std::unique_ptr<ArmSolver> solver;
   std::vector<ArmFrame> frames;     // prepared frames, one per goal
+  std::vector<int> frame_index;     // the clip frame of each
   std::vector<ArmGoal> near_goals;  // reachable without adjustment
   std::vector<ArmGoal> far_goals;   // 5% beyond the straight arm: collar / chest adjustment
   // Edit-sized goals: the hand pose (position and orientation) of another random frame, carried
@@ -43,8 +45,8 @@ const Fixture& Get() {
     x->clip = bvh::ReadFile(path);
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = roles::DetectRoles(*x->s);
-    x->solver = std::make_unique<ArmSolver>(*x->s, x->roles, Side::kRight, DefaultJointLimits(),
-                                            x->clip.Frame(0));
+    x->anatomy = std::make_unique<Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
+    x->solver = std::make_unique<ArmSolver>(*x->anatomy, Side::kRight, DefaultJointLimits());
     std::mt19937 rng(1);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.1, 0.1);
@@ -62,12 +64,13 @@ const Fixture& Get() {
       ArmGoal near;
       near.p_world_wrist = wrist + len * Vec3(jitter(rng), jitter(rng), jitter(rng));
       near.world_R_wrist = Quat(pose.world_R_joint[static_cast<std::size_t>(w)]);
-      ArmResult probe;
+      ChainResult probe;
       x->solver->Solve(af, near, &probe);
-      if (probe.status != ArmStatus::kReached) continue;
+      if (probe.status != SolveStatus::kReached) continue;
       ArmGoal far;
       far.p_world_wrist = shoulder + 1.05 * len * (wrist - shoulder).normalized();
       x->frames.push_back(std::move(af));
+      x->frame_index.push_back(i);
       x->near_goals.push_back(near);
       x->far_goals.push_back(far);
     }
@@ -85,9 +88,9 @@ const Fixture& Get() {
       g.world_R_wrist = Quat(carry * other.world_R_joint[u(w)]);
       ArmFrame af;
       x->solver->Prepare(x->clip.Frame(i), &af);
-      ArmResult probe;
+      ChainResult probe;
       x->solver->Solve(af, g, &probe);
-      if (probe.status != ArmStatus::kReached) continue;
+      if (probe.status != SolveStatus::kReached) continue;
       x->edit_frames.push_back(std::move(af));
       x->edit_goals.push_back(g);
     }
@@ -102,16 +105,16 @@ const Fixture& Get() {
 
 void BM_ArmSolve(benchmark::State& state) {
   const Fixture& f = Get();
-  bench::SolveRoundRobin<ArmResult>(state, *f.solver, f.frames, f.near_goals);
+  bench::SolveRoundRobin<ChainResult>(state, *f.solver, f.frames, f.near_goals);
 }
 BENCHMARK(BM_ArmSolve);
 
 void BM_ArmSolveWithAdjustment(benchmark::State& state) {
   const Fixture& f = Get();
   int adjusted = 0;
-  bench::SolveRoundRobin<ArmResult>(
+  bench::SolveRoundRobin<ChainResult>(
       state, *f.solver, f.frames, f.far_goals,
-      [&](const ArmResult& r) { adjusted += r.collar_moved || r.chest_moved; });
+      [&](const ChainResult& r) { adjusted += r.collar_moved || r.chest_moved; });
   state.counters["adjusted_fraction"] =
       static_cast<double>(adjusted) / static_cast<double>(state.iterations());
 }
@@ -120,12 +123,12 @@ BENCHMARK(BM_ArmSolveWithAdjustment);
 void BM_ArmPrepareAndSolve(benchmark::State& state) {
   const Fixture& f = Get();
   ArmFrame af;
-  ArmResult r;
+  ChainResult r;
   std::size_t k = 0;
   for (auto _ : state) {
-    f.solver->Prepare(f.frames[k].values, &af);
+    f.solver->Prepare(f.clip.Frame(f.frame_index[k]), &af);
     f.solver->Solve(af, f.near_goals[k], &r);
-    benchmark::DoNotOptimize(r.frame.data());
+    benchmark::DoNotOptimize(r.rotations.begin());
     if (++k == f.frames.size()) k = 0;
   }
   state.SetItemsProcessed(state.iterations());
@@ -158,7 +161,7 @@ BENCHMARK(BM_NumericalReference);
 // The analytic solver and the reference on edit-sized goals (another frame's hand pose).
 void BM_ArmSolveEditGoals(benchmark::State& state) {
   const Fixture& f = Get();
-  bench::SolveRoundRobin<ArmResult>(state, *f.solver, f.edit_frames, f.edit_goals);
+  bench::SolveRoundRobin<ChainResult>(state, *f.solver, f.edit_frames, f.edit_goals);
 }
 BENCHMARK(BM_ArmSolveEditGoals);
 

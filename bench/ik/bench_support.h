@@ -19,7 +19,7 @@ void SolveRoundRobin(benchmark::State& state, const Solver& solver,
   for (auto _ : state) {
     solver.Solve(frames[k], goals[k], &r);
     on_result(r);
-    benchmark::DoNotOptimize(r.frame.data());
+    benchmark::DoNotOptimize(r.rotations.begin());
     if (++k == frames.size()) k = 0;
   }
   state.SetItemsProcessed(state.iterations());

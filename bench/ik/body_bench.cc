@@ -23,6 +23,7 @@ struct BodyFixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   roles::RoleMap roles;
+  std::unique_ptr<Anatomy> anatomy;
   std::unique_ptr<LegSolver> leg;
   std::unique_ptr<HeadSolver> head;
   std::vector<LegFrame> leg_frames;
@@ -37,9 +38,9 @@ const BodyFixture& Body() {
     x->clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh");
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = roles::DetectRoles(*x->s);
-    x->leg = std::make_unique<LegSolver>(*x->s, x->roles, Side::kRight, DefaultJointLimits(),
-                                         x->clip.Frame(0));
-    x->head = std::make_unique<HeadSolver>(*x->s, x->roles, DefaultJointLimits(), x->clip.Frame(0));
+    x->anatomy = std::make_unique<Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
+    x->leg = std::make_unique<LegSolver>(*x->anatomy, Side::kRight, DefaultJointLimits());
+    x->head = std::make_unique<HeadSolver>(*x->anatomy, DefaultJointLimits());
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.03, 0.03);
@@ -68,13 +69,13 @@ const BodyFixture& Body() {
 
 void BM_LegSolve(benchmark::State& state) {
   const BodyFixture& f = Body();
-  bench::SolveRoundRobin<LegResult>(state, *f.leg, f.leg_frames, f.leg_goals);
+  bench::SolveRoundRobin<ChainResult>(state, *f.leg, f.leg_frames, f.leg_goals);
 }
 BENCHMARK(BM_LegSolve);
 
 void BM_HeadSolve(benchmark::State& state) {
   const BodyFixture& f = Body();
-  bench::SolveRoundRobin<HeadResult>(state, *f.head, f.head_frames, f.head_goals);
+  bench::SolveRoundRobin<ChainResult>(state, *f.head, f.head_frames, f.head_goals);
 }
 BENCHMARK(BM_HeadSolve);
 

@@ -214,7 +214,9 @@ ExitCode RunCheck(const CheckOptions& options) {
 namespace {
 
 ik::SwivelMode ParseSwivel(const std::string& s) {
-  return s == "table" ? ik::SwivelMode::kTable : ik::SwivelMode::kRelative;
+  if (s == "table") return ik::SwivelMode::kTable;
+  if (s == "relative") return ik::SwivelMode::kRelative;
+  return ik::SwivelMode::kKeep;
 }
 
 bool EndsWith(const std::string& s, std::string_view suffix) {
@@ -260,18 +262,22 @@ void CheckOutputs(const EditOptions& o) {
   }
 }
 
-edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel) {
+edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel,
+                                  double soft_reach) {
   edit::EditOptions o;
   o.swivel = ParseSwivel(swivel);
+  o.soft_reach = soft_reach;
   if (!limits_path.empty()) o.limits = ik::ReadJointLimits(limits_path);
   return o;
 }
 
-nlohmann::ordered_json OptionsJson(const std::string& swivel, const std::string& limits_path,
-                                   const std::string& roles_path, std::optional<int> k, bool strict,
+nlohmann::ordered_json OptionsJson(const std::string& swivel, double soft_reach,
+                                   const std::string& limits_path, const std::string& roles_path,
+                                   std::optional<int> k, bool strict,
                                    const skeleton::PositionPolicy& policy) {
   nlohmann::ordered_json o;
   o["swivel"] = swivel;
+  o["soft_reach"] = soft_reach;
   o["limits"] = limits_path.empty() ? "built-in" : limits_path;
   o["roles"] =
       roles_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(roles_path);
@@ -302,14 +308,15 @@ ExitCode RunEdit(const EditOptions& options) {
   const roles::RoleMap map =
       MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
-  const edit::EditOptions edit_options = MakeEditOptions(options.limits_path, options.swivel);
+  const edit::EditOptions edit_options =
+      MakeEditOptions(options.limits_path, options.swivel, options.soft_reach);
 
   edit::EditResult result = edit::Edit(clip, skel, map, set, edit_options);
   report::Report& rep = result.report;
   rep.clip = options.clip_path;
   rep.constraints = options.constraints_path;
-  rep.options = OptionsJson(options.swivel, options.limits_path, options.roles_path, options.k,
-                            options.strict, skel.policy());
+  rep.options = OptionsJson(options.swivel, options.soft_reach, options.limits_path,
+                            options.roles_path, options.k, options.strict, skel.policy());
 
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -360,7 +367,8 @@ ExitCode RunSolve(const SolveOptions& options) {
   const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
   const edit::EditResult result =
-      edit::Edit(clip, skel, map, set, MakeEditOptions(options.limits_path, options.swivel));
+      edit::Edit(clip, skel, map, set,
+                 MakeEditOptions(options.limits_path, options.swivel, options.soft_reach));
 
   nlohmann::ordered_json out;
   out["clip"] = options.clip_path;

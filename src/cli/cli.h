@@ -43,8 +43,9 @@ struct EditOptions {
   std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
   std::string limits_path;       // --limits FILE (data/joint_limits.json format); empty = built-in
   std::optional<int> k;          // --k N: radius of constraints that do not set their own k
-  std::string swivel = "relative";  // --swivel relative|table
-  bool strict = false;  // --strict: an unmet constraint is an error and nothing is written
+  std::string swivel = "keep";   // --swivel keep|relative|table
+  double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
+  bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
 };
 
@@ -58,7 +59,8 @@ struct SolveOptions {
   std::optional<std::array<double, 3>> euler_deg;   // --euler A B C with --order (default ZXY)
   std::string order = "ZXY";
   std::optional<std::array<double, 3>> elbow;  // --elbow X Y Z (world)
-  std::string swivel = "relative";
+  std::string swivel = "keep";
+  double soft_reach = 0.0;
   std::string roles_path;
   std::string limits_path;
   std::optional<skeleton::PositionMode> position_channels;

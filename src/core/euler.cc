@@ -92,6 +92,28 @@ double WrapNearest(double angle, double reference) {
 }
 
 Vec3 MatrixToEulerNearest(const EulerOrder& order, const Mat3& r, const Vec3& reference) {
+  // Away from gimbal lock (|cos a1| >= 1e-6) the two branches have closed forms: three atan2 and
+  // one hypot, each wrapped to the reference; the nearer one wins. (The solvers call this for
+  // every joint they change, so it is most of a solve's cost.)
+  {
+    const int i = order.axes[0];
+    const int j = order.axes[1];
+    const int k = order.axes[2];
+    const double s = Parity(order);
+    // R = R_i(a0) R_j(a1) R_k(a2): R(i,k) = s sin a1, R(j,k) = -s sin a0 cos a1,
+    // R(k,k) = cos a0 cos a1, R(i,j) = -s cos a1 sin a2, R(i,i) = cos a1 cos a2.
+    const double cos_a1 = std::hypot(r(i, i), r(i, j));
+    if (cos_a1 >= 1e-6) {
+      const double a0 = std::atan2(-s * r(j, k), r(k, k));
+      const double a1 = std::atan2(s * r(i, k), cos_a1);
+      const double a2 = std::atan2(-s * r(i, j), r(i, i));
+      const Vec3 p(WrapNearest(a0, reference[0]), WrapNearest(a1, reference[1]),
+                   WrapNearest(a2, reference[2]));
+      const Vec3 q(WrapNearest(a0 + kPi, reference[0]), WrapNearest(kPi - a1, reference[1]),
+                   WrapNearest(a2 + kPi, reference[2]));
+      return (p - reference).squaredNorm() <= (q - reference).squaredNorm() ? p : q;
+    }
+  }
   const Vec3 principal = MatrixToEuler(order, r);
   // Candidate first angles: both branches, and the reference's own a0 (which, when r came from the
   // reference, gives back the reference to rounding even where a0 is ill-conditioned).

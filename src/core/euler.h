@@ -45,7 +45,9 @@ Mat3 EulerToMatrix(const EulerOrder& order, const Vec3& angles);
 Vec3 MatrixToEuler(const EulerOrder& order, const Mat3& r);
 
 // The decomposition closest to `reference` (radians): branch, 2*pi wraps and, in gimbal lock, the
-// split of a0 +- a2. EulerToMatrix(order, result) == r to rounding.
+// split of a0 +- a2. EulerToMatrix(order, result) == r to rounding. Closed form away from gimbal
+// lock (|cos a1| >= 1e-6: three atan2, the nearer of the two branches), a search of candidate
+// first angles within it.
 Vec3 MatrixToEulerNearest(const EulerOrder& order, const Mat3& r, const Vec3& reference);
 
 // angle + 2*pi*k for the integer k that brings it nearest to reference.

@@ -1,5 +1,7 @@
 #include "edit/edit.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -21,6 +23,10 @@ using constraints::Effector;
 using roles::Role;
 
 bool IsHand(Effector e) { return e == Effector::kLeftHand || e == Effector::kRightHand; }
+bool IsFoot(Effector e) { return e == Effector::kLeftFoot || e == Effector::kRightFoot; }
+ik::Side SideOf(Effector e) {
+  return e == Effector::kLeftHand || e == Effector::kLeftFoot ? ik::Side::kLeft : ik::Side::kRight;
+}
 
 // The effector's joint role (wrist, ankle, head); callers handle root first.
 Role TargetRole(Effector e) { return *constraints::EffectorRole(e); }
@@ -32,21 +38,46 @@ double AngleBetweenDeg(const Mat3& a, const Mat3& b) {
   return std::atan2(skew.norm() / 2.0, c) * kRadToDeg;
 }
 
-bool IsFoot(Effector e) { return e == Effector::kLeftFoot || e == Effector::kRightFoot; }
+bool SameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
-// Per-frame state of one non-root constraint while its frame is solved: the generic chain result
-// (whichever solver ran), enough for the displacement points and the report.
+// Per non-root constraint: its target and its last solve.
 struct Solved {
   const Constraint* constraint = nullptr;
   Vec3 target = Vec3::Zero();
-  std::string status;                       // StatusName of the solver's status
-  std::vector<Role> clamped;                // joints held at a limit
-  std::vector<std::string> adjustments;     // "collar", "chest", "root"
-  std::optional<double> phi_deg, beta_deg;  // hands only
-  bool chest_moved = false;                 // the solve changed the chest's channels
-  std::vector<int> joints;                  // chain joints this constraint's solver may change
-  double chain_length = 0.0;
+  ik::ChainResult result;
+  double solved_error = 0.0;          // position error of the solve itself
+  double solved_orientation = 0.0;    // orientation error of the solve itself, degrees
+  bool hips_adjusted = false;         // layer 2 moved the hips at its frame
+  std::vector<std::string> warnings;  // besides the solver's own
 };
+
+// One displacement track, fitted as one: a position channel, or a joint's rotation (the rotation
+// vector of original^T x new, in the joint's own frame, three curves with the same points), at
+// most one point per frame; and the frame runs its last fit wrote. In the joint's frame an elbow's
+// or a knee's change is a bend about its hinge (the solvers bend on top of the captured rotation),
+// a rotation about one axis, so the curves interpolate bends as bends.
+struct Track {
+  int joint = -1;           // rotation track: the joint; -1: a position channel
+  std::size_t channel = 0;  // position track: the channel
+  struct Point {
+    Vec3 d = Vec3::Zero();  // rotation vector (radians), or the channel's change in d.x()
+    int radius = 0;
+  };
+  std::map<std::int64_t, Point> points;
+  std::vector<std::pair<std::int64_t, std::int64_t>> written;
+};
+
+// The rotation vector of a rotation (angle x unit axis, angle in [0, pi]).
+Vec3 Log(const Mat3& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.angle() * aa.axis();
+}
+Mat3 Exp(const Vec3& v) {
+  const double a = v.norm();
+  return a > 0.0 ? Mat3(Eigen::AngleAxisd(a, v / a)) : Mat3::Identity();
+}
 
 class Pipeline {
  public:
@@ -58,51 +89,33 @@ class Pipeline {
         set_(set),
         options_(options),
         nc_(static_cast<std::size_t>(clip.num_channels)),
-        points_(nc_) {}
+        nf_(clip.num_frames),
+        anatomy_(skeleton, roles, clip.Frame(0), clip.values) {}
 
   EditResult Run() {
-    result_.values = clip_.values;
+    values_ = clip_.values;
     result_.report.constraint_records.resize(set_.constraints.size());
+    solved_.resize(set_.constraints.size());
     WarpRoot();
+    ResolveTargets();
+    AdjustHips();
     SolveChains();
-    WarpChannels(/*root_only=*/false);
-    WarpAdjustments();
+    SolveOnTop();
+    HoldLimits();
     Measure();
+    result_.values = std::move(values_);
     return std::move(result_);
   }
 
  private:
-  std::span<double> Frame(std::vector<double>& v, int f) {
+  std::span<double> Row(std::vector<double>& v, std::int64_t f) {
     return {v.data() + static_cast<std::size_t>(f) * nc_, nc_};
   }
-  std::span<const double> Original(int f) const { return clip_.Frame(f); }
-
-  const ik::ArmSolver& Arm(Effector e) {
-    const int side = e == Effector::kLeftHand ? 0 : 1;
-    if (!arms_[side]) {
-      arms_[side] = std::make_unique<ik::ArmSolver>(skeleton_, roles_,
-                                                    side == 0 ? ik::Side::kLeft : ik::Side::kRight,
-                                                    options_.limits, clip_.Frame(0));
-    }
-    return *arms_[side];
+  std::span<const double> Original(std::int64_t f) const {
+    return clip_.Frame(static_cast<int>(f));
   }
-
-  // 1. Root constraints: displacement points on the root's position channels, warped at once.
-  void WarpRoot() {
-    const skeleton::Joint& root = skeleton_.joint(0);
-    for (const Constraint& c : set_.constraints) {
-      if (c.effector != Effector::kRoot) continue;
-      const Vec3 p0 = skeleton_.LocalTranslation(0, Original(c.frame));
-      const Vec3 delta = c.is_offset ? c.target : Vec3(c.target - p0);
-      for (int a = 0; a < 3; ++a) {
-        const int ch = root.position_channel[static_cast<std::size_t>(a)];
-        if (ch >= 0) points_[static_cast<std::size_t>(ch)].push_back({c.frame, delta[a], c.k});
-      }
-      report::ConstraintRecord& r = Record(c);
-      r.target = p0 + delta;
-      r.joint = root.name;
-    }
-    WarpChannels(/*root_only=*/true);
+  double& Value(std::int64_t f, std::size_t c) {
+    return values_[static_cast<std::size_t>(f) * nc_ + c];
   }
 
   report::ConstraintRecord& Record(const Constraint& c) {
@@ -114,289 +127,599 @@ class Pipeline {
     return r;
   }
 
-  const ik::LegSolver& Leg(Effector e) {
-    const int side = e == Effector::kLeftFoot ? 0 : 1;
-    if (!legs_[side]) {
-      legs_[side] = std::make_unique<ik::LegSolver>(skeleton_, roles_,
-                                                    side == 0 ? ik::Side::kLeft : ik::Side::kRight,
-                                                    options_.limits, clip_.Frame(0));
-    }
-    return *legs_[side];
+  const ik::ArmSolver& Arm(ik::Side s) {
+    auto& p = arms_[ik::SideIndex(s)];
+    if (!p) p = std::make_unique<ik::ArmSolver>(anatomy_, s, options_.limits);
+    return *p;
   }
-
+  const ik::LegSolver& Leg(ik::Side s) {
+    auto& p = legs_[ik::SideIndex(s)];
+    if (!p) p = std::make_unique<ik::LegSolver>(anatomy_, s, options_.limits);
+    return *p;
+  }
   const ik::HeadSolver& Head() {
-    if (!head_) {
-      head_ = std::make_unique<ik::HeadSolver>(skeleton_, roles_, options_.limits, clip_.Frame(0));
-    }
+    if (!head_) head_ = std::make_unique<ik::HeadSolver>(anatomy_, options_.limits);
     return *head_;
   }
-
-  // 2. Every other constraint, frame by frame, on the root-displaced motion.
-  void SolveChains() {
-    std::map<int, std::vector<const Constraint*>> by_frame;
-    for (const Constraint& c : set_.constraints) {
-      if (c.effector != Effector::kRoot) by_frame[c.frame].push_back(&c);
+  std::vector<int> ChainJoints(const Constraint& c) {
+    if (IsHand(c.effector)) {
+      const auto& ch = Arm(SideOf(c.effector)).chain();
+      return {ch.begin(), ch.end()};
     }
+    if (IsFoot(c.effector)) {
+      const auto& ch = Leg(SideOf(c.effector)).chain();
+      return {ch.begin(), ch.end()};
+    }
+    const auto& ch = Head().chain();
+    return {ch.begin(), ch.end()};
+  }
+
+  // Fits a track's points and writes base + displacement into values_ (base: the original, or
+  // `base` for a position channel on top of another layer); frames the previous fit wrote and
+  // this one does not go back to the base. A rotation track writes each frame's rotation
+  // original x exp(d) in the joint's channel order, on the branch and wraps of the frame before
+  // (moved as the capture moves), so its channels follow the capture's own continuity.
+  void Fit(Track* t, const std::vector<double>* base = nullptr) {
+    std::vector<std::size_t> channels;
+    if (t->joint >= 0) {
+      for (const auto& [axis, ch] : skeleton_.joint(t->joint).rotation_channels) {
+        (void)axis;
+        channels.push_back(static_cast<std::size_t>(ch));
+      }
+    } else {
+      channels.push_back(t->channel);
+    }
+    auto base_at = [&](std::int64_t f, std::size_t c) {
+      return base ? (*base)[static_cast<std::size_t>(f)] : Original(f)[c];
+    };
+    for (const auto& [a, b] : t->written) {
+      for (std::int64_t f = a; f <= b; ++f) {
+        for (std::size_t c : channels) Value(f, c) = base_at(f, c);
+      }
+    }
+    t->written.clear();
+    if (t->points.empty()) return;
+    const int components = t->joint >= 0 ? 3 : 1;
+    std::vector<warp::ChannelDisplacement> d;
+    for (int k = 0; k < components; ++k) {
+      std::vector<warp::WindowedPoint> pts;
+      pts.reserve(t->points.size());
+      for (const auto& [f, p] : t->points) pts.push_back({f, p.d[k], p.radius});
+      d.push_back(warp::FitChannelDisplacement(pts, nf_, options_.fit));
+      report::Report& rep = result_.report;
+      rep.max_fit_levels = std::max(rep.max_fit_levels, d.back().max_levels);
+      rep.max_fit_residual = std::max(rep.max_fit_residual, d.back().max_residual);
+      rep.fit_tolerance_met = rep.fit_tolerance_met && d.back().tolerance_met;
+    }
+    for (const warp::WindowGroup& g : d[0].groups) {
+      t->written.emplace_back(g.first, g.last);
+      for (std::int64_t f = g.first; f <= g.last; ++f) {
+        const std::size_t i = static_cast<std::size_t>(f);
+        if (t->joint < 0) {
+          const double delta = d[0].per_frame[i];
+          // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
+          Value(f, t->channel) =
+              delta != 0.0 ? base_at(f, t->channel) + delta : base_at(f, t->channel);
+          continue;
+        }
+        const Vec3 v(d[0].per_frame[i], d[1].per_frame[i], d[2].per_frame[i]);
+        if (v.isZero(0.0)) continue;  // the original values, bit for bit
+        const std::span<const double> orig = Original(f);
+        std::vector<double>& ref = reference_;
+        ref.assign(orig.begin(), orig.end());
+        if (f > g.first) {
+          const std::span<const double> prev_orig = Original(f - 1);
+          for (std::size_t c : channels) ref[c] = Value(f - 1, c) + (orig[c] - prev_orig[c]);
+        }
+        skeleton_.SetLocalRotation(t->joint, skeleton_.LocalRotation(t->joint, orig) * Exp(v), ref,
+                                   Row(values_, f));
+      }
+    }
+  }
+
+  // The displacement point that gives joint j the rotation it has in `frame` (rotation tracks).
+  Track::Point RotationPoint(int j, std::span<const double> frame, std::int64_t f, int radius) {
+    const Mat3 now = skeleton_.LocalRotation(j, frame);
+    const Mat3 orig = skeleton_.LocalRotation(j, Original(f));
+    return {Log(orig.transpose() * now), radius};
+  }
+
+  Track& Chain(int joint) {
+    Track& t = chains_[joint];
+    t.joint = joint;
+    return t;
+  }
+
+  // Layer 1. Root constraints: displacement points on the root's position channels.
+  void WarpRoot() {
+    const skeleton::Joint& root = skeleton_.joint(0);
+    std::map<int, Track> layers;
+    for (const Constraint& c : set_.constraints) {
+      if (c.effector != Effector::kRoot) continue;
+      const Vec3 p0 = skeleton_.LocalTranslation(0, Original(c.frame));
+      const Vec3 delta = c.is_offset ? c.target : Vec3(c.target - p0);
+      for (int a = 0; a < 3; ++a) {
+        const int ch = root.position_channel[static_cast<std::size_t>(a)];
+        if (ch < 0) continue;
+        layers[ch].channel = static_cast<std::size_t>(ch);
+        layers[ch].points[c.frame] = {Vec3(delta[a], 0, 0), c.k};
+      }
+      report::ConstraintRecord& r = Record(c);
+      r.target = p0 + delta;
+      r.joint = root.name;
+    }
+    for (auto& [ch, layer] : layers) Fit(&layer);
+  }
+
+  // Targets of every other constraint, on the root-moved motion (offsets relative to it).
+  void ResolveTargets() {
     skeleton::Pose pose;
-    std::map<int, int> frame_radius;  // constrained frame -> largest k there (root frames too)
+    int posed = -1;
     for (const Constraint& c : set_.constraints) {
-      int& k = frame_radius[c.frame];
-      k = std::max(k, c.k);
-    }
-    for (const auto& [m, list] : by_frame) {
-      // The root-displaced frame: the original with the root's channels as warped in step 1.
-      const std::span<double> warped = Frame(result_.values, m);
-      std::vector<double> frame(warped.begin(), warped.end());
-      skeleton::ComputePose(skeleton_, frame, &pose);
-      std::vector<Solved> solved;
-      bool has_head = false;
-      for (const Constraint* c : list) {
-        Solved s;
-        s.constraint = c;
-        const int joint = roles_[TargetRole(c->effector)];
-        const Vec3 p = pose.p_world[static_cast<std::size_t>(joint)];
-        s.target = c->is_offset ? Vec3(p + c->target) : c->target;
-        has_head = has_head || c->effector == Effector::kHead;
-        solved.push_back(std::move(s));
+      if (c.effector == Effector::kRoot) continue;
+      Solved& s = solved_[static_cast<std::size_t>(c.index)];
+      s.constraint = &c;
+      if (posed != c.frame) {
+        skeleton::ComputePose(skeleton_, Row(values_, c.frame), &pose);
+        posed = c.frame;
       }
-      const bool root_adjusted = AdjustRoot(m, solved, &frame);
-      for (std::size_t i = 0; i < solved.size(); ++i) {
-        // With a head goal at this frame the head chain owns the chest (its 3-DOF root); hands
-        // keep the chest as the head leaves it and adjust with the collar only.
-        SolveOne(&solved[i], /*hold_shared=*/has_head, &frame);
-        // A later chain that moved a joint shared with earlier ones: solve those again with the
-        // shared joints held (issue 4/5: every goal of the frame holds together).
-        if (i > 0 && SharedJointMoved(solved, i)) {
-          for (std::size_t j = 0; j < i; ++j) {
-            if (IsHand(solved[j].constraint->effector)) {
-              SolveOne(&solved[j], /*hold_shared=*/true, &frame);
-            }
-          }
-        }
-      }
-      // Displacement points of every channel of every chain solved at m.
-      std::map<int, int> radius;  // channel -> largest k among the chains containing it
-      for (const Solved& s : solved) {
-        for (int j : s.joints) {
-          for (const auto& [axis, ch] : skeleton_.joint(j).rotation_channels) {
-            (void)axis;
-            int& k = radius[ch];
-            k = std::max(k, s.constraint->k);
-          }
-        }
-      }
-      const std::span<const double> original = Original(m);
-      for (const auto& [ch, k] : radius) {
-        const std::size_t c = static_cast<std::size_t>(ch);
-        points_[c].push_back({m, frame[c] - original[c], k});
-      }
-      if (root_adjusted) {
-        // The hips' channels relative to the root-displaced values, fitted in a pass of their own
-        // (step 1's root warp is already in result_.values).
-        int k = 0;
-        for (const Solved& s : solved) k = std::max(k, s.constraint->k);
-        for (int ch : HipsChannels()) {
-          const std::size_t c = static_cast<std::size_t>(ch);
-          adjust_points_[ch].push_back({m, frame[c] - warped[c], k});
-        }
-        adjusted_frames_.insert(m);
-      }
-      for (Solved& s : solved) {
-        if (root_adjusted && IsFoot(s.constraint->effector)) s.adjustments.push_back("root");
-        RecordSolve(s);
-      }
-    }
-    // Every other constrained frame keeps the hips as they are there (zero points), so a root
-    // adjustment at one frame does not move the goals of its neighbours.
-    if (!adjust_points_.empty()) {
-      for (const auto& [m, k] : frame_radius) {
-        if (adjusted_frames_.count(m)) continue;
-        for (auto& [ch, pts] : adjust_points_) pts.push_back({m, 0.0, k});
-      }
+      const Vec3 p = pose.p_world[static_cast<std::size_t>(roles_[TargetRole(c.effector)])];
+      s.target = c.is_offset ? Vec3(p + c.target) : c.target;
+      by_frame_[c.frame].push_back(&s);
     }
   }
 
-  int HipsJoint() const {
-    const int hips = roles_[Role::kHips];
-    return hips >= 0 ? hips : 0;
+  int HipsJoint() const { return anatomy_.hips_joint(); }
+
+  // The widest radius a point at frame m may have so that its window stays inside the union of
+  // the windows of `constraints` (the frames those constraints may change anyway). A joint that
+  // only some keys of a chain move (the collar and chest reaching, the hips bringing a foot into
+  // reach) then fades in and out over the chain's whole span, as one smooth displacement, instead
+  // of within the few frames of the keys that needed it.
+  int SpanRadius(int m, int k, const std::vector<const Constraint*>& constraints) const {
+    std::vector<std::pair<std::int64_t, std::int64_t>> w;
+    for (const Constraint* c : constraints) {
+      w.emplace_back(std::max<std::int64_t>(0, c->frame - c->k),
+                     std::min<std::int64_t>(nf_ - 1, std::int64_t{c->frame} + c->k));
+    }
+    std::sort(w.begin(), w.end());
+    std::int64_t first = -1, last = -2;
+    for (const auto& [a, b] : w) {
+      if (a > last + 1) {
+        if (first <= m && m <= last) break;
+        first = a;
+        last = b;
+      } else {
+        last = std::max(last, b);
+      }
+    }
+    if (!(first <= m && m <= last)) return k;
+    return std::max<int>(k, static_cast<int>(std::min(m - first, last - m)));
   }
 
-  std::vector<int> HipsChannels() const {
-    const skeleton::Joint& j = skeleton_.joint(HipsJoint());
-    std::vector<int> out;
-    for (int ch : j.position_channel) {
-      if (ch >= 0) out.push_back(ch);
-    }
-    for (const auto& [axis, ch] : j.rotation_channels) {
-      (void)axis;
-      out.push_back(ch);
+  std::vector<const Constraint*> OnEffectors(std::initializer_list<Effector> effectors) const {
+    std::vector<const Constraint*> out;
+    for (const Constraint& c : set_.constraints) {
+      if (std::find(effectors.begin(), effectors.end(), c.effector) != effectors.end())
+        out.push_back(&c);
     }
     return out;
   }
 
-  // Root (hips) adjustment: when a foot goal of this frame is out of its leg's reach, the least
-  // move of the hips that brings every foot goal of the frame into reach (ik::SolveRootAdjustment),
-  // written into `frame` before any chain is solved. Returns true if the hips moved.
-  bool AdjustRoot(int m, const std::vector<Solved>& solved, std::vector<double>* frame) {
-    (void)m;
+  std::vector<int> HipsPositionChannels() const {
+    std::vector<int> out;
+    for (int ch : skeleton_.joint(HipsJoint()).position_channel) {
+      if (ch >= 0) out.push_back(ch);
+    }
+    return out;
+  }
+
+  // The least hips move that brings every foot goal of frame m into reach, applied to `frame`.
+  bool AdjustFrame(int m, std::span<double> frame) {
     std::vector<ik::LegReach> reach;
     ik::LegFrame lf;
-    for (const Solved& s : solved) {
-      if (!IsFoot(s.constraint->effector)) continue;
-      const ik::LegSolver& leg = Leg(s.constraint->effector);
-      leg.Prepare(*frame, &lf);
+    for (const Solved* s : by_frame_[m]) {
+      if (!IsFoot(s->constraint->effector)) continue;
+      const ik::LegSolver& leg = Leg(SideOf(s->constraint->effector));
+      leg.Prepare(frame, &lf);
       ik::LegReach r;
       leg.Reach(lf, &r.p_world_hip, &r.d_min, &r.d_max);
-      r.p_world_goal = s.target;
+      r.p_world_goal = s->target;
       reach.push_back(r);
     }
     if (reach.empty()) return false;
     skeleton::Pose pose;
-    skeleton::ComputePose(skeleton_, *frame, &pose);
+    skeleton::ComputePose(skeleton_, frame, &pose);
     const int hips = HipsJoint();
     const ik::RootAdjustment adj =
         ik::SolveRootAdjustment(reach, pose.p_world[static_cast<std::size_t>(hips)]);
     if (!adj.needed) return false;
-    const std::vector<double> reference = *frame;
-    return ik::ApplyRootAdjustment(skeleton_, hips, adj, reference, *frame);
+    const std::vector<double> reference(frame.begin(), frame.end());
+    return ik::ApplyRootAdjustment(skeleton_, hips, adj, reference, frame);
   }
 
-  bool SharedJointMoved(const std::vector<Solved>& solved, std::size_t i) const {
-    const Solved& later = solved[i];
-    if (!later.chest_moved) return false;
-    const int chest = roles_[Role::kChest];
-    for (std::size_t j = 0; j < i; ++j) {
-      if (std::find(solved[j].joints.begin(), solved[j].joints.end(), chest) !=
-          solved[j].joints.end()) {
-        return true;
+  // Layer 2. Hips adjustments where foot goals are out of reach: one smooth displacement.
+  void AdjustHips() {
+    const int hips = HipsJoint();
+    const std::vector<int> channels = HipsPositionChannels();
+    std::map<int, std::vector<double>> base;  // the position channels after layer 1
+    std::map<int, Track> moves;
+    for (int ch : channels) {
+      std::vector<double>& col = base[ch];
+      col.resize(static_cast<std::size_t>(nf_));
+      for (std::int64_t f = 0; f < nf_; ++f) {
+        col[static_cast<std::size_t>(f)] = Value(f, static_cast<std::size_t>(ch));
       }
+      moves[ch].channel = static_cast<std::size_t>(ch);
     }
-    return false;
+    Track turn;  // the hips' rotation (layer 1 turns nothing: its base is the original)
+    turn.joint = skeleton_.joint(hips).euler_order ? hips : -1;
+    const std::vector<const Constraint*> foot_keys =
+        OnEffectors({Effector::kLeftFoot, Effector::kRightFoot});
+    bool any = false;
+    for (int round = 0; round < 4; ++round) {
+      bool added = false;
+      for (const auto& [m, list] : by_frame_) {
+        int k = 0;
+        bool feet = false;
+        for (const Solved* s : list) {
+          k = std::max(k, s->constraint->k);
+          feet = feet || IsFoot(s->constraint->effector);
+        }
+        if (!feet) continue;
+        std::vector<double> frame(Row(values_, m).begin(), Row(values_, m).end());
+        if (!AdjustFrame(m, frame)) continue;
+        k = SpanRadius(m, k, foot_keys);
+        for (int ch : channels) {
+          const std::size_t c = static_cast<std::size_t>(ch);
+          moves[ch].points[m] = {Vec3(frame[c] - base[ch][static_cast<std::size_t>(m)], 0, 0), k};
+        }
+        if (turn.joint >= 0) turn.points[m] = RotationPoint(hips, frame, m, k);
+        for (Solved* s : by_frame_[m]) s->hips_adjusted = true;
+        added = any = true;
+      }
+      if (!added) break;
+      for (int ch : channels) Fit(&moves[ch], &base[ch]);
+      if (turn.joint >= 0) Fit(&turn);
+    }
+    hips_windows_.clear();
+    if (any && !moves.empty()) hips_windows_ = moves.begin()->second.written;
+    if (any && hips_windows_.empty()) hips_windows_ = turn.written;
   }
 
-  void SolveOne(Solved* s, bool hold_shared, std::vector<double>* frame) {
+  void SolveOne(Solved* s, bool hold_chest, std::span<const double> ref, std::span<double> frame) {
     const Constraint& c = *s->constraint;
-    s->adjustments.clear();
-    s->phi_deg.reset();
-    s->beta_deg.reset();
     if (IsHand(c.effector)) {
-      const ik::ArmSolver& solver = Arm(c.effector);
       ik::ArmGoal goal;
       goal.p_world_wrist = s->target;
       goal.world_R_wrist = c.orientation;
       goal.p_world_elbow = c.elbow;
       goal.swivel = options_.swivel;
-      goal.hold_chest = hold_shared;
-      ik::ArmResult r = solver.Solve(*frame, goal);
-      *frame = std::move(r.frame);
-      s->status = std::string(ik::StatusName(r.status));
-      s->clamped = r.clamped;
-      if (r.collar_moved) s->adjustments.push_back("collar");
-      if (r.chest_moved) s->adjustments.push_back("chest");
-      s->phi_deg = r.phi_deg;
-      s->beta_deg = r.beta_deg;
-      s->chest_moved = r.chest_moved;
-      s->joints.assign(solver.chain().begin(), solver.chain().end());
-      s->chain_length = r.arm_length;
+      goal.hold_chest = hold_chest;
+      goal.soft_reach = options_.soft_reach;
+      s->result = Arm(SideOf(c.effector)).Solve(frame, goal);
     } else if (IsFoot(c.effector)) {
-      const ik::LegSolver& solver = Leg(c.effector);
       ik::LegGoal goal;
       goal.p_world_ankle = s->target;
       goal.world_R_ankle = c.orientation;
-      ik::LegResult r = solver.Solve(*frame, goal);
-      *frame = std::move(r.frame);
-      s->status = std::string(ik::StatusName(r.status));
-      s->clamped = r.clamped;
-      s->chest_moved = false;
-      s->joints.assign(solver.chain().begin(), solver.chain().end());
-      s->chain_length = r.leg_length;
-    } else if (c.effector == Effector::kHead) {
-      const ik::HeadSolver& solver = Head();
+      goal.soft_reach = options_.soft_reach;
+      s->result = Leg(SideOf(c.effector)).Solve(frame, goal);
+    } else {
+      MWARP_ASSERT(c.effector == Effector::kHead, "root constraints are not solved per chain");
       ik::HeadGoal goal;
       goal.p_world_head = s->target;
       goal.world_R_head = c.orientation;
-      ik::HeadResult r = solver.Solve(*frame, goal);
-      *frame = std::move(r.frame);
-      s->status = std::string(ik::StatusName(r.status));
-      s->clamped = r.clamped;
-      s->chest_moved = r.chest_moved;
-      s->joints.assign(solver.chain().begin(), solver.chain().end());
-      s->chain_length = r.chain_length;
-    } else {
-      MWARP_ASSERT(false, "root constraints are not solved per chain");
+      s->result = Head().Solve(frame, goal);
     }
+    ik::ApplyRotations(skeleton_, s->result, ref, frame);
+    s->solved_error = s->result.position_error;
+    s->solved_orientation = s->result.orientation_error_deg;
   }
 
-  void RecordSolve(const Solved& s) {
-    report::ConstraintRecord& r = Record(*s.constraint);
-    r.target = s.target;
-    r.joint = skeleton_.joint(roles_[TargetRole(s.constraint->effector)]).name;
-    r.status = s.status;
-    r.adjustments = s.adjustments;
-    r.clamped.clear();
-    for (Role role : s.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
-    r.phi_deg = s.phi_deg;
-    r.beta_deg = s.beta_deg;
-    chain_length_[static_cast<std::size_t>(s.constraint->index)] = s.chain_length;
-  }
-
-  // 2b. The root-adjustment points: fitted per hips channel and added to the edited values.
-  void WarpAdjustments() {
-    for (const auto& [ch, pts] : adjust_points_) AddDisplacement(static_cast<std::size_t>(ch), pts);
-  }
-
-  // Fits one channel's points and adds the displacement to the edited values.
-  void AddDisplacement(std::size_t c, std::span<const warp::WindowedPoint> points) {
-    const warp::ChannelDisplacement d =
-        warp::FitChannelDisplacement(points, clip_.num_frames, options_.fit);
-    for (const warp::WindowGroup& g : d.groups) {
-      for (std::int64_t f = g.first; f <= g.last; ++f) {
-        const double delta = d.per_frame[static_cast<std::size_t>(f)];
-        // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
-        if (delta != 0.0) result_.values[static_cast<std::size_t>(f) * nc_ + c] += delta;
+  // Solves every chain at frame m on the current values and records the points of the joints the
+  // solves changed. `on_top`: layer 4 (see the header); returns the channels whose points changed.
+  std::set<int> SolveFrame(int m, bool on_top) {
+    std::vector<Solved*>& list = by_frame_[m];
+    std::vector<double> frame(Row(values_, m).begin(), Row(values_, m).end());
+    std::vector<int> joints;
+    bool has_head = false;
+    for (Solved* s : list) {
+      for (int j : ChainJoints(*s->constraint)) joints.push_back(j);
+      has_head = has_head || s->constraint->effector == Effector::kHead;
+    }
+    // Solves write into the frame on the branch of its current values; the points below take only
+    // the rotations.
+    const std::vector<double> ref = frame;
+    const int chest = roles_[Role::kChest];
+    // Layer 4 holds the chest for hands unless a chain of this frame moved it in layer 3.
+    const bool chest_owned = owned_[m].contains(chest);
+    const bool hold = has_head || (on_top && !chest_owned);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      // With a head goal at this frame the head chain owns the chest (its 3-DOF root); hands
+      // keep the chest as the head leaves it and adjust with the collar only.
+      SolveOne(list[i], hold, ref, frame);
+      // A later chain that moved the chest shared with earlier hands: solve those again with the
+      // chest held (every goal of the frame holds together).
+      if (i > 0 && list[i]->result.chest_moved) {
+        for (std::size_t j = 0; j < i; ++j) {
+          if (IsHand(list[j]->constraint->effector)) SolveOne(list[j], true, ref, frame);
+        }
       }
     }
-    report::Report& rep = result_.report;
-    rep.max_fit_levels = std::max(rep.max_fit_levels, d.max_levels);
-    rep.max_fit_residual = std::max(rep.max_fit_residual, d.max_residual);
-    rep.fit_tolerance_met = rep.fit_tolerance_met && d.tolerance_met;
+    // The joints changed at m, each with the largest k of the constraints that changed it.
+    std::map<int, int> radius;
+    for (const Solved* s : list) {
+      const Constraint& c = *s->constraint;
+      const std::vector<const Constraint*> same = OnEffectors({c.effector});
+      for (const ik::JointRotation& r : s->result.rotations) {
+        // The arm's reach adjustment (collar, chest) spans the hand's keys (SpanRadius).
+        const bool adjustment = IsHand(c.effector) &&
+                                (r.joint == chest || r.joint == Arm(SideOf(c.effector)).chain()[1]);
+        int& k = radius[r.joint];
+        k = std::max(k, adjustment ? SpanRadius(m, c.k, same) : c.k);
+      }
+    }
+    if (on_top) {
+      // Pin the frame's other chain joints where other keys' curves put them: the solves stand
+      // on them. A pin has radius 0: it holds its frame inside the curve's existing window and
+      // widens it nowhere (a wider pin would carry the change onto the next key, and so on).
+      for (int j : joints) {
+        if (radius.contains(j)) continue;
+        bool moved = false;
+        for (const auto& [axis, ch] : skeleton_.joint(j).rotation_channels) {
+          (void)axis;
+          moved = moved || !SameBits(frame[static_cast<std::size_t>(ch)],
+                                     Original(m)[static_cast<std::size_t>(ch)]);
+        }
+        if (moved) radius.emplace(j, 0);
+      }
+    } else {
+      owned_[m].clear();
+      for (const auto& [j, k] : radius) owned_[m].insert(j);
+    }
+    std::set<int> changed;
+    for (const auto& [j, k] : radius) {
+      Chain(j).points[m] = RotationPoint(j, frame, m, k);
+      changed.insert(j);
+    }
+    return changed;
   }
 
-  // 3. Fits every channel's points and adds the displacement (root channels only in step 1).
-  void WarpChannels(bool root_only) {
-    const skeleton::Joint& root = skeleton_.joint(0);
-    std::vector<bool> is_root_channel(nc_, false);
-    for (int ch : root.position_channel) {
-      if (ch >= 0) is_root_channel[static_cast<std::size_t>(ch)] = true;
+  // Layer 3.
+  void SolveChains() {
+    std::set<int> joints;
+    for (const auto& [m, list] : by_frame_) {
+      const std::set<int> j = SolveFrame(m, /*on_top=*/false);
+      joints.insert(j.begin(), j.end());
     }
-    for (std::size_t c = 0; c < nc_; ++c) {
-      if (!points_[c].empty() && is_root_channel[c] == root_only) AddDisplacement(c, points_[c]);
+    for (int j : joints) Fit(&Chain(j));
+  }
+
+  // Whether FK of the current values meets constraint s as well as its own solve did.
+  bool HoldsAsSolved(const Solved& s, const skeleton::Pose& pose) {
+    const Constraint& c = *s.constraint;
+    const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
+    const double scale = std::max(s.result.chain_length, 1e-300);
+    const double slack = kPositionTolerance * scale;
+    const double error = (pose.p_world[j] - s.target).norm();
+    if (error > s.solved_error + slack) return false;
+    if (c.orientation) {
+      const double o = AngleBetweenDeg(c.orientation->toRotationMatrix(), pose.world_R_joint[j]);
+      if (o > s.solved_orientation + kOrientationToleranceDeg) return false;
+    }
+    return true;
+  }
+
+  // Layer 4.
+  void SolveOnTop() {
+    skeleton::Pose pose;
+    for (int round = 0; round < 3; ++round) {
+      std::set<int> joints;
+      for (const auto& [m, list] : by_frame_) {
+        skeleton::ComputePose(skeleton_, Row(values_, m), &pose);
+        bool holds = true;
+        for (const Solved* s : list) holds = holds && HoldsAsSolved(*s, pose);
+        if (holds) continue;
+        const std::set<int> j = SolveFrame(m, /*on_top=*/true);
+        joints.insert(j.begin(), j.end());
+      }
+      if (joints.empty()) break;
+      for (int j : joints) Fit(&Chain(j));
     }
   }
 
-  // 4. The report: FK of the edited values at every constrained frame, and per-frame changes.
+  // Layer 5.
+  void HoldLimits() {
+    // The frames any layer changed.
+    std::vector<std::int64_t> frames;
+    for (std::int64_t f = 0; f < nf_; ++f) {
+      const std::span<const double> a = Original(f);
+      const std::span<double> b = Row(values_, f);
+      for (std::size_t c = 0; c < nc_; ++c) {
+        if (!SameBits(a[c], b[c])) {
+          frames.push_back(f);
+          break;
+        }
+      }
+    }
+    if (frames.empty()) return;
+    // The channel -> joint map, for the limit groups a frame's changed channels can move.
+    std::vector<int> joint_of(nc_, -1);
+    for (int j = 0; j < skeleton_.size(); ++j) {
+      const skeleton::Joint& jt = skeleton_.joint(j);
+      for (int c : jt.position_channel) {
+        if (c >= 0) joint_of[static_cast<std::size_t>(c)] = j;
+      }
+      for (const auto& rc : jt.rotation_channels) joint_of[static_cast<std::size_t>(rc[1])] = j;
+    }
+    auto moved_groups = [&](std::int64_t f) {
+      unsigned groups = 0;
+      const std::span<const double> a = Original(f);
+      const std::span<double> b = Row(values_, f);
+      for (std::size_t c = 0; c < nc_; ++c) {
+        if (joint_of[c] >= 0 && !SameBits(a[c], b[c])) {
+          groups |= anatomy_.GroupsMovedBy(joint_of[c]);
+        }
+      }
+      return groups;
+    };
+    const ik::JointLimits& limits = options_.limits;
+    const double tol = kLimitToleranceDeg * kDegToRad;
+    skeleton::Pose pose;
+    // The original frame's angles, measured for the groups asked for so far.
+    struct Measured {
+      unsigned groups = 0;
+      ik::LimitAngles angles;
+    };
+    std::map<std::int64_t, Measured> original;
+    std::map<unsigned, std::vector<int>> joints_measured;  // per group mask
+    auto fk = [&](std::span<const double> frame, unsigned groups) {
+      auto it = joints_measured.find(groups);
+      if (it == joints_measured.end()) {
+        it = joints_measured.emplace(groups, anatomy_.JointsMeasured(groups)).first;
+      }
+      skeleton::ComputePose(skeleton_, frame, it->second, &pose);
+    };
+    auto original_angles = [&](std::int64_t f, unsigned groups) -> const ik::LimitAngles& {
+      Measured& m = original[f];
+      if (const unsigned missing = groups & ~m.groups; missing != 0) {
+        fk(Original(f), missing);
+        const ik::LimitAngles a = anatomy_.Measure(pose, limits, missing);
+        if (a.spine.present) m.angles.spine = a.spine;
+        if (a.head.present) m.angles.head = a.head;
+        for (int s = 0; s < 2; ++s) {
+          if (a.arm[s].present) m.angles.arm[s] = a.arm[s];
+          if (a.leg[s].present) m.angles.leg[s] = a.leg[s];
+        }
+        m.groups |= missing;
+      }
+      return m.angles;
+    };
+    auto violations = [&](std::int64_t f) {
+      const unsigned groups = moved_groups(f);
+      if (groups == 0) return std::vector<ik::LimitViolation>{};
+      const ik::LimitAngles& o = original_angles(f, groups);
+      fk(Row(values_, f), groups);
+      return ik::CheckLimits(limits, o, anatomy_.Measure(pose, limits, groups), tol);
+    };
+    // Writes a correction of frame f's pose into `frame` (nearest branch to its current values).
+    auto hold = [&](std::int64_t f, const ik::LimitViolation& v, std::span<double> frame) {
+      const ik::JointLimits widened =
+          ik::WidenedLimits(limits, original_angles(f, ik::Anatomy::kAllGroups), v.side);
+      skeleton::ComputePose(skeleton_, frame, &pose);
+      const ik::Anatomy::Correction c = anatomy_.HoldLimit(widened, v.angle, v.side, pose);
+      if (c.joint < 0 || !skeleton_.joint(c.joint).euler_order) return -1;
+      const int parent = skeleton_.joint(c.joint).parent;
+      const Mat3 parent_R = parent == kNoParent
+                                ? Mat3::Identity()
+                                : pose.world_R_joint[static_cast<std::size_t>(parent)];
+      const std::vector<double> ref(frame.begin(), frame.end());
+      skeleton_.SetLocalRotation(c.joint, parent_R.transpose() * c.world_R_joint, ref, frame);
+      return c.joint;
+    };
+    auto note = [&](std::int64_t f, const ik::LimitViolation& v) {
+      std::string what = std::string(v.angle);
+      corrected_[f].insert(what + (v.side < 0 ? "" : (v.side == 0 ? " left" : " right")));
+    };
+    for (int round = 0; round < 4; ++round) {
+      // The worst frame of each run of frames breaking one limit.
+      struct Worst {
+        std::int64_t frame = -1;
+        std::int64_t last = -2;
+        ik::LimitViolation v;
+      };
+      std::map<std::pair<std::string_view, int>, Worst> runs;
+      std::vector<std::pair<std::int64_t, ik::LimitViolation>> picks;
+      for (std::int64_t f : frames) {
+        for (const ik::LimitViolation& v : violations(f)) {
+          note(f, v);
+          Worst& w = runs[{v.angle, v.side}];
+          if (w.last != f - 1 && w.frame >= 0) picks.emplace_back(w.frame, w.v);
+          if (w.last != f - 1 || v.excess > w.v.excess) {
+            w.frame = f;
+            w.v = v;
+          }
+          w.last = f;
+        }
+      }
+      for (const auto& [key, w] : runs) picks.emplace_back(w.frame, w.v);
+      if (picks.empty()) return;
+      std::set<int> joints;
+      for (const auto& [f, v] : picks) {
+        std::vector<double> frame(Row(values_, f).begin(), Row(values_, f).end());
+        const int joint = hold(f, v, frame);
+        if (joint < 0) continue;
+        Chain(joint).points[f] = RotationPoint(joint, frame, f, 0);
+        joints.insert(joint);
+      }
+      for (int j : joints) Fit(&Chain(j));
+    }
+    // What four rounds of curves left: held frame by frame.
+    for (std::int64_t f : frames) {
+      for (int pass = 0; pass < 3; ++pass) {
+        const std::vector<ik::LimitViolation> v = violations(f);
+        if (v.empty()) break;
+        for (const ik::LimitViolation& x : v) {
+          note(f, x);
+          hold(f, x, Row(values_, f));
+        }
+      }
+    }
+  }
+
+  // The report: FK of the edited values at every constrained frame, warnings, per-frame changes.
   void Measure() {
     report::Report& rep = result_.report;
     skeleton::Pose pose;
     const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
-      skeleton::ComputePose(skeleton_, Frame(result_.values, c.frame), &pose);
-      const int joint = c.effector == Effector::kRoot ? 0 : roles_[TargetRole(c.effector)];
-      r.achieved = pose.p_world[static_cast<std::size_t>(joint)];
+      const std::span<double> frame = Row(values_, c.frame);
+      skeleton::ComputePose(skeleton_, frame, &pose);
+      double scale = body.height;
+      double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
       if (c.effector == Effector::kRoot) {
-        r.achieved = skeleton_.LocalTranslation(0, Frame(result_.values, c.frame));
+        r.achieved = skeleton_.LocalTranslation(0, frame);
+      } else {
+        const Solved& s = solved_[static_cast<std::size_t>(c.index)];
+        const ik::ChainResult& res = s.result;
+        const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
+        r.achieved = pose.p_world[j];
+        r.target = s.target;
+        r.joint = skeleton_.joint(static_cast<int>(j)).name;
+        r.status = std::string(ik::StatusName(res.status));
+        r.adjustments.clear();
+        if (res.collar_moved) r.adjustments.push_back("collar");
+        if (res.chest_moved) r.adjustments.push_back("chest");
+        if (s.hips_adjusted && IsFoot(c.effector)) r.adjustments.push_back("root");
+        r.clamped.clear();
+        for (Role role : res.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
+        if (IsHand(c.effector)) {
+          r.phi_deg = res.phi_deg;
+          r.beta_deg = res.beta_deg;
+        }
+        for (ik::SolveWarning w : res.warnings) {
+          std::string text(ik::WarningText(w));
+          if (w == ik::SolveWarning::kSoftReach) {
+            text = fmt::format("soft reach: the joint stops {:.6g} short of the target",
+                               res.soft_shortfall);
+            allowance = res.soft_shortfall;
+          }
+          r.warnings.push_back(text);
+        }
+        r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
+        scale = res.chain_length;
       }
       r.error = (r.achieved - r.target).norm();
       bool met = true;
       if (c.orientation) {
-        r.orientation_error_deg = AngleBetweenDeg(
-            c.orientation->toRotationMatrix(), pose.world_R_joint[static_cast<std::size_t>(joint)]);
+        const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
+        r.orientation_error_deg =
+            AngleBetweenDeg(c.orientation->toRotationMatrix(), pose.world_R_joint[j]);
         met = *r.orientation_error_deg <= kOrientationToleranceDeg;
       }
-      double scale = chain_length_.count(c.index) ? chain_length_[c.index] : body.height;
       if (scale <= 0.0) scale = 1.0;
-      met = met && r.error <= kPositionTolerance * scale;
+      met = met && r.error <= allowance + kPositionTolerance * scale;
       r.met = met;
       if (c.effector == Effector::kRoot) r.status = met ? "reached" : "unreachable";
       if (met) {
@@ -407,6 +730,8 @@ class Pipeline {
       }
       rep.worst_error = std::max(rep.worst_error, r.error);
     }
+    WarnMovedFeet();
+    WarnLimitCorrections();
     std::vector<bool> rotation(nc_, false);
     for (const skeleton::Joint& j : skeleton_.joints()) {
       for (const auto& [axis, ch] : j.rotation_channels) {
@@ -414,16 +739,14 @@ class Pipeline {
         rotation[static_cast<std::size_t>(ch)] = true;
       }
     }
-    rep.frame_records.resize(static_cast<std::size_t>(clip_.num_frames));
-    for (int f = 0; f < clip_.num_frames; ++f) {
+    rep.frame_records.resize(static_cast<std::size_t>(nf_));
+    for (std::int64_t f = 0; f < nf_; ++f) {
       report::FrameRecord& fr = rep.frame_records[static_cast<std::size_t>(f)];
-      fr.frame = f;
+      fr.frame = static_cast<int>(f);
       const std::span<const double> before = Original(f);
-      const std::span<double> after = Frame(result_.values, f);
+      const std::span<double> after = Row(values_, f);
       for (std::size_t c = 0; c < nc_; ++c) {
-        if (std::bit_cast<std::uint64_t>(before[c]) == std::bit_cast<std::uint64_t>(after[c])) {
-          continue;
-        }
+        if (SameBits(before[c], after[c])) continue;
         ++fr.channels_changed;
         if (rotation[c]) {
           fr.max_angle_change_deg =
@@ -436,6 +759,76 @@ class Pipeline {
         fr.root_displacement =
             skeleton_.LocalTranslation(0, after) - skeleton_.LocalTranslation(0, before);
       }
+      if (auto it = corrected_.find(f); it != corrected_.end()) {
+        fr.limit_corrections.assign(it->second.begin(), it->second.end());
+        ++rep.frames_limit_corrected;
+      }
+    }
+  }
+
+  // A foot goal that moved the hips moves every foot the frame does not hold: say so when an
+  // unconstrained foot moves by more than 1e-3 of its leg.
+  void WarnMovedFeet() {
+    if (hips_windows_.empty()) return;
+    skeleton::Pose before, after;
+    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
+    for (Effector foot : {Effector::kLeftFoot, Effector::kRightFoot}) {
+      const int ankle = roles_[TargetRole(foot)];
+      if (ankle < 0) continue;
+      std::set<int> held;
+      for (const Constraint& c : set_.constraints) {
+        if (c.effector == foot) held.insert(c.frame);
+      }
+      const int side = foot == Effector::kLeftFoot ? 0 : 1;
+      const double leg = body.upper_leg[side] + body.lower_leg[side];
+      for (const auto& [a, b] : hips_windows_) {
+        double worst = 0.0;
+        std::int64_t first = -1, last = -1;
+        for (std::int64_t f = a; f <= b; ++f) {
+          if (held.contains(static_cast<int>(f))) continue;
+          skeleton::ComputePose(skeleton_, Original(f), &before);
+          skeleton::ComputePose(skeleton_, Row(values_, f), &after);
+          const double d = (after.p_world[static_cast<std::size_t>(ankle)] -
+                            before.p_world[static_cast<std::size_t>(ankle)])
+                               .norm();
+          if (d > 1e-3 * leg) {
+            if (first < 0) first = f;
+            last = f;
+          }
+          worst = std::max(worst, d);
+        }
+        if (first < 0) continue;
+        // On the foot constraints whose hips adjustment lies in this window.
+        for (Solved& s : solved_) {
+          if (!s.constraint || !s.hips_adjusted || s.constraint->frame < a ||
+              s.constraint->frame > b || !IsFoot(s.constraint->effector)) {
+            continue;
+          }
+          Record(*s.constraint)
+              .warnings.push_back(fmt::format(
+                  "the hips move to reach it, and the unconstrained {} moves by up to {:.6g} "
+                  "(frames {}..{}); constrain it to keep it planted",
+                  constraints::EffectorName(foot), worst, first, last));
+        }
+      }
+    }
+  }
+
+  void WarnLimitCorrections() {
+    if (corrected_.empty()) return;
+    for (const Constraint& c : set_.constraints) {
+      std::int64_t first = -1, last = -1;
+      int count = 0;
+      for (const auto& [f, what] : corrected_) {
+        if (f < c.frame - c.k || f > c.frame + c.k) continue;
+        if (first < 0) first = f;
+        last = f;
+        ++count;
+      }
+      if (count == 0) continue;
+      Record(c).warnings.push_back(fmt::format(
+          "joint limits held at {} frame{} of its window ({}..{}; frames[].limit_corrections)",
+          count, count == 1 ? "" : "s", first, last));
     }
   }
 
@@ -445,19 +838,21 @@ class Pipeline {
   const constraints::ConstraintSet& set_;
   const EditOptions& options_;
   std::size_t nc_;
-  std::vector<std::vector<warp::WindowedPoint>> points_;  // per channel
+  std::int64_t nf_;
+  ik::Anatomy anatomy_;
   std::unique_ptr<ik::ArmSolver> arms_[2];
   std::unique_ptr<ik::LegSolver> legs_[2];
   std::unique_ptr<ik::HeadSolver> head_;
-  std::map<int, std::vector<warp::WindowedPoint>> adjust_points_;  // hips channel -> points
-  std::set<int> adjusted_frames_;                                  // frames whose root moved
-  std::map<int, double> chain_length_;  // constraint index -> chain length at its frame
+  std::vector<double> values_;
+  std::vector<Solved> solved_;                    // by constraint index (root ones stay empty)
+  std::map<int, std::vector<Solved*>> by_frame_;  // non-root constraints per frame, file order
+  std::map<int, Track> chains_;                   // layers 3-5: rotation tracks per joint
+  std::map<int, std::set<int>> owned_;            // frame -> joints its own solves changed
+  std::vector<double> reference_;                 // Fit's scratch frame
+  std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
+  std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
   EditResult result_;
 };
-
-}  // namespace
-
-namespace {
 
 // The solvers square lengths: a pose whose joints lie beyond 1e12 file units would overflow to
 // Inf or NaN (a clip with 1e308 in an OFFSET or a position channel), so such a clip is refused

@@ -1,3 +1,5 @@
+#include "ik/arm.h"
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -5,10 +7,7 @@
 
 #include "core/error.h"
 #include "ik/chain3.h"
-#include "ik/euler_fast.h"
 #include "ik/geometry.h"
-#include "ik/ik.h"
-#include "ik/swivel.h"
 #include "ik/two_bone.h"
 
 namespace mwarp::ik {
@@ -16,7 +15,6 @@ namespace mwarp::ik {
 using internal::AddClamped;
 using internal::AngleBetween;
 using internal::AnyPerpendicular;
-using internal::ClampSwingTwist;
 using internal::ClampToCone;
 using internal::kLimitSlack;
 using internal::kTiny;
@@ -36,41 +34,46 @@ using ChainPose = internal::ChainPose<5>;
 
 // Recomputes joints first..4 (the ones above `first` must already be in c).
 void ChainFk(const ArmFrame& f, const Mat3 (&local)[5], ChainPose* c, std::size_t first = 0) {
-  internal::ChainFk(f, f.world_R_chest_parent, f.p_world_chest, local, c, first);
+  internal::ChainFk(f, f.world_R_chest_parent, f.p_world_joint[kChest], local, c, first);
 }
 
 }  // namespace
 
-std::string_view SideName(Side s) { return s == Side::kLeft ? "left" : "right"; }
-
 std::string_view SwivelModeName(SwivelMode m) {
-  return m == SwivelMode::kRelative ? "relative" : "table";
-}
-
-std::string_view StatusName(ArmStatus s) {
-  switch (s) {
-    case ArmStatus::kReached:
-      return "reached";
-    case ArmStatus::kReachedWithCollar:
-      return "reached_with_collar";
-    case ArmStatus::kReachedWithChest:
-      return "reached_with_chest";
-    case ArmStatus::kLimited:
-      return "limited";
-    case ArmStatus::kUnreachable:
-      return "unreachable";
-    case ArmStatus::kDegenerate:
-      return "degenerate";
+  switch (m) {
+    case SwivelMode::kKeep:
+      return "keep";
+    case SwivelMode::kRelative:
+      return "relative";
+    case SwivelMode::kTable:
+      return "table";
   }
-  return "degenerate";
+  return "keep";
 }
 
-ArmSolver::ArmSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles, Side side,
-                     const JointLimits& limits, std::span<const double> reference_frame)
-    : skeleton_(&skeleton),
-      side_(side),
-      mirror_(side == Side::kRight ? 1.0 : -1.0),
-      limits_(limits) {
+struct ArmSolver::State {
+  Mat3 local[5];
+  ChainPose cap, cur;
+  Mat3 target_R;          // wanted hand orientation (before the wrist's limits)
+  double lu = 0, ll = 0;  // upper and lower arm
+  double scale = 0;       // lu + ll
+  double d_min = 0, d_max = 0;
+  bool unreachable = false;
+  bool collar_moved = false;
+  bool chest_moved = false;
+  bool arm_changed = false;  // shoulder and elbow were re-derived (not the captured arm)
+  bool hand_changed = false;
+  bool elbow_from_goal = false;
+  bool elbow_ignored = false;
+  double soft_shortfall = 0.0;    // distance the soft reach leaves between wrist and goal
+  Vec3 soft_goal = Vec3::Zero();  // the wrist target after soft reach
+  double phi = 0.0;
+  TwoBoneSolution sol;
+  FixedList<roles::Role, 8> clamped;
+};
+
+ArmSolver::ArmSolver(const Anatomy& anatomy, Side side, const JointLimits& limits)
+    : anatomy_(&anatomy), side_(side), mirror_(Mirror(side)), limits_(limits) {
   using roles::Role;
   const bool right = side == Side::kRight;
   chain_roles_ = {Role::kChest, right ? Role::kRightCollar : Role::kLeftCollar,
@@ -78,193 +81,128 @@ ArmSolver::ArmSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& r
                   right ? Role::kRightElbow : Role::kLeftElbow,
                   right ? Role::kRightWrist : Role::kLeftWrist};
   internal::CheckLimits(limits);
-  chain_ = internal::MapChain(skeleton, roles, chain_roles_, "arm", /*allow_repeats=*/true);
-  MWARP_ASSERT(reference_frame.size() >= static_cast<std::size_t>(skeleton.num_channels()),
-               "reference frame too short");
-
-  // Rest pose (rotations zero): every joint frame has the root's orientation, so positions
-  // summed from translations are chest-frame (and wrist-frame) vectors directly.
-  const std::vector<Vec3> rest = internal::RestPositions(skeleton, reference_frame);
-  auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
-  const Vec3 chest = at(chain_[kChest]);
-  const int ls = roles[Role::kLeftShoulder];
-  const int rs = roles[Role::kRightShoulder];
-  Vec3 right_dir = Vec3::Zero();
-  if (ls >= 0 && rs >= 0) right_dir = at(rs) - at(ls);
-  if (right_dir.norm() < kTiny) right_dir = mirror_ * (at(chain_[kShoulder]) - chest);
-  Vec3 up = Vec3::Zero();
-  for (Role r : {Role::kNeck, Role::kHead}) {
-    if (roles[r] >= 0 && up.norm() < kTiny) up = at(roles[r]) - chest;
-  }
-  if (up.norm() < kTiny) up = Vec3::UnitY();
-  up.normalize();
-  internal::AnatomicalAxes(up, right_dir, &chest_right_, &chest_forward_, &chest_up_);
-  hand_axis_ = NormalizedOr(
-      at(chain_[kWrist]) - at(chain_[kElbow]),
-      NormalizedOr(at(chain_[kElbow]) - at(chain_[kShoulder]), chest_right_, 0.0), 0.0);
-  Vec3 side_dir = chest_forward_ - chest_forward_.dot(hand_axis_) * hand_axis_;
-  if (side_dir.norm() < 1e-6) side_dir = chest_up_ - chest_up_.dot(hand_axis_) * hand_axis_;
-  hand_side_ = NormalizedOr(side_dir, AnyPerpendicular(hand_axis_));
-  collar_axis_c_ = AnatomicalToChest(limits_.collar.axis);
-  shoulder_axis_c_ = AnatomicalToChest(limits_.shoulder.axis);
+  chain_ = internal::MapChain(anatomy.skeleton(), anatomy.roles(), chain_roles_, "arm",
+                              /*allow_repeats=*/true);
+  collar_axis_c_ = anatomy.ChestDirection(limits_.collar.axis, side);
+  shoulder_axis_c_ = anatomy.ChestDirection(limits_.shoulder.axis, side);
+  swivel_reference_c_ = anatomy.SwivelReference(side);
 }
 
-Vec3 ArmSolver::AnatomicalToChest(const Vec3& c) const {
-  return internal::AnatomicalDirection(c, mirror_, chest_right_, chest_up_, chest_forward_);
+SwivelBasis ArmSolver::Basis(const Mat3& world_R_chest) const {
+  return SwivelBasis{world_R_chest * anatomy_->chest_up(), world_R_chest * swivel_reference_c_,
+                     mirror_};
 }
 
 double ArmSolver::HandRollOf(const Mat3& world_R_wrist, const Mat3& world_R_chest) const {
-  return HandRoll(world_R_wrist * hand_axis_, world_R_wrist * hand_side_, world_R_chest * chest_up_,
-                  world_R_chest * chest_forward_, mirror_);
+  return HandRoll(world_R_wrist * anatomy_->hand_axis(side_),
+                  world_R_wrist * anatomy_->hand_side(side_), Basis(world_R_chest));
 }
 
 void ArmSolver::Prepare(std::span<const double> frame, ArmFrame* out) const {
-  const skeleton::Skeleton& s = *skeleton_;
-  internal::CopyFrame(s, frame, &out->values);
-  // World transforms along the path root -> wrist only. The captured world pose is then
-  // recomposed from the chain's relative transforms, as Solve composes it.
+  const skeleton::Skeleton& s = anatomy_->skeleton();
+  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
+  const int hips = anatomy_->hips_joint();
+  const bool spine = hips != chain_[kChest] && internal::IsAncestor(s, hips, chain_[kChest]);
   internal::PrepareChain(s, chain_, frame, &out->world_R_chest_parent, out->parent_R_joint,
                          out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
-                         out->p_world_joint);
-  out->p_world_chest = out->p_world_joint[kChest];
+                         out->p_world_joint, spine ? hips : -1, &out->world_R_hips);
+  // The captured world pose recomposed from the chain's relative transforms, as Solve does.
   ChainPose cap;
   ChainFk(*out, out->parent_R_joint, &cap);
   for (int k = 0; k < 5; ++k) {
     out->world_R_joint[k] = cap.world_R[k];
     out->p_world_joint[k] = cap.p_world[k];
   }
-  const Vec3 up = cap.world_R[kChest] * chest_up_;
-  const Vec3 fwd = cap.world_R[kChest] * chest_forward_;
-  const Vec3 upper = cap.p_world[kElbow] - cap.p_world[kShoulder];
-  const Vec3 lower = cap.p_world[kWrist] - cap.p_world[kElbow];
-  out->beta = HandRollOf(cap.world_R[kWrist], cap.world_R[kChest]);
-  out->phi = TablePhi(out->beta);
-  const Vec3 axis = upper + lower;
-  const double lu = upper.norm();
-  if (axis.norm() > kTiny * (lu + lower.norm())) {
-    const Vec3 u = axis.normalized();
-    const Vec3 perp = upper - upper.dot(u) * u;
-    if (perp.norm() > 1e-9 * lu) out->phi = SwivelAngle(MakeSwivelFrame(u, up, fwd, mirror_), perp);
+  const Vec3* p = cap.p_world;
+  const Mat3* r = cap.world_R;
+  const Vec3 upper = p[kElbow] - p[kShoulder];
+  const Vec3 lower = p[kWrist] - p[kElbow];
+  const Vec3 axis =
+      NormalizedOr(upper + lower, NormalizedOr(upper, r[kChest] * -anatomy_->chest_up()));
+  // Elbow direction: the captured one, blended near a straight arm with the rig hinge's.
+  TwoBoneChain tb = internal::TwoBoneAt(*out, kElbow, p[kShoulder], r[kShoulder]);
+  tb.rig_hinge = anatomy_->elbow_hinge(side_);
+  Vec3 pole = CapturedPole(tb);
+  if (pole.norm() < 0.5) {
+    pole = SwivelDirection(MakeSwivelFrame(axis, Basis(r[kChest])), TablePhi(0.0));
   }
-  out->elbow_interior = AngleBetween(-upper, lower);
-  const Mat3 chest_inv = cap.world_R[kChest].transpose();
-  out->collar_swing = AngleBetween(chest_inv * (cap.p_world[kShoulder] - cap.p_world[kCollar]),
-                                   AnatomicalToChest(limits_.collar.axis));
-  out->shoulder_swing = AngleBetween(chest_inv * upper, AnatomicalToChest(limits_.shoulder.axis));
-  out->wrist_swing = AngleBetween(cap.world_R[kWrist] * hand_axis_, lower);
-  internal::SwingTwist(chest_up_, out->parent_R_joint[kChest], &out->chest_swing,
-                       &out->chest_twist);
+  const Mat3 collar_inv = r[kCollar].transpose();
+  out->collar_axis = collar_inv * axis;
+  out->collar_pole = collar_inv * pole;
+  out->beta = HandRollOf(r[kWrist], r[kChest]);
+  out->phi = SwivelAngle(MakeSwivelFrame(axis, Basis(r[kChest])), pole);
+  out->angles = LimitAngles{};
+  if (spine) out->angles.spine = anatomy_->MeasureSpine(out->world_R_hips, r[kChest]);
+  ArmAngles& a = out->angles.arm[SideIndex(side_)];
+  a.present = true;
+  const Mat3 chest_inv = r[kChest].transpose();
+  a.collar_swing = AngleBetween(chest_inv * (p[kShoulder] - p[kCollar]), collar_axis_c_);
+  a.shoulder_swing = AngleBetween(chest_inv * upper, shoulder_axis_c_);
+  a.humeral_twist = anatomy_->HumeralTwist(side_, r[kChest], r[kShoulder], p[kShoulder], p[kElbow]);
+  a.elbow_interior = AngleBetween(-upper, lower);
+  a.forearm_twist =
+      anatomy_->ForearmTwist(side_, r[kShoulder], r[kWrist], p[kShoulder], p[kElbow], p[kWrist]);
+  a.wrist_swing = AngleBetween(r[kWrist] * anatomy_->hand_axis(side_), lower);
+  out->limits = WidenedLimits(limits_, out->angles, SideIndex(side_));
 }
 
-ArmResult ArmSolver::Solve(std::span<const double> frame, const ArmGoal& goal) const {
+ChainResult ArmSolver::Solve(std::span<const double> frame, const ArmGoal& goal) const {
   ArmFrame f;
   Prepare(frame, &f);
-  ArmResult r;
+  ChainResult r;
   Solve(f, goal, &r);
   return r;
 }
 
-void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) const {
-  out->frame.assign(f.values.begin(), f.values.end());
-  out->clamped.clear();
-  out->elbow_from_goal = false;
-  out->collar_moved = false;
-  out->chest_moved = false;
+// Turns the chest by world rotation q about its joint, within the spine's limits. Returns false
+// if the chest is held (another chain owns it) or had to be clamped.
+bool ArmSolver::TurnChest(const ArmFrame& f, const ArmGoal& goal, const Mat3& q, State* st) const {
+  if (goal.hold_chest) return false;
+  Mat3 world = q * st->cur.world_R[kChest];
+  const bool clamped =
+      f.angles.spine.present && anatomy_->ClampSpine(f.limits, f.world_R_hips, &world);
+  st->local[kChest] = f.world_R_chest_parent.transpose() * world;
+  st->chest_moved = true;
+  if (clamped) AddClamped(chain_roles_[kChest], &st->clamped);
+  ChainFk(f, st->local, &st->cur);
+  return !clamped;
+}
 
-  Mat3 local[5];
-  for (int k = 0; k < 5; ++k) local[k] = f.parent_R_joint[k];
-  const ChainPose cap = internal::CapturedPose<5>(f);
-  ChainPose cur = cap;
-
+// Step 1: collar / chest adjustment when the goal is out of reach or too close.
+void ArmSolver::Reach(const ArmFrame& f, const ArmGoal& goal, State* st) const {
   const Vec3& goal_p = goal.p_world_wrist;
-  const Mat3 target_R = internal::TargetRotation(goal.world_R_wrist, cap.world_R[kWrist]);
-  const double lu = f.prev_p_joint[kElbow].norm();
-  const double ll = f.prev_p_joint[kWrist].norm();
-  const double scale = lu + ll;
-  out->arm_length = scale;
-
-  // beta: the achieved hand's roll; `known_beta` when the hand is the target on this chest.
-  auto finish_errors = [&](std::optional<double> known_beta) {
-    out->p_world_wrist = cur.p_world[kWrist];
-    out->position_error = (cur.p_world[kWrist] - goal_p).norm();
-    out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kWrist], target_R);
-    out->beta_deg =
-        (known_beta ? *known_beta : HandRollOf(cur.world_R[kWrist], cur.world_R[kChest])) *
-        kRadToDeg;
-  };
-
-  if (internal::IsDegenerate(lu, ll)) {
-    out->status = ArmStatus::kDegenerate;
-    out->phi_deg = 0.0;
-    finish_errors(std::nullopt);
-    return;
-  }
-
-  // Captured quantities (Prepare) and the limits widened by them.
-  const double beta_cap = f.beta;
-  const double phi_cap = f.phi;
-  const Vec3 upper_cap = cap.p_world[kElbow] - cap.p_world[kShoulder];
-  const Vec3 lower_cap = cap.p_world[kWrist] - cap.p_world[kElbow];
-  const double min_interior = std::min(limits_.elbow_interior_min, f.elbow_interior);
-  const Vec3& collar_axis_c = collar_axis_c_;
-  const Vec3& shoulder_axis_c = shoulder_axis_c_;
-  const double collar_max = std::max(limits_.collar.swing_max, f.collar_swing);
-  const double shoulder_max = std::max(limits_.shoulder.swing_max, f.shoulder_swing);
-  const double wrist_max = std::max(limits_.wrist_swing_max, f.wrist_swing);
-  const double chest_swing_max = std::max(limits_.chest_swing_max, f.chest_swing);
-  const double chest_twist_min = std::min(limits_.chest_twist_min, f.chest_twist);
-  const double chest_twist_max = std::max(limits_.chest_twist_max, f.chest_twist);
-
-  bool unreachable = false;
-  const double cos_min = std::cos(min_interior);
-  const double d_min = internal::MinReach(lu, ll, cos_min);
-  const double d_max = lu + ll;
-  const double slack = 1e-12 * scale;
-  auto out_of_range = [&](double r) { return r > d_max + slack || r < d_min - slack; };
-
-  // Turns the chest by world rotation q about its joint, within its limits. Returns false if
-  // the chest had to be clamped.
-  auto turn_chest = [&](const Mat3& q) {
-    if (goal.hold_chest) return false;  // another chain of this frame owns the chest
-    Mat3 new_local = f.world_R_chest_parent.transpose() * q * cur.world_R[kChest];
-    const bool clamped = ClampSwingTwist(chest_up_, chest_swing_max, chest_twist_min,
-                                         chest_twist_max, kLimitSlack, &new_local);
-    local[kChest] = new_local;
-    out->chest_moved = true;
-    if (clamped) AddClamped(chain_roles_[kChest], &out->clamped);
-    ChainFk(f, local, &cur);
-    return !clamped;
-  };
-
-  // Step 1: collar / chest adjustment when the goal is out of reach or too close.
-  double reach = (goal_p - cur.p_world[kShoulder]).norm();
+  const double slack = 1e-12 * st->scale;
+  auto out_of_range = [&](double r) { return r > st->d_max + slack || r < st->d_min - slack; };
+  double reach = (goal_p - st->cur.p_world[kShoulder]).norm();
   // The paper's "restart": a turned chest moves the collar joint, so the collar is aimed again
   // from there. At most eight closed-form passes, stopping as soon as the goal is in reach (a
   // bounded restart, not an optimiser); with fewer than eight, a few T-pose goals that the
   // numerical 12-DOF reference reaches were missed (tests/ik/reference_test.cc).
-  const bool far = reach > d_max;
+  const bool far = reach > st->d_max;
+  const double collar_max = f.limits.collar.swing_max;
   for (int pass = 0; pass < 8 && out_of_range(reach); ++pass) {
-    const double target = far ? d_max : d_min;
+    const double target = far ? st->d_max : st->d_min;
     // (a) Collar: least swing of the clavicle that puts the shoulder at `target` from the goal.
+    ChainPose& cur = st->cur;
     const Vec3 clav = cur.p_world[kShoulder] - cur.p_world[kCollar];
     const double lc = clav.norm();
     const Vec3 gk = goal_p - cur.p_world[kCollar];
     const double dk = gk.norm();
-    if (lc > 1e-9 * scale && dk > 1e-9 * scale) {
+    if (lc > 1e-9 * st->scale && dk > 1e-9 * st->scale) {
       const double cos_psi = (dk * dk + lc * lc - target * target) / (2.0 * lc * dk);
       const double psi = std::acos(std::clamp(cos_psi, -1.0, 1.0));
       Vec3 axis = gk.cross(clav);  // turning gk about it towards clav opens the angle
       if (axis.norm() < kTiny * dk * lc) axis = AnyPerpendicular(gk);
-      Vec3 dir = Eigen::AngleAxisd(psi, axis.normalized()) * (gk / dk);
-      const Vec3 cone_w = cur.world_R[kChest] * collar_axis_c;
+      const Vec3 dir = Eigen::AngleAxisd(psi, axis.normalized()) * (gk / dk);
+      const Vec3 cone_w = cur.world_R[kChest] * collar_axis_c_;
       const Vec3 clamped_dir = ClampToCone(dir, cone_w, collar_max);
-      if ((clamped_dir - dir).norm() > 1e-12) AddClamped(chain_roles_[kCollar], &out->clamped);
+      if ((clamped_dir - dir).norm() > 1e-12) AddClamped(chain_roles_[kCollar], &st->clamped);
       const Mat3 q = MinimalRotation(clav, clamped_dir);
       if (RotationAngle(q) > 0.0) {
-        local[kCollar] =
+        st->local[kCollar] =
             (cur.world_R[kChest] * f.prev_R_parent[kCollar]).transpose() * q * cur.world_R[kCollar];
-        out->collar_moved = true;
-        ChainFk(f, local, &cur);
+        st->collar_moved = true;
+        ChainFk(f, st->local, &cur);
         reach = (goal_p - cur.p_world[kShoulder]).norm();
       }
     }
@@ -276,11 +214,11 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
       const double rho = sv.norm();
       const Vec3 cg = goal_p - ch;
       const double dcg = cg.norm();
-      if (rho > 1e-9 * scale && dcg > 1e-9 * scale) {
+      if (rho > 1e-9 * st->scale && dcg > 1e-9 * st->scale) {
         const Vec3 ucg = cg / dcg;
         Vec3 w = sv - sv.dot(ucg) * ucg;
         if (w.norm() < 1e-9 * rho) {
-          const Vec3 up = cur.world_R[kChest] * chest_up_;
+          const Vec3 up = cur.world_R[kChest] * anatomy_->chest_up();
           w = up - up.dot(ucg) * ucg;
         }
         w = w.norm() > kTiny ? Vec3(w.normalized()) : AnyPerpendicular(ucg);
@@ -289,154 +227,299 @@ void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ArmResult* out) co
         const double x_raw = (rho * rho - target * target + dcg * dcg) / (2.0 * dcg);
         const double x = std::clamp(x_raw, -rho, rho);
         const double h = std::sqrt(std::max(0.0, rho * rho - x * x));
-        const Vec3 s_new = x * ucg + h * w;
-        turn_chest(MinimalRotation(sv, s_new));
+        TurnChest(f, goal, MinimalRotation(sv, x * ucg + h * w), st);
       }
       reach = (goal_p - cur.p_world[kShoulder]).norm();
     }
   }
-  if (out_of_range(reach)) unreachable = true;
+  if (out_of_range(reach)) st->unreachable = true;
+}
 
-  // Steps 2-4: swivel, elbow bend, shoulder rotation, from the current chest and collar.
-  double phi = 0.0;
-  double last_beta = 0.0;  // beta of the target hand on the chest of the last arm solve
-  TwoBoneSolution sol;
-  auto solve_arm = [&]() {
-    local[kShoulder] = f.parent_R_joint[kShoulder];
-    local[kElbow] = f.parent_R_joint[kElbow];
-    if (out->chest_moved || out->collar_moved) {
-      ChainFk(f, local, &cur);
-    } else {
-      cur = cap;
+// Steps 2-4: elbow angle, swivel and shoulder from the current chest and collar.
+void ArmSolver::PlaceElbow(const ArmFrame& f, const ArmGoal& goal, State* st) const {
+  ChainPose& cur = st->cur;
+  st->local[kShoulder] = f.parent_R_joint[kShoulder];
+  st->local[kElbow] = f.parent_R_joint[kElbow];
+  if (st->chest_moved || st->collar_moved) {
+    ChainFk(f, st->local, &cur);
+  } else {
+    cur = st->cap;
+  }
+  TwoBoneChain tb = internal::TwoBoneAt(f, kElbow, cur.p_world[kShoulder], cur.world_R[kShoulder]);
+  tb.rig_hinge = anatomy_->elbow_hinge(side_);
+  const Vec3& S = cur.p_world[kShoulder];
+  const SwivelBasis basis = Basis(cur.world_R[kChest]);
+
+  // Step 2's soft reach: the target distance d approaches Lmax without reaching it.
+  Vec3 goal_p = goal.p_world_wrist;
+  Vec3 g = goal_p - S;
+  const double d = g.norm();
+  st->soft_shortfall = 0.0;
+  if (goal.soft_reach > 0.0 && d > kTiny * st->scale) {
+    const double band = goal.soft_reach * st->d_max;
+    const double knee = st->d_max - band;
+    if (d > knee) {
+      const double soft = knee + band * (1.0 - std::exp(-(d - knee) / band));
+      goal_p = S + g * (soft / d);
+      st->soft_shortfall = d - soft;
+      g = goal_p - S;
     }
-    const TwoBoneChain tb =
-        internal::TwoBoneAt(f, kElbow, cur.p_world[kShoulder], cur.world_R[kShoulder]);
-    const Vec3 up = cur.world_R[kChest] * chest_up_;
-    const Vec3 fwd = cur.world_R[kChest] * chest_forward_;
-    const Vec3 g = goal_p - cur.p_world[kShoulder];
-    const Vec3 axis = g.norm() > kTiny * scale
-                          ? Vec3(g.normalized())
-                          : NormalizedOr(cur.p_world[kWrist] - cur.p_world[kShoulder], up, 0.0);
-    const SwivelFrame sf = MakeSwivelFrame(axis, up, fwd, mirror_);
-    const double beta_new =
-        HandRoll(target_R * hand_axis_, target_R * hand_side_, up, fwd, mirror_);
-    last_beta = beta_new;
-    bool have_phi = false;
-    if (goal.p_world_elbow) {
-      Vec3 v = *goal.p_world_elbow - cur.p_world[kShoulder];
-      v -= v.dot(axis) * axis;
-      if (v.norm() > 1e-9 * scale) {
-        phi = SwivelAngle(sf, v);
-        have_phi = true;
-        out->elbow_from_goal = true;
+  }
+  st->soft_goal = goal_p;
+  const Vec3 axis = g.norm() > kTiny * st->scale
+                        ? Vec3(g.normalized())
+                        : NormalizedOr(cur.p_world[kWrist] - S, -basis.up, 0.0);
+  // The table's swivel for the target hand's roll on the current chest (only when asked for).
+  auto table_phi = [&] { return TablePhi(HandRollOf(st->target_R, cur.world_R[kChest])); };
+
+  // Step 3: the elbow's direction from the shoulder-wrist axis.
+  const SwivelFrame sf = MakeSwivelFrame(axis, basis);
+  const Mat3& collar_R = cur.world_R[kCollar];
+  const Vec3 captured_pole = collar_R * f.collar_pole;
+  Vec3 pole = Vec3::Zero();
+  st->elbow_from_goal = false;
+  if (goal.p_world_elbow) {
+    Vec3 v = *goal.p_world_elbow - S;
+    v -= v.dot(axis) * axis;
+    if (v.norm() > 1e-9 * st->scale) {
+      pole = v.normalized();
+      st->elbow_from_goal = true;
+    } else {
+      st->elbow_ignored = true;
+    }
+  }
+  if (!st->elbow_from_goal) {
+    if (goal.swivel == SwivelMode::kTable) {
+      pole = SwivelDirection(sf, table_phi());
+    } else {
+      pole = CarryPole(collar_R * f.collar_axis, axis, captured_pole);
+      if (pole.norm() < 0.5) pole = SwivelDirection(sf, table_phi());
+      if (goal.swivel == SwivelMode::kRelative) {
+        const double delta = table_phi() - TablePhi(f.beta);
+        pole = SwivelDirection(sf, SwivelAngle(sf, pole) + delta);
       }
     }
-    if (!have_phi) {
-      phi = goal.swivel == SwivelMode::kTable ? TablePhi(beta_new)
-                                              : phi_cap + TablePhi(beta_new) - TablePhi(beta_cap);
-    }
-    // The captured wrist with the captured swivel is the captured arm. Near a straight elbow the
-    // law of cosines turns rounding of |goal - shoulder| (1e-16) into bends of sqrt(1e-16), so
-    // that case keeps the captured shoulder and elbow exactly instead of re-deriving them.
-    if (!out->chest_moved && !out->collar_moved &&
-        (goal_p - cap.p_world[kWrist]).norm() <= 1e-12 * scale &&
-        std::abs(std::remainder(phi - phi_cap, 2.0 * kPi)) <= 1e-12) {
-      sol = TwoBoneSolution{};
-      sol.world_R_root = cur.world_R[kShoulder];
-      sol.in_reach = true;
-      sol.p_world_mid = cur.p_world[kElbow];
-      sol.p_world_end = cur.p_world[kWrist];
-      sol.interior_angle = AngleBetween(-upper_cap, lower_cap);
-      return;
-    }
-    sol = SolveTwoBone(tb, goal_p, SwivelDirection(sf, phi), min_interior);
-    local[kShoulder] =
-        (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * sol.world_R_root;
-    local[kElbow] = f.parent_R_joint[kElbow] * sol.mid_R_bend;
-    ChainFk(f, local, &cur, kShoulder);
+  }
+  // The captured wrist with the captured elbow direction is the captured arm. Near a straight
+  // elbow the law of cosines turns rounding of |goal - shoulder| (1e-16) into bends of
+  // sqrt(1e-16), so that case keeps the captured shoulder and elbow exactly. (The elbow direction
+  // of an almost straight arm is the rounding of a tiny offset: equal to 1e-9.)
+  if (!st->chest_moved && !st->collar_moved && st->soft_shortfall == 0.0 &&
+      (goal_p - st->cap.p_world[kWrist]).norm() <= 1e-12 * st->scale &&
+      (pole - captured_pole).norm() <= 1e-9) {
+    st->sol = TwoBoneSolution{};
+    st->sol.world_R_root = cur.world_R[kShoulder];
+    st->sol.in_reach = true;
+    st->arm_changed = false;
+    st->phi = f.phi;
+    return;
+  }
+  const double min_interior = f.limits.elbow_interior_min;
+  auto solve_with = [&](const Vec3& pole_world) {
+    st->sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
+    st->local[kShoulder] =
+        (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * st->sol.world_R_root;
+    st->local[kElbow] = f.parent_R_joint[kElbow] * st->sol.mid_R_bend;
+    ChainFk(f, st->local, &cur, kShoulder);
+    return anatomy_->HumeralTwist(side_, cur.world_R[kChest], cur.world_R[kShoulder],
+                                  cur.p_world[kShoulder], cur.p_world[kElbow]);
   };
-  solve_arm();
+  st->arm_changed = true;
+  // Step 4 with the upper arm's twist limit: excess > 0 when the twist is outside.
+  const double lo = f.limits.humeral_twist_min;
+  const double hi = f.limits.humeral_twist_max;
+  auto excess = [&](double t) { return std::max(t - hi, lo - t); };
+  double twist = solve_with(pole);
+  if (excess(twist) > kLimitSlack) {
+    // Swivel back by the least angle that brings the twist within its limit.
+    const Vec3 p0 = pole;
+    // delta in the swivel's sense (swivel.h: +phi turns about the axis by -mirror * phi), so the
+    // left arm searches the mirror image of the right arm's path.
+    auto turned = [&](double delta) {
+      return Vec3(Eigen::AngleAxisd(-mirror_ * delta, axis) * p0);
+    };
+    const std::optional<double> delta = internal::LeastAdmissibleSwivel(
+        [&](double t) { return excess(solve_with(turned(t))) <= 0.0; });
+    if (delta) {
+      pole = turned(*delta);
+      twist = solve_with(pole);
+    } else {
+      // No swivel admits the twist: hold the upper arm at the limit by turning it about its own
+      // axis (the wrist then misses the goal).
+      twist = solve_with(p0);
+      pole = p0;
+      const double t = std::clamp(twist, lo, hi);
+      const Vec3 hum = (cur.p_world[kElbow] - cur.p_world[kShoulder]).normalized();
+      const Mat3 turn = Eigen::AngleAxisd(-mirror_ * (twist - t), hum).toRotationMatrix();
+      st->local[kShoulder] = (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() *
+                             turn * cur.world_R[kShoulder];
+      ChainFk(f, st->local, &cur, kShoulder);
+    }
+    AddClamped(chain_roles_[kShoulder], &st->clamped);
+  }
+  st->phi = SwivelAngle(sf, pole);
+}
 
-  // Step 6: shoulder cone. Turn the chest so the cone comes back around the arm, then clamp.
+// Step 6: shoulder cone. Turn the chest so the cone comes back around the arm, then clamp.
+void ArmSolver::HoldShoulderCone(const ArmFrame& f, const ArmGoal& goal, State* st) const {
+  const double shoulder_max = f.limits.shoulder.swing_max;
   auto shoulder_excess = [&](Vec3* cone_w, Vec3* hum) {
-    *cone_w = cur.world_R[kChest] * shoulder_axis_c;
-    *hum = (cur.p_world[kElbow] - cur.p_world[kShoulder]).normalized();
+    *cone_w = st->cur.world_R[kChest] * shoulder_axis_c_;
+    *hum = (st->cur.p_world[kElbow] - st->cur.p_world[kShoulder]).normalized();
     return AngleBetween(*hum, *cone_w) - shoulder_max;
   };
   Vec3 cone_w;
   Vec3 hum;
   double excess = shoulder_excess(&cone_w, &hum);
+  if (excess <= kLimitSlack) return;
+  Vec3 axis = cone_w.cross(hum);
+  axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(cone_w);
+  if (!TurnChest(f, goal, Eigen::AngleAxisd(excess, axis).toRotationMatrix(), st)) {
+    st->unreachable = true;
+  }
+  PlaceElbow(f, goal, st);
+  if (!st->sol.in_reach) st->unreachable = true;
+  excess = shoulder_excess(&cone_w, &hum);
   if (excess > kLimitSlack) {
-    Vec3 axis = cone_w.cross(hum);
-    axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(cone_w);
-    if (!turn_chest(Eigen::AngleAxisd(excess, axis).toRotationMatrix())) unreachable = true;
-    solve_arm();
-    if (!sol.in_reach) unreachable = true;
-    excess = shoulder_excess(&cone_w, &hum);
-    if (excess > kLimitSlack) {
-      // Hold the humerus on the cone's boundary (the wrist misses the goal).
-      const Vec3 on_cone = ClampToCone(hum, cone_w, shoulder_max);
-      const Mat3 q = MinimalRotation(hum, on_cone);
-      local[kShoulder] = (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * q *
-                         cur.world_R[kShoulder];
-      AddClamped(chain_roles_[kShoulder], &out->clamped);
-      ChainFk(f, local, &cur);
+    // Hold the humerus on the cone's boundary (the wrist misses the goal).
+    const Vec3 on_cone = ClampToCone(hum, cone_w, shoulder_max);
+    const Mat3 q = MinimalRotation(hum, on_cone);
+    st->local[kShoulder] = (st->cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * q *
+                           st->cur.world_R[kShoulder];
+    st->arm_changed = true;
+    AddClamped(chain_roles_[kShoulder], &st->clamped);
+    ChainFk(f, st->local, &st->cur);
+  }
+}
+
+// Step 5: wrist, exact orientation unless the hand would leave the forearm's twist limit or the
+// wrist's cone around the forearm.
+void ArmSolver::OrientHand(const ArmFrame& f, const ArmGoal& goal, State* st) const {
+  ChainPose& cur = st->cur;
+  // The captured arm keeping its captured hand: nothing to do (bit for bit).
+  if (!st->arm_changed && !goal.world_R_wrist) {
+    st->hand_changed = false;
+    return;
+  }
+  Mat3 want = st->target_R;
+  const Vec3& S = cur.p_world[kShoulder];
+  const Vec3& E = cur.p_world[kElbow];
+  const Vec3& W = cur.p_world[kWrist];
+  const Vec3 forearm = (W - E).normalized();
+  bool clamped = false;
+  // The wrist's cone around the forearm first; then the forearm's twist (limits.h: about the
+  // upper arm, with the bend undone about the rig's hinge) by a turn of the hand about the
+  // forearm, which keeps the cone. The twist moves by cos(gamma) of that turn, gamma the hinge's
+  // tilt from the arm's plane's normal: secant steps find the turn to 1e-12 rad.
+  const Vec3 h = want * anatomy_->hand_axis(side_);
+  const double wrist_max = f.limits.wrist_swing_max;
+  // Cheap test first: cos of the angle against cos of the limit (both unit vectors).
+  if (h.dot(forearm) < std::cos(wrist_max) + 1e-6 &&
+      AngleBetween(h, forearm) > wrist_max + kLimitSlack) {
+    want = MinimalRotation(h, ClampToCone(h, forearm, wrist_max)) * want;
+    clamped = true;
+  }
+  auto twist_of = [&](double theta) {
+    return anatomy_->ForearmTwist(side_, cur.world_R[kShoulder],
+                                  Eigen::AngleAxisd(theta, forearm).toRotationMatrix() * want, S, E,
+                                  W);
+  };
+  const double twist0 = anatomy_->ForearmTwist(side_, cur.world_R[kShoulder], want, S, E, W);
+  const double target = std::clamp(twist0, f.limits.forearm_twist_min, f.limits.forearm_twist_max);
+  if (std::abs(target - twist0) > kLimitSlack) {
+    double a = 0.0, fa = twist0 - target;
+    double b = mirror_ * (target - twist0), fb = twist_of(b) - target;
+    for (int i = 0; i < 12 && std::abs(fb) > 1e-12 && fb != fa; ++i) {
+      const double c = b - fb * (b - a) / (fb - fa);
+      a = b;
+      fa = fb;
+      b = c;
+      fb = twist_of(b) - target;
     }
+    want = Eigen::AngleAxisd(b, forearm).toRotationMatrix() * want;
+    clamped = true;
   }
-  if (!sol.in_reach) {
-    unreachable = true;
-    const double d_goal = (goal_p - cur.p_world[kShoulder]).norm();
-    if (d_goal < d_min) AddClamped(chain_roles_[kElbow], &out->clamped);
-  }
+  if (clamped) AddClamped(chain_roles_[kWrist], &st->clamped);
+  const Mat3 parent = cur.world_R[kElbow] * f.prev_R_parent[kWrist];
+  internal::OrientJoint(parent, want, &st->local[kWrist], &cur.world_R[kWrist]);
+  st->hand_changed = true;
+}
 
-  // Step 5: wrist, exact orientation unless the hand would leave its cone around the forearm.
-  {
-    Mat3 want = target_R;
-    const Vec3 forearm = (cur.p_world[kWrist] - cur.p_world[kElbow]).normalized();
-    const Vec3 h = want * hand_axis_;
-    // Cheap test first: cos of the angle against cos of the limit (both unit vectors).
-    if (h.dot(forearm) < std::cos(wrist_max) + 1e-6 &&
-        AngleBetween(h, forearm) > wrist_max + kLimitSlack) {
-      want = MinimalRotation(h, ClampToCone(h, forearm, wrist_max)) * want;
-      AddClamped(chain_roles_[kWrist], &out->clamped);
-    }
-    internal::OrientJoint(cur.world_R[kElbow] * f.prev_R_parent[kWrist], want, &local[kWrist],
-                          &cur.world_R[kWrist]);
+void ArmSolver::Finish(const ArmFrame& f, const ArmGoal& goal, State* st, ChainResult* out) const {
+  (void)f;
+  const ChainPose& cur = st->cur;
+  out->p_world_end = cur.p_world[kWrist];
+  out->position_error = (cur.p_world[kWrist] - goal.p_world_wrist).norm();
+  out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kWrist], st->target_R);
+  out->beta_deg = HandRollOf(cur.world_R[kWrist], cur.world_R[kChest]) * kRadToDeg;
+  out->phi_deg = st->phi * kRadToDeg;
+  out->elbow_from_goal = st->elbow_from_goal;
+  if (st->elbow_ignored) out->warnings.push_back(SolveWarning::kElbowGoalOnAxis);
+  if (st->soft_shortfall > 0.0) out->warnings.push_back(SolveWarning::kSoftReach);
+  out->soft_shortfall = st->soft_shortfall;
+  out->collar_moved = st->collar_moved;
+  out->chest_moved = st->chest_moved;
+  // Rotations: chest and collar only when they moved, shoulder and elbow when re-derived, so
+  // untouched joints stay bit-identical.
+  if (st->chest_moved) out->rotations.push_back({chain_[kChest], st->local[kChest]});
+  if (st->collar_moved) out->rotations.push_back({chain_[kCollar], st->local[kCollar]});
+  if (st->arm_changed || st->collar_moved || st->chest_moved) {
+    out->rotations.push_back({chain_[kShoulder], st->local[kShoulder]});
+    out->rotations.push_back({chain_[kElbow], st->local[kElbow]});
   }
-
-  // Channels: chest and collar only when they moved, so untouched joints stay bit-identical.
-  const skeleton::Skeleton& s = *skeleton_;
-  std::span<double> dst(out->frame);
-  const std::span<const double> ref(f.values);
-  if (out->chest_moved) internal::SetLocalRotationFast(s, chain_[kChest], local[kChest], ref, dst);
-  if (out->collar_moved) {
-    internal::SetLocalRotationFast(s, chain_[kCollar], local[kCollar], ref, dst);
-  }
-  for (int k = kShoulder; k <= kWrist; ++k) {
-    internal::SetLocalRotationFast(s, chain_[static_cast<std::size_t>(k)], local[k], ref, dst);
-  }
-
-  out->phi_deg = phi * kRadToDeg;
-  const bool wrist_clamped = std::find(out->clamped.begin(), out->clamped.end(),
-                                       chain_roles_[kWrist]) != out->clamped.end();
-  finish_errors(wrist_clamped ? std::optional<double>() : std::optional<double>(last_beta));
+  if (st->hand_changed) out->rotations.push_back({chain_[kWrist], st->local[kWrist]});
   // Without an orientation goal, keeping the captured hand orientation is a preference, not a
-  // goal: a wrist held at its limit then is reported in `clamped` but does not make the goal unmet.
-  const bool met = internal::GoalMet(out->position_error, scale, goal.world_R_wrist.has_value(),
+  // goal: a wrist held at its limit then is reported in `clamped` but does not make it unmet.
+  // With soft reach the wrist is measured against the softened target.
+  const double error = (cur.p_world[kWrist] - st->soft_goal).norm();
+  const bool met = internal::GoalMet(error, st->scale, goal.world_R_wrist.has_value(),
                                      out->orientation_error_deg);
-  if (unreachable) {
-    out->status = ArmStatus::kUnreachable;
+  if (st->unreachable) {
+    out->status = SolveStatus::kUnreachable;
   } else if (!met) {
-    out->status = ArmStatus::kLimited;
-  } else if (out->chest_moved) {
-    out->status = ArmStatus::kReachedWithChest;
-  } else if (out->collar_moved) {
-    out->status = ArmStatus::kReachedWithCollar;
+    out->status = SolveStatus::kLimited;
+  } else if (st->chest_moved) {
+    out->status = SolveStatus::kReachedWithChest;
+  } else if (st->collar_moved) {
+    out->status = SolveStatus::kReachedWithCollar;
   } else {
-    out->status = ArmStatus::kReached;
+    out->status = SolveStatus::kReached;
   }
-  // Chain order for the clamped list.
-  std::sort(out->clamped.begin(), out->clamped.end());
+  out->clamped = st->clamped;
+  internal::SortClamped(&out->clamped);
+}
+
+void ArmSolver::Solve(const ArmFrame& f, const ArmGoal& goal, ChainResult* out) const {
+  *out = ChainResult{};
+  State st;
+  for (int k = 0; k < 5; ++k) st.local[k] = f.parent_R_joint[k];
+  st.cap = internal::CapturedPose<5>(f);
+  st.cur = st.cap;
+  st.target_R = internal::TargetRotation(goal.world_R_wrist, st.cap.world_R[kWrist]);
+  st.lu = f.prev_p_joint[kElbow].norm();
+  st.ll = f.prev_p_joint[kWrist].norm();
+  st.scale = st.lu + st.ll;
+  out->chain_length = st.scale;
+  if (internal::IsDegenerate(st.lu, st.ll)) {
+    out->status = SolveStatus::kDegenerate;
+    out->p_world_end = st.cap.p_world[kWrist];
+    out->position_error = (st.cap.p_world[kWrist] - goal.p_world_wrist).norm();
+    out->orientation_error_deg = internal::OrientationErrorDeg(st.cap.world_R[kWrist], st.target_R);
+    out->beta_deg = f.beta * kRadToDeg;
+    return;
+  }
+  st.d_min = internal::MinReach(st.lu, st.ll, std::cos(f.limits.elbow_interior_min));
+  st.d_max = st.lu + st.ll;
+  Reach(f, goal, &st);
+  PlaceElbow(f, goal, &st);
+  HoldShoulderCone(f, goal, &st);
+  if (!st.sol.in_reach) {
+    st.unreachable = true;
+    const double d_goal = (goal.p_world_wrist - st.cur.p_world[kShoulder]).norm();
+    if (d_goal < st.d_min) AddClamped(chain_roles_[kElbow], &st.clamped);
+  }
+  OrientHand(f, goal, &st);
+  Finish(f, goal, &st, out);
 }
 
 }  // namespace mwarp::ik

@@ -1,5 +1,6 @@
-// Private helpers of the chain solvers (arm.cc, leg.cc, head.cc): not part of the public ik.h.
-// Conventions as in ik.h: world frame, file units, radians, rotations act on column vectors.
+// Private helpers of the chain solvers (arm.cc, leg.cc, head.cc) and anatomy.cc: not part of the
+// public headers. Conventions as in chain.h: world frame, file units, radians, rotations act on
+// column vectors.
 //
 // A chain is N joints of a descendant path, index 0 the chain's first joint (chest or hip), as in
 // ArmFrame / LegFrame / HeadFrame: `parent_R_joint[k]` is joint k's local rotation,
@@ -19,23 +20,41 @@
 
 #include "core/error.h"
 #include "core/types.h"
+#include "ik/chain.h"
 #include "ik/geometry.h"
-#include "ik/ik.h"
+#include "ik/limits.h"
 #include "ik/two_bone.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::ik::internal {
 
-// "Goal met" (ik.h: ArmResult, LegResult, HeadResult): position error relative to the chain
-// length, absolute orientation error in degrees.
-inline constexpr double kPositionTolerance = 1e-6;
-inline constexpr double kOrientationToleranceDeg = 1e-4;
 // A limit counts as broken only beyond this many radians (rounding of the solve itself).
 inline constexpr double kLimitSlack = 1e-9;
 
-inline void AddClamped(roles::Role r, std::vector<roles::Role>* list) {
-  if (std::find(list->begin(), list->end(), r) == list->end()) list->push_back(r);
+// The swivel of least magnitude, within a half turn either way, at which `admissible(delta)`
+// holds (it fails at 0): a scan outwards in steps of 15 degrees, alternating +/-, then 30
+// bisections of the boundary (to 2^-30 of a step). nullopt when no step is admissible.
+template <class Admissible>
+std::optional<double> LeastAdmissibleSwivel(Admissible admissible) {
+  constexpr double kStep = kPi / 12.0;
+  for (int step = 1; step <= 12; ++step) {
+    for (double sign : {1.0, -1.0}) {
+      double inside = sign * step * kStep;
+      if (!admissible(inside)) continue;
+      double outside = sign * (step - 1) * kStep;
+      for (int i = 0; i < 30; ++i) {
+        const double mid = 0.5 * (inside + outside);
+        (admissible(mid) ? inside : outside) = mid;
+      }
+      return inside;
+    }
+  }
+  return std::nullopt;
+}
+
+inline void AddClamped(roles::Role r, FixedList<roles::Role, 8>* list) {
+  if (!list->contains(r)) list->push_back(r);
 }
 
 // v / |v| when |v| > min_norm, else `fallback`.
@@ -178,13 +197,6 @@ inline bool ClampSwingTwist(const Vec3& v, double swing_max, double twist_min, d
   return clamped;
 }
 
-// Copies the frame's channel values (Prepare's first step).
-inline void CopyFrame(const skeleton::Skeleton& s, std::span<const double> frame,
-                      std::vector<double>* values) {
-  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
-  values->assign(frame.begin(), frame.begin() + s.num_channels());
-}
-
 // FK of the path root -> chain[N-1]: the chain joints' captured local rotations, their relative
 // transforms (k = 0 gives identity / zero), world pose, the world orientation of chain[0]'s
 // parent (identity at the root), and of `extra` (a joint on the path, -1 for none).
@@ -314,11 +326,14 @@ inline bool GoalMet(double position_error, double scale, bool orientation_goal,
          (!orientation_goal || orientation_error_deg <= kOrientationToleranceDeg);
 }
 
-// Status of a leg or head solve.
-inline ChainStatus ChainStatusOf(bool unreachable, bool met) {
-  if (unreachable) return ChainStatus::kUnreachable;
-  if (!met) return ChainStatus::kLimited;
-  return ChainStatus::kReached;
+// Status of a solve that needed no collar or chest adjustment.
+inline SolveStatus StatusOf(bool unreachable, bool met) {
+  if (unreachable) return SolveStatus::kUnreachable;
+  if (!met) return SolveStatus::kLimited;
+  return SolveStatus::kReached;
 }
+
+// Sorts a clamped list into role order.
+inline void SortClamped(FixedList<roles::Role, 8>* list) { std::sort(list->begin(), list->end()); }
 
 }  // namespace mwarp::ik::internal

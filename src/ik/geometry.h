@@ -44,6 +44,17 @@ inline Vec3 AnyPerpendicular(const Vec3& v) {
   return v.cross(other).normalized();
 }
 
+// The rotation by the angle t about unit `axis`, from c = cos t and s = sin t (Rodrigues'
+// formula, no trigonometric call; c^2 + s^2 = 1 is the caller's).
+inline Mat3 RotationFromCosSin(const Vec3& axis, double c, double s) {
+  const Vec3 v = (1.0 - c) * axis;
+  Mat3 r;
+  r << c + v.x() * axis.x(), v.x() * axis.y() - s * axis.z(), v.x() * axis.z() + s * axis.y(),
+      v.y() * axis.x() + s * axis.z(), c + v.y() * axis.y(), v.y() * axis.z() - s * axis.x(),
+      v.z() * axis.x() - s * axis.y(), v.z() * axis.y() + s * axis.x(), c + v.z() * axis.z();
+  return r;
+}
+
 // The rotation of smallest angle taking direction a to direction b (both non-zero). For
 // antiparallel inputs the axis is AnyPerpendicular(a) (a half turn).
 inline Mat3 MinimalRotation(const Vec3& a, const Vec3& b) {
@@ -56,7 +67,17 @@ inline Mat3 MinimalRotation(const Vec3& a, const Vec3& b) {
     if (c > 0.0) return Mat3::Identity();
     return Eigen::AngleAxisd(kPi, AnyPerpendicular(ua)).toRotationMatrix();
   }
-  return Eigen::AngleAxisd(std::atan2(s, c), axis / s).toRotationMatrix();
+  return RotationFromCosSin(axis / s, c, s);
+}
+
+// v rotated by the least rotation taking unit a onto unit b (MinimalRotation(a, b) * v, by
+// Rodrigues' formula without building the matrix). For b exactly opposite a (no least rotation)
+// v is returned unchanged.
+inline Vec3 CarryByLeastRotation(const Vec3& a, const Vec3& b, const Vec3& v) {
+  const double c = a.dot(b);
+  if (c <= -1.0 + 1e-15) return v;
+  const Vec3 k = a.cross(b);  // |k| = sin of the angle
+  return c * v + k.cross(v) + (k.dot(v) / (1.0 + c)) * k;
 }
 
 // Rotation angle of a rotation matrix, in [0, pi].

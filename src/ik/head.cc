@@ -1,27 +1,22 @@
-// Analytic 7-DOF head IK (chest 3, neck 1, head 3), the paper's section 4.8 planar construction.
-// Conventions: ik.h.
+// Analytic 7-DOF head IK (chest 3, neck 1, head 3). Conventions: head.h.
+#include "ik/head.h"
+
 #include <algorithm>
 #include <cmath>
-#include <string>
 
+#include "core/error.h"
 #include "ik/chain3.h"
-#include "ik/euler_fast.h"
 #include "ik/geometry.h"
-#include "ik/ik.h"
-#include "ik/two_bone.h"
+#include "ik/swivel.h"
 
 namespace mwarp::ik {
 
 using internal::AddClamped;
 using internal::AngleBetween;
-using internal::ClampSwingTwist;
-using internal::kLimitSlack;
 using internal::kTiny;
-using internal::MapChain;
+using internal::MinimalRotation;
 using internal::NormalizedOr;
-using internal::RestPositions;
 using internal::SignedAngleAbout;
-using internal::SwingTwist;
 
 namespace {
 
@@ -37,73 +32,52 @@ Vec3 PerpendicularPart(const Vec3& v, const Vec3& u) {
 
 }  // namespace
 
-HeadSolver::HeadSolver(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
-                       const JointLimits& limits, std::span<const double> reference_frame)
-    : skeleton_(&skeleton), limits_(limits) {
+HeadSolver::HeadSolver(const Anatomy& anatomy, const JointLimits& limits)
+    : anatomy_(&anatomy), limits_(limits) {
   using roles::Role;
   internal::CheckLimits(limits);
-  chain_ = MapChain<3>(skeleton, roles, {Role::kChest, Role::kNeck, Role::kHead}, "head");
-  MWARP_ASSERT(reference_frame.size() >= static_cast<std::size_t>(skeleton.num_channels()),
-               "reference frame too short");
-  const std::vector<Vec3> rest = RestPositions(skeleton, reference_frame);
-  auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
-  // A neck joint at the chest's origin (CMU's Neck, OFFSET 0 0 0, with Neck1 above) cannot bend
-  // the chain: the hinge is the first joint between neck and head that lies off the chest.
-  const double reach = (at(chain_[kHead]) - at(chain_[kChest])).norm();
-  if ((at(chain_[kNeck]) - at(chain_[kChest])).norm() <= 1e-6 * reach) {
-    int path[256];
-    int n = 0;
-    for (int j = skeleton.joint(chain_[kHead]).parent;
-         j != chain_[kNeck] && j != kNoParent && n < 256; j = skeleton.joint(j).parent) {
-      path[n++] = j;
-    }
-    for (int i = n - 1; i >= 0; --i) {
-      if ((at(path[i]) - at(chain_[kChest])).norm() > 1e-6 * reach &&
-          skeleton.joint(path[i]).euler_order) {
-        chain_[kNeck] = path[i];
-        break;
-      }
-    }
-  }
-  up_ = NormalizedOr(at(chain_[kNeck]) - at(chain_[kChest]),
-                     NormalizedOr(at(chain_[kHead]) - at(chain_[kChest]), Vec3::UnitY()));
-  // Head end E: the head's first child joint with a non-zero offset, else its End Site.
-  end_axis_ = NormalizedOr(internal::EndBoneOffset(skeleton, chain_[kHead], reference_frame), up_);
+  chain_ = internal::MapChain<3>(anatomy.skeleton(), anatomy.roles(),
+                                 {Role::kChest, Role::kNeck, Role::kHead}, "head");
+  if (anatomy.neck_joint() >= 0) chain_[kNeck] = anatomy.neck_joint();
 }
 
 void HeadSolver::Prepare(std::span<const double> frame, HeadFrame* out) const {
-  const skeleton::Skeleton& s = *skeleton_;
-  internal::CopyFrame(s, frame, &out->values);
+  const skeleton::Skeleton& s = anatomy_->skeleton();
+  MWARP_ASSERT(frame.size() >= static_cast<std::size_t>(s.num_channels()), "frame too short");
+  const int hips = anatomy_->hips_joint();
+  const bool spine = hips != chain_[kChest] && internal::IsAncestor(s, hips, chain_[kChest]);
   internal::PrepareChain(s, chain_, frame, &out->world_R_chest_parent, out->parent_R_joint,
                          out->prev_R_parent, out->prev_p_joint, out->world_R_joint,
-                         out->p_world_joint);
+                         out->p_world_joint, spine ? hips : -1, &out->world_R_hips);
   const Vec3* p = out->p_world_joint;
-  out->neck_interior = AngleBetween(p[kChest] - p[kNeck], p[kHead] - p[kNeck]);
-  SwingTwist(up_, out->parent_R_joint[kChest], &out->chest_swing, &out->chest_twist);
-  SwingTwist(up_, out->world_R_joint[kChest].transpose() * out->world_R_joint[kHead],
-             &out->head_swing, &out->head_twist);
+  const Mat3* r = out->world_R_joint;
+  out->angles = LimitAngles{};
+  if (spine) out->angles.spine = anatomy_->MeasureSpine(out->world_R_hips, r[kChest]);
+  HeadAngles& h = out->angles.head;
+  h.present = true;
+  h.neck_bend = anatomy_->NeckBend(p[kChest], p[kNeck], p[kHead]);
+  anatomy_->HeadSwingTwist(r[kChest], r[kHead], &h.head_swing, &h.head_twist);
+  out->limits = WidenedLimits(limits_, out->angles, -1);
   out->plane_angle = 0.0;
   const Vec3 ch = p[kHead] - p[kChest];
   if (ch.norm() > kTiny) {
     const Vec3 u = ch.normalized();
-    const Vec3 w = PerpendicularPart(out->world_R_joint[kHead] * end_axis_, u);
+    const Vec3 w = PerpendicularPart(r[kHead] * anatomy_->head_end_axis(), u);
     const Vec3 n = PerpendicularPart(p[kNeck] - p[kChest], u);
     if (w.norm() > 0.5 && n.norm() > 0.5) out->plane_angle = SignedAngleAbout(w, n, u);
   }
 }
 
-HeadResult HeadSolver::Solve(std::span<const double> frame, const HeadGoal& goal) const {
+ChainResult HeadSolver::Solve(std::span<const double> frame, const HeadGoal& goal) const {
   HeadFrame f;
   Prepare(frame, &f);
-  HeadResult r;
+  ChainResult r;
   Solve(f, goal, &r);
   return r;
 }
 
-void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out) const {
-  out->frame.assign(f.values.begin(), f.values.end());
-  out->clamped.clear();
-  out->chest_moved = false;
+void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* out) const {
+  *out = ChainResult{};
   Mat3 local[3] = {f.parent_R_joint[0], f.parent_R_joint[1], f.parent_R_joint[2]};
   internal::ChainPose<3> cur = internal::CapturedPose<3>(f);
   const Vec3& goal_p = goal.p_world_head;
@@ -112,94 +86,117 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, HeadResult* out
   const double ll = f.prev_p_joint[kHead].norm();
   const double scale = lu + ll;
   out->chain_length = scale;
-  auto finish = [&]() {
-    out->p_world_head = cur.p_world[kHead];
+  auto finish_errors = [&]() {
+    out->p_world_end = cur.p_world[kHead];
     out->position_error = (cur.p_world[kHead] - goal_p).norm();
     out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kHead], target_R);
   };
   if (internal::IsDegenerate(lu, ll)) {
-    out->status = ChainStatus::kDegenerate;
-    finish();
+    out->status = SolveStatus::kDegenerate;
+    finish_errors();
     return;
   }
+  const JointLimits& lim = f.limits;
+  const Vec3& up_c = anatomy_->chest_up();
+  FixedList<roles::Role, 8>& clamped = out->clamped;
   bool unreachable = false;
   bool chest_neck_changed = false;
+  const Vec3& C = f.p_world_joint[kChest];
+  const Vec3& N0 = f.p_world_joint[kNeck];
+  const Vec3& H0 = f.p_world_joint[kHead];
+  const double moved = (goal_p - H0).norm();
   // The captured head position is met by the captured chest and neck (kept exactly).
-  if ((goal_p - f.p_world_joint[kHead]).norm() > 1e-12 * scale) {
-    const TwoBoneChain tb =
-        internal::TwoBoneAt(f, kNeck, f.p_world_joint[kChest], f.world_R_joint[kChest]);
-    // The plane (E, H, C): E = H + |EH| * (target_R * end axis). The neck goes on the circle at
-    // the captured angle from that plane (0 for the paper's planar neck).
-    // When E lies almost on the C -> H line (an upright head on a straight neck) that plane is
-    // ill-defined, so the pole blends, by the sine s of the angle between H -> E and C -> H, from
-    // the captured pole carried by the least rotation of C -> H (s <= 0.1) to the plane's (s >=
-    // 0.4). Both agree on the captured goal.
-    const Vec3 ch = goal_p - f.p_world_joint[kChest];
-    const Vec3 ch0 = f.p_world_joint[kHead] - f.p_world_joint[kChest];
-    Vec3 pole = CapturedPole(tb);
-    if (ch.norm() > kTiny * scale) {
-      const Vec3 u = ch.normalized();
-      if (pole.norm() > 0.5 && ch0.norm() > kTiny * scale) {
-        pole = internal::MinimalRotation(ch0, ch) * pole;
-      }
-      const Vec3 e = target_R * end_axis_;
+  if (moved > 1e-12 * scale) {
+    // Step 1: the neck's place.
+    const Vec3 ch = goal_p - C;
+    const Vec3 ch0 = H0 - C;
+    const Vec3 u = NormalizedOr(ch, NormalizedOr(ch0, f.world_R_joint[kChest] * up_c));
+    const Vec3 u0 = NormalizedOr(ch0, u);
+    const Vec3 captured_pole = PerpendicularPart(N0 - C, u0);
+    Vec3 pole = captured_pole.norm() > 0.5 ? CarryPole(u0, u, captured_pole) : Vec3::Zero();
+    {
+      const Vec3 e = target_R * anatomy_->head_end_axis();
       const double sine = (e - e.dot(u) * u).norm();
       const Vec3 w = PerpendicularPart(e, u);
       if (w.norm() > 0.5) {
         const Vec3 plane_pole = Eigen::AngleAxisd(f.plane_angle, u) * w;
-        const double weight = pole.norm() > 0.5 ? std::clamp((sine - 0.1) / 0.3, 0.0, 1.0) : 1.0;
+        const double weight = pole.norm() > 0.5 ? std::clamp((sine - 0.1) / 0.3, 0.0, 1.0) *
+                                                      std::min(1.0, moved / (0.25 * scale))
+                                                : 1.0;
         const Vec3 mixed = weight * plane_pole + (1.0 - weight) * pole;
         if (mixed.norm() > 1e-6) pole = mixed.normalized();
       }
     }
-    if (pole.norm() < 0.5) pole = f.world_R_joint[kChest] * internal::AnyPerpendicular(up_);
-    // Widened by the captured angle, less 1e-9 rad so that a goal at the captured distance is not
-    // lost to rounding at the boundary.
-    const double min_interior = std::min(limits_.neck_interior_min, f.neck_interior - 1e-9);
-    const TwoBoneSolution sol = SolveTwoBone(tb, goal_p, pole, min_interior);
-    local[kChest] = f.world_R_chest_parent.transpose() * sol.world_R_root;
-    local[kNeck] = f.parent_R_joint[kNeck] * sol.mid_R_bend;
+    if (pole.norm() < 0.5) {
+      pole = PerpendicularPart(f.world_R_joint[kChest] * internal::AnyPerpendicular(up_c), u);
+      if (pole.norm() < 0.5) pole = internal::AnyPerpendicular(u);
+    }
+    // The neck's bend limit as an interior angle (widened by the captured bend, less 1e-9 rad so
+    // that a goal at the captured distance is not lost to rounding at the boundary).
+    const double interior_min =
+        std::max(0.0, anatomy_->neck_rest_interior() - lim.neck_bend_max - 1e-9);
+    const double d_min = internal::MinReach(lu, ll, std::cos(interior_min));
+    const double dist = ch.norm();
+    if (dist > scale * (1.0 + 1e-12) || dist < d_min * (1.0 - 1e-12)) unreachable = true;
+    const double d = std::clamp(dist, d_min, scale);
+    const double cos_a = d > kTiny * scale
+                             ? std::clamp((lu * lu + d * d - ll * ll) / (2.0 * lu * d), -1.0, 1.0)
+                             : 1.0;
+    const Vec3 n_new = C + lu * (cos_a * u + std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a)) * pole);
+    // Step 2: the chest bends (least rotation of C -> N), within the spine's limits.
+    Mat3 chest_R = MinimalRotation(N0 - C, n_new - C) * f.world_R_joint[kChest];
+    if (f.angles.spine.present && anatomy_->ClampSpine(lim, f.world_R_hips, &chest_R)) {
+      AddClamped(roles::Role::kChest, &clamped);
+    }
+    local[kChest] = f.world_R_chest_parent.transpose() * chest_R;
+    internal::ChainFk(f, f.world_R_chest_parent, C, local, &cur);
+    // Step 3: the neck turns N -> H onto N -> H* (least rotation).
+    const Vec3 nh = cur.p_world[kHead] - cur.p_world[kNeck];
+    const Vec3 nh_goal = goal_p - cur.p_world[kNeck];
+    if (nh_goal.norm() > kTiny * scale) {
+      const Mat3 neck_R = MinimalRotation(nh, nh_goal) * cur.world_R[kNeck];
+      local[kNeck] = (cur.world_R[kChest] * f.prev_R_parent[kNeck]).transpose() * neck_R;
+      internal::ChainFk(f, f.world_R_chest_parent, C, local, &cur);
+    }
+    // The neck's bend limit (reached when the spine's limit held the chest short of its place).
+    const double bend = anatomy_->NeckBend(C, cur.p_world[kNeck], cur.p_world[kHead]);
+    if (bend > lim.neck_bend_max + internal::kLimitSlack) {
+      const Vec3 a = cur.p_world[kNeck] - C;
+      const Vec3 b = cur.p_world[kHead] - cur.p_world[kNeck];
+      const Vec3 n = a.cross(b);
+      if (n.norm() > kTiny * scale * scale) {
+        const Mat3 neck_R =
+            Eigen::AngleAxisd(-(bend - lim.neck_bend_max), n.normalized()).toRotationMatrix() *
+            cur.world_R[kNeck];
+        local[kNeck] = (cur.world_R[kChest] * f.prev_R_parent[kNeck]).transpose() * neck_R;
+        internal::ChainFk(f, f.world_R_chest_parent, C, local, &cur);
+      }
+      AddClamped(roles::Role::kNeck, &clamped);
+    }
+    if (unreachable && dist < scale) AddClamped(roles::Role::kNeck, &clamped);
     chest_neck_changed = true;
-    if (!sol.in_reach) {
-      unreachable = true;
-      if (ch.norm() < scale) AddClamped(roles::Role::kNeck, &out->clamped);
-    }
-    // Chest limits (relative to its parent, about the chest's up axis, as for the arm).
-    if (ClampSwingTwist(up_, std::max(limits_.chest_swing_max, f.chest_swing),
-                        std::min(limits_.chest_twist_min, f.chest_twist),
-                        std::max(limits_.chest_twist_max, f.chest_twist), kLimitSlack,
-                        &local[kChest])) {
-      AddClamped(roles::Role::kChest, &out->clamped);
-    }
-    internal::ChainFk(f, f.world_R_chest_parent, f.p_world_joint[kChest], local, &cur);
   }
-  // Head: the wanted orientation, held within its swing / twist relative to the chest.
+  // Step 4: the wanted head orientation, held within its swing / twist relative to the chest.
   const bool keep_head = !chest_neck_changed && !goal.world_R_head;
   if (!keep_head) {
-    Mat3 rel = cur.world_R[kChest].transpose() * target_R;
-    if (ClampSwingTwist(up_, std::max(limits_.head_swing_max, f.head_swing),
-                        std::min(limits_.head_twist_min, f.head_twist),
-                        std::max(limits_.head_twist_max, f.head_twist), kLimitSlack, &rel)) {
-      AddClamped(roles::Role::kHead, &out->clamped);
+    Mat3 want = target_R;
+    if (anatomy_->ClampHead(lim, cur.world_R[kChest], &want)) {
+      AddClamped(roles::Role::kHead, &clamped);
     }
-    const Mat3 want = cur.world_R[kChest] * rel;
     internal::OrientJoint(cur.world_R[kNeck] * f.prev_R_parent[kHead], want, &local[kHead],
                           &cur.world_R[kHead]);
   }
-  const skeleton::Skeleton& s = *skeleton_;
-  std::span<double> dst(out->frame);
-  const std::span<const double> ref(f.values);
   if (chest_neck_changed) {
-    internal::SetLocalRotationFast(s, chain_[kChest], local[kChest], ref, dst);
-    internal::SetLocalRotationFast(s, chain_[kNeck], local[kNeck], ref, dst);
+    out->rotations.push_back({chain_[kChest], local[kChest]});
+    out->rotations.push_back({chain_[kNeck], local[kNeck]});
     out->chest_moved = true;
   }
-  if (!keep_head) internal::SetLocalRotationFast(s, chain_[kHead], local[kHead], ref, dst);
-  finish();
-  out->status = internal::ChainStatusOf(
+  if (!keep_head) out->rotations.push_back({chain_[kHead], local[kHead]});
+  finish_errors();
+  out->status = internal::StatusOf(
       unreachable, internal::GoalMet(out->position_error, scale, goal.world_R_head.has_value(),
                                      out->orientation_error_deg));
-  std::sort(out->clamped.begin(), out->clamped.end());
+  internal::SortClamped(&clamped);
 }
 
 }  // namespace mwarp::ik

@@ -1,11 +1,13 @@
-// Joint limits: defaults, validation and the data/joint_limits.json reader.
+// Joint limits: defaults, validation, the data/joint_limits.json reader, widening and checks.
+#include "ik/limits.h"
+
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 #include <utility>
 
 #include "core/error.h"
-#include "ik/ik.h"
 #include "io/io.h"
 #include "json/json.h"
 
@@ -15,108 +17,89 @@ namespace {
 
 using nlohmann::json;
 
-bool Finite(const Vec3& v) { return v.allFinite(); }
-
-class Reader {
- public:
-  explicit Reader(const std::string& source) : source_(source) {}
-
-  [[noreturn]] void Fail(const std::string& path, const std::string& msg) const {
-    throw InputError(source_, 0, 0, path + ": " + msg);
-  }
-
-  const json& Object(const json& parent, const std::string& key, const std::string& path,
-                     const std::set<std::string>& allowed) const {
-    if (!parent.contains(key)) Fail(path, "missing");
-    const json& v = parent.at(key);
-    if (!v.is_object()) {
-      Fail(path, "expected an object, found " + json_text::Describe(v));
-    }
-    CheckKeys(v, path, allowed);
-    return v;
-  }
-
-  void CheckKeys(const json& obj, const std::string& path,
-                 const std::set<std::string>& allowed) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      if (!allowed.contains(it.key())) Fail(path + "." + it.key(), "unknown key");
-    }
-  }
-
-  double Number(const json& obj, const std::string& key, const std::string& path) const {
-    if (!obj.contains(key)) Fail(path + "." + key, "missing");
-    const json& v = obj.at(key);
-    if (!v.is_number()) {
-      Fail(path + "." + key, "expected a number, found " + json_text::Describe(v));
-    }
-    return v.get<double>();
-  }
-
-  Vec3 Vector(const json& obj, const std::string& key, const std::string& path) const {
-    if (!obj.contains(key)) Fail(path + "." + key, "missing");
-    const json& v = obj.at(key);
-    if (!v.is_array() || v.size() != 3) {
-      Fail(path + "." + key, "expected 3 numbers, found " + json_text::Describe(v));
-    }
-    Vec3 out;
-    for (int i = 0; i < 3; ++i) {
-      const json& e = v.at(static_cast<std::size_t>(i));
-      if (!e.is_number()) {
-        Fail(path + "." + key + "[" + std::to_string(i) + "]",
-             "expected a number, found " + json_text::Describe(e));
-      }
-      out[i] = e.get<double>();
-    }
-    return out;
-  }
-
- private:
-  const std::string& source_;
+// One number of the file: section.key (degrees on disk) -> a field of JointLimits (radians).
+struct AngleField {
+  const char* section;
+  const char* key;
+  double JointLimits::*field;
 };
+// One cone axis: section.cone_axis -> a field.
+struct AxisField {
+  const char* section;
+  ConeLimit JointLimits::*cone;
+};
+
+constexpr AngleField kAngles[] = {
+    {"spine", "flexion_max_deg", &JointLimits::spine_flexion_max},
+    {"spine", "extension_max_deg", &JointLimits::spine_extension_max},
+    {"spine", "lateral_max_deg", &JointLimits::spine_lateral_max},
+    {"spine", "twist_max_deg", &JointLimits::spine_twist_max},
+    {"shoulder", "twist_min_deg", &JointLimits::humeral_twist_min},
+    {"shoulder", "twist_max_deg", &JointLimits::humeral_twist_max},
+    {"elbow", "interior_min_deg", &JointLimits::elbow_interior_min},
+    {"forearm", "twist_min_deg", &JointLimits::forearm_twist_min},
+    {"forearm", "twist_max_deg", &JointLimits::forearm_twist_max},
+    {"wrist", "swing_max_deg", &JointLimits::wrist_swing_max},
+    {"hip", "twist_min_deg", &JointLimits::hip_twist_min},
+    {"hip", "twist_max_deg", &JointLimits::hip_twist_max},
+    {"knee", "interior_min_deg", &JointLimits::knee_interior_min},
+    {"ankle", "dorsiflexion_max_deg", &JointLimits::ankle_dorsiflexion_max},
+    {"ankle", "plantarflexion_max_deg", &JointLimits::ankle_plantarflexion_max},
+    {"neck", "bend_max_deg", &JointLimits::neck_bend_max},
+    {"head", "swing_max_deg", &JointLimits::head_swing_max},
+    {"head", "twist_min_deg", &JointLimits::head_twist_min},
+    {"head", "twist_max_deg", &JointLimits::head_twist_max},
+};
+constexpr AxisField kCones[] = {
+    {"collar", &JointLimits::collar},
+    {"shoulder", &JointLimits::shoulder},
+    {"hip", &JointLimits::hip},
+};
+// Text keys every section may carry (documentation only).
+constexpr const char* kDocKeys[] = {"definition", "figure", "source", "note"};
+constexpr const char* kTopDocKeys[] = {"description", "frame", "sources"};
+
+[[noreturn]] void Fail(const std::string& source, const std::string& path, const std::string& msg) {
+  throw InputError(source, 0, 0, path + ": " + msg);
+}
+
+double Number(const json& v, const std::string& source, const std::string& path) {
+  if (!v.is_number()) Fail(source, path, "expected a number, found " + json_text::Describe(v));
+  return v.get<double>();
+}
 
 }  // namespace
 
 std::string JointLimits::Validate() const {
-  const double angles[] = {chest_swing_max,  chest_twist_min,    chest_twist_max,
-                           collar.swing_max, shoulder.swing_max, elbow_interior_min,
-                           wrist_swing_max};
-  for (double a : angles) {
+  std::vector<double> all;
+  for (const AngleField& f : kAngles) all.push_back(this->*f.field);
+  for (const AxisField& c : kCones) {
+    all.push_back((this->*c.cone).swing_max);
+    const Vec3& a = (this->*c.cone).axis;
+    all.insert(all.end(), {a.x(), a.y(), a.z()});
+  }
+  for (double a : all) {
     if (!std::isfinite(a)) return "1. every number must be finite";
   }
-  if (!Finite(collar.axis) || !Finite(shoulder.axis)) return "1. every number must be finite";
-  for (double a : {chest_swing_max, collar.swing_max, shoulder.swing_max, wrist_swing_max}) {
-    if (a < 0.0 || a > kPi) return "2. swing maxima must lie in [0, 180] degrees";
-  }
-  if (chest_twist_min > 0.0 || chest_twist_max < 0.0 || chest_twist_min < -kPi ||
-      chest_twist_max > kPi) {
-    return "3. twist_min <= 0 <= twist_max, within [-180, 180] degrees";
-  }
-  if (collar.axis.norm() < 1e-12 || shoulder.axis.norm() < 1e-12) {
-    return "4. cone axes must be non-zero";
-  }
-  if (elbow_interior_min < 0.0 || elbow_interior_min >= kPi) {
-    return "5. elbow interior_min must lie in [0, 180) degrees";
-  }
-  for (double a : {hip.swing_max, knee_interior_min, ankle_min, ankle_max, neck_interior_min,
-                   head_swing_max, hip_twist_min, hip_twist_max, head_twist_min, head_twist_max}) {
-    if (!std::isfinite(a)) return "1. every number must be finite";
-  }
-  if (!Finite(hip.axis)) return "1. every number must be finite";
-  for (double a : {hip.swing_max, head_swing_max}) {
-    if (a < 0.0 || a > kPi) return "2. swing maxima must lie in [0, 180] degrees";
+  for (double a :
+       {spine_flexion_max, spine_extension_max, spine_lateral_max, spine_twist_max,
+        collar.swing_max, shoulder.swing_max, wrist_swing_max, hip.swing_max,
+        ankle_dorsiflexion_max, ankle_plantarflexion_max, neck_bend_max, head_swing_max}) {
+    if (a < 0.0 || a > kPi) return "2. maxima and swings must lie in [0, 180] degrees";
   }
   for (auto [lo, hi] :
-       {std::pair{hip_twist_min, hip_twist_max}, std::pair{head_twist_min, head_twist_max}}) {
+       {std::pair{humeral_twist_min, humeral_twist_max},
+        std::pair{forearm_twist_min, forearm_twist_max}, std::pair{hip_twist_min, hip_twist_max},
+        std::pair{head_twist_min, head_twist_max}}) {
     if (lo > 0.0 || hi < 0.0 || lo < -kPi || hi > kPi) {
       return "3. twist_min <= 0 <= twist_max, within [-180, 180] degrees";
     }
   }
-  if (hip.axis.norm() < 1e-12) return "4. cone axes must be non-zero";
-  for (double a : {knee_interior_min, neck_interior_min}) {
-    if (a < 0.0 || a >= kPi) return "6. knee and neck interior_min must lie in [0, 180) degrees";
+  for (const AxisField& c : kCones) {
+    if ((this->*c.cone).axis.norm() < 1e-12) return "4. cone axes must be non-zero";
   }
-  if (ankle_min < 0.0 || ankle_min > ankle_max || ankle_max > kPi) {
-    return "7. 0 <= ankle min_deg <= max_deg <= 180";
+  for (double a : {elbow_interior_min, knee_interior_min}) {
+    if (a < 0.0 || a >= kPi) return "5. interior minima must lie in [0, 180) degrees";
   }
   return {};
 }
@@ -125,76 +108,186 @@ JointLimits DefaultJointLimits() { return JointLimits{}; }
 
 JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
   const json doc = json_text::ParseJsonText(text, source);
-  const Reader r(source);
-  if (!doc.is_object()) r.Fail("(top level)", "expected an object");
-  r.CheckKeys(doc, "(top level)",
-              {"version", "description", "frame", "sources", "chest", "collar", "shoulder", "elbow",
-               "wrist", "hip", "knee", "ankle", "neck", "head"});
-  if (!doc.contains("version") || !doc.at("version").is_number_integer() ||
-      doc.at("version").get<int>() != 1) {
-    r.Fail("version", "expected 1");
+  if (!doc.is_object())
+    Fail(source, "(top level)", "expected an object, found " + json_text::Describe(doc));
+  if (!doc.contains("version")) Fail(source, "version", "missing (expected 2)");
+  const json& version = doc.at("version");
+  if (version.is_number_integer() && version.get<long long>() == 1) {
+    Fail(source, "version",
+         "1 is no longer read: version 2 measures the chest against the pelvis (spine), the "
+         "ankle as dorsiflexion about the knee's hinge, the neck as a bend from rest, and adds "
+         "shoulder, forearm and hip twist (see data/joint_limits.json)");
   }
-  const std::set<std::string> doc_keys = {"source", "note"};
-  auto with = [&](std::set<std::string> keys) {
-    keys.insert(doc_keys.begin(), doc_keys.end());
-    return keys;
-  };
+  if (!version.is_number_integer() || version.get<long long>() != 2) {
+    Fail(source, "version", "expected 2, found " + json_text::Describe(version));
+  }
+  std::set<std::string> sections;
+  for (const AngleField& f : kAngles) sections.insert(f.section);
+  for (const AxisField& c : kCones) sections.insert(c.section);
   JointLimits l;
-  const json& chest =
-      r.Object(doc, "chest", "chest", with({"swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-  l.chest_swing_max = r.Number(chest, "swing_max_deg", "chest") * kDegToRad;
-  l.chest_twist_min = r.Number(chest, "twist_min_deg", "chest") * kDegToRad;
-  l.chest_twist_max = r.Number(chest, "twist_max_deg", "chest") * kDegToRad;
-  const json& collar = r.Object(doc, "collar", "collar", with({"cone_axis", "swing_max_deg"}));
-  l.collar.axis = r.Vector(collar, "cone_axis", "collar");
-  l.collar.swing_max = r.Number(collar, "swing_max_deg", "collar") * kDegToRad;
-  const json& shoulder =
-      r.Object(doc, "shoulder", "shoulder", with({"cone_axis", "swing_max_deg"}));
-  l.shoulder.axis = r.Vector(shoulder, "cone_axis", "shoulder");
-  l.shoulder.swing_max = r.Number(shoulder, "swing_max_deg", "shoulder") * kDegToRad;
-  const json& elbow = r.Object(doc, "elbow", "elbow", with({"interior_min_deg"}));
-  l.elbow_interior_min = r.Number(elbow, "interior_min_deg", "elbow") * kDegToRad;
-  const json& wrist = r.Object(doc, "wrist", "wrist", with({"swing_max_deg"}));
-  l.wrist_swing_max = r.Number(wrist, "swing_max_deg", "wrist") * kDegToRad;
-  // Leg and head sections (issue 5) are optional: a file written for the arm alone keeps the
-  // built-in leg and head limits.
-  if (doc.contains("hip")) {
-    const json& hip = r.Object(
-        doc, "hip", "hip", with({"cone_axis", "swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-    l.hip.axis = r.Vector(hip, "cone_axis", "hip");
-    l.hip.swing_max = r.Number(hip, "swing_max_deg", "hip") * kDegToRad;
-    l.hip_twist_min = r.Number(hip, "twist_min_deg", "hip") * kDegToRad;
-    l.hip_twist_max = r.Number(hip, "twist_max_deg", "hip") * kDegToRad;
+  for (auto it = doc.begin(); it != doc.end(); ++it) {
+    const std::string& name = it.key();
+    if (name == "version" ||
+        std::find(std::begin(kTopDocKeys), std::end(kTopDocKeys), name) != std::end(kTopDocKeys)) {
+      continue;
+    }
+    if (!sections.contains(name)) Fail(source, name, "unknown key");
+    const json& section = it.value();
+    if (!section.is_object()) {
+      Fail(source, name, "expected an object, found " + json_text::Describe(section));
+    }
+    for (auto kv = section.begin(); kv != section.end(); ++kv) {
+      const std::string& key = kv.key();
+      const std::string path = name + "." + key;
+      if (std::find(std::begin(kDocKeys), std::end(kDocKeys), key) != std::end(kDocKeys)) {
+        if (!kv.value().is_string()) {
+          Fail(source, path, "expected a string, found " + json_text::Describe(kv.value()));
+        }
+        continue;
+      }
+      bool known = false;
+      for (const AngleField& f : kAngles) {
+        if (name == f.section && key == f.key) {
+          l.*f.field = Number(kv.value(), source, path) * kDegToRad;
+          known = true;
+        }
+      }
+      for (const AxisField& c : kCones) {
+        if (name != c.section) continue;
+        if (key == "swing_max_deg") {
+          (l.*c.cone).swing_max = Number(kv.value(), source, path) * kDegToRad;
+          known = true;
+        } else if (key == "cone_axis") {
+          const json& v = kv.value();
+          if (!v.is_array() || v.size() != 3) {
+            Fail(source, path, "expected 3 numbers, found " + json_text::Describe(v));
+          }
+          for (std::size_t i = 0; i < 3; ++i) {
+            (l.*c.cone).axis[static_cast<Eigen::Index>(i)] =
+                Number(v.at(i), source, path + "[" + std::to_string(i) + "]");
+          }
+          known = true;
+        }
+      }
+      if (!known) Fail(source, path, "unknown key");
+    }
   }
-  if (doc.contains("knee")) {
-    const json& knee = r.Object(doc, "knee", "knee", with({"interior_min_deg"}));
-    l.knee_interior_min = r.Number(knee, "interior_min_deg", "knee") * kDegToRad;
-  }
-  if (doc.contains("ankle")) {
-    const json& ankle = r.Object(doc, "ankle", "ankle", with({"min_deg", "max_deg"}));
-    l.ankle_min = r.Number(ankle, "min_deg", "ankle") * kDegToRad;
-    l.ankle_max = r.Number(ankle, "max_deg", "ankle") * kDegToRad;
-  }
-  if (doc.contains("neck")) {
-    const json& neck = r.Object(doc, "neck", "neck", with({"interior_min_deg"}));
-    l.neck_interior_min = r.Number(neck, "interior_min_deg", "neck") * kDegToRad;
-  }
-  if (doc.contains("head")) {
-    const json& head =
-        r.Object(doc, "head", "head", with({"swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-    l.head_swing_max = r.Number(head, "swing_max_deg", "head") * kDegToRad;
-    l.head_twist_min = r.Number(head, "twist_min_deg", "head") * kDegToRad;
-    l.head_twist_max = r.Number(head, "twist_max_deg", "head") * kDegToRad;
-  }
-  if (const std::string msg = l.Validate(); !msg.empty()) r.Fail("limits", msg);
-  if (l.hip.axis.norm() > 0) l.hip.axis.normalize();
-  if (l.collar.axis.norm() > 0) l.collar.axis.normalize();
-  if (l.shoulder.axis.norm() > 0) l.shoulder.axis.normalize();
+  if (const std::string msg = l.Validate(); !msg.empty()) Fail(source, "limits", msg);
+  for (const AxisField& c : kCones) (l.*c.cone).axis.normalize();
   return l;
 }
 
 JointLimits ReadJointLimits(const std::string& path) {
   return ParseJointLimits(io::ReadWholeFile(path), path);
+}
+
+double SpineSwingRatio(const JointLimits& l, double flexion, double lateral) {
+  const double f = flexion >= 0.0 ? l.spine_flexion_max : l.spine_extension_max;
+  const double a = f > 0.0 ? flexion / f : (flexion == 0.0 ? 0.0 : HUGE_VAL);
+  const double b =
+      l.spine_lateral_max > 0.0 ? lateral / l.spine_lateral_max : (lateral == 0.0 ? 0.0 : HUGE_VAL);
+  return std::hypot(a, b);
+}
+
+JointLimits WidenedLimits(const JointLimits& limits, const LimitAngles& c, int side) {
+  JointLimits l = limits;
+  auto cone = [](ConeLimit* cl, double v) { cl->swing_max = std::max(cl->swing_max, v); };
+  auto range = [](double* lo, double* hi, double v) {
+    *lo = std::min(*lo, v);
+    *hi = std::max(*hi, v);
+  };
+  if (c.spine.present) {
+    const double ratio = SpineSwingRatio(limits, c.spine.flexion, c.spine.lateral);
+    if (ratio > 1.0 && std::isfinite(ratio)) {
+      l.spine_flexion_max *= ratio;
+      l.spine_extension_max *= ratio;
+      l.spine_lateral_max *= ratio;
+    }
+    l.spine_twist_max = std::max(l.spine_twist_max, std::abs(c.spine.twist));
+  }
+  if (c.head.present) {
+    l.neck_bend_max = std::max(l.neck_bend_max, c.head.neck_bend);
+    l.head_swing_max = std::max(l.head_swing_max, c.head.head_swing);
+    range(&l.head_twist_min, &l.head_twist_max, c.head.head_twist);
+  }
+  if (side < 0 || side > 1) return l;
+  if (const ArmAngles& a = c.arm[side]; a.present) {
+    cone(&l.collar, a.collar_swing);
+    cone(&l.shoulder, a.shoulder_swing);
+    range(&l.humeral_twist_min, &l.humeral_twist_max, a.humeral_twist);
+    l.elbow_interior_min = std::min(l.elbow_interior_min, a.elbow_interior);
+    range(&l.forearm_twist_min, &l.forearm_twist_max, a.forearm_twist);
+    l.wrist_swing_max = std::max(l.wrist_swing_max, a.wrist_swing);
+  }
+  if (const LegAngles& g = c.leg[side]; g.present) {
+    cone(&l.hip, g.hip_swing);
+    range(&l.hip_twist_min, &l.hip_twist_max, g.hip_twist);
+    l.knee_interior_min = std::min(l.knee_interior_min, g.knee_interior);
+    l.ankle_dorsiflexion_max = std::max(l.ankle_dorsiflexion_max, g.ankle_dorsiflexion);
+    l.ankle_plantarflexion_max = std::max(l.ankle_plantarflexion_max, -g.ankle_dorsiflexion);
+  }
+  return l;
+}
+
+std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAngles& original,
+                                        const LimitAngles& edited, double tolerance) {
+  std::vector<LimitViolation> out;
+  auto add = [&](std::string_view angle, int side, double excess) {
+    if (excess > tolerance) out.push_back({angle, side, excess});
+  };
+  // Beyond [lo, hi] widened by the original value o.
+  auto range = [&](std::string_view angle, int side, double lo, double hi, double o, double v) {
+    add(angle, side, std::max(v - std::max(hi, o), std::min(lo, o) - v));
+  };
+  auto max_only = [&](std::string_view angle, int side, double hi, double o, double v) {
+    add(angle, side, v - std::max(hi, o));
+  };
+  auto min_only = [&](std::string_view angle, int side, double lo, double o, double v) {
+    add(angle, side, std::min(lo, o) - v);
+  };
+  if (original.spine.present && edited.spine.present) {
+    const SpineAngles& o = original.spine;
+    const SpineAngles& e = edited.spine;
+    // Swing: compare along the edited swing's direction, the ellipse widened by the original.
+    const double ratio = SpineSwingRatio(limits, e.flexion, e.lateral);
+    const double allowed = std::max(1.0, SpineSwingRatio(limits, o.flexion, o.lateral));
+    const double swing = std::hypot(e.flexion, e.lateral);
+    if (ratio > allowed && std::isfinite(ratio))
+      add("spine_swing", -1, swing * (1.0 - allowed / ratio));
+    range("spine_twist", -1, -limits.spine_twist_max, limits.spine_twist_max, o.twist, e.twist);
+  }
+  if (original.head.present && edited.head.present) {
+    const HeadAngles& o = original.head;
+    const HeadAngles& e = edited.head;
+    max_only("neck", -1, limits.neck_bend_max, o.neck_bend, e.neck_bend);
+    max_only("head_swing", -1, limits.head_swing_max, o.head_swing, e.head_swing);
+    range("head_twist", -1, limits.head_twist_min, limits.head_twist_max, o.head_twist,
+          e.head_twist);
+  }
+  for (int s = 0; s < 2; ++s) {
+    const ArmAngles& o = original.arm[s];
+    const ArmAngles& e = edited.arm[s];
+    if (o.present && e.present) {
+      max_only("collar", s, limits.collar.swing_max, o.collar_swing, e.collar_swing);
+      max_only("shoulder", s, limits.shoulder.swing_max, o.shoulder_swing, e.shoulder_swing);
+      range("humeral_twist", s, limits.humeral_twist_min, limits.humeral_twist_max, o.humeral_twist,
+            e.humeral_twist);
+      min_only("elbow", s, limits.elbow_interior_min, o.elbow_interior, e.elbow_interior);
+      range("forearm_twist", s, limits.forearm_twist_min, limits.forearm_twist_max, o.forearm_twist,
+            e.forearm_twist);
+      max_only("wrist", s, limits.wrist_swing_max, o.wrist_swing, e.wrist_swing);
+    }
+    const LegAngles& lo = original.leg[s];
+    const LegAngles& le = edited.leg[s];
+    if (lo.present && le.present) {
+      max_only("hip", s, limits.hip.swing_max, lo.hip_swing, le.hip_swing);
+      range("hip_twist", s, limits.hip_twist_min, limits.hip_twist_max, lo.hip_twist, le.hip_twist);
+      min_only("knee", s, limits.knee_interior_min, lo.knee_interior, le.knee_interior);
+      range("ankle", s, -limits.ankle_plantarflexion_max, limits.ankle_dorsiflexion_max,
+            lo.ankle_dorsiflexion, le.ankle_dorsiflexion);
+    }
+  }
+  return out;
 }
 
 }  // namespace mwarp::ik

@@ -9,22 +9,21 @@ namespace mwarp::ik {
 
 namespace {
 
-// Component of v perpendicular to unit axis u, normalised; `fallback` (projected) when v is
-// (anti)parallel to u; a deterministic perpendicular if both fail.
-Vec3 PerpendicularUnit(const Vec3& v, const Vec3& u, const Vec3& fallback) {
-  Vec3 p = v - v.dot(u) * u;
-  if (p.norm() > 1e-9) return p.normalized();
-  p = fallback - fallback.dot(u) * u;
+// Unit component of v perpendicular to unit u; a deterministic perpendicular when v is (almost)
+// along u.
+Vec3 PerpendicularUnit(const Vec3& v, const Vec3& u) {
+  const Vec3 p = v - v.dot(u) * u;
   if (p.norm() > 1e-9) return p.normalized();
   return internal::AnyPerpendicular(u);
 }
 
 }  // namespace
 
-SwivelFrame MakeSwivelFrame(const Vec3& axis, const Vec3& up, const Vec3& forward, double mirror) {
+SwivelFrame MakeSwivelFrame(const Vec3& axis, const SwivelBasis& basis) {
   SwivelFrame f;
-  f.zero = PerpendicularUnit(-up, axis, -forward);
-  f.quarter = mirror * f.zero.cross(axis);
+  f.zero =
+      PerpendicularUnit(internal::CarryByLeastRotation(basis.reference, axis, -basis.up), axis);
+  f.quarter = basis.mirror * f.zero.cross(axis);
   return f;
 }
 
@@ -53,17 +52,22 @@ double TablePhi(double beta) {
   return phi_deg * kDegToRad;
 }
 
-double HandRoll(const Vec3& h, const Vec3& s, const Vec3& up, const Vec3& forward, double mirror) {
-  Vec3 s0 = mirror * up.cross(h);
-  if (s0.norm() > 1e-9) {
-    s0.normalize();
-  } else {
-    s0 = PerpendicularUnit(forward, h, up);
-  }
-  double beta = -mirror * internal::SignedAngleAbout(s0, s, h);
+double HandRoll(const Vec3& h, const Vec3& s, const SwivelBasis& basis) {
+  const Vec3 neutral_at_r =
+      PerpendicularUnit(basis.mirror * basis.up.cross(basis.reference), basis.reference);
+  const Vec3 s0 =
+      PerpendicularUnit(internal::CarryByLeastRotation(basis.reference, h, neutral_at_r), h);
+  double beta = basis.mirror * internal::SignedAngleAbout(s0, s, h);
   if (beta < 0.0) beta += 2.0 * kPi;
   if (beta >= 2.0 * kPi) beta -= 2.0 * kPi;
   return beta;
+}
+
+Vec3 CarryPole(const Vec3& from, const Vec3& to, const Vec3& v) {
+  const Vec3 c = internal::CarryByLeastRotation(from, to, v);
+  const Vec3 p = c - c.dot(to) * to;
+  const double n = p.norm();
+  return n > 1e-12 * std::max(1.0, v.norm()) ? Vec3(p / n) : Vec3::Zero();
 }
 
 }  // namespace mwarp::ik

@@ -57,10 +57,8 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
   const Vec3 e_dir = cos_alpha * u + sin_alpha * pole;  // unit, root -> middle joint
 
   // Hinge axis in the root frame.
-  Vec3 n = a.cross(b);
-  if (n.norm() > 1e-9 * lu * ll) {
-    n.normalize();
-  } else {
+  Vec3 n = HingeAxis(chain);
+  if (n.isZero()) {
     // Straight (or folded) captured limb: the hinge the circle's tangent would give, carried
     // back into the root frame by the least rotation that brings the upper bone into place.
     const Vec3 n_target = pole.cross(u);  // unit: u and pole are orthonormal
@@ -75,7 +73,9 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
   // (between -a and b) falls by t.
   const double interior0 = AngleBetween(-a, b);
   const double bend = interior0 - interior;
-  const Mat3 bend_root = Eigen::AngleAxisd(bend, n).toRotationMatrix();
+  const double cos_bend = std::cos(bend);
+  const double sin_bend = std::sin(bend);
+  const Mat3 bend_root = internal::RotationFromCosSin(n, cos_bend, sin_bend);
   const Vec3 b_new = bend_root * b;
   const Vec3 c = a + b_new;
 
@@ -96,10 +96,20 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
   out.bend = bend;
   out.interior_angle = interior;
   const Vec3 n_mid = chain.root_R_mid.transpose() * n;
-  out.mid_R_bend = Eigen::AngleAxisd(bend, n_mid).toRotationMatrix();
+  out.mid_R_bend = internal::RotationFromCosSin(n_mid, cos_bend, sin_bend);
   out.p_world_mid = chain.p_world_root + out.world_R_root * a;
   out.p_world_end = out.p_world_mid + out.world_R_root * b_new;
   return out;
+}
+
+Vec3 HingeAxis(const TwoBoneChain& chain) {
+  const Vec3& a = chain.root_p_mid;
+  const Vec3 b = chain.root_R_mid * chain.mid_p_end;
+  const Vec3 n = a.cross(b);
+  if (n.norm() > 1e-9 * a.norm() * b.norm()) return n.normalized();
+  const Vec3 ua = a.normalized();
+  const Vec3 rig = chain.rig_hinge - chain.rig_hinge.dot(ua) * ua;
+  return rig.norm() > 1e-6 ? Vec3(rig.normalized()) : Vec3::Zero();
 }
 
 Vec3 CapturedPole(const TwoBoneChain& chain) {
@@ -109,8 +119,11 @@ Vec3 CapturedPole(const TwoBoneChain& chain) {
   if (cn < kTiny * (a.norm() + 1.0)) return Vec3::Zero();
   const Vec3 u = c / cn;
   const Vec3 perp = a - a.dot(u) * u;
-  if (perp.norm() < 1e-9 * a.norm()) return Vec3::Zero();
-  return perp.normalized();
+  if (perp.norm() >= 1e-9 * a.norm()) return perp.normalized();
+  const Vec3 n = chain.world_R_root * HingeAxis(chain);
+  Vec3 hinge_pole = a.cross(n);
+  hinge_pole -= hinge_pole.dot(u) * u;
+  return hinge_pole.norm() > 1e-9 * a.norm() ? Vec3(hinge_pole.normalized()) : Vec3::Zero();
 }
 
 }  // namespace mwarp::ik

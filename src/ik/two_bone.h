@@ -17,10 +17,12 @@
 // The bend is a rotation about the hinge axis, post-multiplied in the middle joint's frame, so
 // everything else about the captured middle rotation (e.g. the forearm's twist) survives:
 //     new root_R_mid = root_R_mid * mid_R_bend.
-// The hinge axis is the normal of the captured (a, b) plane; for a straight captured limb
-// (|a x b| <= 1e-9 * LU * LL) it is chosen so that, after the root turns by the least rotation
-// that puts the middle joint in place, the hinge is tangent to the circle (n = pole x u, the normal
-// of the plane through root, middle joint and goal).
+// The hinge axis (HingeAxis) is the normal of the captured (a, b) plane: the only axis about which
+// a bend sets the interior angle exactly. A straight captured limb (|a x b| <= 1e-9 LU LL) has no
+// plane: it bends about the rig's own hinge (TwoBoneChain::rig_hinge, anatomy.h) when given, else
+// so that, after the root turns by the least rotation that puts the middle joint in place, the
+// hinge is tangent to the circle (n = pole x u, the normal of the plane through root, middle joint
+// and goal).
 #pragma once
 
 #include "core/types.h"
@@ -40,7 +42,14 @@ struct TwoBoneChain {
   Mat3 root_R_mid = Mat3::Identity();
   // End joint origin in the middle joint's frame (the lower bone; LL = norm, > 0).
   Vec3 mid_p_end = Vec3::Zero();
+  // The rig's hinge of the middle joint (the elbow's or knee's flexion axis), root frame, unit;
+  // zero: none (see the header comment).
+  Vec3 rig_hinge = Vec3::Zero();
 };
+
+// The hinge the chain bends about, root frame, unit (header comment); zero for a straight limb
+// without a rig hinge.
+Vec3 HingeAxis(const TwoBoneChain& chain);
 
 struct TwoBoneSolution {
   Mat3 world_R_root = Mat3::Identity();  // new root orientation (world <- root)
@@ -64,7 +73,9 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
                              const Vec3& pole_world, double min_interior);
 
 // Unit direction from the circle's centre to the captured middle joint, perpendicular to the
-// axis root -> captured end. Zero vector when the captured limb is straight (no circle).
+// axis root -> captured end, world. For a straight captured limb: the direction the rig's hinge
+// bends the middle joint to (a x n, the limit of the captured direction of a limb bent a little
+// about n); zero without a rig hinge.
 Vec3 CapturedPole(const TwoBoneChain& chain);
 
 }  // namespace mwarp::ik

@@ -69,6 +69,7 @@ nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r) {
   j["clamped"] = r.clamped;
   j["phi_deg"] = Optional(r.phi_deg);
   j["beta_deg"] = Optional(r.beta_deg);
+  j["warnings"] = r.warnings;
   return j;
 }
 
@@ -85,7 +86,8 @@ std::string ToJson(const Report& r) {
                   {"frames_changed", r.frames_changed},
                   {"max_fit_levels", r.max_fit_levels},
                   {"fit_tolerance_met", r.fit_tolerance_met},
-                  {"max_fit_residual", r.max_fit_residual}};
+                  {"max_fit_residual", r.max_fit_residual},
+                  {"frames_limit_corrected", r.frames_limit_corrected}};
   nlohmann::ordered_json constraints = nlohmann::ordered_json::array();
   for (const ConstraintRecord& c : r.constraint_records) constraints.push_back(ConstraintToJson(c));
   j["constraints"] = std::move(constraints);
@@ -103,7 +105,13 @@ std::string ToJson(const Report& r) {
          ", \"channels_changed\": " + std::to_string(f.channels_changed) +
          ", \"max_angle_change_deg\": " + JsonNum(f.max_angle_change_deg) +
          ", \"root_displacement\": [" + JsonNum(f.root_displacement.x()) + ", " +
-         JsonNum(f.root_displacement.y()) + ", " + JsonNum(f.root_displacement.z()) + "]}";
+         JsonNum(f.root_displacement.y()) + ", " + JsonNum(f.root_displacement.z()) + "]";
+    if (!f.limit_corrections.empty()) {
+      s += ", \"limit_corrections\": " +
+           nlohmann::ordered_json(f.limit_corrections)
+               .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+    }
+    s += '}';
   }
   s += r.frame_records.empty() ? "]\n}\n" : "\n  ]\n}\n";
   return s;
@@ -112,7 +120,8 @@ std::string ToJson(const Report& r) {
 std::string ToCsv(const Report& r) {
   std::string s =
       "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg\n";
+      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg,"
+      "warnings\n";
   for (const ConstraintRecord& c : r.constraint_records) {
     s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + c.effector + ',' +
          Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
@@ -120,14 +129,15 @@ std::string ToCsv(const Report& r) {
          Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +
          ',' + c.status + ',' + (c.met ? "1" : "0") + ',' + Join(c.adjustments) + ',' +
          Field(Join(c.clamped)) + ',' + OptionalNum(c.phi_deg) + ',' + OptionalNum(c.beta_deg) +
-         '\n';
+         ',' + Field(Join(c.warnings)) + '\n';
   }
-  s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n";
+  s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,"
+       "limit_corrections\n";
   for (const FrameRecord& f : r.frame_records) {
     s += std::to_string(f.frame) + ',' + (f.changed ? "1" : "0") + ',' +
          std::to_string(f.channels_changed) + ',' + Num(f.max_angle_change_deg) + ',' +
          Num(f.root_displacement.x()) + ',' + Num(f.root_displacement.y()) + ',' +
-         Num(f.root_displacement.z()) + '\n';
+         Num(f.root_displacement.z()) + ',' + Field(Join(f.limit_corrections)) + '\n';
   }
   return s;
 }

@@ -36,6 +36,10 @@ struct ConstraintRecord {
   std::vector<std::string> clamped;      // joint names held at a joint limit
   std::optional<double> phi_deg;         // elbow swivel used (hands)
   std::optional<double> beta_deg;        // hand orientation angle used (hands)
+  // What the written motion does that the constraint did not ask for, in words: an ignored
+  // elbow position, an unconstrained planted foot that moved because the hips did, frames of its
+  // window that needed a joint-limit correction.
+  std::vector<std::string> warnings;
 };
 
 // One frame of the clip.
@@ -45,6 +49,9 @@ struct FrameRecord {
   int channels_changed = 0;               // how many
   double max_angle_change_deg = 0.0;      // largest |new - old| over the rotation channels
   Vec3 root_displacement = Vec3::Zero();  // new - old world position of the first root joint
+  // Joint limits the warped frame broke and the edit held ("<joint> <angle>", limits.h names);
+  // empty for almost every frame (the JSON form then leaves the key out).
+  std::vector<std::string> limit_corrections;
 };
 
 struct Report {
@@ -58,9 +65,10 @@ struct Report {
   int unreachable = 0;
   double worst_error = 0.0;  // max error over the constraints, file units
   int frames_changed = 0;
-  int max_fit_levels = 0;         // most B-spline levels any channel needed
-  bool fit_tolerance_met = true;  // every displacement point met within the fit tolerance
-  double max_fit_residual = 0.0;  // worst |d - b(t)| at a constrained frame, degrees / file units
+  int max_fit_levels = 0;          // most B-spline levels any channel needed
+  bool fit_tolerance_met = true;   // every displacement point met within the fit tolerance
+  double max_fit_residual = 0.0;   // worst |d - b(t)| at a constrained frame, degrees / file units
+  int frames_limit_corrected = 0;  // frames with limit_corrections
 };
 
 nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r);

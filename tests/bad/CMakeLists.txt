@@ -182,13 +182,13 @@ mwarp_bad_json(utf8_bom 0 "1 of 1 constraints met")
 mwarp_bad_json(quaternion_unnormalised 0 "1 of 1 constraints met")
 # k beyond the clip: the window is clipped to the clip; every frame changes.
 mwarp_bad_json(k_larger_than_clip 0 "1 of 1 constraints met, 0 unreachable, worst error")
-# Goal exactly at the shoulder: too close for the elbow limit; reported unreachable (exit 4), the
-# output is still written and finite.
-mwarp_bad_json(goal_at_shoulder 4 "0 of 1 constraints met, 1 unreachable" CLIP ${TPOSE})
+# Goal exactly at the shoulder: too close for the elbow limit until collar and chest move the
+# shoulder away (the spine's limit allows it: reached_with_chest); the output is finite.
+mwarp_bad_json(goal_at_shoulder 0 "1 of 1 constraints met, 0 unreachable" CLIP ${TPOSE})
 # Straight arm, goal on the arm's own line (the elbow circle's axis is the bone): met.
 mwarp_bad_json(straight_arm_collinear 0 "1 of 1 constraints met" CLIP ${TPOSE})
 mwarp_bad_json(elbow_on_axis 0 "1 of 1 constraints met" CLIP ${TPOSE})
-mwarp_bad_json(straight_arm_beyond_reach 4 "0 of 1 constraints met, 1 unreachable, worst error 420" CLIP ${TPOSE})
+mwarp_bad_json(straight_arm_beyond_reach 4 "0 of 1 constraints met, 1 unreachable, worst error 418" CLIP ${TPOSE})
 
 # ---- outputs: never an input, never half-written ----
 mwarp_bad(out.equal_to_input RC 3 EXPECT "error: -o would overwrite the input"

@@ -28,17 +28,25 @@ inline double RotAngle(const Mat3& r) {
   return std::atan2(skew.norm() / 2.0, (r.trace() - 1.0) / 2.0);
 }
 
+// The frame with a result's rotations written into it (nearest Euler branch to the frame).
+inline std::vector<double> Applied(const skeleton::Skeleton& s, const ChainResult& r,
+                                   std::span<const double> frame) {
+  std::vector<double> out(frame.begin(), frame.end());
+  ApplyRotations(s, r, frame, out);
+  return out;
+}
+
 // Chain joint positions and orientations from a full, independent FK of `frame`.
 struct ChainFk {
   Vec3 p[5];
   Mat3 r[5];
 };
-inline ChainFk Fk(const skeleton::Skeleton& s, const ArmSolver& solver,
-                  std::span<const double> frame) {
+template <typename Solver>
+ChainFk Fk(const skeleton::Skeleton& s, const Solver& solver, std::span<const double> frame) {
   skeleton::Pose pose;
   skeleton::ComputePose(s, frame, &pose);
   ChainFk c;
-  for (std::size_t k = 0; k < 5; ++k) {
+  for (std::size_t k = 0; k < solver.chain().size(); ++k) {
     const auto j = static_cast<std::size_t>(solver.chain()[k]);
     c.p[k] = pose.p_world[j];
     c.r[k] = pose.world_R_joint[j];
@@ -46,46 +54,25 @@ inline ChainFk Fk(const skeleton::Skeleton& s, const ArmSolver& solver,
   return c;
 }
 
-// Realised swivel angle phi (radians) of a pose, measured from its FK.
+// Realised swivel angle phi (radians) of an arm pose, measured from its FK (swivel.h).
 inline double RealisedPhi(const ArmSolver& solver, const ChainFk& c) {
-  const double mirror = solver.side() == Side::kRight ? 1.0 : -1.0;
   const Vec3 axis = (c.p[4] - c.p[2]).normalized();
-  const SwivelFrame f =
-      MakeSwivelFrame(axis, c.r[0] * solver.chest_up(), c.r[0] * solver.chest_forward(), mirror);
-  return SwivelAngle(f, c.p[3] - c.p[2]);
+  return SwivelAngle(MakeSwivelFrame(axis, solver.Basis(c.r[0])), c.p[3] - c.p[2]);
 }
 
-// Every limit of the solver's limits, widened by the captured value (ik.h), checked on the
-// output's FK. Empty when all hold.
-inline std::string LimitViolations(const skeleton::Skeleton& s, const ArmSolver& solver,
+// Every joint limit (limits.h), widened by the captured frame, measured on an independent FK of
+// the output. Empty when all hold.
+inline std::string LimitViolations(const Anatomy& anatomy, const JointLimits& limits,
                                    std::span<const double> captured,
                                    std::span<const double> output) {
-  const JointLimits& l = solver.limits();
-  const ChainFk a = Fk(s, solver, captured);
-  const ChainFk b = Fk(s, solver, output);
+  skeleton::Pose a, b;
+  skeleton::ComputePose(anatomy.skeleton(), captured, &a);
+  skeleton::ComputePose(anatomy.skeleton(), output, &b);
   std::ostringstream out;
-  auto interior = [](const ChainFk& c) { return Angle(c.p[2] - c.p[3], c.p[4] - c.p[3]); };
-  const double min_int = std::min(l.elbow_interior_min, interior(a));
-  if (interior(b) < min_int - kLimitRad) out << "elbow " << interior(b) << " < " << min_int << "; ";
-  auto cone = [&](const ChainFk& c, const Vec3& dir_world, const Vec3& axis_rc) {
-    return Angle(c.r[0].transpose() * dir_world, solver.AnatomicalToChest(axis_rc));
-  };
-  const double sh_a = cone(a, a.p[3] - a.p[2], l.shoulder.axis);
-  const double sh_b = cone(b, b.p[3] - b.p[2], l.shoulder.axis);
-  if (sh_b > std::max(l.shoulder.swing_max, sh_a) + kLimitRad) out << "shoulder " << sh_b << "; ";
-  const double co_a = cone(a, a.p[2] - a.p[1], l.collar.axis);
-  const double co_b = cone(b, b.p[2] - b.p[1], l.collar.axis);
-  if (co_b > std::max(l.collar.swing_max, co_a) + kLimitRad) out << "collar " << co_b << "; ";
-  const double wr_a = Angle(a.r[4] * solver.hand_axis(), a.p[4] - a.p[3]);
-  const double wr_b = Angle(b.r[4] * solver.hand_axis(), b.p[4] - b.p[3]);
-  if (wr_b > std::max(l.wrist_swing_max, wr_a) + kLimitRad) out << "wrist " << wr_b << "; ";
-  auto chest_swing = [&](std::span<const double> f) {
-    const Mat3 r = s.LocalRotation(solver.chain()[0], f);
-    return Angle(solver.chest_up(), r * solver.chest_up());
-  };
-  const double ch_a = chest_swing(captured);
-  const double ch_b = chest_swing(output);
-  if (ch_b > std::max(l.chest_swing_max, ch_a) + kLimitRad) out << "chest " << ch_b << "; ";
+  for (const LimitViolation& v :
+       CheckLimits(limits, anatomy.Measure(a, limits), anatomy.Measure(b, limits), kLimitRad)) {
+    out << v.angle << " side " << v.side << " by " << v.excess * kRadToDeg << " deg; ";
+  }
   return out.str();
 }
 
@@ -106,31 +93,31 @@ std::string ChangedOutsideChain(const skeleton::Skeleton& s, const Solver& solve
   return out.str();
 }
 
-// The captured goal changes nothing (leg and head, issue 5), on every 20th frame of the clip:
-// `solve(i, false)` (captured position, no orientation goal) gives frame i back bit for bit;
+// The captured goal changes nothing (every chain), on every 20th frame of the clip:
+// `solve(i, false)` (captured position, no orientation goal) changes no joint at all;
 // `solve(i, true)` (with the captured orientation) moves no channel by more than kNoFlipDeg. Both
 // must be `reached`. Call inside ASSERT_NO_FATAL_FAILURE: it stops at the first failure.
 template <typename Solve>
-void CheckCapturedGoalKeepsFrame(const bvh::Clip& clip, const std::string& name, Solve solve) {
+void CheckCapturedGoalKeepsFrame(const skeleton::Skeleton& s, const bvh::Clip& clip,
+                                 const std::string& name, Solve solve) {
   const int step = std::max(1, clip.num_frames / 20);
   for (int i = 0; i < clip.num_frames; i += step) {
     const std::string where = name + " frame " + std::to_string(i);
-    auto r = solve(i, false);
-    ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-    for (std::size_t k = 0; k < r.frame.size(); ++k) {
-      ASSERT_EQ(r.frame[k], clip.Frame(i)[k]) << where << " channel " << k;
-    }
+    ChainResult r = solve(i, false);
+    ASSERT_EQ(r.status, SolveStatus::kReached) << where;
+    ASSERT_TRUE(r.rotations.empty()) << where << ": " << r.rotations.size() << " joints changed";
     r = solve(i, true);
-    ASSERT_EQ(r.status, ChainStatus::kReached) << where;
-    for (std::size_t k = 0; k < r.frame.size(); ++k) {
-      ASSERT_NEAR(r.frame[k], clip.Frame(i)[k], kNoFlipDeg) << where << " ch " << k;
+    ASSERT_EQ(r.status, SolveStatus::kReached) << where;
+    const std::vector<double> out = Applied(s, r, clip.Frame(i));
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      ASSERT_NEAR(out[k], clip.Frame(i)[k], kNoFlipDeg) << where << " ch " << k;
     }
   }
 }
 
-inline bool IsReached(ArmStatus s) {
-  return s == ArmStatus::kReached || s == ArmStatus::kReachedWithCollar ||
-         s == ArmStatus::kReachedWithChest;
+inline bool IsReached(SolveStatus s) {
+  return s == SolveStatus::kReached || s == SolveStatus::kReachedWithCollar ||
+         s == SolveStatus::kReachedWithChest;
 }
 
 }  // namespace mwarp::ik::test

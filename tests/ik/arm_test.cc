@@ -36,7 +36,7 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const ArmSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
       std::mt19937 rng(42);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -54,18 +54,19 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
         ArmGoal goal;
         goal.p_world_wrist = goal_pose.p[4];
         goal.world_R_wrist = Quat(goal_pose.r[4]);
-        const ArmResult r = solver.Solve(c.clip.Frame(i), goal);
+        const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
         const std::string where = c.name + " " + std::string(SideName(side)) +
                                   " i=" + std::to_string(i) + " j=" + std::to_string(j) +
                                   " status " + std::string(StatusName(r.status));
-        ASSERT_EQ(r.frame.size(), static_cast<std::size_t>(s.num_channels()));
-        for (double v : r.frame) ASSERT_TRUE(std::isfinite(v)) << where;
-        const test::ChainFk out = Fk(s, solver, r.frame);
-        const double len = r.arm_length;
+        const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
+        for (double v : rf) ASSERT_TRUE(std::isfinite(v)) << where;
+        const test::ChainFk out = Fk(s, solver, rf);
+        const double len = r.chain_length;
         // The record tells the truth about the written channels.
-        ASSERT_LT((out.p[4] - r.p_world_wrist).norm(), test::kPositionRel * len) << where;
-        ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), r.frame), "") << where;
-        ASSERT_EQ(test::LimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
+        ASSERT_LT((out.p[4] - r.p_world_end).norm(), test::kPositionRel * len) << where;
+        ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), rf), "") << where;
+        ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
+            << where;
         if (IsReached(r.status)) {
           ++reached;
           ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), test::kPositionRel * len) << where;
@@ -73,7 +74,7 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
           ASSERT_LE(ori, test::kOrientationDeg) << where;
         } else {
           // Not reached must have a reason: a clamp, or a goal out of reach.
-          ASSERT_TRUE(!r.clamped.empty() || r.status == ArmStatus::kUnreachable) << where;
+          ASSERT_TRUE(!r.clamped.empty() || r.status == SolveStatus::kUnreachable) << where;
         }
         ++totals[std::string(StatusName(r.status))];
         ++totals[c.name + " " + std::string(StatusName(r.status))];
@@ -92,7 +93,7 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const ArmSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
       const int step = std::max(1, c.clip.num_frames / 40);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -107,26 +108,28 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
           ArmGoal goal;
           // 3% beyond the straight arm, or at 80% of the too-close radius.
           goal.p_world_wrist = cap.p[2] + (kind == 0 ? 1.03 * (lu + ll) : 0.8 * d_min) * dir;
-          const ArmResult r = solver.Solve(c.clip.Frame(i), goal);
+          const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
           const std::string where = c.name + " " + std::string(SideName(side)) + " frame " +
                                     std::to_string(i) + (kind == 0 ? " far " : " near ") +
                                     std::string(StatusName(r.status));
           ++totals[std::string(kind == 0 ? "far " : "near ") + std::string(StatusName(r.status))];
-          ASSERT_NE(r.status, ArmStatus::kReached) << where;
+          ASSERT_NE(r.status, SolveStatus::kReached) << where;
           ASSERT_TRUE(r.collar_moved || r.chest_moved) << where;
-          ASSERT_EQ(test::LimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
-          const test::ChainFk out = Fk(s, solver, r.frame);
+          const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
+          ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
+              << where;
+          const test::ChainFk out = Fk(s, solver, rf);
           if (IsReached(r.status)) {
-            ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), test::kPositionRel * r.arm_length)
+            ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), test::kPositionRel * r.chain_length)
                 << where;
             // The collar/chest moved the shoulder: the captured shoulder could not have done it.
-            ASSERT_GT((out.p[2] - cap.p[2]).norm(), 1e-9 * r.arm_length) << where;
+            ASSERT_GT((out.p[2] - cap.p[2]).norm(), 1e-9 * r.chain_length) << where;
           } else {
             // Unreachable may be pure geometry (e.g. a T-pose arm already in line with its
             // clavicle cannot reach 3% further by rotations); limited must name its clamp.
-            ASSERT_TRUE(r.status == ArmStatus::kUnreachable || r.status == ArmStatus::kLimited)
+            ASSERT_TRUE(r.status == SolveStatus::kUnreachable || r.status == SolveStatus::kLimited)
                 << where;
-            if (r.status == ArmStatus::kLimited) {
+            if (r.status == SolveStatus::kLimited) {
               ASSERT_FALSE(r.clamped.empty()) << where;
             }
           }
@@ -146,7 +149,7 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const ArmSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
       const int i = c.clip.num_frames / 2;
       const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
@@ -154,22 +157,35 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
       for (const Vec3& d : dirs) {
         ArmGoal goal;
         goal.p_world_wrist = cap.p[0] + 4.0 * len * d;
-        const ArmResult r = solver.Solve(c.clip.Frame(i), goal);
+        const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
         const std::string where = c.name + " " + std::string(SideName(side));
-        ASSERT_EQ(r.status, ArmStatus::kUnreachable) << where;
-        const test::ChainFk out = Fk(s, solver, r.frame);
-        EXPECT_EQ(test::LimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
+        ASSERT_EQ(r.status, SolveStatus::kUnreachable) << where;
+        const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
+        const test::ChainFk out = Fk(s, solver, rf);
+        EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
+            << where;
         const roles::Role shoulder_role =
             side == Side::kRight ? roles::Role::kRightShoulder : roles::Role::kLeftShoulder;
-        if (std::find(r.clamped.begin(), r.clamped.end(), shoulder_role) != r.clamped.end()) {
-          // Goal behind the shoulder's cone: the humerus is held on the cone's boundary.
+        if (r.clamped.contains(shoulder_role)) {
+          // Goal behind the shoulder's cone: the humerus is held on the cone's boundary; or the
+          // upper arm's twist is held at its limit.
           const double on_cone =
               test::Angle(out.r[0].transpose() * (out.p[3] - out.p[2]),
-                          solver.AnatomicalToChest(solver.limits().shoulder.axis));
+                          solver.anatomy().ChestDirection(solver.limits().shoulder.axis, side));
           const double cap_cone =
               test::Angle(cap.r[0].transpose() * (cap.p[3] - cap.p[2]),
-                          solver.AnatomicalToChest(solver.limits().shoulder.axis));
-          EXPECT_NEAR(on_cone, std::max(solver.limits().shoulder.swing_max, cap_cone), 1e-7);
+                          solver.anatomy().ChestDirection(solver.limits().shoulder.axis, side));
+          const double twist =
+              c.anatomy->HumeralTwist(side, out.r[0], out.r[2], out.p[2], out.p[3]);
+          const double cap_twist =
+              c.anatomy->HumeralTwist(side, cap.r[0], cap.r[2], cap.p[2], cap.p[3]);
+          const JointLimits& l = solver.limits();
+          const bool twist_held =
+              std::abs(twist - std::max(l.humeral_twist_max, cap_twist)) < 1e-7 ||
+              std::abs(twist - std::min(l.humeral_twist_min, cap_twist)) < 1e-7;
+          EXPECT_TRUE(std::abs(on_cone - std::max(l.shoulder.swing_max, cap_cone)) < 1e-7 ||
+                      twist_held)
+              << where << " cone " << on_cone << " twist " << twist;
           ++held;
           continue;
         }
@@ -186,9 +202,9 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
       // Goal exactly on the shoulder: finite output and a clear status.
       ArmGoal on_shoulder;
       on_shoulder.p_world_wrist = cap.p[2];
-      const ArmResult r = solver.Solve(c.clip.Frame(i), on_shoulder);
-      for (double v : r.frame) ASSERT_TRUE(std::isfinite(v)) << c.name;
-      EXPECT_NE(r.status, ArmStatus::kReached) << c.name;
+      const ChainResult r = solver.Solve(c.clip.Frame(i), on_shoulder);
+      for (double v : test::Applied(s, r, c.clip.Frame(i))) ASSERT_TRUE(std::isfinite(v)) << c.name;
+      EXPECT_NE(r.status, SolveStatus::kReached) << c.name;
       EXPECT_TRUE(std::isfinite(r.position_error));
     }
   }
@@ -197,13 +213,14 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
   EXPECT_GT(straight, held);
 }
 
-// (d) Elbow override and both swivel modes: the realised phi (measured on the output's FK) is
-// the mode's phi.
+// (d) Elbow override and the three swivel modes: the realised elbow direction (measured on the
+// output's FK) is the mode's: keep = the captured elbow carried by the least rotation, relative =
+// that turned by TablePhi(beta_new) - TablePhi(beta_captured), table = TablePhi(beta_new).
 TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const ArmSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
       std::mt19937 rng(9);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int checked = 0;
@@ -217,33 +234,36 @@ TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
         ArmGoal goal;
         goal.p_world_wrist = cap.p[4] + 0.1 * (gp.p[4] - gp.p[2] - (cap.p[4] - cap.p[2]));
         goal.world_R_wrist = Quat(gp.r[4]);
-        for (int mode = 0; mode < 3; ++mode) {
+        const Vec3 uc = (cap.p[4] - cap.p[2]).normalized();
+        const Vec3 cap_perp = (cap.p[3] - cap.p[2]) - (cap.p[3] - cap.p[2]).dot(uc) * uc;
+        for (int mode = 0; mode < 4; ++mode) {
           ArmGoal g = goal;
-          g.swivel = mode == 1 ? SwivelMode::kTable : SwivelMode::kRelative;
-          if (mode == 2) g.p_world_elbow = cap.p[3] + 0.3 * (cap.p[3] - cap.p[0]);
-          const ArmResult r = solver.Solve(c.clip.Frame(i), g);
-          if (r.status != ArmStatus::kReached) continue;  // phi is only pure without adjustment
-          const test::ChainFk out = Fk(s, solver, r.frame);
+          g.swivel = mode == 1 ? SwivelMode::kRelative
+                               : (mode == 2 ? SwivelMode::kTable : SwivelMode::kKeep);
+          if (mode == 3) g.p_world_elbow = cap.p[3] + 0.3 * (cap.p[3] - cap.p[0]);
+          const ChainResult r = solver.Solve(c.clip.Frame(i), g);
+          // phi is pure only without adjustments and without a twist-limit swivel correction.
+          if (r.status != SolveStatus::kReached || !r.clamped.empty()) continue;
+          const test::ChainFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
           const Vec3 u = (out.p[4] - out.p[2]).normalized();
           const Vec3 elbow_perp = (out.p[3] - out.p[2]) - (out.p[3] - out.p[2]).dot(u) * u;
-          if (elbow_perp.norm() < 1e-3 * r.arm_length) continue;  // nearly straight: phi ill-posed
+          if (elbow_perp.norm() < 1e-3 * r.chain_length) continue;  // nearly straight: ill-posed
+          // The captured elbow direction of an arm bent by less than 2 degrees is blended with
+          // the rig hinge's (arm.h step 3): compare only clearly bent captured arms.
+          if (mode < 2 && cap_perp.norm() < 0.05 * r.chain_length) continue;
           const double realised = test::RealisedPhi(solver, out);
+          const SwivelFrame sf = MakeSwivelFrame(u, solver.Basis(out.r[0]));
           const double beta_new = solver.HandRollOf(out.r[4], out.r[0]);
           double want = 0.0;
-          if (mode == 0) {
-            const Vec3 uc = (cap.p[4] - cap.p[2]).normalized();
-            const Vec3 cap_perp = (cap.p[3] - cap.p[2]) - (cap.p[3] - cap.p[2]).dot(uc) * uc;
-            if (cap_perp.norm() < 1e-3 * r.arm_length) continue;  // captured phi ill-posed
-            const double beta_cap = solver.HandRollOf(cap.r[4], cap.r[0]);
-            want = test::RealisedPhi(solver, cap) + TablePhi(beta_new) - TablePhi(beta_cap);
-          } else if (mode == 1) {
+          if (mode <= 1) {
+            want = SwivelAngle(sf, CarryPole(uc, u, cap_perp.normalized()));
+            if (mode == 1)
+              want += TablePhi(beta_new) - TablePhi(solver.HandRollOf(cap.r[4], cap.r[0]));
+          } else if (mode == 2) {
             want = TablePhi(beta_new);
           } else {
             ASSERT_TRUE(r.elbow_from_goal);
-            const SwivelFrame f =
-                MakeSwivelFrame(u, out.r[0] * solver.chest_up(), out.r[0] * solver.chest_forward(),
-                                side == Side::kRight ? 1.0 : -1.0);
-            want = SwivelAngle(f, *g.p_world_elbow - out.p[2]);
+            want = SwivelAngle(sf, *g.p_world_elbow - out.p[2]);
           }
           const double diff = std::remainder(realised - want, 2.0 * kPi);
           // phi measured through an elbow ~LU*sin(alpha) off the axis: 1e-7 rad covers rounding.
@@ -258,12 +278,13 @@ TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
   }
 }
 
-// (f) No Euler flip: the captured goal changes no channel by more than 1e-9 degrees.
+// (f) No Euler flip: the captured goal changes no channel by more than 1e-9 degrees, and without
+// an orientation goal changes no joint at all.
 TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const ArmSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
       const int step = std::max(1, c.clip.num_frames / 200);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -271,16 +292,89 @@ TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
           ArmGoal goal;
           goal.p_world_wrist = cap.p[4];
           if (with_orientation) goal.world_R_wrist = Quat(cap.r[4]);
-          const ArmResult r = solver.Solve(c.clip.Frame(i), goal);
-          ASSERT_EQ(r.status, ArmStatus::kReached) << c.name << " frame " << i;
+          const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
+          ASSERT_EQ(r.status, SolveStatus::kReached) << c.name << " frame " << i;
+          if (!with_orientation) {
+            ASSERT_TRUE(r.rotations.empty()) << c.name << " frame " << i;
+          }
           const auto f = c.clip.Frame(i);
+          const std::vector<double> rf = test::Applied(s, r, f);
           for (std::size_t k = 0; k < f.size(); ++k) {
-            ASSERT_LE(std::abs(r.frame[k] - f[k]), test::kNoFlipDeg)
+            ASSERT_LE(std::abs(rf[k] - f[k]), test::kNoFlipDeg)
                 << c.name << " " << SideName(side) << " frame " << i << " channel " << k;
           }
         }
       }
     }
+  }
+}
+
+// Continuous in the goal where it used to flip (issue 9): on arms hanging within 10 degrees of the
+// chest's down axis, a 0.1% move of the wrist turns the upper arm by well under a degree and moves
+// the elbow by at most ten times the wrist (the old chest-down swivel reference vanished there:
+// 5% moves turned it by up to 176 degrees). A wrist moving along an arm bent by 10..15 degrees
+// moves the elbow out by about the cotangent of half the bend times as much: up to 7.6.
+TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
+  int checked = 0;
+  for (const auto& c : HumanClips()) {
+    const skeleton::Skeleton& s = *c.skeleton;
+    for (Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+      std::mt19937 rng(21);
+      std::normal_distribution<double> n(0.0, 1.0);
+      for (int i = 0; i < c.clip.num_frames; i += 3) {
+        const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
+        const Vec3 down = -(cap.r[0] * c.anatomy->chest_up());
+        if (test::Angle(cap.p[4] - cap.p[2], down) > 10 * kDegToRad) continue;
+        // Nearly straight arms are left out: there the elbow moves like the square root of the
+        // reach given up (the snap soft reach removes), continuous but not a few times the wrist.
+        if (test::Angle(cap.p[2] - cap.p[3], cap.p[4] - cap.p[3]) > 170 * kDegToRad) continue;
+        const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
+        ArmGoal g;
+        g.p_world_wrist = cap.p[4] + 1e-3 * len * Vec3(n(rng), n(rng), n(rng)).normalized();
+        const ChainResult r = solver.Solve(c.clip.Frame(i), g);
+        if (r.status != SolveStatus::kReached || !r.clamped.empty()) continue;
+        const test::ChainFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
+        const std::string where =
+            c.name + " " + std::string(SideName(side)) + " frame " + std::to_string(i);
+        EXPECT_LT(test::RotAngle(cap.r[2].transpose() * out.r[2]) * kRadToDeg, 1.0) << where;
+        EXPECT_LT((out.p[3] - cap.p[3]).norm(), 10.0 * (out.p[4] - cap.p[4]).norm() + 1e-9 * len)
+            << where;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 500);
+}
+
+// A hand turned 180 degrees about the forearm is beyond the forearm's twist (issue 9: it used to be
+// `reached` with the wrist joint twisting 122 degrees): the twist is held at its limit and said so.
+TEST(ArmClips, AHandTurnedHalfWayRoundIsHeldAtTheForearmLimit) {
+  for (const auto& c : HumanClips()) {
+    const skeleton::Skeleton& s = *c.skeleton;
+    const ArmSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
+    // A frame whose captured forearm is within 30 degrees of neutral (the limit widens to the
+    // captured twist, so a capture already turned far can turn further).
+    int i = -1;
+    for (int f = 0; f < c.clip.num_frames && i < 0; ++f) {
+      const test::ChainFk p = Fk(s, solver, c.clip.Frame(f));
+      if (std::abs(c.anatomy->ForearmTwist(Side::kRight, p.r[2], p.r[4], p.p[2], p.p[3], p.p[4])) <
+          30 * kDegToRad) {
+        i = f;
+      }
+    }
+    if (i < 0) continue;
+    const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
+    ArmGoal g;
+    g.p_world_wrist = cap.p[4];
+    g.world_R_wrist = Quat(Eigen::AngleAxisd(kPi, (cap.p[4] - cap.p[3]).normalized()) * cap.r[4]);
+    const ChainResult r = solver.Solve(c.clip.Frame(i), g);
+    EXPECT_EQ(r.status, SolveStatus::kLimited) << c.name;
+    EXPECT_TRUE(r.clamped.contains(roles::Role::kRightWrist)) << c.name;
+    EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i),
+                                    test::Applied(s, r, c.clip.Frame(i))),
+              "")
+        << c.name;
   }
 }
 
@@ -326,12 +420,14 @@ struct Synthetic {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   roles::RoleMap roles;
+  std::unique_ptr<Anatomy> anatomy;
 };
 Synthetic MakeSynthetic(double forearm = 10.0) {
   Synthetic x;
   x.clip = bvh::Parse(SymmetricBvh(forearm), "symmetric.bvh");
   x.s = std::make_unique<skeleton::Skeleton>(x.clip, skeleton::DetectPositionPolicy(x.clip));
   x.roles = roles::DetectRoles(*x.s);
+  x.anatomy = std::make_unique<Anatomy>(*x.s, x.roles, x.clip.Frame(0), x.clip.values);
   return x;
 }
 
@@ -348,8 +444,8 @@ void SetZxy(const Synthetic& x, std::vector<double>* f, const std::string& name,
 TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
   const Synthetic x = MakeSynthetic();
   ASSERT_TRUE(x.roles.Missing().empty());
-  const ArmSolver right(*x.s, x.roles, Side::kRight, DefaultJointLimits(), x.clip.Frame(0));
-  const ArmSolver left(*x.s, x.roles, Side::kLeft, DefaultJointLimits(), x.clip.Frame(0));
+  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
+  const ArmSolver left(*x.anatomy, Side::kLeft, DefaultJointLimits());
   const Mat3 m = Vec3(-1, 1, 1).asDiagonal();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ang(-40, 40);
@@ -371,20 +467,21 @@ TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
     gr.p_world_wrist = rc.p[4] + Vec3(off(rng), off(rng), off(rng)) * (n % 3 == 0 ? 3.0 : 1.0);
     gr.world_R_wrist =
         Quat(Eigen::AngleAxisd(ang(rng) * kDegToRad, Vec3(0.3, 1, 0.2).normalized()) * rc.r[4]);
-    gr.swivel = n % 2 ? SwivelMode::kTable : SwivelMode::kRelative;
+    gr.swivel =
+        n % 3 == 0 ? SwivelMode::kTable : (n % 3 == 1 ? SwivelMode::kRelative : SwivelMode::kKeep);
     ArmGoal gl = gr;
     gl.p_world_wrist = m * gr.p_world_wrist;
     gl.world_R_wrist = Quat(m * gr.world_R_wrist->toRotationMatrix() * m);
-    const ArmResult rr = right.Solve(f, gr);
-    const ArmResult rl = left.Solve(f, gl);
+    const ChainResult rr = right.Solve(f, gr);
+    const ChainResult rl = left.Solve(f, gl);
     ++statuses[std::string(StatusName(rr.status))];
     ASSERT_EQ(rr.status, rl.status) << n;
     EXPECT_NEAR(rr.phi_deg, rl.phi_deg, 1e-6) << n;
     EXPECT_NEAR(rr.beta_deg, rl.beta_deg, 1e-6) << n;
-    const test::ChainFk ro = Fk(*x.s, right, rr.frame);
-    const test::ChainFk lo = Fk(*x.s, left, rl.frame);
+    const test::ChainFk ro = Fk(*x.s, right, test::Applied(*x.s, rr, f));
+    const test::ChainFk lo = Fk(*x.s, left, test::Applied(*x.s, rl, f));
     for (int k = 0; k < 5; ++k) {
-      EXPECT_LT((lo.p[k] - m * ro.p[k]).norm(), test::kMirrorRel * rr.arm_length)
+      EXPECT_LT((lo.p[k] - m * ro.p[k]).norm(), test::kMirrorRel * rr.chain_length)
           << n << " joint " << k << " " << StatusName(rr.status);
       EXPECT_LT((lo.r[k] - m * ro.r[k] * m).norm(), test::kMirrorRel) << n << " joint " << k;
     }
@@ -396,38 +493,49 @@ TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
 
 TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
   const Synthetic x = MakeSynthetic(0.0);
-  const ArmSolver right(*x.s, x.roles, Side::kRight, DefaultJointLimits(), x.clip.Frame(0));
+  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
   ArmGoal g;
   g.p_world_wrist = Vec3(-10, 20, 5);
-  const ArmResult r = right.Solve(x.clip.Frame(0), g);
-  EXPECT_EQ(r.status, ArmStatus::kDegenerate);
-  EXPECT_TRUE(std::equal(r.frame.begin(), r.frame.end(), x.clip.values.begin()));
+  const ChainResult r = right.Solve(x.clip.Frame(0), g);
+  EXPECT_EQ(r.status, SolveStatus::kDegenerate);
+  EXPECT_TRUE(r.rotations.empty());
   EXPECT_TRUE(std::isfinite(r.position_error));
 }
 
-TEST(ArmSynthetic, StraightCapturedArmBendsWithoutNaN) {
+// A straight captured arm bends about the rig's own hinge (anatomy.h), not about an axis the
+// goal happens to suggest, and keeps the captured hand orientation unless the wrist is held.
+TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
   const Synthetic x = MakeSynthetic();  // rest pose: both arms straight (T-pose)
-  const ArmSolver right(*x.s, x.roles, Side::kRight, DefaultJointLimits(), x.clip.Frame(0));
+  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
   const test::ChainFk cap = Fk(*x.s, right, x.clip.Frame(0));
-  ArmGoal g;
-  g.p_world_wrist = cap.p[2] + Vec3(-8, -10, 6);
-  const ArmResult r = right.Solve(x.clip.Frame(0), g);
-  ASSERT_EQ(r.status, ArmStatus::kReached) << StatusName(r.status);
-  const test::ChainFk out = Fk(*x.s, right, r.frame);
-  EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), test::kPositionRel * r.arm_length);
-  // Captured hand orientation kept.
-  EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg, test::kOrientationDeg);
+  const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
+  int kept = 0;
+  for (const Vec3& d : {Vec3(-8, -10, 6), Vec3(-12, 0, 5), Vec3(-10, -5, -3), Vec3(-14, 2, 0)}) {
+    ArmGoal g;
+    g.p_world_wrist = cap.p[2] + d;
+    const ChainResult r = right.Solve(x.clip.Frame(0), g);
+    ASSERT_EQ(r.status, SolveStatus::kReached) << StatusName(r.status);
+    const test::ChainFk out = Fk(*x.s, right, test::Applied(*x.s, r, x.clip.Frame(0)));
+    EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), test::kPositionRel * len);
+    const Vec3 bend_axis =
+        out.r[2].transpose() * (out.p[3] - out.p[2]).cross(out.p[4] - out.p[3]).normalized();
+    EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(Side::kRight)).norm(), 1e-9) << d.transpose();
+    if (!r.clamped.empty()) continue;
+    ++kept;
+    EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg, test::kOrientationDeg);
+  }
+  EXPECT_GT(kept, 0);
 }
 
 TEST(ArmSynthetic, MissingRoleOrBadLimitsThrow) {
   const Synthetic x = MakeSynthetic();
   roles::RoleMap broken = x.roles;
   broken[roles::Role::kRightElbow] = -1;
-  EXPECT_THROW(ArmSolver(*x.s, broken, Side::kRight, DefaultJointLimits(), x.clip.Frame(0)),
-               InputError);
+  const Anatomy broken_anatomy(*x.s, broken, x.clip.Frame(0));
+  EXPECT_THROW(ArmSolver(broken_anatomy, Side::kRight, DefaultJointLimits()), InputError);
   JointLimits bad;
   bad.elbow_interior_min = -1;
-  EXPECT_THROW(ArmSolver(*x.s, x.roles, Side::kRight, bad, x.clip.Frame(0)), InputError);
+  EXPECT_THROW(ArmSolver(*x.anatomy, Side::kRight, bad), InputError);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "ik/anatomy.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
@@ -20,6 +21,7 @@ struct LoadedClip {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> skeleton;
   roles::RoleMap roles;
+  std::unique_ptr<Anatomy> anatomy;  // with the clip's motion (hinges measured)
 };
 
 // Every clip whose detected roles cover both arm chains (chest, collars, shoulders, elbows,
@@ -51,7 +53,9 @@ inline const std::vector<LoadedClip>& HumanClips() {
                      Role::kRightWrist}) {
         arms = arms && c.roles[r] >= 0;
       }
-      if (arms) out.push_back(std::move(c));
+      if (!arms) continue;
+      c.anatomy = std::make_unique<Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
+      out.push_back(std::move(c));
     }
     return out;
   }();

@@ -41,37 +41,6 @@ LegFk Fk(const skeleton::Skeleton& s, const LegSolver& solver, std::span<const d
   return c;
 }
 
-// Every leg limit, widened by the captured value (ik.h), checked on an independent FK.
-std::string LegLimitViolations(const skeleton::Skeleton& s, const LegSolver& solver,
-                               std::span<const double> captured, std::span<const double> output) {
-  const JointLimits& l = solver.limits();
-  const LegFk a = Fk(s, solver, captured);
-  const LegFk b = Fk(s, solver, output);
-  std::ostringstream out;
-  auto knee = [](const LegFk& c) { return test::Angle(c.p[0] - c.p[1], c.p[2] - c.p[1]); };
-  if (knee(b) < std::min(l.knee_interior_min, knee(a)) - test::kLimitRad) {
-    out << "knee " << knee(b) << "; ";
-  }
-  auto cone = [&](const LegFk& c) {
-    return test::Angle(c.hips.transpose() * (c.p[1] - c.p[0]),
-                       solver.AnatomicalToPelvis(l.hip.axis));
-  };
-  if (cone(b) > std::max(l.hip.swing_max, cone(a)) + test::kLimitRad) out << "hip cone; ";
-  auto ankle = [&](const LegFk& c) {
-    return test::Angle(c.r[2] * solver.foot_axis(), c.p[2] - c.p[1]);
-  };
-  if (ankle(b) < std::min(l.ankle_min, ankle(a)) - test::kLimitRad ||
-      ankle(b) > std::max(l.ankle_max, ankle(a)) + test::kLimitRad) {
-    out << "ankle " << ankle(b) << "; ";
-  }
-  auto twist = [&](const LegFk& c) { return solver.HipTwistOf(c.hips.transpose() * c.r[0]); };
-  if (twist(b) < std::min(l.hip_twist_min, twist(a)) - test::kLimitRad ||
-      twist(b) > std::max(l.hip_twist_max, twist(a)) + test::kLimitRad) {
-    out << "hip twist " << twist(b) << "; ";
-  }
-  return out.str();
-}
-
 bool HasLegs(const test::LoadedClip& c) {
   using roles::Role;
   for (Role r : {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle, Role::kRightHip,
@@ -93,7 +62,7 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const LegSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
       std::mt19937 rng(7);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -107,19 +76,21 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
         goal.p_world_ankle = pi.p[0] + carry * (pj.p[2] - pj.p[0]);
         const Mat3 want = carry * pj.r[2];
         goal.world_R_ankle = Quat(want);
-        const LegResult r = solver.Solve(c.clip.Frame(i), goal);
+        const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
         const std::string where = c.name + " " + std::string(SideName(side)) +
                                   " i=" + std::to_string(i) + " j=" + std::to_string(j) + " " +
                                   std::string(StatusName(r.status));
-        for (double v : r.frame) ASSERT_TRUE(std::isfinite(v)) << where;
-        const LegFk out = Fk(s, solver, r.frame);
-        ASSERT_LT((out.p[2] - r.p_world_ankle).norm(), test::kPositionRel * r.leg_length) << where;
-        ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), r.frame), "") << where;
-        ASSERT_EQ(LegLimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
+        const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
+        for (double v : rf) ASSERT_TRUE(std::isfinite(v)) << where;
+        const LegFk out = Fk(s, solver, rf);
+        ASSERT_LT((out.p[2] - r.p_world_end).norm(), test::kPositionRel * r.chain_length) << where;
+        ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), rf), "") << where;
+        ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
+            << where;
         // The hip-to-ankle distance is the same bones' own: always within the straight leg.
-        if (r.status == ChainStatus::kReached) {
+        if (r.status == SolveStatus::kReached) {
           ++reached;
-          ASSERT_LE((out.p[2] - goal.p_world_ankle).norm(), test::kPositionRel * r.leg_length)
+          ASSERT_LE((out.p[2] - goal.p_world_ankle).norm(), test::kPositionRel * r.chain_length)
               << where;
           ASSERT_LE(test::RotAngle(out.r[2].transpose() * want) * kRadToDeg, test::kOrientationDeg)
               << where;
@@ -146,7 +117,7 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const LegSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
       const int i = c.clip.num_frames / 2;
       const LegFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -154,10 +125,12 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
       const std::string where = c.name + " " + std::string(SideName(side));
       LegGoal far;
       far.p_world_ankle = cap.p[0] + 1.5 * len * dir;
-      const LegResult r = solver.Solve(c.clip.Frame(i), far);
-      ASSERT_EQ(r.status, ChainStatus::kUnreachable) << where;
-      EXPECT_EQ(LegLimitViolations(s, solver, c.clip.Frame(i), r.frame), "") << where;
-      const LegFk out = Fk(s, solver, r.frame);
+      const ChainResult r = solver.Solve(c.clip.Frame(i), far);
+      ASSERT_EQ(r.status, SolveStatus::kUnreachable) << where;
+      const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
+      EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
+          << where;
+      const LegFk out = Fk(s, solver, rf);
       if (r.clamped.empty()) {
         ++straight;
         EXPECT_NEAR(test::Angle(out.p[0] - out.p[1], out.p[2] - out.p[1]), kPi, 1e-6) << where;
@@ -166,10 +139,12 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
       }
       LegGoal near;
       near.p_world_ankle = cap.p[0] + 0.05 * len * dir;
-      const LegResult n = solver.Solve(c.clip.Frame(i), near);
-      EXPECT_NE(n.status, ChainStatus::kReached) << where;
-      EXPECT_EQ(LegLimitViolations(s, solver, c.clip.Frame(i), n.frame), "") << where;
-      for (double v : n.frame) ASSERT_TRUE(std::isfinite(v)) << where;
+      const ChainResult n = solver.Solve(c.clip.Frame(i), near);
+      EXPECT_NE(n.status, SolveStatus::kReached) << where;
+      const std::vector<double> nf = test::Applied(s, n, c.clip.Frame(i));
+      EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), nf), "")
+          << where;
+      for (double v : nf) ASSERT_TRUE(std::isfinite(v)) << where;
     }
   }
   EXPECT_GT(straight, 0);
@@ -181,9 +156,9 @@ TEST(LegClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : kSides) {
-      const LegSolver solver(s, c.roles, side, DefaultJointLimits(), c.clip.Frame(0));
+      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
       ASSERT_NO_FATAL_FAILURE(
-          test::CheckCapturedGoalKeepsFrame(c.clip, c.name, [&](int i, bool with_orientation) {
+          test::CheckCapturedGoalKeepsFrame(s, c.clip, c.name, [&](int i, bool with_orientation) {
             const LegFk cap = Fk(s, solver, c.clip.Frame(i));
             LegGoal goal;
             goal.p_world_ankle = cap.p[2];
@@ -200,16 +175,16 @@ TEST(LegClips, FootKeepsCapturedWorldOrientation) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const LegSolver solver(s, c.roles, Side::kRight, DefaultJointLimits(), c.clip.Frame(0));
+    const LegSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
     const int i = c.clip.num_frames / 3;
     const LegFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
     LegGoal goal;
     goal.p_world_ankle = cap.p[2] + 0.05 * len * (cap.p[0] - cap.p[2]).normalized();  // lift
-    const LegResult r = solver.Solve(c.clip.Frame(i), goal);
-    if (r.status != ChainStatus::kReached || !r.clamped.empty()) continue;
+    const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
+    if (r.status != SolveStatus::kReached || !r.clamped.empty()) continue;
     ++checked;
-    const LegFk out = Fk(s, solver, r.frame);
+    const LegFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
     EXPECT_LE(test::RotAngle(out.r[2].transpose() * cap.r[2]) * kRadToDeg, test::kOrientationDeg)
         << c.name;
     EXPECT_LE((out.p[2] - goal.p_world_ankle).norm(), test::kPositionRel * len) << c.name;
@@ -227,8 +202,8 @@ TEST(RootAdjustment, OneLegMovesTheRootByTheExcessTowardsTheGoal) {
   const RootAdjustment a = SolveRootAdjustment(std::span(&leg, 1), Vec3(0, 105, 0));
   ASSERT_TRUE(a.needed);
   ASSERT_TRUE(a.feasible);
-  // 10 units too far: the hips come down 10 (to rounding: the 1e-13 inward margin).
-  EXPECT_NEAR((a.translation - Vec3(0, -10, 0)).norm(), 0.0, 1e-9);
+  // 10 units too far: the hips come down 10 (and the 1e-9 x 90 inward margin).
+  EXPECT_NEAR((a.translation - Vec3(0, -10, 0)).norm(), 0.0, 2e-7);
   const Vec3 hip = a.pivot + a.world_R_turn * (leg.p_world_hip - a.pivot) + a.translation;
   EXPECT_LE((leg.p_world_goal - hip).norm(), leg.d_max * (1 + 1e-12));
 }
@@ -240,7 +215,7 @@ TEST(RootAdjustment, TwoLegsTakeTheNearestCommonPoint) {
   legs[1] = {Vec3(10, 100, 0), Vec3(10, 5, 0), 30, 90};
   const RootAdjustment a = SolveRootAdjustment(legs, Vec3(0, 100, 0));
   ASSERT_TRUE(a.feasible);
-  EXPECT_NEAR((a.translation - Vec3(0, -10, 0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((a.translation - Vec3(0, -10, 0)).norm(), 0.0, 2e-7);
   // Goals farther apart than the hips allow with a translation alone: the pelvis turns.
   legs[0] = {Vec3(0, 100, -10), Vec3(-95, 40, 0), 1, 90};
   legs[1] = {Vec3(0, 100, 10), Vec3(95, 40, 0), 1, 90};
@@ -254,32 +229,6 @@ TEST(RootAdjustment, TwoLegsTakeTheNearestCommonPoint) {
     EXPECT_GE(d, l.d_min * (1 - 1e-12));
   }
   EXPECT_GT(test::RotAngle(b.world_R_turn), 0.1);
-}
-
-}  // namespace
-}  // namespace mwarp::ik
-
-namespace mwarp::ik {
-namespace {
-
-// The leg and head sections of data/joint_limits.json equal the built-in defaults (the arm's are
-// checked in limits_test.cc). Degrees -> radians of the same decimals: at most 1 ulp apart.
-TEST(JointLimits, LegAndHeadSectionsOfTheDataFileEqualTheDefaults) {
-  const JointLimits file =
-      ReadJointLimits(std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json");
-  const JointLimits def = DefaultJointLimits();
-  const double eps = 1e-15;
-  EXPECT_NEAR((file.hip.axis - def.hip.axis).norm(), 0.0, eps);
-  EXPECT_NEAR(file.hip.swing_max, def.hip.swing_max, eps);
-  EXPECT_NEAR(file.hip_twist_min, def.hip_twist_min, eps);
-  EXPECT_NEAR(file.hip_twist_max, def.hip_twist_max, eps);
-  EXPECT_NEAR(file.knee_interior_min, def.knee_interior_min, eps);
-  EXPECT_NEAR(file.ankle_min, def.ankle_min, eps);
-  EXPECT_NEAR(file.ankle_max, def.ankle_max, eps);
-  EXPECT_NEAR(file.neck_interior_min, def.neck_interior_min, eps);
-  EXPECT_NEAR(file.head_swing_max, def.head_swing_max, eps);
-  EXPECT_NEAR(file.head_twist_min, def.head_twist_min, eps);
-  EXPECT_NEAR(file.head_twist_max, def.head_twist_max, eps);
 }
 
 }  // namespace

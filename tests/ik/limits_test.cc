@@ -1,8 +1,13 @@
-// Joint limits: the data file equals the built-in defaults; the reader rejects bad files.
+// Joint limits: the data file equals the built-in defaults; the reader rejects bad files; the
+// check and the widening on hand-worked angles; and the limits against the shared captures.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <set>
 #include <string>
 
+#include "clips.h"
 #include "core/error.h"
 #include "ik/ik.h"
 
@@ -11,37 +16,37 @@ namespace {
 
 const std::string kDataFile = std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json";
 
+std::vector<double> Numbers(const JointLimits& l) {
+  return {l.spine_flexion_max, l.spine_extension_max,    l.spine_lateral_max,
+          l.spine_twist_max,   l.collar.swing_max,       l.collar.axis.x(),
+          l.collar.axis.y(),   l.collar.axis.z(),        l.shoulder.swing_max,
+          l.shoulder.axis.x(), l.shoulder.axis.y(),      l.shoulder.axis.z(),
+          l.humeral_twist_min, l.humeral_twist_max,      l.elbow_interior_min,
+          l.forearm_twist_min, l.forearm_twist_max,      l.wrist_swing_max,
+          l.hip.swing_max,     l.hip.axis.x(),           l.hip.axis.y(),
+          l.hip.axis.z(),      l.hip_twist_min,          l.hip_twist_max,
+          l.knee_interior_min, l.ankle_dorsiflexion_max, l.ankle_plantarflexion_max,
+          l.neck_bend_max,     l.head_swing_max,         l.head_twist_min,
+          l.head_twist_max};
+}
+
 TEST(JointLimits, DataFileEqualsBuiltInDefaults) {
-  const JointLimits file = ReadJointLimits(kDataFile);
-  const JointLimits def = DefaultJointLimits();
-  // Degrees -> radians conversion of the same decimal numbers: at most 1 ulp apart.
-  const double eps = 1e-15;
-  EXPECT_NEAR(file.chest_swing_max, def.chest_swing_max, eps);
-  EXPECT_NEAR(file.chest_twist_min, def.chest_twist_min, eps);
-  EXPECT_NEAR(file.chest_twist_max, def.chest_twist_max, eps);
-  EXPECT_NEAR((file.collar.axis - def.collar.axis).norm(), 0.0, eps);
-  EXPECT_NEAR(file.collar.swing_max, def.collar.swing_max, eps);
-  EXPECT_NEAR((file.shoulder.axis - def.shoulder.axis).norm(), 0.0, eps);
-  EXPECT_NEAR(file.shoulder.swing_max, def.shoulder.swing_max, eps);
-  EXPECT_NEAR(file.elbow_interior_min, 30.25 * kDegToRad, eps);
-  EXPECT_NEAR(file.wrist_swing_max, def.wrist_swing_max, eps);
-  EXPECT_EQ(def.Validate(), "");
+  const std::vector<double> file = Numbers(ReadJointLimits(kDataFile));
+  const std::vector<double> def = Numbers(DefaultJointLimits());
+  ASSERT_EQ(file.size(), def.size());
+  // Degrees -> radians of the same decimal numbers, and normalised axes: at most 1 ulp apart.
+  for (std::size_t i = 0; i < file.size(); ++i) EXPECT_NEAR(file[i], def[i], 1e-15) << i;
+  EXPECT_EQ(DefaultJointLimits().Validate(), "");
 }
 
-std::string Minimal(const std::string& extra_wrist = "") {
-  return R"({"version": 1,
-    "chest": {"swing_max_deg": 30, "twist_min_deg": -30, "twist_max_deg": 30},
-    "collar": {"cone_axis": [1, 0, 0], "swing_max_deg": 30},
-    "shoulder": {"cone_axis": [1, 0, 1], "swing_max_deg": 130},
-    "elbow": {"interior_min_deg": 40},
-    "wrist": {"swing_max_deg": 75)" +
-         extra_wrist + "}}";
-}
-
-TEST(JointLimits, ParsesAnOverride) {
-  const JointLimits l = ParseJointLimits(Minimal(), "x.json");
+TEST(JointLimits, APartialFileOverridesOnlyWhatItGives) {
+  const JointLimits l = ParseJointLimits(
+      R"({"version": 2, "elbow": {"interior_min_deg": 40, "note": "stiff"},
+          "shoulder": {"cone_axis": [1, 0, 1]}})",
+      "x.json");
   EXPECT_NEAR(l.elbow_interior_min, 40 * kDegToRad, 1e-15);
   EXPECT_NEAR(l.shoulder.axis.norm(), 1.0, 1e-15);  // normalised on reading
+  EXPECT_EQ(l.knee_interior_min, DefaultJointLimits().knee_interior_min);
 }
 
 void ExpectError(const std::string& text, const std::string& fragment) {
@@ -55,21 +60,159 @@ void ExpectError(const std::string& text, const std::string& fragment) {
 }
 
 TEST(JointLimits, RejectsBadFiles) {
-  ExpectError(Minimal(", \"bogus\": 1"), "wrist.bogus: unknown key");
-  ExpectError(Minimal(", \"swing_max_deg\": 1"), "x.json");  // duplicate key
-  ExpectError("{\"version\": 2}", "version");
-  ExpectError("{\"version\": 1}", "chest: missing");
-  ExpectError("{\"version\": 1,", "x.json:1:");  // broken JSON carries line:column
-  std::string bad_axis = Minimal();
-  bad_axis.replace(bad_axis.find("[1, 0, 0]"), 9, "[0, 0, 0]");
-  ExpectError(bad_axis, "4. cone axes");
-  std::string bad_elbow = Minimal();
-  bad_elbow.replace(bad_elbow.find("\"interior_min_deg\": 40"), 22, "\"interior_min_deg\": 190");
-  ExpectError(bad_elbow, "5. elbow");
+  ExpectError(R"({"version": 2, "wrist": {"bogus": 1}})", "wrist.bogus: unknown key");
+  ExpectError(R"({"version": 2, "elbows": {}})", "elbows: unknown key");
+  ExpectError(R"({"version": 2, "wrist": {"swing_max_deg": 1, "swing_max_deg": 2}})", "x.json");
+  ExpectError(R"({"version": 2, "wrist": {"swing_max_deg": "75"}})",
+              "wrist.swing_max_deg: expected a number");
+  ExpectError(R"({"version": 1})", "version: 1 is no longer read");
+  ExpectError(R"({"version": 3})", "version: expected 2");
+  ExpectError(R"({"wrist": {}})", "version: missing");
+  ExpectError("{\"version\": 2,", "x.json:1:");  // broken JSON carries line:column
+  ExpectError(R"({"version": 2, "collar": {"cone_axis": [0, 0, 0]}})", "4. cone axes");
+  ExpectError(R"({"version": 2, "elbow": {"interior_min_deg": 190}})", "5. interior minima");
+  ExpectError(R"({"version": 2, "hip": {"twist_min_deg": 10}})", "3. twist_min <= 0");
 }
 
 TEST(JointLimits, MissingFileIsAnIoError) {
   EXPECT_THROW(ReadJointLimits("/nonexistent/limits.json"), IoError);
+}
+
+// Hand-worked: the spine ellipse, a twist range and a cone, each widened by its original.
+TEST(JointLimits, CheckMeasuresTheExcessBeyondTheLimitWidenedByTheOriginal) {
+  const JointLimits l = DefaultJointLimits();  // flexion 80, extension 60, lateral 40
+  EXPECT_NEAR(SpineSwingRatio(l, 40 * kDegToRad, 0), 0.5, 1e-15);
+  EXPECT_NEAR(SpineSwingRatio(l, -60 * kDegToRad, 0), 1.0, 1e-15);
+  EXPECT_NEAR(SpineSwingRatio(l, 40 * kDegToRad, 20 * kDegToRad), std::sqrt(0.5), 1e-15);
+  LimitAngles original;
+  original.arm[1].present = true;
+  original.arm[1].humeral_twist = 130 * kDegToRad;  // captured beyond the 120 maximum
+  original.arm[1].wrist_swing = 10 * kDegToRad;
+  original.spine.present = true;
+  LimitAngles edited = original;
+  edited.arm[1].humeral_twist = 131 * kDegToRad;  // 1 degree beyond the widened limit
+  edited.arm[1].wrist_swing = 76 * kDegToRad;     // 1 degree beyond 75
+  edited.spine.flexion = 90 * kDegToRad;          // ratio 9/8 along pure flexion
+  const std::vector<LimitViolation> v = CheckLimits(l, original, edited, 0.5 * kDegToRad);
+  std::map<std::string, double> got;
+  for (const LimitViolation& x : v) got[std::string(x.angle)] = x.excess * kRadToDeg;
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_NEAR(got["humeral_twist"], 1.0, 1e-9);
+  EXPECT_NEAR(got["wrist"], 1.0, 1e-9);
+  EXPECT_NEAR(got["spine_swing"], 10.0, 1e-9);
+  // Within tolerance: nothing.
+  edited.arm[1].humeral_twist = 130.4 * kDegToRad;
+  edited.arm[1].wrist_swing = 75.4 * kDegToRad;
+  edited.spine.flexion = 80.4 * kDegToRad;
+  EXPECT_TRUE(CheckLimits(l, original, edited, 0.5 * kDegToRad).empty());
+  // Widening for a solve: the captured humeral twist becomes the limit.
+  EXPECT_NEAR(WidenedLimits(l, original, 1).humeral_twist_max, 130 * kDegToRad, 1e-15);
+  EXPECT_NEAR(WidenedLimits(l, original, 0).humeral_twist_max, l.humeral_twist_max, 0.0);
+}
+
+// The groups a joint moves (Anatomy::GroupsMovedBy) against FK: turning any joint of a real clip
+// by 10 degrees about each axis changes no angle of a group it is said not to move (beyond
+// rounding, 1e-9 rad) and changes some angle of every group it is said to move. Measure of a
+// group from FK of JointsMeasured alone equals Measure from full FK bit for bit.
+TEST(Anatomy, GroupsMovedByAJointAgreeWithForwardKinematics) {
+  const JointLimits l = DefaultJointLimits();
+  auto groups_of = [](const LimitAngles& a, const LimitAngles& b) {
+    auto d = [](double x, double y) { return std::abs(x - y) > 1e-9; };
+    unsigned g = 0;
+    const SpineAngles &sa = a.spine, &sb = b.spine;
+    if (d(sa.flexion, sb.flexion) || d(sa.lateral, sb.lateral) || d(sa.twist, sb.twist)) {
+      g |= Anatomy::kSpine;
+    }
+    const HeadAngles &ha = a.head, &hb = b.head;
+    if (d(ha.neck_bend, hb.neck_bend) || d(ha.head_swing, hb.head_swing) ||
+        d(ha.head_twist, hb.head_twist)) {
+      g |= Anatomy::kHead;
+    }
+    for (int s = 0; s < 2; ++s) {
+      const ArmAngles &x = a.arm[s], &y = b.arm[s];
+      if (d(x.collar_swing, y.collar_swing) || d(x.shoulder_swing, y.shoulder_swing) ||
+          d(x.humeral_twist, y.humeral_twist) || d(x.elbow_interior, y.elbow_interior) ||
+          d(x.forearm_twist, y.forearm_twist) || d(x.wrist_swing, y.wrist_swing)) {
+        g |= s == 0 ? Anatomy::kLeftArm : Anatomy::kRightArm;
+      }
+      const LegAngles &u = a.leg[s], &v = b.leg[s];
+      if (d(u.hip_swing, v.hip_swing) || d(u.hip_twist, v.hip_twist) ||
+          d(u.knee_interior, v.knee_interior) || d(u.ankle_dorsiflexion, v.ankle_dorsiflexion)) {
+        g |= s == 0 ? Anatomy::kLeftLeg : Anatomy::kRightLeg;
+      }
+    }
+    return g;
+  };
+  int checked = 0;
+  for (const auto& c : test::HumanClips()) {
+    SCOPED_TRACE(c.name);
+    const skeleton::Skeleton& s = *c.skeleton;
+    const int f = c.clip.num_frames / 2;
+    std::vector<double> frame(c.clip.Frame(f).begin(), c.clip.Frame(f).end());
+    skeleton::Pose pose;
+    skeleton::ComputePose(s, frame, &pose);
+    const LimitAngles base = c.anatomy->Measure(pose, l);
+    for (unsigned bit = 1; bit < Anatomy::kAllGroups; bit <<= 1) {
+      skeleton::Pose part;
+      skeleton::ComputePose(s, frame, c.anatomy->JointsMeasured(bit), &part);
+      EXPECT_EQ(groups_of(c.anatomy->Measure(part, l, bit), c.anatomy->Measure(pose, l, bit)), 0u);
+    }
+    for (int j = 0; j < s.size(); ++j) {
+      for (const auto& rc : s.joint(j).rotation_channels) {
+        std::vector<double> turned = frame;
+        turned[static_cast<std::size_t>(rc[1])] += 10.0;
+        skeleton::ComputePose(s, turned, &pose);
+        const unsigned moved = groups_of(base, c.anatomy->Measure(pose, l));
+        EXPECT_EQ(moved & ~c.anatomy->GroupsMovedBy(j), 0u) << s.joint(j).name;
+        EXPECT_EQ(c.anatomy->GroupsMovedBy(j) & ~moved, 0u) << s.joint(j).name << " " << rc[0];
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
+// Every limit matches real data: on the shared human clips, at most 1% of the captured frames lie
+// outside it (the limits widened by nothing). Prints each limit's share and the clips beyond it.
+TEST(JointLimits, AtMostOnePercentOfCapturedFramesLieOutsideEachLimit) {
+  const JointLimits l = DefaultJointLimits();
+  const LimitAngles neutral = [] {
+    LimitAngles n;
+    n.spine.present = n.head.present = true;
+    for (int s = 0; s < 2; ++s) {
+      n.arm[s].present = n.leg[s].present = true;
+    }
+    return n;
+  }();
+  std::map<std::string, int> outside;
+  std::map<std::string, std::map<std::string, int>> by_clip;
+  int frames = 0;
+  int any = 0;
+  skeleton::Pose pose;
+  for (const auto& c : test::HumanClips()) {
+    for (int f = 0; f < c.clip.num_frames; ++f) {
+      skeleton::ComputePose(*c.skeleton, c.clip.Frame(f), &pose);
+      const std::vector<LimitViolation> v =
+          CheckLimits(l, neutral, c.anatomy->Measure(pose, l), 0.5 * kDegToRad);
+      std::set<std::string> angles;
+      for (const LimitViolation& x : v) angles.insert(std::string(x.angle));
+      for (const std::string& a : angles) {
+        ++outside[a];
+        ++by_clip[a][c.name];
+      }
+      ++frames;
+      any += v.empty() ? 0 : 1;
+    }
+  }
+  std::printf("  %d captured frames; %.2f%% outside one limit or more\n", frames,
+              100.0 * any / frames);
+  for (const auto& [angle, n] : outside) {
+    std::string clips;
+    for (const auto& [clip, k] : by_clip[angle]) clips += " " + clip + " " + std::to_string(k);
+    std::printf("  %-14s %5.2f%% of frames outside:%s\n", angle.c_str(), 100.0 * n / frames,
+                clips.c_str());
+    EXPECT_LE(n, frames / 100) << angle;
+  }
 }
 
 }  // namespace

@@ -104,7 +104,7 @@ class NumericalArm {
     local[2] = f_.parent_R_joint[2] * Exp(x.segment<3>(5));
     local[3] = f_.parent_R_joint[3] * Exp(x[8] * hinge_);
     local[4] = f_.parent_R_joint[4] * Exp(x.segment<3>(9));
-    p[0] = f_.p_world_chest;
+    p[0] = f_.p_world_joint[0];
     w[0] = f_.world_R_chest_parent * local[0];
     for (int k = 1; k < 5; ++k) {
       p[k] = p[k - 1] + w[k - 1] * f_.prev_p_joint[k];
@@ -130,9 +130,14 @@ class NumericalArm {
 // Limits that admit everything, so the analytic solver is compared on the same free 12 DOF.
 inline JointLimits OpenLimits() {
   JointLimits l;
-  l.chest_swing_max = kPi;
-  l.chest_twist_min = -kPi;
-  l.chest_twist_max = kPi;
+  l.spine_flexion_max = kPi;
+  l.spine_extension_max = kPi;
+  l.spine_lateral_max = kPi;
+  l.spine_twist_max = kPi;
+  l.humeral_twist_min = -kPi;
+  l.humeral_twist_max = kPi;
+  l.forearm_twist_min = -kPi;
+  l.forearm_twist_max = kPi;
   l.collar.swing_max = kPi;
   l.shoulder.swing_max = kPi;
   l.elbow_interior_min = 0.0;

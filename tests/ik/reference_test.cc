@@ -17,7 +17,7 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
   for (const auto& c : test::HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : {Side::kLeft, Side::kRight}) {
-      const ArmSolver solver(s, c.roles, side, test::OpenLimits(), c.clip.Frame(0));
+      const ArmSolver solver(*c.anatomy, side, test::OpenLimits());
       std::mt19937 rng(5);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       std::uniform_real_distribution<double> jitter(-0.15, 0.15);
@@ -38,7 +38,7 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
         const Mat3 goal_r = carry * pj.r[4];
         goal.world_R_wrist = Quat(goal_r);
         const test::NumericalResult num = test::NumericalArm(f).Solve(goal.p_world_wrist, goal_r);
-        ArmResult r;
+        ChainResult r;
         solver.Solve(f, goal, &r);
         const bool analytic = test::IsReached(r.status);
         if (num.converged) {

@@ -75,17 +75,19 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
   EXPECT_EQ(
       constraints.substr(0, constraints.find('\n')),
       "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg");
+      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg,"
+      "warnings");
   EXPECT_NE(constraints.find("\n0,7,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"), std::string::npos)
       << constraints;
-  EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,\n"),
+  EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,,\n"),
             std::string::npos)
       << constraints;
   EXPECT_EQ(frames,
-            "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz\n"
-            "0,0,0,0,0,0,1e-300\n"
-            "1,1,3,0.30000000000000004,0,-0,1e-300\n"
-            "2,0,0,0,0,0,1e-300\n");
+            "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,"
+            "limit_corrections\n"
+            "0,0,0,0,0,0,1e-300,\n"
+            "1,1,3,0.30000000000000004,0,-0,1e-300,\n"
+            "2,0,0,0,0,0,1e-300,\n");
 }
 
 }  // namespace

@@ -1,0 +1,647 @@
+#include "ik/anatomy.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <initializer_list>
+#include <vector>
+
+#include "ik/chain3.h"
+#include "ik/geometry.h"
+
+namespace mwarp::ik {
+
+using internal::AngleBetween;
+using internal::AnyPerpendicular;
+using internal::CarryByLeastRotation;
+using internal::kTiny;
+using internal::NormalizedOr;
+using internal::SignedAngleAbout;
+using roles::Role;
+
+namespace {
+
+// Unit component of v perpendicular to unit u, `fallback` when v is (almost) along u.
+Vec3 PerpendicularOr(const Vec3& v, const Vec3& u, const Vec3& fallback) {
+  return NormalizedOr(v - v.dot(u) * u, fallback, 1e-9 * std::max(1.0, v.norm()));
+}
+
+constexpr double kHingeMinBend = 20.0 * kDegToRad;
+constexpr int kHingeSamples = 1000;
+
+struct HingeSum {
+  Vec3 sum = Vec3::Zero();   // sin(bend) * unit a x b, root frame
+  Vec3 bone = Vec3::Zero();  // sin(bend) * unit a, root frame
+  double weight = 0.0;
+};
+
+}  // namespace
+
+std::string_view SideName(Side s) { return s == Side::kLeft ? "left" : "right"; }
+
+Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+                 std::span<const double> reference_frame, std::span<const double> motion)
+    : skeleton_(&skeleton), roles_(roles) {
+  const skeleton::Skeleton& s = skeleton;
+  const std::vector<Vec3> rest = internal::RestPositions(s, reference_frame);
+  auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
+  auto joint = [&](Role r) { return roles[r]; };
+  auto diff = [&](int to, int from) {
+    return to >= 0 && from >= 0 ? Vec3(at(to) - at(from)) : Vec3::Zero();
+  };
+
+  // Chest frame.
+  const int chest = joint(Role::kChest);
+  if (chest >= 0) {
+    Vec3 up = Vec3::Zero();
+    for (Role r : {Role::kNeck, Role::kHead}) {
+      if (up.norm() < kTiny) up = diff(joint(r), chest);
+    }
+    up = NormalizedOr(up, Vec3::UnitY());
+    Vec3 right = diff(joint(Role::kRightShoulder), joint(Role::kLeftShoulder));
+    if (right.norm() < kTiny) right = diff(joint(Role::kRightShoulder), chest);
+    if (right.norm() < kTiny) right = diff(chest, joint(Role::kLeftShoulder));
+    if (right.norm() < kTiny) right = diff(joint(Role::kRightHip), joint(Role::kLeftHip));
+    internal::AnatomicalAxes(up, right, &chest_right_, &chest_forward_, &chest_up_);
+  }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const auto i = static_cast<std::size_t>(SideIndex(side));
+    const Vec3 r = ChestDirection(Vec3(1, 0, 1), side);
+    swivel_reference_[i] = r;
+    humeral_zero_[i] =
+        PerpendicularOr(CarryByLeastRotation(-chest_up_, r, chest_right_), r, chest_right_);
+  }
+
+  // Pelvis frame: the hips role when it is above the legs, else the legs' common ancestor.
+  hips_ = joint(Role::kHips);
+  const int lh = joint(Role::kLeftHip);
+  const int rh = joint(Role::kRightHip);
+  auto above_legs = [&](int j) {
+    return j >= 0 && (lh < 0 || (j != lh && internal::IsAncestor(s, j, lh))) &&
+           (rh < 0 || (j != rh && internal::IsAncestor(s, j, rh)));
+  };
+  if (!above_legs(hips_)) {
+    hips_ = -1;
+    for (int j = lh >= 0 ? s.joint(lh).parent : (rh >= 0 ? s.joint(rh).parent : kNoParent);
+         j != kNoParent; j = s.joint(j).parent) {
+      if (above_legs(j)) {
+        hips_ = j;
+        break;
+      }
+    }
+    if (hips_ < 0) hips_ = 0;
+  }
+  {
+    Vec3 up = Vec3::Zero();
+    for (Role r : {Role::kChest, Role::kNeck, Role::kHead}) {
+      if (up.norm() < kTiny) up = diff(joint(r), hips_);
+    }
+    if (up.norm() < kTiny)
+      up = diff(lh >= 0 ? lh : rh, joint(lh >= 0 ? Role::kLeftKnee : Role::kRightKnee));
+    up = NormalizedOr(up, chest_up_);
+    Vec3 right = diff(rh, lh);
+    if (right.norm() < kTiny) right = diff(rh, hips_);
+    if (right.norm() < kTiny) right = diff(hips_, lh);
+    if (right.norm() < kTiny) right = chest_right_;
+    internal::AnatomicalAxes(up, right, &pelvis_right_, &pelvis_forward_, &pelvis_up_);
+  }
+
+  // Hands and feet, per side.
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const int i = SideIndex(side);
+    const bool right = side == Side::kRight;
+    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
+    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
+    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
+    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
+    hand_axis_[i] = NormalizedOr(diff(wrist, elbow),
+                                 NormalizedOr(diff(elbow, shoulder), chest_right_, 0.0), 0.0);
+    hand_side_[i] =
+        PerpendicularOr(chest_forward_, hand_axis_[i],
+                        PerpendicularOr(chest_up_, hand_axis_[i], AnyPerpendicular(hand_axis_[i])));
+    foot_axis_[i] = ankle >= 0 ? NormalizedOr(internal::EndBoneOffset(s, ankle, reference_frame),
+                                              pelvis_forward_)
+                               : pelvis_forward_;
+  }
+
+  // Head chain: the neck hinge joint and the head's end.
+  const int head = joint(Role::kHead);
+  neck_ = joint(Role::kNeck);
+  if (chest >= 0 && head >= 0 && neck_ >= 0) {
+    const double reach = (at(head) - at(chest)).norm();
+    if ((at(neck_) - at(chest)).norm() <= 1e-6 * reach) {
+      std::vector<int> path;
+      for (int j = s.joint(head).parent; j != neck_ && j != kNoParent; j = s.joint(j).parent) {
+        path.push_back(j);
+      }
+      for (auto it = path.rbegin(); it != path.rend(); ++it) {
+        if ((at(*it) - at(chest)).norm() > 1e-6 * reach && s.joint(*it).euler_order) {
+          neck_ = *it;
+          break;
+        }
+      }
+    }
+  }
+  if (head >= 0) {
+    head_end_axis_ = NormalizedOr(internal::EndBoneOffset(s, head, reference_frame), chest_up_);
+  }
+
+  // The neutral pose: the rest pose, unless the rig rests with its arms raised along the spine
+  // (Bandai Namco's bone-aligned +X rest pose), which no twist can be measured from: then the
+  // reference frame (the clip's first).
+  std::vector<double> neutral(reference_frame.begin(), reference_frame.begin() + s.num_channels());
+  anatomical_rest_ = true;
+  for (Role r : {Role::kLeftShoulder, Role::kRightShoulder}) {
+    const int sh = joint(r);
+    const int el = joint(r == Role::kLeftShoulder ? Role::kLeftElbow : Role::kRightElbow);
+    const Vec3 arm = diff(el, sh);
+    if (chest >= 0 && arm.norm() > kTiny && AngleBetween(arm, chest_up_) < 45.0 * kDegToRad) {
+      anatomical_rest_ = false;
+    }
+  }
+  if (anatomical_rest_) {
+    for (const skeleton::Joint& jt : s.joints()) {
+      for (const auto& rc : jt.rotation_channels) neutral[static_cast<std::size_t>(rc[1])] = 0.0;
+    }
+  }
+  skeleton::Pose np;
+  skeleton::ComputePose(s, neutral, &np);
+  auto NP = [&](int j) { return np.p_world[static_cast<std::size_t>(j)]; };
+  auto NR = [&](int j) { return np.world_R_joint[static_cast<std::size_t>(j)]; };
+  if (chest >= 0 && hips_ != chest) spine_neutral_ = NR(hips_).transpose() * NR(chest);
+  if (chest >= 0 && head >= 0) head_neutral_ = NR(chest).transpose() * NR(head);
+  if (chest >= 0 && head >= 0 && neck_ >= 0) {
+    neck_rest_interior_ = AngleBetween(NP(chest) - NP(neck_), NP(head) - NP(neck_));
+    if (!(neck_rest_interior_ > 0.0)) neck_rest_interior_ = kPi;
+  }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const int i = SideIndex(side);
+    const bool right = side == Side::kRight;
+    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
+    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
+    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
+    const int hip = joint(right ? Role::kRightHip : Role::kLeftHip);
+    const int knee = joint(right ? Role::kRightKnee : Role::kLeftKnee);
+    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
+    // Hinges of the neutral limb flexing its lower bone forwards (elbow) or backwards (knee);
+    // replaced below by the motion's when it bends.
+    const Vec3 fwd =
+        chest >= 0 ? Vec3(NR(chest) * chest_forward_) : Vec3(NR(hips_) * pelvis_forward_);
+    if (shoulder >= 0 && elbow >= 0) {
+      const Vec3 upper = NormalizedOr(NP(elbow) - NP(shoulder),
+                                      fwd.cross(NR(chest >= 0 ? chest : hips_) * chest_up_));
+      elbow_hinge_[i] = PerpendicularOr(NR(shoulder).transpose() * upper.cross(fwd),
+                                        NR(shoulder).transpose() * upper, chest_up_);
+    }
+    if (hip >= 0 && knee >= 0) {
+      const Vec3 pfwd = NR(hips_) * pelvis_forward_;
+      const Vec3 thigh = NormalizedOr(NP(knee) - NP(hip), NR(hips_) * -pelvis_up_);
+      knee_hinge_[i] = PerpendicularOr(NR(hip).transpose() * thigh.cross(-pfwd),
+                                       NR(hip).transpose() * thigh, -pelvis_right_);
+    }
+    (void)wrist;
+    (void)ankle;
+  }
+  MeasureHinges(motion);
+  // The neutral pose's relative rotations of hand and foot (needs the final hinges).
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const std::size_t i = static_cast<std::size_t>(SideIndex(side));
+    const bool right = side == Side::kRight;
+    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
+    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
+    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
+    const int knee = joint(right ? Role::kRightKnee : Role::kLeftKnee);
+    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
+    if (shoulder >= 0 && elbow >= 0 && wrist >= 0) {
+      forearm_neutral_[i] =
+          ForearmRelative(side, NR(shoulder), NR(wrist), NP(shoulder), NP(elbow), NP(wrist));
+    }
+    if (knee >= 0 && ankle >= 0) ankle_neutral_[i] = NR(knee).transpose() * NR(ankle);
+  }
+  MarkGroups();
+}
+
+void Anatomy::MarkGroups() {
+  const skeleton::Skeleton& s = *skeleton_;
+  const std::size_t n = s.joints().size();
+  groups_moved_by_.assign(n, 0u);
+  // A group's joints are the ones Measure reads; joint j moves some of them but not all when it is
+  // an ancestor (or itself one) of some but not of every one.
+  auto mark = [&](unsigned bit, std::initializer_list<int> group) {
+    std::vector<int> joints;
+    for (int j : group) {
+      if (j < 0) return;
+      if (std::find(joints.begin(), joints.end(), j) == joints.end()) joints.push_back(j);
+    }
+    group_joints_[static_cast<std::size_t>(std::countr_zero(bit))] = joints;
+    std::vector<std::size_t> count(n, 0);
+    for (int g : joints) {
+      for (int j = g; j != kNoParent; j = s.joint(j).parent) ++count[static_cast<std::size_t>(j)];
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      if (count[j] > 0 && count[j] < joints.size()) groups_moved_by_[j] |= bit;
+    }
+  };
+  auto joint = [&](Role r) { return roles_[r]; };
+  const int chest = joint(Role::kChest);
+  mark(kSpine, {hips_, chest});
+  mark(kHead, {chest, neck_, joint(Role::kHead)});
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const bool right = side == Side::kRight;
+    mark(right ? kRightArm : kLeftArm,
+         {chest, joint(right ? Role::kRightCollar : Role::kLeftCollar),
+          joint(right ? Role::kRightShoulder : Role::kLeftShoulder),
+          joint(right ? Role::kRightElbow : Role::kLeftElbow),
+          joint(right ? Role::kRightWrist : Role::kLeftWrist)});
+    mark(right ? kRightLeg : kLeftLeg, {hips_, joint(right ? Role::kRightHip : Role::kLeftHip),
+                                        joint(right ? Role::kRightKnee : Role::kLeftKnee),
+                                        joint(right ? Role::kRightAnkle : Role::kLeftAnkle)});
+  }
+}
+
+void Anatomy::MeasureHinges(std::span<const double> motion) {
+  const skeleton::Skeleton& s = *skeleton_;
+  auto joint = [&](Role r) { return roles_[r]; };
+
+  // Hinges measured from the motion.
+  const std::size_t nc = static_cast<std::size_t>(s.num_channels());
+  const std::size_t frames = nc > 0 ? motion.size() / nc : 0;
+  if (frames == 0) return;
+  std::array<HingeSum, 2> elbow_sum, knee_sum;
+  const std::size_t step = (frames + kHingeSamples - 1) / kHingeSamples;
+  // Joint `to` (a descendant of `from`) in `from`'s frame at one frame: the local transforms along
+  // the path only, not the whole pose.
+  auto relative = [&](int from, int to, std::span<const double> frame, Mat3* from_R_to) {
+    Vec3 p = Vec3::Zero();
+    Mat3 r = Mat3::Identity();
+    for (int j = to; j != from; j = s.joint(j).parent) {
+      const Vec3 t = s.LocalTranslation(j, frame);
+      const Mat3 q = s.LocalRotation(j, frame);
+      p = t + q * p;
+      r = q * r;
+    }
+    *from_R_to = r;
+    return p;
+  };
+  auto add = [&](int root, int mid, int end, std::span<const double> frame, HingeSum* sum) {
+    if (root < 0 || mid < 0 || end < 0 || !internal::IsAncestor(s, root, mid) ||
+        !internal::IsAncestor(s, mid, end)) {
+      return;
+    }
+    Mat3 root_R_mid;
+    Mat3 unused;
+    const Vec3 a = relative(root, mid, frame, &root_R_mid);  // root frame
+    const Vec3 b = root_R_mid * relative(mid, end, frame, &unused);
+    const double bend = AngleBetween(a, b);
+    if (!(bend >= kHingeMinBend)) return;
+    sum->sum += std::sin(bend) * a.cross(b).normalized();
+    sum->bone += std::sin(bend) * a.normalized();
+    sum->weight += std::sin(bend);
+  };
+  for (std::size_t f = 0; f < frames; f += step) {
+    const std::span<const double> frame = motion.subspan(f * nc, nc);
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const bool right = side == Side::kRight;
+      const int i = SideIndex(side);
+      add(joint(right ? Role::kRightShoulder : Role::kLeftShoulder),
+          joint(right ? Role::kRightElbow : Role::kLeftElbow),
+          joint(right ? Role::kRightWrist : Role::kLeftWrist), frame,
+          &elbow_sum[static_cast<std::size_t>(i)]);
+      add(joint(right ? Role::kRightHip : Role::kLeftHip),
+          joint(right ? Role::kRightKnee : Role::kLeftKnee),
+          joint(right ? Role::kRightAnkle : Role::kLeftAnkle), frame,
+          &knee_sum[static_cast<std::size_t>(i)]);
+    }
+  }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const bool right = side == Side::kRight;
+    const std::size_t i = static_cast<std::size_t>(SideIndex(side));
+    // A consistent axis: the weighted mean keeps at least half of the weight.
+    auto take = [](const HingeSum& h, Vec3* hinge, bool* measured) {
+      if (h.weight > 0.0 && h.sum.norm() >= 0.5 * h.weight && h.bone.norm() > 0.5 * h.weight) {
+        const Vec3 bone = h.bone.normalized();
+        const Vec3 n = h.sum - h.sum.dot(bone) * bone;
+        if (n.norm() > 1e-6 * h.weight) {
+          *hinge = n.normalized();
+          *measured = true;
+        }
+      }
+    };
+    (void)right;
+    take(elbow_sum[i], &elbow_hinge_[i], &elbow_measured_[i]);
+    take(knee_sum[i], &knee_hinge_[i], &knee_measured_[i]);
+  }
+}
+
+Vec3 Anatomy::ChestDirection(const Vec3& c, Side side) const {
+  return internal::AnatomicalDirection(c, Mirror(side), chest_right_, chest_up_, chest_forward_);
+}
+
+Vec3 Anatomy::PelvisDirection(const Vec3& c, Side side) const {
+  return internal::AnatomicalDirection(c, Mirror(side), pelvis_right_, pelvis_up_, pelvis_forward_);
+}
+
+SpineAngles Anatomy::MeasureSpine(const Mat3& world_R_hips, const Mat3& world_R_chest) const {
+  SpineAngles a;
+  a.present = true;
+  // The chest's rotation from its neutral pose, in the pelvis's frame; the neutral chest's up.
+  const Mat3 q = world_R_hips.transpose() * world_R_chest * spine_neutral_.transpose();
+  const Vec3 up0 = spine_neutral_ * chest_up_;
+  const Vec3 u = q * up0;
+  const double swing = AngleBetween(up0, u);
+  Vec3 axis = up0.cross(u);
+  axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : Vec3::Zero();
+  const Vec3 v = swing * axis;
+  a.flexion = v.dot(-pelvis_right_);
+  a.lateral = v.dot(pelvis_forward_);
+  a.twist = internal::TwistAfterSwing(up0, q);
+  return a;
+}
+
+void Anatomy::HeadSwingTwist(const Mat3& world_R_chest, const Mat3& world_R_head, double* swing,
+                             double* twist) const {
+  internal::SwingTwist(chest_up_,
+                       world_R_chest.transpose() * world_R_head * head_neutral_.transpose(), swing,
+                       twist);
+}
+
+bool Anatomy::ClampHead(const JointLimits& limits, const Mat3& world_R_chest,
+                        Mat3* world_R_head) const {
+  Mat3 rel = world_R_chest.transpose() * *world_R_head * head_neutral_.transpose();
+  if (!internal::ClampSwingTwist(chest_up_, limits.head_swing_max, limits.head_twist_min,
+                                 limits.head_twist_max, internal::kLimitSlack, &rel)) {
+    return false;
+  }
+  *world_R_head = world_R_chest * rel * head_neutral_;
+  return true;
+}
+
+bool Anatomy::ClampSpine(const JointLimits& limits, const Mat3& world_R_hips,
+                         Mat3* world_R_chest) const {
+  const Mat3 q = world_R_hips.transpose() * *world_R_chest * spine_neutral_.transpose();
+  const Vec3 up0 = spine_neutral_ * chest_up_;
+  const Vec3 u = q * up0;
+  const double swing = AngleBetween(up0, u);
+  Vec3 axis = up0.cross(u);
+  axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(up0);
+  const Vec3 v = swing * axis;
+  const double ratio = SpineSwingRatio(limits, v.dot(-pelvis_right_), v.dot(pelvis_forward_));
+  const double twist = internal::TwistAfterSwing(up0, q);
+  const double t = std::clamp(twist, -limits.spine_twist_max, limits.spine_twist_max);
+  const bool swing_out = ratio > 1.0 + 1e-9;
+  if (!swing_out && std::abs(t - twist) <= internal::kLimitSlack) return false;
+  // q = swing * twist (swing-twist about up); scale the swing back along its direction.
+  const double s = swing_out ? (std::isfinite(ratio) ? swing / ratio : 0.0) : swing;
+  const Mat3 q2 =
+      Eigen::AngleAxisd(s, axis).toRotationMatrix() * Eigen::AngleAxisd(t, up0).toRotationMatrix();
+  *world_R_chest = world_R_hips * q2 * spine_neutral_;
+  return true;
+}
+
+double Anatomy::HumeralTwist(Side side, const Mat3& world_R_chest, const Mat3& world_R_shoulder,
+                             const Vec3& p_shoulder, const Vec3& p_elbow) const {
+  const Vec3 d = NormalizedOr(p_elbow - p_shoulder, world_R_chest * -chest_up_);
+  const Vec3 r = world_R_chest * SwivelReference(side);
+  const Vec3 n0_r = world_R_chest * humeral_zero_[static_cast<std::size_t>(SideIndex(side))];
+  const Vec3 n0 = PerpendicularOr(CarryByLeastRotation(r, d, n0_r), d, AnyPerpendicular(d));
+  const Vec3 n = PerpendicularOr(world_R_shoulder * elbow_hinge(side), d, n0);
+  return Mirror(side) * SignedAngleAbout(n0, n, d);
+}
+
+Mat3 Anatomy::ForearmRelative(Side side, const Mat3& world_R_shoulder, const Mat3& world_R_wrist,
+                              const Vec3& p_shoulder, const Vec3& p_elbow,
+                              const Vec3& p_wrist) const {
+  // The turn about the hinge n that undoes the bend from the upper arm to the forearm, from the
+  // bend's cosine and sine (SignedAngleAbout's, without the angle).
+  const Vec3 n = world_R_shoulder * elbow_hinge(side);
+  const Vec3 upper = p_elbow - p_shoulder;
+  const Vec3 lower = p_wrist - p_elbow;
+  const Vec3 a = upper - upper.dot(n) * n;
+  const Vec3 b = lower - lower.dot(n) * n;
+  double c = a.dot(b);
+  double s = n.dot(a.cross(b));
+  const double m = std::sqrt(c * c + s * s);
+  if (m > 0.0) {
+    c /= m;
+    s /= m;
+  } else {
+    c = 1.0;
+    s = 0.0;
+  }
+  return world_R_shoulder.transpose() * internal::RotationFromCosSin(n, c, -s) * world_R_wrist;
+}
+
+double Anatomy::ForearmTwist(Side side, const Mat3& world_R_shoulder, const Mat3& world_R_wrist,
+                             const Vec3& p_shoulder, const Vec3& p_elbow,
+                             const Vec3& p_wrist) const {
+  // The hand relative to the upper arm with the elbow's bend undone, from the neutral pose's.
+  const Mat3 rel =
+      ForearmRelative(side, world_R_shoulder, world_R_wrist, p_shoulder, p_elbow, p_wrist) *
+      forearm_neutral_[static_cast<std::size_t>(SideIndex(side))].transpose();
+  const Vec3 axis =
+      NormalizedOr(world_R_shoulder.transpose() * (p_elbow - p_shoulder), hand_axis(side));
+  return Mirror(side) * internal::TwistAbout(rel, axis);
+}
+
+double Anatomy::HipTwist(Side side, const Mat3& world_R_hips, const Mat3& world_R_hip,
+                         const Vec3& p_hip, const Vec3& p_knee) const {
+  const Vec3 up = world_R_hips * pelvis_up_;
+  const Vec3 left = world_R_hips * -pelvis_right_;
+  const Vec3 f = NormalizedOr(p_knee - p_hip, -up);
+  const Vec3 n0 = PerpendicularOr(CarryByLeastRotation(-up, f, left), f, AnyPerpendicular(f));
+  const Vec3 n = PerpendicularOr(world_R_hip * knee_hinge(side), f, n0);
+  return Mirror(side) * SignedAngleAbout(n0, n, f);
+}
+
+Vec3 Anatomy::AnkleAxis(Side side, const Mat3& world_R_hip, const Mat3& world_R_knee) const {
+  return NormalizedOr(world_R_knee.transpose() * (world_R_hip * knee_hinge(side)), -pelvis_right_);
+}
+
+double Anatomy::AnkleDorsiflexion(Side side, const Mat3& world_R_hip, const Mat3& world_R_knee,
+                                  const Mat3& world_R_ankle) const {
+  const Mat3 rel = world_R_knee.transpose() * world_R_ankle *
+                   ankle_neutral_[static_cast<std::size_t>(SideIndex(side))].transpose();
+  return -internal::TwistAbout(rel, AnkleAxis(side, world_R_hip, world_R_knee));
+}
+
+double Anatomy::NeckBend(const Vec3& p_chest, const Vec3& p_neck, const Vec3& p_head) const {
+  return neck_rest_interior_ - AngleBetween(p_chest - p_neck, p_head - p_neck);
+}
+
+std::vector<int> Anatomy::JointsMeasured(unsigned groups) const {
+  const skeleton::Skeleton& s = *skeleton_;
+  std::vector<char> needed(s.joints().size(), 0);
+  for (std::size_t g = 0; g < group_joints_.size(); ++g) {
+    if (!(groups & (1u << g))) continue;
+    for (int j : group_joints_[g]) {
+      for (; j != kNoParent && !needed[static_cast<std::size_t>(j)]; j = s.joint(j).parent) {
+        needed[static_cast<std::size_t>(j)] = 1;
+      }
+    }
+  }
+  std::vector<int> out;
+  for (std::size_t j = 0; j < needed.size(); ++j) {
+    if (needed[j]) out.push_back(static_cast<int>(j));
+  }
+  return out;
+}
+
+LimitAngles Anatomy::Measure(const skeleton::Pose& pose, const JointLimits& limits,
+                             unsigned groups) const {
+  LimitAngles out;
+  auto P = [&](int j) { return pose.p_world[static_cast<std::size_t>(j)]; };
+  auto R = [&](int j) { return pose.world_R_joint[static_cast<std::size_t>(j)]; };
+  const int chest = roles_[Role::kChest];
+  const int head = roles_[Role::kHead];
+  if ((groups & kSpine) && chest >= 0 && internal::IsAncestor(*skeleton_, hips_, chest) &&
+      hips_ != chest) {
+    out.spine = MeasureSpine(R(hips_), R(chest));
+  }
+  if ((groups & kHead) && chest >= 0 && head >= 0 && neck_ >= 0) {
+    HeadAngles& h = out.head;
+    h.present = true;
+    h.neck_bend = NeckBend(P(chest), P(neck_), P(head));
+    HeadSwingTwist(R(chest), R(head), &h.head_swing, &h.head_twist);
+  }
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const bool right = side == Side::kRight;
+    const std::size_t i = static_cast<std::size_t>(SideIndex(side));
+    const int collar = roles_[right ? Role::kRightCollar : Role::kLeftCollar];
+    const int shoulder = roles_[right ? Role::kRightShoulder : Role::kLeftShoulder];
+    const int elbow = roles_[right ? Role::kRightElbow : Role::kLeftElbow];
+    const int wrist = roles_[right ? Role::kRightWrist : Role::kLeftWrist];
+    if ((groups & (right ? kRightArm : kLeftArm)) && chest >= 0 && collar >= 0 && shoulder >= 0 &&
+        elbow >= 0 && wrist >= 0) {
+      ArmAngles& a = out.arm[i];
+      a.present = true;
+      const Mat3 chest_inv = R(chest).transpose();
+      a.collar_swing = AngleBetween(chest_inv * (P(shoulder) - P(collar)),
+                                    ChestDirection(limits.collar.axis, side));
+      a.shoulder_swing = AngleBetween(chest_inv * (P(elbow) - P(shoulder)),
+                                      ChestDirection(limits.shoulder.axis, side));
+      a.humeral_twist = HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow));
+      a.elbow_interior = AngleBetween(P(shoulder) - P(elbow), P(wrist) - P(elbow));
+      a.forearm_twist = ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist));
+      a.wrist_swing = AngleBetween(R(wrist) * hand_axis(side), P(wrist) - P(elbow));
+    }
+    const int hip = roles_[right ? Role::kRightHip : Role::kLeftHip];
+    const int knee = roles_[right ? Role::kRightKnee : Role::kLeftKnee];
+    const int ankle = roles_[right ? Role::kRightAnkle : Role::kLeftAnkle];
+    if ((groups & (right ? kRightLeg : kLeftLeg)) && hip >= 0 && knee >= 0 && ankle >= 0) {
+      LegAngles& l = out.leg[i];
+      l.present = true;
+      l.hip_swing = AngleBetween(R(hips_).transpose() * (P(knee) - P(hip)),
+                                 PelvisDirection(limits.hip.axis, side));
+      l.hip_twist = HipTwist(side, R(hips_), R(hip), P(hip), P(knee));
+      l.knee_interior = AngleBetween(P(hip) - P(knee), P(ankle) - P(knee));
+      l.ankle_dorsiflexion = AnkleDorsiflexion(side, R(hip), R(knee), R(ankle));
+    }
+  }
+  return out;
+}
+
+Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view angle,
+                                       int side_index, const skeleton::Pose& pose) const {
+  Correction c;
+  auto P = [&](int j) { return pose.p_world[static_cast<std::size_t>(j)]; };
+  auto R = [&](int j) { return pose.world_R_joint[static_cast<std::size_t>(j)]; };
+  const Side side = side_index == 0 ? Side::kLeft : Side::kRight;
+  const bool right = side == Side::kRight;
+  const double mirror = Mirror(side);
+  const int chest = roles_[Role::kChest];
+  const int head = roles_[Role::kHead];
+  const int collar = roles_[right ? Role::kRightCollar : Role::kLeftCollar];
+  const int shoulder = roles_[right ? Role::kRightShoulder : Role::kLeftShoulder];
+  const int elbow = roles_[right ? Role::kRightElbow : Role::kLeftElbow];
+  const int wrist = roles_[right ? Role::kRightWrist : Role::kLeftWrist];
+  const int hip = roles_[right ? Role::kRightHip : Role::kLeftHip];
+  const int knee = roles_[right ? Role::kRightKnee : Role::kLeftKnee];
+  const int ankle = roles_[right ? Role::kRightAnkle : Role::kLeftAnkle];
+  // Turn `joint` so that direction `from` (world, from the joint) becomes `to`.
+  auto swing = [&](int joint, const Vec3& from, const Vec3& to) {
+    c.joint = joint;
+    c.world_R_joint = internal::MinimalRotation(from, to) * R(joint);
+  };
+  // Turn `joint` about unit world axis `axis` by `t`.
+  auto turn = [&](int joint, const Vec3& axis, double t) {
+    c.joint = joint;
+    c.world_R_joint = Eigen::AngleAxisd(t, axis).toRotationMatrix() * R(joint);
+  };
+  // Open a hinge (elbow, knee, neck) whose interior angle must be at least `min_interior`.
+  auto open = [&](int root, int mid, int end, double min_interior) {
+    const Vec3 a = P(mid) - P(root);
+    const Vec3 b = P(end) - P(mid);
+    const double interior = AngleBetween(-a, b);
+    Vec3 n = a.cross(b);
+    if (n.norm() < kTiny || interior >= min_interior) return;
+    turn(mid, n.normalized(), -(min_interior - interior));
+  };
+  if (angle == "spine_swing" || angle == "spine_twist") {
+    if (chest < 0) return c;
+    Mat3 r = R(chest);
+    ClampSpine(lim, R(hips_), &r);
+    c.joint = chest;
+    c.world_R_joint = r;
+  } else if (angle == "head_swing" || angle == "head_twist") {
+    if (chest < 0 || head < 0) return c;
+    Mat3 r = R(head);
+    ClampHead(lim, R(chest), &r);
+    c.joint = head;
+    c.world_R_joint = r;
+  } else if (angle == "neck") {
+    if (chest < 0 || head < 0 || neck_ < 0) return c;
+    open(chest, neck_, head, neck_rest_interior_ - lim.neck_bend_max);
+  } else if (angle == "collar") {
+    if (chest < 0 || collar < 0 || shoulder < 0) return c;
+    const Vec3 clav = (P(shoulder) - P(collar)).normalized();
+    swing(collar, clav,
+          internal::ClampToCone(clav, R(chest) * ChestDirection(lim.collar.axis, side),
+                                lim.collar.swing_max));
+  } else if (angle == "shoulder") {
+    if (chest < 0 || shoulder < 0 || elbow < 0) return c;
+    const Vec3 hum = (P(elbow) - P(shoulder)).normalized();
+    swing(shoulder, hum,
+          internal::ClampToCone(hum, R(chest) * ChestDirection(lim.shoulder.axis, side),
+                                lim.shoulder.swing_max));
+  } else if (angle == "humeral_twist") {
+    if (chest < 0 || shoulder < 0 || elbow < 0) return c;
+    const double t = HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow));
+    turn(shoulder, (P(elbow) - P(shoulder)).normalized(),
+         mirror * (std::clamp(t, lim.humeral_twist_min, lim.humeral_twist_max) - t));
+  } else if (angle == "elbow") {
+    if (shoulder < 0 || elbow < 0 || wrist < 0) return c;
+    open(shoulder, elbow, wrist, lim.elbow_interior_min);
+  } else if (angle == "forearm_twist") {
+    if (shoulder < 0 || elbow < 0 || wrist < 0) return c;
+    const double t = ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist));
+    turn(wrist, (P(wrist) - P(elbow)).normalized(),
+         mirror * (std::clamp(t, lim.forearm_twist_min, lim.forearm_twist_max) - t));
+  } else if (angle == "wrist") {
+    if (elbow < 0 || wrist < 0) return c;
+    const Vec3 h = R(wrist) * hand_axis(side);
+    swing(wrist, h,
+          internal::ClampToCone(h, (P(wrist) - P(elbow)).normalized(), lim.wrist_swing_max));
+  } else if (angle == "hip") {
+    if (hip < 0 || knee < 0) return c;
+    const Vec3 fem = (P(knee) - P(hip)).normalized();
+    swing(hip, fem,
+          internal::ClampToCone(fem, R(hips_) * PelvisDirection(lim.hip.axis, side),
+                                lim.hip.swing_max));
+  } else if (angle == "hip_twist") {
+    if (hip < 0 || knee < 0) return c;
+    const double t = HipTwist(side, R(hips_), R(hip), P(hip), P(knee));
+    turn(hip, (P(knee) - P(hip)).normalized(),
+         mirror * (std::clamp(t, lim.hip_twist_min, lim.hip_twist_max) - t));
+  } else if (angle == "knee") {
+    if (hip < 0 || knee < 0 || ankle < 0) return c;
+    open(hip, knee, ankle, lim.knee_interior_min);
+  } else if (angle == "ankle") {
+    if (hip < 0 || knee < 0 || ankle < 0) return c;
+    const double d = AnkleDorsiflexion(side, R(hip), R(knee), R(ankle));
+    const double dc = std::clamp(d, -lim.ankle_plantarflexion_max, lim.ankle_dorsiflexion_max);
+    turn(ankle, R(knee) * AnkleAxis(side, R(hip), R(knee)), d - dc);
+  }
+  return c;
+}
+
+}  // namespace mwarp::ik
