@@ -1,0 +1,7 @@
+# The motion-quality figures of issue 9 (prints a table, asserts nothing): edits through a mwarp
+# binary (this build's by default, --mwarp PATH for another), measured with this build's FK.
+mwarp_bench(quality_bench SOURCES quality_bench.cc DEPS mwarp::ik mwarp::bvh nlohmann_json::nlohmann_json)
+target_compile_definitions(quality_bench PRIVATE MWARP_BINARY="$<TARGET_FILE:mwarp>")
+add_dependencies(quality_bench mwarp)
+# Which elbow swivel rule predicts captured motion best (README "Elbow swivel").
+mwarp_bench(swivel_study SOURCES swivel_study.cc DEPS mwarp::ik mwarp::bvh)
