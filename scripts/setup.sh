@@ -2,13 +2,17 @@
 # Installs what mwarp needs (Debian 12 packages) and builds it in build/ (Release).
 # Idempotent: installs only missing packages, and a second build only rebuilds what changed.
 # Usage: scripts/setup.sh            (sourced by demo.sh and test.sh; also fine on its own)
-# Environment: MWARP_BUILD_DIR (default build), MWARP_CMAKE_ARGS (extra configure arguments).
+# Environment: MWARP_BUILD_DIR (default build), MWARP_CMAKE_ARGS (extra configure arguments),
+# MWARP_INFRA_TESTS (1: also the packages of tests/infra: Slurm, munge, GNU parallel, Chromium).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake ninja-build libeigen3-dev nlohmann-json3-dev libcli11-dev
           libspdlog-dev libgtest-dev libbenchmark-dev
           clang libclang-rt-14-dev)  # clang + libFuzzer for scripts/fuzz.sh
+if [[ ${MWARP_INFRA_TESTS:-0} == 1 ]]; then  # tests/infra/run.sh (each self-test also checks its own)
+  packages+=(slurm-wlm munge parallel chromium python3 fonts-dejavu-core)
+fi
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -7,13 +7,25 @@
 # Any failure, sanitizer report, leak or fuzzing finding fails the script.
 # The tests read real clips from ../shared/mocap (beside the checkout) and fail if it is missing.
 # Environment: MWARP_BUILD_DIR (default build), MWARP_ASAN_BUILD_DIR (default build-asan),
-# MWARP_FUZZ_SECONDS (default 60; 0 skips fuzzing), MWARP_SANITIZE_SUITE (default 1; 0 skips 2.).
+# MWARP_FUZZ_SECONDS (default 60; 0 skips fuzzing), MWARP_SANITIZE_SUITE (default 1; 0 skips 2.),
+# MWARP_INFRA_TESTS (1 runs tests/infra/run.sh after 1.: the Slurm, GNU parallel and headless
+# Chromium self-tests, whose packages setup.sh then installs; default 1 in CI as root, else 0).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 start=$SECONDS
+if [[ -z ${MWARP_INFRA_TESTS:-} ]]; then
+  MWARP_INFRA_TESTS=0
+  if [[ ${CI:-} == true && $(id -u) -eq 0 ]]; then MWARP_INFRA_TESTS=1; fi
+fi
+export MWARP_INFRA_TESTS
 scripts/setup.sh
 ctest --test-dir "${MWARP_BUILD_DIR:-build}" --output-on-failure -j "$(nproc)" --timeout 900
 echo "test: release suite passed ($((SECONDS - start)) s)"
+
+if [[ $MWARP_INFRA_TESTS == 1 ]]; then
+  tests/infra/run.sh
+  echo "test: infra self-tests passed ($((SECONDS - start)) s)"
+fi
 
 if [[ ${MWARP_SANITIZE_SUITE:-1} != 0 ]]; then
   asan_dir=${MWARP_ASAN_BUILD_DIR:-build-asan}

@@ -16,7 +16,7 @@
 # Environment:
 #   MWARP_SLURM_DIR            state directory (default ${TMPDIR:-/tmp}/mwarp-slurm). Everything the
 #                              cluster writes is in it: slurm.conf, munge key/socket, state, spool,
-#                              logs, pids. Keep it short: munge's socket path must fit in 107 bytes.
+#                              logs, pids. At most 64 bytes long (Unix socket paths inside it).
 #   MWARP_SLURM_PORT           first TCP port tried for slurmctld (default 16817); slurmd takes the
 #                              next one. Ports in use are skipped, so two clusters can coexist.
 #   MWARP_SLURM_START_TIMEOUT  seconds to wait for the node to become idle (default 60).
@@ -207,6 +207,9 @@ cmd_start() {
     say "stale or partial cluster in $dir: stopping it first"
     cmd_stop
   fi
+  # Unix socket paths are limited to 107 bytes: munge's is $dir/munge/munge.socket.2, slurmstepd's
+  # $dir/spool/mwarp-node_<job>.<step> (up to ~40 bytes after $dir).
+  ((${#dir} <= 64)) || die "MWARP_SLURM_DIR=$dir is longer than 64 bytes (Unix socket paths in it would not fit): choose a shorter one"
   "$here/../ensure-packages.sh" slurm-wlm munge
   local t0=$SECONDS
   mkdir -p "$dir"/{munge,state,spool,log,run}

@@ -18,7 +18,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 fail() { echo "mwarp-parallel: $*" >&2; exit 2; }
-(($# >= 1)) && [[ $1 =~ ^[1-9][0-9]*$ ]] || fail "usage: $0 N [ARGS...]   (N >= 1 shards)"
+if (($# < 1)) || [[ ! $1 =~ ^[1-9][0-9]*$ ]]; then fail "usage: $0 N [ARGS...]   (N >= 1 shards)"; fi
 n=$1
 shift
 [[ -n ${MWARP_BIN:-} && -x $MWARP_BIN ]] || fail "MWARP_BIN='${MWARP_BIN:-}' is not an executable file"

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Helpers shared by the tests/infra self-tests (sourced, not run).
 # Each self-test prints "NAME: ok - CHECK" / "NAME: FAIL - CHECK" lines, and at the end one summary
 # line with its total time; it exits 1 if any check failed.

@@ -20,7 +20,9 @@ t=$(now_s)
 "$root/scripts/ensure-packages.sh" slurm-wlm munge
 echo "$infra_name: packages ready in $(since "$t") s"
 
-work=$(mktemp -d "${TMPDIR:-/tmp}/mwarp-slurm-test.XXXXXX")
+base=${TMPDIR:-/tmp}
+((${#base} <= 40)) || base=/tmp  # the cluster's state directory must stay short (cluster.sh)
+work=$(mktemp -d "$base/mwarp-slurm-test.XXXXXX")
 export MWARP_SLURM_DIR=$work/c
 cluster=$root/scripts/slurm/cluster.sh
 stopped=0
@@ -59,16 +61,18 @@ check "shards 0..3 of 4 wrote their outputs with the right ids" shards_ok "$work
 check "each task wrote its Slurm output file" \
   test "$(find "$work/out" -name 'slurm-*_*.out' | wc -l)" -eq 4
 
-# A wrong array range must fail fast instead of running shards that do not cover 0..N-1.
+# A wrong array range must fail fast instead of running shards that do not cover 0..N-1. (Polled
+# here instead of sbatch --wait, which polls at 2 s then 8 s intervals: this saves ~9 s.)
 mkdir -p "$work/bad"
-if timeout 60 sbatch --wait --quiet --array=1-4 --chdir="$work/bad" \
-    --export="ALL,MWARP_BIN=$root/tests/infra/standin-mwarp.sh,MWARP_MANIFEST=$work/manifest.json" \
-    "$root/scripts/slurm/mwarp-array.sbatch" >/dev/null 2>&1; then
-  not_ok "array 1-4 is refused (it ran)"
-else
-  check "array 1-4 is refused with a message and no shard output" \
-    bash -c "grep -q 'array must be 0-3' '$work'/bad/slurm-*.out && ! ls '$work'/bad/shard-* 2>/dev/null"
-fi
+bad_job=$(sbatch --parsable --array=1-4 --chdir="$work/bad" \
+  --export="ALL,MWARP_BIN=$root/tests/infra/standin-mwarp.sh,MWARP_MANIFEST=$work/manifest.json" \
+  "$root/scripts/slurm/mwarp-array.sbatch")
+deadline=$((SECONDS + 60))
+while [[ -n $(squeue -h -j "$bad_job" -o %i 2>/dev/null) ]] && ((SECONDS < deadline)); do sleep 0.2; done
+check "array 1-4 is refused: every task exits 2" \
+  test "$(scontrol show job "$bad_job" | grep -c 'ExitCode=2:0')" -eq 4
+check "array 1-4 is refused with a message and no shard output" \
+  bash -c "grep -q 'array must be 0-3' '$work'/bad/slurm-*.out && ! ls '$work'/bad/shard-* 2>/dev/null"
 
 t=$(now_s)
 check "cluster stops" "$cluster" stop
