@@ -25,7 +25,9 @@ pages=$root/tests/infra/pages
 work=$(mktemp -d "${TMPDIR:-/tmp}/mwarp-browser-test.XXXXXX")
 trap 'if ((infra_failed == 0)); then rm -rf "$work"; else echo "$infra_name: work directory kept: $work"; fi' EXIT
 # The checker makes its Chromium profile under TMPDIR: here, inside $work, to check it is removed.
-export TMPDIR=$work
+# Every process of these runs (the checker, Chromium and all its helpers) inherits the marker
+# variable, which is how the end of this test finds any that were left.
+export TMPDIR=$work MWARP_BROWSER_SELFTEST=$work
 
 # jcheck DESCRIPTION REPORT.json PYTHON-EXPRESSION   (r is the report)
 jcheck() {
@@ -89,7 +91,11 @@ run_checker missing "$pages/no-such-page.html" || rc=$?
 check "missing page: exit 2 (checker error, not a page failure)" test "$rc" -eq 2
 jcheck "missing page: error names the file" "$work/missing.json" '"no such file" in r["error"]'
 
-left=$(grep -l -a -F -- "$work/mwarp-chromium-" /proc/[0-9]*/cmdline 2>/dev/null || true)
+unset MWARP_BROWSER_SELFTEST  # so that the commands of this scan do not carry the marker
+left=$(grep -lzxF "MWARP_BROWSER_SELFTEST=$work" /proc/[0-9]*/environ 2>/dev/null |
+       while read -r e; do p=${e#/proc/}; p=${p%/environ}
+         [[ $(awk '{print $3}' "/proc/$p/stat" 2>/dev/null) == Z ]] ||
+           echo "$p $(tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | cut -c1-80)"; done || true)
 check "no Chromium process of these runs left${left:+: $left}" test -z "$left"
 check "no Chromium profile directory left" bash -c "! ls -d '$work'/mwarp-chromium-* 2>/dev/null"
 for n in good bad; do

@@ -18,7 +18,7 @@ for name in "${tests[@]}"; do
   took=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   if ((rc == 0)); then summary+=("$name ok ${took} s"); else summary+=("$name FAILED (exit $rc) ${took} s"); failed+=("$name"); fi
 done
-echo "infra: ${summary[*]/%/;}"
+(IFS=';'; echo "infra: ${summary[*]}" | sed 's/;/; /g')
 if ((${#failed[@]})); then
   echo "infra: failed: ${failed[*]}" >&2
   exit 1
