@@ -1,5 +1,5 @@
 # One library per module, in dependency order. Each folder has one public header.
-foreach(module core io json bvh skeleton roles constraints ik warp report edit cli)
+foreach(module core hash io json bvh skeleton roles constraints ik warp report edit cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

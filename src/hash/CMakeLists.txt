@@ -1,0 +1,1 @@
+mwarp_module(hash SOURCES sha256.cc)
