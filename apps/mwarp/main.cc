@@ -1,7 +1,9 @@
 // mwarp command line: CLI11 subcommands -> option structs -> cli::Run*() -> exit code.
 //
-// Errors: InputError prints its message once on standard error and exits 3, IoError exits 5, a
-// command-line error exits 2, anything else exits 1 (see kExitCodes below and core/error.h).
+// Errors: InputError prints its message once on standard error and exits 3, IoError exits 5,
+// ResourceError and std::bad_alloc exit 7, a command-line error exits 2, anything else exits 1
+// (see kExitCodes below and core/error.h). Help text that cannot be written (`--help >/dev/full`)
+// exits 5.
 //
 // Adding a subcommand (solve, edit ...): write an Add<Name>(CLI::App&, std::vector<Command>*)
 // function like AddInfo below that declares its options into a shared_ptr'd options struct and
@@ -10,15 +12,21 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "cli/cli.h"
 #include "core/error.h"
+#include "io/io.h"
 
 namespace {
 
@@ -33,7 +41,9 @@ constexpr const char* kExitCodes =
     "  4  some constraints could not be met: output written anyway (with --strict: nothing "
     "written)\n"
     "  5  a file could not be read or written (nothing was written)\n"
-    "  6  mwarp info: some of the 18 roles could not be mapped\n";
+    "  6  mwarp info: some of the 18 roles could not be mapped\n"
+    "  7  resource exhausted: out of memory, the file size limit (ulimit -f), or an input\n"
+    "     without a size (pipe, device) longer than 1 GiB (nothing was written)\n";
 
 struct Command {
   CLI::App* app;
@@ -148,6 +158,12 @@ int RunGuarded(const std::function<ExitCode()>& run) {
   } catch (const mwarp::IoError& e) {  // "path: error: reason", like InputError
     spdlog::error("{}", e.what());
     return static_cast<int>(ExitCode::kIo);
+  } catch (const mwarp::ResourceError& e) {  // "path: error: reason"
+    spdlog::error("{}", e.what());
+    return static_cast<int>(ExitCode::kResource);
+  } catch (const std::bad_alloc&) {
+    spdlog::error("error: out of memory");
+    return static_cast<int>(ExitCode::kResource);
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return static_cast<int>(ExitCode::kInternal);
@@ -157,6 +173,7 @@ int RunGuarded(const std::function<ExitCode()>& run) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mwarp::io::InstallSignalHandlers();  // temporaries removed on a signal; SIGXFSZ ignored
   auto logger = spdlog::stderr_logger_st("mwarp");
   logger->set_pattern("%v");
   spdlog::set_default_logger(logger);
@@ -181,6 +198,11 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints help, or the error with a hint
+    std::cout.flush();
+    if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+      spdlog::error("error: cannot write to standard output: {}", std::strerror(errno));
+      return static_cast<int>(ExitCode::kIo);
+    }
     return rc == 0 ? 0 : static_cast<int>(ExitCode::kUsage);
   }
   spdlog::set_level(quiet     ? spdlog::level::err

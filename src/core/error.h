@@ -22,6 +22,10 @@ enum class ExitCode : int {
   kUnreachable = 4,      // output written, but some constraints could not be met
   kIo = 5,               // a file could not be read or written (nothing was written)
   kRolesIncomplete = 6,  // `mwarp info`: some of the 18 roles could not be mapped
+  // Resource exhausted: out of memory (std::bad_alloc), the file size limit (EFBIG; SIGXFSZ is
+  // ignored), or an input without a size (pipe, device) longer than io::kMaxUnsizedInput.
+  // Nothing was written.
+  kResource = 7,
 };
 
 class InputError : public std::runtime_error {
@@ -66,6 +70,14 @@ class UsageError : public std::runtime_error {
 
 // An output or input file could not be opened, read, written or renamed.
 class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A resource ran out: memory, the file size limit, the bound on unsized inputs. what() is
+// "path: error: reason" like IoError; `main` exits with ExitCode::kResource (also for a
+// std::bad_alloc from anywhere).
+class ResourceError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };

@@ -1,1 +1,1 @@
-mwarp_module(io SOURCES io.cc DEPS mwarp::core)
+mwarp_module(io SOURCES io.cc DEPS mwarp::core mwarp::hash)

@@ -1,56 +1,138 @@
-// File input and output for the commands: whole-file reads and atomic writes.
+// File input and output for the commands: bounded whole-file reads and atomic, consistent writes.
+// Safe to use from several threads at once and from several processes on the same folders and
+// destinations (Linux; the names below are part of the contract, README "Hardening").
 //
-// Atomic write: the bytes go to a new temporary file in the target's own folder
-// (".<name>.mwarp-XXXXXX"), are flushed to disk, and the temporary file is renamed over the target
-// only when every byte was written. On any failure the temporary file is removed and the target is
-// left as it was. Several outputs of one run are committed together (AtomicOutputs): all are
-// written first, then renamed one after the other, so a failed write of one leaves all untouched.
-// The path "-" means standard input / standard output. A target that exists and is not a regular
-// file (/dev/null, /dev/full, a FIFO) is written in place, after all temporary files are complete.
-// Signals: the first Commit() installs a handler for SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE
-// and SIGABRT (each only if its disposition is still the default) that removes the temporary files
-// that exist at that moment, using only async-signal-safe calls, then re-raises the signal with
-// the default action, so a run stopped inside Commit() leaves the targets as they were and nothing
-// beside them.
+// Reading. ReadWholeFile reads a regular file of known size whole (a failed allocation is a
+// ResourceError). A source without a size (standard input, a pipe, a character device, a /proc
+// file) is read up to kMaxUnsizedInput bytes; more is a ResourceError, so `mwarp info /dev/zero`
+// ends instead of filling memory.
+//
+// Where an output goes (the path is resolved first, the final component by hand so that symbolic
+// links are seen, the folders by the kernel):
+//  - "-", /dev/stdout, /dev/stderr, /dev/stdin, /dev/fd/N, /proc/self/fd/N, /proc/thread-self/fd/N
+//    and /proc/<own pid>/fd/N: written to that file descriptor as it is (its offset, its append
+//    mode; a pipe stays a pipe), never opened or renamed over.
+//  - an existing character device or FIFO (also reached through symbolic links): opened for
+//    writing and written in place (no O_CREAT, no O_TRUNC). Refused: block devices, and the memory
+//    and kernel-log devices (major 1 other than null, zero, full, random, urandom: /dev/mem,
+//    /dev/kmem, /dev/port, /dev/kmsg). A socket cannot be opened and is an IoError.
+//  - anything else inside /dev, /proc or /sys (by its spelling or where it resolves): refused, so
+//    no regular file is ever created in, or renamed into, a kernel file system.
+//  - a path that reaches one of the system folders /etc, /boot, /usr, /bin, /sbin, /lib, /lib32,
+//    /lib64, /libx32, /run (not /run/user/) only through a symbolic link (its spelling does not
+//    start with that folder, where it resolves does): refused. Spelt out directly it is allowed.
+//  - a symbolic link found in a sticky world-writable folder (/tmp) and owned by neither this user
+//    nor the folder's owner: refused (what the kernel's fs.protected_symlinks does for open()).
+//  - otherwise (a regular file, a new name, or a symbolic link to either): replaced atomically.
+//    A symbolic link is kept: its final target is replaced, in the target's folder. A directory
+//    is an IoError. Hard links of the old file keep the old bytes (rename replaces one name).
+//
+// Atomic replacement, for each output: the bytes go to a new temporary file in the target's folder
+//   .<name>.mwarp-<D>-<T>-<pid>-<start>-<seq>
+// created with O_EXCL (D: the first 8 hex digits of SHA-256 of the target's name; T: the first 8
+// of SHA-256 of "<boot id>/pidns:<inode>", the contents of /proc/sys/kernel/random/boot_id without
+// its newline and the inode number of /proc/self/ns/pid in decimal; pid in decimal; start: the
+// process start time, /proc/<pid>/stat field 22, in decimal; seq: a per-process counter in
+// decimal, so threads and processes never pick the same name). <name> is cut short (at a UTF-8
+// boundary) when the whole would exceed the folder's NAME_MAX, so targets of up to NAME_MAX bytes
+// work. The temporary file is written and fsync()ed; if the target exists, its permission bits are
+// copied (and owner and group, where the process may); a new file gets 0666 minus the umask (the
+// umask is never read or changed). Then, holding the target's lock, the temporary file is renamed
+// over the target and the folder is fsync()ed.
+//
+// Several outputs of one AtomicOutputs are committed together: all temporary files complete, then
+// the in-place outputs, then the renames. While it renames, a commit holds an advisory lock
+// (flock) on every target's lock file `.<name>.mwarp-<D>.lock` beside the target, taken in one
+// global order (folder path, then name) so commits cannot deadlock; commits to the same targets
+// (threads or processes) are thereby serialised, and the last one to commit owns them all. The
+// lock file is removed by its holder before it unlocks (a waiter that then finds its lock file
+// unlinked or replaced opens the new one and waits again), so lock files exist only during a
+// commit or after a process was killed in one; the next commit on that target removes it.
+// With two or more renames, a commit record `.<name>.mwarp-<T>-<pid>-<start>-<seq>.commit`
+// (listing the folders, temporary files and targets) is written and fsync()ed in every folder
+// involved before the first rename (the one beside the first target last: its presence is the
+// commit point) and removed after the last. A process killed between the renames (SIGKILL, power
+// loss) thus leaves a record; the next commit that locks one of its targets finds it, locks all of
+// its targets, and rolls the commit forward (renames the temporary files that still exist), so the
+// targets never stay a mix of two commits. Records without the commit point are discarded.
+//
+// Stale temporaries: every commit, holding a target's lock, removes that target's temporary
+// files (and dead records) whose owner is gone: same T and no process <pid> with that start time
+// (so a reused pid is not mistaken for the owner); for another T (another boot, another pid
+// namespace or machine), a file last modified before this system booted. A folder that cannot be
+// listed (write and search permission only) is not cleaned.
+//
+// Signals: InstallSignalHandlers() (called by main, and by the first Commit()) installs a handler
+// for SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE and SIGABRT (each only if its disposition is still
+// the default; an ignored SIGHUP under nohup stays ignored) and ignores SIGXFSZ, so that exceeding
+// the file size limit is a write error (EFBIG, a ResourceError) rather than death. The handler, on
+// whichever thread the signal lands, walks a list of every thread's files that exist at that
+// moment, using only async-signal-safe calls (an atomic spin lock, renameat, unlinkat): it
+// finishes commits past their commit point (renames), removes every other temporary file, the
+// commit records and the lock files held, restores errno, then re-raises the signal with the
+// default action. The list has no fixed size: each file is a node allocated by its AtomicOutputs
+// outside the handler (the bound is memory; a failed allocation is a ResourceError before the
+// file is created, never an unprotected file). Threads add and remove nodes with these signals
+// blocked, so the handler never waits on its own thread.
+//
+// Errors: IoError "path: error: reason" (exit 5); ResourceError for EFBIG and exhausted memory
+// (exit 7); UsageError when two outputs name the same place (exit 2). After any error no
+// temporary file of this commit is left; targets not yet renamed are as they were.
 #pragma once
 
+#include <cstddef>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace mwarp::io {
 
-// The whole file ("-" = standard input). Throws IoError naming the path and the reason.
+// Largest input read from a source without a size (pipe, terminal, character device, /proc file):
+// 1 GiB, three times the largest clip we know of in use (300 MB). Regular files have no limit
+// beyond memory.
+inline constexpr std::size_t kMaxUnsizedInput = std::size_t{1} << 30;
+
+// The whole file ("-" = standard input). Throws IoError naming the path and the reason, or
+// ResourceError (out of memory, or an unsized source longer than kMaxUnsizedInput).
 std::string ReadWholeFile(const std::string& path);
 
 // True when both paths name the same existing file (through symlinks, "./" or "..", hard links).
 bool SameFile(const std::string& a, const std::string& b);
 
-// Collects outputs, then writes them all or none. Not copyable; a destructor without Commit()
-// removes whatever temporary files exist.
+// Installs the clean-up signal handler and ignores SIGXFSZ (see above). Once per process; any
+// thread; later calls do nothing.
+void InstallSignalHandlers();
+
+// What every Commit() does first for its targets, on its own: holding their locks, finishes the
+// commits to them that a kill interrupted (and so any commit sharing a target with them) and
+// removes their stale temporary files. Paths not replaced by renames (descriptors, devices,
+// FIFOs) are ignored. For readers of an output pair that must see it whole, and batch resumption.
+// Throws IoError / UsageError like Commit().
+void Recover(const std::vector<std::string>& paths);
+
+// Collects outputs, then writes them all or none. Not copyable. Distinct objects may be used from
+// distinct threads at the same time (also on the same targets); one object is for one thread.
+// A destructor without Commit() removes whatever temporary files exist.
 class AtomicOutputs {
  public:
-  AtomicOutputs() = default;
+  AtomicOutputs();
   AtomicOutputs(const AtomicOutputs&) = delete;
   AtomicOutputs& operator=(const AtomicOutputs&) = delete;
   ~AtomicOutputs();
 
-  // Queues `bytes` for `path` ("-" = standard output, written at Commit()).
+  // Queues `bytes` for `path` ("-" = standard output); nothing is touched until Commit().
   void Add(const std::string& path, std::string bytes);
-  // Writes every queued output to its temporary file, then renames them over their targets.
-  // Throws IoError (naming the path and the system's reason) and leaves no temporary file behind.
+  // Writes every queued output as described above. Throws IoError / ResourceError / UsageError
+  // and leaves no temporary file behind. Outputs written to a file descriptor are written whole
+  // under a process-wide mutex, so concurrent commits to standard output do not interleave.
   void Commit();
 
+  struct Pending;  // one queued output (io.cc)
+
  private:
-  struct Pending {
-    std::string path;
-    std::string bytes;
-    std::string temp;     // temporary file name once created
-    bool direct = false;  // not a regular file: written in place (see Commit)
-    int slot = -1;        // the temporary file's entry in the signal handler's table, or -1
-  };
-  void RemoveTemporaries();
-  std::vector<Pending> pending_;
+  void Abandon();  // removes this commit's temporary files and records, releases its locks
+  std::vector<std::unique_ptr<Pending>> pending_;
 };
 
 }  // namespace mwarp::io
