@@ -1,3 +1,3 @@
 mwarp_module(cli SOURCES cli.cc DEPS
-                 mwarp::edit mwarp::report mwarp::io mwarp::constraints mwarp::roles
+                 mwarp::edit mwarp::report mwarp::io mwarp::hash mwarp::constraints mwarp::roles
                  mwarp::skeleton mwarp::bvh spdlog::spdlog)

@@ -12,6 +12,7 @@
 
 #include "constraints/constraints.h"
 #include "edit/edit.h"
+#include "hash/sha256.h"
 #include "io/io.h"
 #include "report/report.h"
 
@@ -260,6 +261,21 @@ void CheckOutputs(const EditOptions& o) {
   }
 }
 
+// The edited BVH as its report names it (report::OutputRecord::path): relative to the report's
+// folder when both are files, as given when the report goes to standard output or a descriptor.
+std::string OutputPathInReport(const std::string& output, const std::string& report) {
+  namespace fs = std::filesystem;
+  if (output == "-" || report.empty() || report == "-") return output;
+  std::error_code eo, er;
+  const fs::path o = fs::absolute(output, eo).lexically_normal();
+  const fs::path r = fs::absolute(report, er).lexically_normal();
+  if (eo || er || r.string().starts_with("/dev/") || r.string().starts_with("/proc/")) {
+    return output;
+  }
+  const fs::path relative = o.lexically_relative(r.parent_path());
+  return relative.empty() ? output : relative.generic_string();
+}
+
 edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel) {
   edit::EditOptions o;
   o.swivel = ParseSwivel(swivel);
@@ -328,8 +344,11 @@ ExitCode RunEdit(const EditOptions& options) {
     spdlog::error("{} (--strict: nothing written)", summary);
     return ExitCode::kUnreachable;
   }
+  std::string edited = bvh::Write(clip, result.values);
+  rep.output = report::OutputRecord{OutputPathInReport(options.output_path, options.report_path),
+                                    hash::Sha256Hex(edited)};
   io::AtomicOutputs out;
-  out.Add(options.output_path, bvh::Write(clip, result.values));
+  out.Add(options.output_path, std::move(edited));
   if (!options.report_path.empty()) {
     out.Add(options.report_path,
             EndsWith(options.report_path, ".csv") ? report::ToCsv(rep) : report::ToJson(rep));

@@ -76,6 +76,7 @@ std::string ToJson(const Report& r) {
   nlohmann::ordered_json j;
   j["clip"] = r.clip;
   j["constraints_file"] = r.constraints;
+  if (r.output) j["output"] = {{"path", r.output->path}, {"sha256", r.output->sha256}};
   j["options"] = r.options;
   j["summary"] = {{"constraints", r.constraint_records.size()},
                   {"met", r.met},
@@ -128,6 +129,9 @@ std::string ToCsv(const Report& r) {
          std::to_string(f.channels_changed) + ',' + Num(f.max_angle_change_deg) + ',' +
          Num(f.root_displacement.x()) + ',' + Num(f.root_displacement.y()) + ',' +
          Num(f.root_displacement.z()) + '\n';
+  }
+  if (r.output) {
+    s += "\noutput_path,output_sha256\n" + Field(r.output->path) + ',' + r.output->sha256 + '\n';
   }
   return s;
 }

@@ -47,9 +47,22 @@ struct FrameRecord {
   Vec3 root_displacement = Vec3::Zero();  // new - old world position of the first root joint
 };
 
+// The edited BVH a report belongs to; a reader checks that sha256sum of the file at `path` (taken
+// relative to the report's folder) prints `sha256`.
+struct OutputRecord {
+  // The BVH's path relative to the report's folder when both are files, so the pair can move
+  // together ("walk.bvh", "../clips/walk.bvh"); as given when the report goes to a descriptor
+  // (standard output); "-" when the BVH went to standard output.
+  std::string path;
+  std::string sha256;  // SHA-256 of the BVH's bytes: 64 lowercase hex digits, as sha256sum prints
+};
+
 struct Report {
   std::string clip;         // the clip's path as given
   std::string constraints;  // the constraint file's path as given
+  // The edited BVH (JSON: top-level "output" after "constraints_file"; CSV: a third table
+  // "output_path,output_sha256"). `mwarp edit` always sets it; unset, both forms leave it out.
+  std::optional<OutputRecord> output;
   nlohmann::ordered_json options = nlohmann::ordered_json::object();  // the run's settings
   std::vector<ConstraintRecord> constraint_records;
   std::vector<FrameRecord> frame_records;
@@ -66,8 +79,9 @@ struct Report {
 nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r);
 // The whole report as pretty JSON (2-space indent, trailing newline).
 std::string ToJson(const Report& r);
-// Two CSV tables separated by one empty line: the constraints (header "constraint,frame,effector,
-// ...") and the frames (header "frame,changed,..."). Lists are joined with ';'. LF line endings.
+// CSV tables separated by one empty line: the constraints (header "constraint,frame,effector,
+// ...") and the frames (header "frame,changed,..."), then, when `output` is set, the output
+// (header "output_path,output_sha256", one row). Lists are joined with ';'. LF line endings.
 std::string ToCsv(const Report& r);
 
 }  // namespace mwarp::report
