@@ -88,5 +88,24 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
             "2,0,0,0,0,0,1e-300\n");
 }
 
+// The report names its BVH: top-level "output" right after "constraints_file" in JSON, a third
+// table in CSV; left out of both when unset (Sample() leaves it unset, as above).
+TEST(Report, OutputNamesTheBvhByPathAndHash) {
+  Report r = Sample();
+  const std::string hash = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+  EXPECT_EQ(ToJson(r).find("\"output\""), std::string::npos);
+  r.output = OutputRecord{"../out/walk,1.bvh", hash};
+  const std::string json = ToJson(r);
+  const nlohmann::json j = nlohmann::json::parse(json);
+  EXPECT_EQ(j["output"]["path"], "../out/walk,1.bvh");
+  EXPECT_EQ(j["output"]["sha256"], hash);
+  EXPECT_LT(json.find("\"constraints_file\""), json.find("\"output\""));
+  EXPECT_LT(json.find("\"output\""), json.find("\"options\""));
+  const std::string csv = ToCsv(r);
+  const std::string tail = "\n\noutput_path,output_sha256\n\"../out/walk,1.bvh\"," + hash + "\n";
+  ASSERT_GE(csv.size(), tail.size());
+  EXPECT_EQ(csv.substr(csv.size() - tail.size()), tail);
+}
+
 }  // namespace
 }  // namespace mwarp::report
