@@ -658,10 +658,20 @@ struct Record {
     std::size_t folder = 0;  // index into folders
     std::string temp;
     std::string target;
+    std::string before;  // Identity() of the target when the record was written
   };
   std::vector<std::string> folders;  // absolute paths; [0] holds the commit point
   std::vector<Entry> entries;
 };
+
+// What a target is, to tell whether a later commit replaced it: "none", or
+// "<dev>:<inode>:<ctime s>.<ctime ns>" (the change time tells a reused inode number apart).
+std::string Identity(int dirfd, const std::string& name) {
+  struct stat st {};
+  if (::fstatat(dirfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0) return "none";
+  return std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino) + ":" +
+         std::to_string(st.st_ctim.tv_sec) + "." + std::to_string(st.st_ctim.tv_nsec);
+}
 
 void PutField(std::string* s, std::string_view v) {
   *s += std::to_string(v.size());
@@ -681,6 +691,8 @@ std::string Serialize(const Record& r) {
     PutField(&s, e.temp);
     s += ' ';
     PutField(&s, e.target);
+    s += ' ';
+    PutField(&s, e.before);
     s += '\n';
   }
   s += "end\n";
@@ -728,7 +740,8 @@ std::optional<Record> ParseRecord(std::string_view text) {
     } else if (in.Literal("E ")) {
       Record::Entry e;
       if (!in.Number(&e.folder) || !in.Literal(" ") || !in.Field(&e.temp) || !in.Literal(" ") ||
-          !in.Field(&e.target) || !in.Literal("\n") || e.folder >= r.folders.size()) {
+          !in.Field(&e.target) || !in.Literal(" ") || !in.Field(&e.before) || !in.Literal("\n") ||
+          e.folder >= r.folders.size()) {
         return std::nullopt;
       }
       r.entries.push_back(std::move(e));
@@ -848,7 +861,15 @@ void Recover(const Record& record, const std::string& found_name,
   if (primary && ParseRecord(*primary)) {  // past the commit point: roll forward
     for (const Record::Entry& e : record.entries) {
       const int fd = dirfds[e.folder];
-      if (fd >= 0 && ::renameat(fd, e.temp.c_str(), fd, e.target.c_str()) != 0 && errno != ENOENT) {
+      struct stat st {};
+      if (fd < 0 || ::fstatat(fd, e.temp.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0) continue;
+      // Renamed already, or (a commit that did not see this record) replaced since: that part
+      // is superseded, never put back over newer bytes.
+      if (Identity(fd, e.target) != e.before) {
+        ::unlinkat(fd, e.temp.c_str(), 0);
+        continue;
+      }
+      if (::renameat(fd, e.temp.c_str(), fd, e.target.c_str()) != 0 && errno != ENOENT) {
         throw IoError(record.folders[e.folder] + "/" + e.target +
                       ": error: cannot finish an interrupted commit (" + e.temp +
                       "): " + Reason(errno));
@@ -889,9 +910,8 @@ std::vector<Lock> RecoverAndClean(const CommitLocks& held,
         if (OwnerGone(p.owner, st)) ::unlinkat(dirfd, name.c_str(), 0);
         continue;
       }
-      // Holding a lock of one of its targets means its owner is not committing; a live owner of
-      // this process table here would be a lock that did not hold (defence in depth).
-      if (p.owner.tag == SystemTag() && !OwnerGone(p.owner, st)) continue;
+      // Complete, and naming a target whose lock is held: its owner cannot be committing (it
+      // would hold that lock), even if it still shows in /proc while it exits.
       bool touches_held = false;
       std::vector<Lock> needed;
       for (const Record::Entry& e : record->entries) {
@@ -1187,8 +1207,8 @@ void AtomicOutputs::Commit() {
             at = record.folders.end() - 1;
             name_max = std::min(name_max, t.name_max);
           }
-          record.entries.push_back(
-              {static_cast<std::size_t>(at - record.folders.begin()), p->temp, t.name});
+          record.entries.push_back({static_cast<std::size_t>(at - record.folders.begin()), p->temp,
+                                    t.name, Identity(t.dir.get(), t.name)});
         }
         const std::string name =
             RecordName(replaced.front()->target.name, self, g_sequence.fetch_add(1), name_max);

@@ -217,6 +217,18 @@ TEST_F(IoKillTest, RecordWithoutItsCommitPointIsDiscarded) {
   EXPECT_TRUE(MwarpFiles(dir_).empty());
 }
 
+// A target replaced after the kill by a writer that did not see the record (another program, or
+// a commit that could not list the folder): rolling forward must not put the older bytes back.
+TEST_F(IoKillTest, RollForwardNeverOverwritesANewerTarget) {
+  ASSERT_TRUE(KilledBy(CommitInChild(x_, y_, 2), SIGKILL));
+  Spit(dir_ / "other.tmp", "Y-other");
+  fs::rename(dir_ / "other.tmp", y_);
+  CommitOne(x_, "X2");
+  EXPECT_EQ(Slurp(x_), "X2");
+  EXPECT_EQ(Slurp(y_), "Y-other");
+  EXPECT_TRUE(MwarpFiles(dir_).empty());
+}
+
 // SIGTERM between the renames: past the commit point, the handler finishes the commit.
 TEST_F(IoKillTest, SignalBetweenTheRenamesFinishesTheCommit) {
   io::InstallSignalHandlers();  // inherited by the child
