@@ -207,8 +207,45 @@ mwarp_bad(out.dev_full RC 5 EXPECT "/dev/full: error: cannot write: No space lef
 mwarp_bad(out.report_dev_full RC 5 EXPECT "/dev/full: error: cannot write: No space left on device"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @OUT@ --report /dev/full)
 
+# ---- outputs that must not harm the system (io.h "Where an output goes") ----
+mwarp_bad(out.new_file_in_dev RC 5
+  EXPECT "refusing to create or replace the regular file /dev/mwarp_bad_case.bvh"
+  ARGS edit ${TPOSE} ${JSON}/root_offset.json -o /dev/mwarp_bad_case.bvh)
+mwarp_bad(out.proc_regular_file RC 5
+  EXPECT "/proc/self/comm: error: refusing to create or replace the regular file"
+  ARGS edit ${TPOSE} ${JSON}/root_offset.json -o /proc/self/comm)
+mwarp_bad(out.symlink_into_etc GENERATE symlink:/etc/passwd RC 5
+  EXPECT "link.bvh: error: refusing to write /etc/passwd: the path reaches the system folder /etc through a symbolic link"
+  ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @OUT@ --report @WORK@/link.bvh)
+mwarp_bad(out.directory RC 5 EXPECT "error: is a directory, expected a file"
+  ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @WORK@/out/)
+foreach(case dev_stdout_to_file dev_stdout_appends dev_stdout_pipe dev_stderr proc_self_fd
+             report_to_dev_stdout symlink_other_folder fifo dev_null dev_full new_file_in_dev
+             symlink_into_etc mode_kept name_max)
+  add_test(NAME bad.out_path.${case}
+           COMMAND bash ${BAD}/output_paths_test.sh $<TARGET_FILE:mwarp> ${WALK}
+                   ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/out_path_${case} ${case})
+  set_tests_properties(bad.out_path.${case} PROPERTIES TIMEOUT 60)
+endforeach()
+
+# ---- resources: exit 7 (5 for help that cannot be written), nothing written ----
+set(resource_cases file_size_limit unsized_input help_to_full_disk)
+# A sanitizer's operator new aborts on exhausted memory instead of throwing std::bad_alloc (also
+# with allocator_may_return_null=1), and an address-space limit breaks its shadow memory: the
+# out-of-memory case runs in plain builds only.
+if(NOT MWARP_SANITIZE AND NOT MWARP_TSAN AND NOT MWARP_FUZZ)
+  list(APPEND resource_cases out_of_memory)
+endif()
+foreach(case ${resource_cases})
+  add_test(NAME bad.resource.${case}
+           COMMAND bash ${BAD}/resource_test.sh $<TARGET_FILE:mwarp> ${WALK}
+                   ${JSON}/root_offset.json ${CMAKE_CURRENT_BINARY_DIR}/resource_${case} ${case})
+  set_tests_properties(bad.resource.${case} PROPERTIES TIMEOUT 120)
+endforeach()
+
 # ---- a run stopped by a signal: inside Commit (temporary file complete) and while reading ----
-foreach(sig TERM INT HUP)
+foreach(sig TERM INT HUP QUIT PIPE ABRT)
   add_test(NAME bad.signal.${sig}_in_commit
            COMMAND bash ${BAD}/signal_test.sh $<TARGET_FILE:mwarp> ${WALK} ${JSON}/root_offset.json
                    ${CMAKE_CURRENT_BINARY_DIR}/signal_${sig}_commit ${sig} commit)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A run of `mwarp edit` stopped by a signal leaves the previous output untouched and no temporary
-# file behind. Usage: signal_test.sh MWARP CLIP CONSTRAINTS WORK SIGNAL(TERM|INT|HUP) WHERE
+# file behind. Usage: signal_test.sh MWARP CLIP CONSTRAINTS WORK SIGNAL WHERE
+#   SIGNAL: TERM, INT, HUP, QUIT, PIPE or ABRT (the signals io's handler covers; no core files)
 #   WHERE=commit: the report goes to a FIFO nobody reads, so the run stops inside
 #     io::AtomicOutputs::Commit with the edited BVH's temporary file complete beside its target
 #     (direct outputs are written after the temporaries); the test waits for that file, signals.
@@ -10,6 +11,7 @@
 set -uo pipefail
 mwarp=$1 clip=$2 constraints=$3 work=$4 sig=$5 where=$6
 set -m  # background jobs in their own process group: SIGINT is not ignored for them
+ulimit -c 0  # SIGQUIT and SIGABRT would dump core
 fail() { echo "FAIL: $*" >&2; ls -la "$work/out" >&2; exit 1; }
 rm -rf "$work" && mkdir -p "$work/out"
 printf 'previous output\n' > "$work/out/edited.bvh"
