@@ -12,12 +12,14 @@ endif()
 option(MWARP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MWARP_BUILD_BENCH "Build the Google Benchmark executables in bench/" ON)
 option(MWARP_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(MWARP_TSAN "Build everything with ThreadSanitizer (not with MWARP_SANITIZE or MWARP_FUZZ)" OFF)
 option(MWARP_WARNINGS_AS_ERRORS "Turn warnings into errors" OFF)
 option(MWARP_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; adds ASan + UBSan)" OFF)
 set(MWARP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared folder beside the checkout (mocap clips for tests and benchmarks)")
 message(STATUS "mwarp: MWARP_BUILD_TESTS=${MWARP_BUILD_TESTS} MWARP_BUILD_BENCH=${MWARP_BUILD_BENCH} "
-               "MWARP_SANITIZE=${MWARP_SANITIZE} MWARP_WARNINGS_AS_ERRORS=${MWARP_WARNINGS_AS_ERRORS} "
+               "MWARP_SANITIZE=${MWARP_SANITIZE} MWARP_TSAN=${MWARP_TSAN} "
+               "MWARP_WARNINGS_AS_ERRORS=${MWARP_WARNINGS_AS_ERRORS} "
                "MWARP_FUZZ=${MWARP_FUZZ}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -30,6 +32,14 @@ add_library(mwarp_warnings INTERFACE)
 target_compile_options(mwarp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                                                 $<$<BOOL:${MWARP_WARNINGS_AS_ERRORS}>:-Werror>)
 
+if(MWARP_TSAN AND (MWARP_SANITIZE OR MWARP_FUZZ))
+  message(FATAL_ERROR "MWARP_TSAN cannot be combined with MWARP_SANITIZE or MWARP_FUZZ "
+                      "(ThreadSanitizer and AddressSanitizer exclude each other)")
+endif()
+if(MWARP_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(MWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

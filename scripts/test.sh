@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# The whole test suite, three ways:
-#  1. scripts/setup.sh (install what is missing, Release build in build/), then CTest;
+# The whole test suite, four ways:
+#  1. scripts/setup.sh (install what is missing, Release build in build/), then CTest (also the
+#     io scripts: tests/io/kill_test.sh and pair_test.sh, each bounded to about a minute);
 #  2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (-DMWARP_SANITIZE=ON,
 #     RelWithDebInfo) in build-asan/, under CTest;
-#  3. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
-# Any failure, sanitizer report, leak or fuzzing finding fails the script.
+#  3. the io and hash tests (threads, signals, processes) built with ThreadSanitizer
+#     (-DMWARP_TSAN=ON, only those targets) in build-tsan/, run with TSAN_OPTIONS=halt_on_error=1;
+#  4. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
+# Any failure, sanitizer report, leak, data race or fuzzing finding fails the script.
 # The tests read real clips from ../shared/mocap (beside the checkout) and fail if it is missing.
 # Environment: MWARP_BUILD_DIR (default build), MWARP_ASAN_BUILD_DIR (default build-asan),
-# MWARP_FUZZ_SECONDS (default 60; 0 skips fuzzing), MWARP_SANITIZE_SUITE (default 1; 0 skips 2.).
+# MWARP_FUZZ_SECONDS (default 60; 0 skips fuzzing), MWARP_SANITIZE_SUITE (default 1; 0 skips 2.),
+# MWARP_TSAN_BUILD_DIR (default build-tsan), MWARP_TSAN_SUITE (default 1; 0 skips 3.).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 start=$SECONDS
@@ -24,6 +28,18 @@ if [[ ${MWARP_SANITIZE_SUITE:-1} != 0 ]]; then
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ctest --test-dir "$asan_dir" --output-on-failure -j "$(nproc)" --timeout 900
   echo "test: sanitizer suite passed ($((SECONDS - start)) s)"
+fi
+
+if [[ ${MWARP_TSAN_SUITE:-1} != 0 ]]; then
+  tsan_dir=${MWARP_TSAN_BUILD_DIR:-build-tsan}
+  tsan_tests=(tests/io/io_test tests/io/io_kill_test tests/hash/hash_test)
+  cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_TSAN=ON \
+    -DMWARP_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]##*/}"
+  for t in "${tsan_tests[@]}"; do
+    TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 "$tsan_dir/$t" --gtest_brief=1
+  done
+  echo "test: ThreadSanitizer io/hash tests passed ($((SECONDS - start)) s)"
 fi
 
 fuzz_seconds=${MWARP_FUZZ_SECONDS:-60}
