@@ -8,9 +8,10 @@
 // can hash another message.
 //
 // Speed: on x86-64 processors with the SHA extensions (Intel since Goldmont / Ice Lake, AMD since
-// Zen) the compression function uses them (about 1.5-2 GB/s per core); elsewhere a portable
-// implementation (about 0.3-0.4 GB/s). Both give the same digest; the choice is made once per
-// process from CPUID, and Sha256Impl lets a test or benchmark ask for either.
+// Zen) the compression function uses them (bench/hash: about 1.1-1.2 GB/s on one core of the
+// development machine, sha256sum about 0.3 GB/s); elsewhere a portable implementation (about
+// 0.25 GB/s). Both give the same digest; the choice is made once per process from CPUID, and
+// Sha256Impl lets a test or benchmark ask for either.
 // Thread safety: distinct objects are independent; one object is not for concurrent use.
 #pragma once
 
