@@ -753,16 +753,15 @@ std::optional<Record> ParseRecord(std::string_view text) {
   }
 }
 
-// Creates `name` in `dirfd` holding `bytes`, durably (file and folder entry).
-int WriteDurably(int dirfd, bool dir_readable, const std::string& name, std::string_view bytes) {
+// Creates the commit record `name` in `dirfd` holding `bytes`. Not fsync()ed: it guards against
+// the process dying (the page cache outlives it), not against power loss (io.h), and two more
+// journal commits per run would cost more than the edit of a small clip (README "Hardening").
+int WriteRecord(int dirfd, const std::string& name, std::string_view bytes) {
   UniqueFd fd(
       ::openat(dirfd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0644));
   if (fd.get() < 0) return errno;
   if (const int err = WriteAll(fd.get(), bytes)) return err;
-  if (::fsync(fd.get()) != 0) return errno;
-  if (const int err = fd.Close()) return err;
-  if (dir_readable) ::fsync(dirfd);
-  return 0;
+  return fd.Close();
 }
 
 std::vector<std::string> ListFolder(int dirfd) {
@@ -804,7 +803,6 @@ struct CommitLocks {
 
 struct RecordFile {
   int dirfd = -1;
-  bool dir_readable = false;
   std::string name;
   std::unique_ptr<CleanupNode> node;
 };
@@ -1221,12 +1219,11 @@ void AtomicOutputs::Commit() {
           const Target& t = *record_dirs[k];
           RecordFile r;
           r.dirfd = t.dir.get();
-          r.dir_readable = t.dir_readable;
           r.name = name;
           r.node = std::make_unique<CleanupNode>(CleanupNode::Kind::kRecord, r.dirfd, name);
           Link(r.node.get());
           records.push_back(std::move(r));
-          if (const int err = WriteDurably(t.dir.get(), t.dir_readable, name, text)) {
+          if (const int err = WriteRecord(t.dir.get(), name, text)) {
             throw IoError(t.dir_path + "/" + name +
                           ": error: cannot write a commit record: " + Reason(err));
           }

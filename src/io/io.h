@@ -49,12 +49,16 @@
 // unlinked or replaced opens the new one and waits again), so lock files exist only during a
 // commit or after a process was killed in one; the next commit on that target removes it.
 // With two or more renames, a commit record `.<name>.mwarp-<T>-<pid>-<start>-<seq>.commit`
-// (listing the folders, temporary files and targets) is written and fsync()ed in every folder
-// involved before the first rename (the one beside the first target last: its presence is the
-// commit point) and removed after the last. A process killed between the renames (SIGKILL, power
-// loss) thus leaves a record; the next commit that locks one of its targets finds it, locks all of
-// its targets, and rolls the commit forward (renames the temporary files that still exist), so the
-// targets never stay a mix of two commits. Records without the commit point are discarded.
+// (listing the folders, temporary files, targets and each target's identity: device, inode,
+// change time) is written in every folder involved before the first rename (the one beside the
+// first target last: its presence, complete, is the commit point) and removed after the last. A
+// process killed between the renames (SIGKILL, a crash) thus leaves a record; the next commit
+// that locks one of its targets finds it, locks all of its targets, and rolls the commit forward
+// (renames the temporary files that still exist, onto targets that nothing replaced since), so
+// the targets do not stay a mix of two commits. Records without the commit point are discarded.
+// The record is not fsync()ed (two more journal commits per run, measured +16 ms on a 20 ms edit):
+// after a power loss every output is still complete (temporaries are fsync()ed before the
+// renames), but a pair may mix two commits; the report's output.sha256 shows it.
 //
 // Stale temporaries: every commit, holding a target's lock, removes that target's temporary
 // files (and dead records) whose owner is gone: same T and no process <pid> with that start time
