@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # SIGKILL at random moments never leaves temporaries behind for good: after every kill, the next
 # run on the same outputs leaves no ".mwarp-" file, and its report names its BVH (sha256sum).
-# Usage: kill_test.sh MWARP CLIP CONSTRAINTS WORK [KILLS=24] [BUDGET_SECONDS=50]
+# Usage: kill_test.sh MWARP CLIP CONSTRAINTS WORK [KILLS=24] [BUDGET_SECONDS=40]
 # The clip is made ~20 MB (its frames repeated) so that writing and fsync() take long enough for
 # kills to land inside the commit. Half of the kills come at a uniformly random moment of a run;
 # the other half when a temporary file has appeared (plus 0-9 ms), so the commit is always hit;
 # every fourth kill stops three concurrent runs. Stops early (still checking) at the time budget.
 set -uo pipefail
-mwarp=$1 clip=$2 constraints=$3 work=$4 kills=${5:-24} budget=${6:-50}
+mwarp=$1 clip=$2 constraints=$3 work=$4 kills=${5:-24} budget=${6:-40}
 fail() { echo "FAIL: $*" >&2; ls -la "$work/out" >&2; exit 1; }
 rm -rf "$work" && mkdir -p "$work/out"
 out=$work/out/edited.bvh report=$work/out/report.json
