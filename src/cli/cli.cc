@@ -65,7 +65,8 @@ roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides&
   roles::RoleMap map = roles::DetectRoles(s);
   roles::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
   if (!roles_path.empty()) {
-    roles::ApplyOverrides(s, roles::ReadRolesFile(roles_path), roles_path, "roles", &map);
+    roles::ApplyOverrides(s, roles::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path),
+                          roles_path, "roles", &map);
   }
   return map;
 }
@@ -263,7 +264,9 @@ void CheckOutputs(const EditOptions& o) {
 edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel) {
   edit::EditOptions o;
   o.swivel = ParseSwivel(swivel);
-  if (!limits_path.empty()) o.limits = ik::ReadJointLimits(limits_path);
+  if (!limits_path.empty()) {
+    o.limits = ik::ParseJointLimits(io::ReadWholeFile(limits_path), limits_path);
+  }
   return o;
 }
 

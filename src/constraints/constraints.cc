@@ -17,8 +17,10 @@ namespace mwarp::constraints {
 
 namespace {
 
-using json_text::Describe;
-using nlohmann::json;
+namespace type = json_text::type;
+using json_text::Key;
+using json_text::kOptional;
+using json_text::kRequired;
 
 constexpr std::array<std::string_view, 6> kEffectorNames = {"left_hand",  "right_hand", "left_foot",
                                                             "right_foot", "head",       "root"};
@@ -30,221 +32,115 @@ constexpr double kMinQuaternionNorm = 1e-9;
 // Largest magnitude of any number in a position, offset, elbow, quaternion or Euler angle. Beyond
 // it the solver's squared lengths (and a root moved by it) leave the range of a double; 1e12 is
 // a million kilometres in millimetres.
-constexpr double kMaxMagnitude = 1e12;
+constexpr json_text::Bound kMaxMagnitude{1e12, "1e12"};
 
-std::string Join(std::initializer_list<std::string_view> words) {
-  std::string s;
-  for (std::string_view w : words) {
-    if (!s.empty()) s += ", ";
-    s += w;
+constexpr json_text::Type kNonNegativeInt =
+    type::Integer(0, std::numeric_limits<int>::max(), "an integer >= 0");
+constexpr json_text::Type kVector = type::Numbers(3, kMaxMagnitude);
+
+// The file's schema (constraints.h). Order: as messages list the keys.
+constexpr Key kFileKeys[] = {
+    {"version", kRequired, type::Integer(1, 1, "1")},
+    {"skeleton", kOptional, type::Object()},
+    {"defaults", kOptional, type::Object()},
+    {"constraints", kRequired, type::Array()},
+};
+constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // roles::ReadOverrides
+constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt}};
+constexpr Key kConstraintKeys[] = {
+    {"frame", kRequired, kNonNegativeInt},
+    {"effector", kRequired, type::OneOf(kEffectorNames)},
+    {"position", kOptional, kVector},
+    {"offset", kOptional, kVector},
+    {"orientation", kOptional, type::Object()},
+    {"elbow", kOptional, kVector},
+    {"k", kOptional, kNonNegativeInt},
+};
+constexpr Key kOrientationKeys[] = {
+    {"quaternion", kOptional, type::Numbers(4, kMaxMagnitude)},
+    {"euler_deg", kOptional, kVector},
+    {"order", kOptional, type::String("three distinct letters of X, Y, Z such as \"ZXY\"")},
+};
+
+Vec3 ToVec3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+
+Quat ReadOrientation(const json_text::Value& v) {
+  const json_text::Object o = v.AsObject(kOrientationKeys);
+  if (o.ExactlyOneOf("quaternion", "euler_deg") == 0) {
+    if (const auto order = o.Find("order")) order->Fail("only allowed with euler_deg");
+    const auto q = o.Numbers<4>("quaternion");  // [w, x, y, z]
+    Quat quat(q[0], q[1], q[2], q[3]);
+    const double norm = quat.norm();
+    if (!(norm >= kMinQuaternionNorm)) {
+      o.Get("quaternion")
+          .Fail("expected a non-zero quaternion [w, x, y, z], found norm " +
+                json_text::NumberText(norm));
+    }
+    quat.coeffs() /= norm;
+    return quat;
   }
-  return s;
+  const auto e = o.Numbers<3>("euler_deg");
+  const std::optional<json_text::Value> order_value = o.Find("order");
+  // Required only beside euler_deg, so not declared required.
+  if (!order_value) o.FailAt("order", "missing; expected e.g. \"ZXY\"");
+  const std::string text = order_value->AsString(kOrientationKeys[2].type);
+  const std::optional<EulerOrder> order = EulerOrder::FromString(text);
+  if (!order) order_value->FailExpected(kOrientationKeys[2].type.Expected());
+  const Mat3 r = EulerToMatrix(*order, Vec3(e[0], e[1], e[2]) * kDegToRad);
+  return Quat(r).normalized();
 }
 
-class Validator {
- public:
-  explicit Validator(const std::string& source) : source_(source) {}
-
-  [[noreturn]] void Fail(const std::string& path, const std::string& message) const {
-    throw InputError(source_, 0, 0, path.empty() ? message : path + ": " + message);
+Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
+  const json_text::Object c = v.AsObject(kConstraintKeys);
+  Constraint out;
+  out.index = index;
+  out.frame = static_cast<int>(c.Integer("frame"));
+  out.effector = static_cast<Effector>(c.OneOf("effector"));
+  out.is_offset = c.ExactlyOneOf("position", "offset") == 1;
+  out.target = ToVec3(c.Numbers<3>(out.is_offset ? "offset" : "position"));
+  if (const auto orientation = c.Find("orientation")) {
+    if (out.effector == Effector::kRoot) {
+      orientation->Fail("not allowed on effector root (it only moves the figure)");
+    }
+    out.orientation = ReadOrientation(*orientation);
   }
-
-  void OnlyKeys(const json& object, const std::string& path,
-                std::initializer_list<std::string_view> allowed) const {
-    for (const auto& [key, value] : object.items()) {
-      bool ok = false;
-      for (std::string_view a : allowed) ok = ok || a == key;
-      if (!ok) {
-        Fail(path.empty() ? key : path + "." + key,
-             "unknown key; expected one of " + Join(allowed));
-      }
+  if (const auto elbow = c.Find("elbow")) {
+    if (out.effector != Effector::kLeftHand && out.effector != Effector::kRightHand) {
+      elbow->Fail("only allowed on left_hand and right_hand, found effector " +
+                  std::string(EffectorName(out.effector)));
     }
+    out.elbow = ToVec3(c.Numbers<3>("elbow"));
   }
-
-  const json& Object(const json& v, const std::string& path) const {
-    if (!v.is_object()) Fail(path, "expected an object, found " + Describe(v));
-    return v;
-  }
-
-  // An integer >= 0 (JSON integer literal, no fraction or exponent).
-  int NonNegativeInt(const json& v, const std::string& path) const {
-    if (!v.is_number_integer() || v.get<std::int64_t>() < 0 ||
-        v.get<std::int64_t>() > std::numeric_limits<int>::max()) {
-      Fail(path, "expected an integer >= 0, found " + Describe(v));
-    }
-    return static_cast<int>(v.get<std::int64_t>());
-  }
-
-  template <int N>
-  std::array<double, N> Numbers(const json& v, const std::string& path) const {
-    const std::string expected = "expected " + std::to_string(N) + " numbers";
-    if (!v.is_array()) Fail(path, expected + ", found " + Describe(v));
-    if (v.size() != static_cast<std::size_t>(N)) {
-      Fail(path, expected + ", found " + std::to_string(v.size()));
-    }
-    std::array<double, N> out{};
-    for (int i = 0; i < N; ++i) {
-      const json& e = v[static_cast<std::size_t>(i)];
-      const std::string ep = path + "[" + std::to_string(i) + "]";
-      if (!e.is_number()) Fail(ep, "expected a number, found " + Describe(e));
-      out[static_cast<std::size_t>(i)] = e.get<double>();
-      if (!std::isfinite(out[static_cast<std::size_t>(i)])) {
-        Fail(ep, "expected a finite number, found " + Describe(e));
-      }
-      if (std::abs(out[static_cast<std::size_t>(i)]) > kMaxMagnitude) {
-        Fail(ep, "expected a number of magnitude at most 1e12, found " + Describe(e));
-      }
-    }
-    return out;
-  }
-
-  Vec3 Vector(const json& v, const std::string& path) const {
-    const auto a = Numbers<3>(v, path);
-    return Vec3(a[0], a[1], a[2]);
-  }
-
-  Quat Orientation(const json& v, const std::string& path) const {
-    Object(v, path);
-    OnlyKeys(v, path, {"quaternion", "euler_deg", "order"});
-    const bool has_q = v.contains("quaternion");
-    const bool has_e = v.contains("euler_deg");
-    if (has_q == has_e) {
-      Fail(path, has_q ? "expected exactly one of quaternion and euler_deg, found both"
-                       : "expected exactly one of quaternion and euler_deg, found neither");
-    }
-    if (has_q) {
-      if (v.contains("order")) Fail(path + ".order", "only allowed with euler_deg");
-      const auto q = Numbers<4>(v["quaternion"], path + ".quaternion");  // [w, x, y, z]
-      Quat quat(q[0], q[1], q[2], q[3]);
-      const double norm = quat.norm();
-      if (!(norm >= kMinQuaternionNorm)) {
-        Fail(path + ".quaternion",
-             "expected a non-zero quaternion [w, x, y, z], found norm " + json(norm).dump());
-      }
-      quat.coeffs() /= norm;
-      return quat;
-    }
-    const auto e = Numbers<3>(v["euler_deg"], path + ".euler_deg");
-    if (!v.contains("order")) Fail(path + ".order", "missing; expected e.g. \"ZXY\"");
-    const json& o = v["order"];
-    std::optional<EulerOrder> order;
-    if (o.is_string()) order = EulerOrder::FromString(o.get<std::string>());
-    if (!order) {
-      Fail(path + ".order",
-           "expected three distinct letters of X, Y, Z such as \"ZXY\", found " + Describe(o));
-    }
-    const Mat3 r = EulerToMatrix(*order, Vec3(e[0], e[1], e[2]) * kDegToRad);
-    return Quat(r).normalized();
-  }
-
-  ConstraintSet Run(const json& doc) {
-    ConstraintSet set;
-    set.source = source_;
-    if (!doc.is_object())
-      Fail("", "expected a JSON object at the top level, found " + Describe(doc));
-    OnlyKeys(doc, "", {"version", "skeleton", "defaults", "constraints"});
-
-    if (!doc.contains("version")) Fail("version", "missing; expected 1");
-    const json& version = doc["version"];
-    if (!version.is_number_integer() || version.get<std::int64_t>() != 1) {
-      Fail("version", "expected 1, found " + Describe(version));
-    }
-
-    if (doc.contains("skeleton")) {
-      const json& sk = Object(doc["skeleton"], "skeleton");
-      OnlyKeys(sk, "skeleton", {"roles"});
-      if (sk.contains("roles")) {
-        const json& r = Object(sk["roles"], "skeleton.roles");
-        for (const auto& [key, value] : r.items()) {
-          const std::string p = "skeleton.roles." + key;
-          if (!roles::RoleFromKey(key)) Fail(p, "unknown role");
-          if (!value.is_string()) {
-            Fail(p, "expected a joint name (string), found " + Describe(value));
-          }
-          set.role_overrides[key] = value.get<std::string>();
-        }
-      }
-    }
-
-    if (doc.contains("defaults")) {
-      const json& d = Object(doc["defaults"], "defaults");
-      OnlyKeys(d, "defaults", {"k"});
-      if (d.contains("k")) set.default_k = NonNegativeInt(d["k"], "defaults.k");
-    }
-
-    if (!doc.contains("constraints")) Fail("constraints", "missing; expected an array");
-    const json& list = doc["constraints"];
-    if (!list.is_array()) Fail("constraints", "expected an array, found " + Describe(list));
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      set.constraints.push_back(One(list[i], static_cast<int>(i), set.default_k));
-    }
-    return set;
-  }
-
- private:
-  Constraint One(const json& c, int index, int default_k) const {
-    const std::string path = "constraints[" + std::to_string(index) + "]";
-    Object(c, path);
-    OnlyKeys(c, path, {"frame", "effector", "position", "offset", "orientation", "elbow", "k"});
-    Constraint out;
-    out.index = index;
-
-    if (!c.contains("frame")) Fail(path + ".frame", "missing; expected an integer >= 0");
-    out.frame = NonNegativeInt(c["frame"], path + ".frame");
-
-    const std::string expected_effector =
-        "expected one of left_hand, right_hand, left_foot, right_foot, head, root";
-    if (!c.contains("effector")) Fail(path + ".effector", "missing; " + expected_effector);
-    const json& e = c["effector"];
-    bool found = false;
-    if (e.is_string()) {
-      for (std::size_t k = 0; k < kEffectorNames.size(); ++k) {
-        if (kEffectorNames[k] == e.get<std::string>()) {
-          out.effector = static_cast<Effector>(k);
-          found = true;
-        }
-      }
-    }
-    if (!found) Fail(path + ".effector", expected_effector + ", found " + Describe(e));
-
-    const bool has_pos = c.contains("position");
-    const bool has_off = c.contains("offset");
-    if (has_pos == has_off) {
-      Fail(path, has_pos ? "expected exactly one of position and offset, found both"
-                         : "expected exactly one of position and offset, found neither");
-    }
-    out.is_offset = has_off;
-    out.target =
-        has_pos ? Vector(c["position"], path + ".position") : Vector(c["offset"], path + ".offset");
-
-    if (c.contains("orientation")) {
-      if (out.effector == Effector::kRoot) {
-        Fail(path + ".orientation", "not allowed on effector root (it only moves the figure)");
-      }
-      out.orientation = Orientation(c["orientation"], path + ".orientation");
-    }
-    if (c.contains("elbow")) {
-      if (out.effector != Effector::kLeftHand && out.effector != Effector::kRightHand) {
-        Fail(path + ".elbow", "only allowed on left_hand and right_hand, found effector " +
-                                  std::string(EffectorName(out.effector)));
-      }
-      out.elbow = Vector(c["elbow"], path + ".elbow");
-    }
-    out.k_given = c.contains("k");
-    out.k = out.k_given ? NonNegativeInt(c["k"], path + ".k") : default_k;
-    return out;
-  }
-
-  const std::string& source_;
-};
+  out.k_given = c.Has("k");
+  out.k = out.k_given ? static_cast<int>(c.Integer("k")) : default_k;
+  return out;
+}
 
 }  // namespace
 
 std::string_view EffectorName(Effector e) { return kEffectorNames[static_cast<std::size_t>(e)]; }
 
 ConstraintSet Parse(std::string_view text, const std::string& source) {
-  const json doc = json_text::ParseJsonText(text, source);
-  return Validator(source).Run(doc);
+  const json_text::Document doc = json_text::ParseJsonText(text, source);
+  const json_text::Object file = json_text::Value(doc).AsObject(kFileKeys);
+  ConstraintSet set;
+  set.source = source;
+  file.Integer("version");
+  if (const auto skeleton = file.Find("skeleton")) {
+    const json_text::Object sk = skeleton->AsObject(kSkeletonKeys);
+    if (const auto r = sk.Find("roles")) set.role_overrides = roles::ReadOverrides(*r);
+  }
+  if (const auto defaults = file.Find("defaults")) {
+    const json_text::Object d = defaults->AsObject(kDefaultsKeys);
+    if (d.Has("k")) set.default_k = static_cast<int>(d.Integer("k"));
+  }
+  const json_text::Value::Elements list = file.Get("constraints").AsArray();
+  set.constraints.reserve(list.size());
+  for (const json_text::Value c : list) {
+    const int index = static_cast<int>(set.constraints.size());
+    set.constraints.push_back(ReadConstraint(c, index, set.default_k));
+  }
+  return set;
 }
 
 ConstraintSet ReadFile(const std::string& path) {

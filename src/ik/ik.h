@@ -134,12 +134,11 @@ struct JointLimits {
 
 // The built-in limits: the same numbers as data/joint_limits.json (a test checks they agree).
 JointLimits DefaultJointLimits();
-// Parses a limits file (format: data/joint_limits.json; unknown keys are errors). Throws
-// InputError(source, line, col, msg) for broken JSON, InputError(source, 0, 0, "<key>: ...")
-// for missing, mistyped or invalid values.
+// Parses the text of a limits file read from `source` (format: data/joint_limits.json; unknown
+// keys are errors; the caller reads the file). Throws InputError(source, line, col, msg) for
+// broken JSON, InputError(source, 0, 0, "<json path>: ...") for missing or mistyped values (the
+// wording of json/json.h) and InputError(source, 0, 0, "limits: <rule>") when Validate() fails.
 JointLimits ParseJointLimits(std::string_view text, const std::string& source);
-// Reads and parses a file. Throws IoError if it cannot be read.
-JointLimits ReadJointLimits(const std::string& path);
 
 struct ArmGoal {
   // Wrist target. World frame, file units. No default.

@@ -1,78 +1,18 @@
-// Joint limits: defaults, validation and the data/joint_limits.json reader.
+// Joint limits: defaults, validation and the reader of data/joint_limits.json.
 #include <cmath>
-#include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "ik/ik.h"
-#include "io/io.h"
 #include "json/json.h"
 
 namespace mwarp::ik {
 
 namespace {
 
-using nlohmann::json;
-
 bool Finite(const Vec3& v) { return v.allFinite(); }
-
-class Reader {
- public:
-  explicit Reader(const std::string& source) : source_(source) {}
-
-  [[noreturn]] void Fail(const std::string& path, const std::string& msg) const {
-    throw InputError(source_, 0, 0, path + ": " + msg);
-  }
-
-  const json& Object(const json& parent, const std::string& key, const std::string& path,
-                     const std::set<std::string>& allowed) const {
-    if (!parent.contains(key)) Fail(path, "missing");
-    const json& v = parent.at(key);
-    if (!v.is_object()) {
-      Fail(path, "expected an object, found " + json_text::Describe(v));
-    }
-    CheckKeys(v, path, allowed);
-    return v;
-  }
-
-  void CheckKeys(const json& obj, const std::string& path,
-                 const std::set<std::string>& allowed) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      if (!allowed.contains(it.key())) Fail(path + "." + it.key(), "unknown key");
-    }
-  }
-
-  double Number(const json& obj, const std::string& key, const std::string& path) const {
-    if (!obj.contains(key)) Fail(path + "." + key, "missing");
-    const json& v = obj.at(key);
-    if (!v.is_number()) {
-      Fail(path + "." + key, "expected a number, found " + json_text::Describe(v));
-    }
-    return v.get<double>();
-  }
-
-  Vec3 Vector(const json& obj, const std::string& key, const std::string& path) const {
-    if (!obj.contains(key)) Fail(path + "." + key, "missing");
-    const json& v = obj.at(key);
-    if (!v.is_array() || v.size() != 3) {
-      Fail(path + "." + key, "expected 3 numbers, found " + json_text::Describe(v));
-    }
-    Vec3 out;
-    for (int i = 0; i < 3; ++i) {
-      const json& e = v.at(static_cast<std::size_t>(i));
-      if (!e.is_number()) {
-        Fail(path + "." + key + "[" + std::to_string(i) + "]",
-             "expected a number, found " + json_text::Describe(e));
-      }
-      out[i] = e.get<double>();
-    }
-    return out;
-  }
-
- private:
-  const std::string& source_;
-};
 
 }  // namespace
 
@@ -123,78 +63,133 @@ std::string JointLimits::Validate() const {
 
 JointLimits DefaultJointLimits() { return JointLimits{}; }
 
-JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
-  const json doc = json_text::ParseJsonText(text, source);
-  const Reader r(source);
-  if (!doc.is_object()) r.Fail("(top level)", "expected an object");
-  r.CheckKeys(doc, "(top level)",
-              {"version", "description", "frame", "sources", "chest", "collar", "shoulder", "elbow",
-               "wrist", "hip", "knee", "ankle", "neck", "head"});
-  if (!doc.contains("version") || !doc.at("version").is_number_integer() ||
-      doc.at("version").get<int>() != 1) {
-    r.Fail("version", "expected 1");
-  }
-  const std::set<std::string> doc_keys = {"source", "note"};
-  auto with = [&](std::set<std::string> keys) {
-    keys.insert(doc_keys.begin(), doc_keys.end());
-    return keys;
-  };
-  JointLimits l;
-  const json& chest =
-      r.Object(doc, "chest", "chest", with({"swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-  l.chest_swing_max = r.Number(chest, "swing_max_deg", "chest") * kDegToRad;
-  l.chest_twist_min = r.Number(chest, "twist_min_deg", "chest") * kDegToRad;
-  l.chest_twist_max = r.Number(chest, "twist_max_deg", "chest") * kDegToRad;
-  const json& collar = r.Object(doc, "collar", "collar", with({"cone_axis", "swing_max_deg"}));
-  l.collar.axis = r.Vector(collar, "cone_axis", "collar");
-  l.collar.swing_max = r.Number(collar, "swing_max_deg", "collar") * kDegToRad;
-  const json& shoulder =
-      r.Object(doc, "shoulder", "shoulder", with({"cone_axis", "swing_max_deg"}));
-  l.shoulder.axis = r.Vector(shoulder, "cone_axis", "shoulder");
-  l.shoulder.swing_max = r.Number(shoulder, "swing_max_deg", "shoulder") * kDegToRad;
-  const json& elbow = r.Object(doc, "elbow", "elbow", with({"interior_min_deg"}));
-  l.elbow_interior_min = r.Number(elbow, "interior_min_deg", "elbow") * kDegToRad;
-  const json& wrist = r.Object(doc, "wrist", "wrist", with({"swing_max_deg"}));
-  l.wrist_swing_max = r.Number(wrist, "swing_max_deg", "wrist") * kDegToRad;
-  // Leg and head sections (issue 5) are optional: a file written for the arm alone keeps the
-  // built-in leg and head limits.
-  if (doc.contains("hip")) {
-    const json& hip = r.Object(
-        doc, "hip", "hip", with({"cone_axis", "swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-    l.hip.axis = r.Vector(hip, "cone_axis", "hip");
-    l.hip.swing_max = r.Number(hip, "swing_max_deg", "hip") * kDegToRad;
-    l.hip_twist_min = r.Number(hip, "twist_min_deg", "hip") * kDegToRad;
-    l.hip_twist_max = r.Number(hip, "twist_max_deg", "hip") * kDegToRad;
-  }
-  if (doc.contains("knee")) {
-    const json& knee = r.Object(doc, "knee", "knee", with({"interior_min_deg"}));
-    l.knee_interior_min = r.Number(knee, "interior_min_deg", "knee") * kDegToRad;
-  }
-  if (doc.contains("ankle")) {
-    const json& ankle = r.Object(doc, "ankle", "ankle", with({"min_deg", "max_deg"}));
-    l.ankle_min = r.Number(ankle, "min_deg", "ankle") * kDegToRad;
-    l.ankle_max = r.Number(ankle, "max_deg", "ankle") * kDegToRad;
-  }
-  if (doc.contains("neck")) {
-    const json& neck = r.Object(doc, "neck", "neck", with({"interior_min_deg"}));
-    l.neck_interior_min = r.Number(neck, "interior_min_deg", "neck") * kDegToRad;
-  }
-  if (doc.contains("head")) {
-    const json& head =
-        r.Object(doc, "head", "head", with({"swing_max_deg", "twist_min_deg", "twist_max_deg"}));
-    l.head_swing_max = r.Number(head, "swing_max_deg", "head") * kDegToRad;
-    l.head_twist_min = r.Number(head, "twist_min_deg", "head") * kDegToRad;
-    l.head_twist_max = r.Number(head, "twist_max_deg", "head") * kDegToRad;
-  }
-  if (const std::string msg = l.Validate(); !msg.empty()) r.Fail("limits", msg);
-  if (l.hip.axis.norm() > 0) l.hip.axis.normalize();
-  if (l.collar.axis.norm() > 0) l.collar.axis.normalize();
-  if (l.shoulder.axis.norm() > 0) l.shoulder.axis.normalize();
-  return l;
+// ---- The limits file ----
+
+namespace {
+
+using json_text::kOptional;
+using json_text::kRequired;
+using json_text::Presence;
+using L = JointLimits;
+
+// One object of the file: a joint's limits.
+struct Section {
+  std::string_view name;
+  Presence presence;
+};
+constexpr Section kSections[] = {
+    {"chest", kRequired},
+    {"collar", kRequired},
+    {"shoulder", kRequired},
+    {"elbow", kRequired},
+    {"wrist", kRequired},
+    // Leg and head sections (issue 5) are optional: a file written for the arm alone keeps the
+    // built-in leg and head limits.
+    {"hip", kOptional},
+    {"knee", kOptional},
+    {"ankle", kOptional},
+    {"neck", kOptional},
+    {"head", kOptional},
+};
+
+// One number (or cone axis) of a section and where it goes. Angles are degrees in the file and
+// radians in JointLimits; axes are 3 numbers of magnitude at most 1e12 (so that their length is
+// finite), normalised after Validate(). A field absent from a present section is "missing" when
+// required, and keeps its built-in value when optional.
+struct Field {
+  std::string_view section;
+  std::string_view key;
+  double& (*angle)(L&) = nullptr;
+  Vec3& (*axis)(L&) = nullptr;
+  Presence presence = kRequired;
+};
+constexpr Field Angle(std::string_view section, std::string_view key, double& (*ref)(L&),
+                      Presence presence = kRequired) {
+  return {section, key, ref, nullptr, presence};
+}
+constexpr Field Axis(std::string_view section, std::string_view key, Vec3& (*ref)(L&),
+                     Presence presence = kRequired) {
+  return {section, key, nullptr, ref, presence};
 }
 
-JointLimits ReadJointLimits(const std::string& path) {
-  return ParseJointLimits(io::ReadWholeFile(path), path);
+// Adding a limit to the file is one line here (and its check in JointLimits::Validate).
+constexpr Field kFields[] = {
+    Angle("chest", "swing_max_deg", [](L& l) -> double& { return l.chest_swing_max; }),
+    Angle("chest", "twist_min_deg", [](L& l) -> double& { return l.chest_twist_min; }),
+    Angle("chest", "twist_max_deg", [](L& l) -> double& { return l.chest_twist_max; }),
+    Axis("collar", "cone_axis", [](L& l) -> Vec3& { return l.collar.axis; }),
+    Angle("collar", "swing_max_deg", [](L& l) -> double& { return l.collar.swing_max; }),
+    Axis("shoulder", "cone_axis", [](L& l) -> Vec3& { return l.shoulder.axis; }),
+    Angle("shoulder", "swing_max_deg", [](L& l) -> double& { return l.shoulder.swing_max; }),
+    Angle("elbow", "interior_min_deg", [](L& l) -> double& { return l.elbow_interior_min; }),
+    Angle("wrist", "swing_max_deg", [](L& l) -> double& { return l.wrist_swing_max; }),
+    Axis("hip", "cone_axis", [](L& l) -> Vec3& { return l.hip.axis; }),
+    Angle("hip", "swing_max_deg", [](L& l) -> double& { return l.hip.swing_max; }),
+    Angle("hip", "twist_min_deg", [](L& l) -> double& { return l.hip_twist_min; }),
+    Angle("hip", "twist_max_deg", [](L& l) -> double& { return l.hip_twist_max; }),
+    Angle("knee", "interior_min_deg", [](L& l) -> double& { return l.knee_interior_min; }),
+    Angle("ankle", "min_deg", [](L& l) -> double& { return l.ankle_min; }),
+    Angle("ankle", "max_deg", [](L& l) -> double& { return l.ankle_max; }),
+    Angle("neck", "interior_min_deg", [](L& l) -> double& { return l.neck_interior_min; }),
+    Angle("head", "swing_max_deg", [](L& l) -> double& { return l.head_swing_max; }),
+    Angle("head", "twist_min_deg", [](L& l) -> double& { return l.head_twist_min; }),
+    Angle("head", "twist_max_deg", [](L& l) -> double& { return l.head_twist_max; }),
+};
+
+constexpr json_text::Type kAngle = json_text::type::Number();
+constexpr json_text::Type kAxis = json_text::type::Numbers(3, {1e12, "1e12"});
+
+// The declared keys of the top level and of each section, from the tables above.
+struct Schema {
+  std::vector<json_text::Key> top = {{"version", kRequired, json_text::type::Integer(1, 1, "1")},
+                                     {"description", kOptional, json_text::type::Any()},
+                                     {"frame", kOptional, json_text::type::Any()},
+                                     {"sources", kOptional, json_text::type::Any()}};
+  std::vector<std::vector<json_text::Key>> sections;  // parallel to kSections
+
+  Schema() {
+    for (const Section& s : kSections) {
+      top.push_back({s.name, s.presence, json_text::type::Object()});
+      std::vector<json_text::Key>& keys = sections.emplace_back();
+      for (const Field& f : kFields) {
+        if (f.section == s.name) keys.push_back({f.key, f.presence, f.angle ? kAngle : kAxis});
+      }
+      keys.push_back({"source", kOptional, json_text::type::Any()});
+      keys.push_back({"note", kOptional, json_text::type::Any()});
+    }
+  }
+};
+
+}  // namespace
+
+JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
+  static const Schema schema;
+  const json_text::Document doc = json_text::ParseJsonText(text, source);
+  const json_text::Object file = json_text::Value(doc).AsObject(schema.top);
+  file.Integer("version");
+  JointLimits l;
+  for (std::size_t i = 0; i < std::size(kSections); ++i) {
+    const std::optional<json_text::Value> value = file.Find(kSections[i].name);
+    if (!value) continue;
+    const json_text::Object section = value->AsObject(schema.sections[i]);
+    for (const Field& f : kFields) {
+      // Absent fields are optional ones: AsObject found every required one.
+      if (f.section != kSections[i].name || !section.Has(f.key)) continue;
+      if (f.angle) {
+        f.angle(l) = section.Number(f.key) * kDegToRad;
+      } else {
+        const std::array<double, 3> a = section.Numbers<3>(f.key);
+        f.axis(l) = Vec3(a[0], a[1], a[2]);
+      }
+    }
+  }
+  if (const std::string msg = l.Validate(); !msg.empty()) {
+    throw InputError(source, 0, 0, "limits: " + msg);
+  }
+  for (const Field& f : kFields) {
+    if (f.axis && f.axis(l).norm() > 0) f.axis(l).normalize();
+  }
+  return l;
 }
 
 }  // namespace mwarp::ik

@@ -1,2 +1,2 @@
 mwarp_module(roles SOURCES roles.cc
-             DEPS mwarp::skeleton mwarp::io mwarp::json)
+             DEPS mwarp::skeleton mwarp::json)

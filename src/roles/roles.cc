@@ -6,7 +6,6 @@
 #include <limits>
 
 #include "core/error.h"
-#include "io/io.h"
 #include "json/json.h"
 
 namespace mwarp::roles {
@@ -385,38 +384,21 @@ void ApplyOverrides(const skeleton::Skeleton& s, const RoleOverrides& overrides,
   }
 }
 
-RoleOverrides ReadRolesFile(const std::string& path) {
-  const std::string text = io::ReadWholeFile(path);
-  const nlohmann::json doc = json_text::ParseJsonText(text, path);
-  if (!doc.is_object()) {
-    throw InputError(path, 0, 0,
-                     "expected an object {\"roles\": {...}}, found " + json_text::Describe(doc));
-  }
+RoleOverrides ReadOverrides(const json_text::Value& table) {
   RoleOverrides out;
-  for (const auto& [key, value] : doc.items()) {
-    if (key != "roles") {
-      throw InputError(path, 0, 0, key + ": unknown key; expected \"roles\"");
-    }
-  }
-  if (!doc.contains("roles")) throw InputError(path, 0, 0, "roles: missing");
-  const nlohmann::json& roles = doc.at("roles");
-  if (!roles.is_object()) {
-    throw InputError(
-        path, 0, 0,
-        "roles: expected an object of role: joint name, found " + json_text::Describe(roles));
-  }
-  for (const auto& [key, value] : roles.items()) {
-    if (!RoleFromKey(key)) {
-      throw InputError(path, 0, 0, "roles." + key + ": unknown role");
-    }
-    if (!value.is_string()) {
-      throw InputError(
-          path, 0, 0,
-          "roles." + key + ": expected a joint name (string), found " + json_text::Describe(value));
-    }
-    out[key] = value.get<std::string>();
+  for (const auto& [key, value] :
+       table.AsMap(json_text::type::Object("an object of role: joint name"))) {
+    if (!RoleFromKey(key)) value.Fail("unknown role");
+    out[std::string(key)] = value.AsString(json_text::type::String("a joint name (string)"));
   }
   return out;
+}
+
+RoleOverrides ParseRolesFile(std::string_view text, const std::string& source) {
+  static constexpr json_text::Key kKeys[] = {
+      {"roles", json_text::kRequired, json_text::type::Object("an object of role: joint name")}};
+  const json_text::Document doc = json_text::ParseJsonText(text, source);
+  return ReadOverrides(json_text::Value(doc).AsObject(kKeys).Get("roles"));
 }
 
 BodyMeasures Measure(const skeleton::Skeleton& s, const RoleMap& map,

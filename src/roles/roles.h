@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "json/json.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::roles {
@@ -87,8 +88,15 @@ using RoleOverrides = std::map<std::string, std::string>;
 void ApplyOverrides(const skeleton::Skeleton& s, const RoleOverrides& overrides,
                     const std::string& source, const std::string& json_path, RoleMap* map);
 
-// Reads a roles file `{"roles": {...}}` (path "-" is standard input). Throws InputError / IoError.
-RoleOverrides ReadRolesFile(const std::string& path);
+// The role table of a parsed JSON object {"right_wrist": "RightHand", ...} (a constraint file's
+// `skeleton.roles`, a roles file's `roles`): each key a role key, each value a joint name. Throws
+// InputError(source, 0, 0, msg) with msg "<path>: expected an object of role: joint name, found
+// ...", "<path>.<key>: unknown role" or "<path>.<key>: expected a joint name (string), found ...".
+RoleOverrides ReadOverrides(const json_text::Value& table);
+
+// Parses a roles file `{"roles": {...}}` (the text of `source`; callers read the file). Throws
+// InputError as json_text::ParseJsonText for broken JSON and as ReadOverrides.
+RoleOverrides ParseRolesFile(std::string_view text, const std::string& source);
 
 // Lengths measured on a skeleton at one frame (FK distances between joint origins, file units).
 struct BodyMeasures {

@@ -97,6 +97,11 @@ mwarp_cli_test(info_roles_file_unknown_role RC 3
 mwarp_cli_test(info_roles_file_missing RC 5
   ARGS info --roles ${DATA}/no_such_roles.json ${MOCAP}/cmu_02_01_walk.bvh
   STDERR "no_such_roles.json")
+# The command line reads the limits file (ik parses text): a missing one is an I/O error.
+mwarp_cli_test(edit_limits_file_missing RC 5
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o ${CMAKE_CURRENT_BINARY_DIR}/edit_limits_file_missing.bvh --limits ${DATA}/no_such_limits.json
+  STDERR "no_such_limits.json" ERRORS 1)
 mwarp_cli_test(info_missing_clip_is_io_error RC 5 ARGS info ${DATA}/no_such_clip.bvh
   STDERR "no_such_clip.bvh" ERRORS 1)
 mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_chest_spine.json

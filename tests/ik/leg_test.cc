@@ -14,6 +14,7 @@
 #include "clips.h"
 #include "ik/ik.h"
 #include "ik_tolerances.h"
+#include "io/io.h"
 
 namespace mwarp::ik {
 namespace {
@@ -265,8 +266,8 @@ namespace {
 // The leg and head sections of data/joint_limits.json equal the built-in defaults (the arm's are
 // checked in limits_test.cc). Degrees -> radians of the same decimals: at most 1 ulp apart.
 TEST(JointLimits, LegAndHeadSectionsOfTheDataFileEqualTheDefaults) {
-  const JointLimits file =
-      ReadJointLimits(std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json");
+  const std::string path = std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json";
+  const JointLimits file = ParseJointLimits(io::ReadWholeFile(path), path);
   const JointLimits def = DefaultJointLimits();
   const double eps = 1e-15;
   EXPECT_NEAR((file.hip.axis - def.hip.axis).norm(), 0.0, eps);

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "ik/ik.h"
+#include "io/io.h"
 
 namespace mwarp::ik {
 namespace {
@@ -12,7 +13,7 @@ namespace {
 const std::string kDataFile = std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json";
 
 TEST(JointLimits, DataFileEqualsBuiltInDefaults) {
-  const JointLimits file = ReadJointLimits(kDataFile);
+  const JointLimits file = ParseJointLimits(io::ReadWholeFile(kDataFile), kDataFile);
   const JointLimits def = DefaultJointLimits();
   // Degrees -> radians conversion of the same decimal numbers: at most 1 ulp apart.
   const double eps = 1e-15;
@@ -66,10 +67,6 @@ TEST(JointLimits, RejectsBadFiles) {
   std::string bad_elbow = Minimal();
   bad_elbow.replace(bad_elbow.find("\"interior_min_deg\": 40"), 22, "\"interior_min_deg\": 190");
   ExpectError(bad_elbow, "5. elbow");
-}
-
-TEST(JointLimits, MissingFileIsAnIoError) {
-  EXPECT_THROW(ReadJointLimits("/nonexistent/limits.json"), IoError);
 }
 
 }  // namespace

@@ -499,51 +499,38 @@ TEST(Roles, OverrideErrorsNameTheJsonPath) {
       "r.json: error: roles.right_wrist: the clip has no joint named \"RightHand\"");
 }
 
-class RolesFile : public ::testing::Test {
- protected:
-  std::string Write(const std::string& text) {
-    path_ =
-        (std::filesystem::temp_directory_path() /
-         ("mwarp_roles_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-          "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".json"))
-            .string();
-    std::ofstream(path_, std::ios::binary) << text;
-    return path_;
-  }
-  void TearDown() override {
-    if (!path_.empty()) std::filesystem::remove(path_);
-  }
-  std::string path_;
-};
-
-TEST_F(RolesFile, ReadsRoles) {
-  const std::string p = Write(R"({"roles": {"right_wrist": "RightHand", "chest": "Spine2"}})");
-  const RoleOverrides o = ReadRolesFile(p);
+// Roles files are parsed from their text (the command line reads the file: a missing one is an
+// IoError there: tests/cli info_roles_file_missing, edit_limits_file_missing).
+TEST(RolesFile, ReadsRoles) {
+  const RoleOverrides o =
+      ParseRolesFile(R"({"roles": {"right_wrist": "RightHand", "chest": "Spine2"}})", "r.json");
   EXPECT_EQ(o, (RoleOverrides{{"chest", "Spine2"}, {"right_wrist", "RightHand"}}));
 }
 
-TEST_F(RolesFile, RejectsBadShapes) {
-  std::string p = Write(R"({"roles": {"right_wrist": 3}})");
-  ExpectInputError([&] { ReadRolesFile(p); },
-                   p + ": error: roles.right_wrist: expected a joint name (string), found 3");
-  p = Write(R"({"role": {}})");
-  ExpectInputError([&] { ReadRolesFile(p); }, p + ": error: role: unknown key; expected \"roles\"");
-  p = Write(R"({"roles": {"wrist": "X"}})");
-  ExpectInputError([&] { ReadRolesFile(p); }, p + ": error: roles.wrist: unknown role");
-  p = Write(R"([1])");
-  ExpectInputError([&] { ReadRolesFile(p); },
-                   p + ": error: expected an object {\"roles\": {...}}, found an array of 1");
-  p = Write(R"({"roles": []})");
-  ExpectInputError([&] { ReadRolesFile(p); },
-                   p + ": error: roles: expected an object of role: joint name, found an array "
-                       "of 0");
+TEST(RolesFile, RejectsBadShapes) {
+  const auto parse = [](const char* text) { return [text] { ParseRolesFile(text, "r.json"); }; };
+  ExpectInputError(parse(R"({"roles": {"right_wrist": 3}})"),
+                   "r.json: error: roles.right_wrist: expected a joint name (string), found 3");
+  // The wording of every JSON input file (json/json.h): unknown keys list what is allowed, the
+  // top level is "a JSON object at the top level" (these two used to be worded for this file
+  // alone: 'expected "roles"' and 'expected an object {"roles": {...}}').
+  ExpectInputError(parse(R"({"role": {}})"),
+                   "r.json: error: role: unknown key; expected one of roles");
+  ExpectInputError(parse(R"({"roles": {"wrist": "X"}})"),
+                   "r.json: error: roles.wrist: unknown role");
+  ExpectInputError(parse(R"([1])"),
+                   "r.json: error: expected a JSON object at the top level, found an array of 1");
+  ExpectInputError(parse(R"({"roles": []})"),
+                   "r.json: error: roles: expected an object of role: joint name, found an array "
+                   "of 0");
+  ExpectInputError(parse(R"({})"),
+                   "r.json: error: roles: missing; expected an object of role: joint name");
 }
 
-TEST_F(RolesFile, BrokenJsonGivesLineAndColumn) {
+TEST(RolesFile, BrokenJsonGivesLineAndColumn) {
   // Line 2, column 16 is the '}' after the trailing comma (byte offsets counted by hand).
-  const std::string p = Write("{\"roles\": {\n  \"chest\": \"A\",}\n}");
   try {
-    ReadRolesFile(p);
+    ParseRolesFile("{\"roles\": {\n  \"chest\": \"A\",}\n}", "r.json");
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);
@@ -552,13 +539,17 @@ TEST_F(RolesFile, BrokenJsonGivesLineAndColumn) {
   }
 }
 
-TEST_F(RolesFile, DuplicateKeysAreErrors) {
-  const std::string p = Write(R"({"roles": {"chest": "A", "chest": "B"}})");
-  ExpectInputError([&] { ReadRolesFile(p); }, p + ": error: roles.chest: duplicate key");
+TEST(RolesFile, DuplicateKeysAreErrors) {
+  ExpectInputError([] { ParseRolesFile(R"({"roles": {"chest": "A", "chest": "B"}})", "r.json"); },
+                   "r.json: error: roles.chest: duplicate key");
 }
 
-TEST(RolesFileIo, MissingFileIsAnIoError) {
-  EXPECT_THROW(ReadRolesFile("/nonexistent/dir/roles.json"), IoError);
+TEST(RolesFile, ConstraintFileTableReadsTheSame) {
+  // ReadOverrides is the reader of both files' tables: the same text gives the same overrides.
+  const json_text::Document doc =
+      json_text::ParseJsonText(R"({"right_wrist": "RightHand", "chest": "Spine2"})", "c.json");
+  EXPECT_EQ(ReadOverrides(json_text::Value(doc)),
+            (RoleOverrides{{"chest", "Spine2"}, {"right_wrist", "RightHand"}}));
 }
 
 }  // namespace
