@@ -1,0 +1,1 @@
+mwarp_test(json_test SOURCES json_test.cc DEPS mwarp::json)
