@@ -166,6 +166,23 @@ mwarp_bad_json(quaternion_tiny 3 "quaternion_tiny.json: error: constraints[0].or
 mwarp_bad_json(quaternion_three 3 "quaternion_three.json: error: constraints[0].orientation.quaternion: expected 4 numbers, found 3")
 mwarp_bad_json(k_negative 3 "k_negative.json: error: constraints[0].k: expected an integer >= 0, found -5")
 mwarp_bad_json(k_default_negative 3 "k_default_negative.json: error: defaults.k: expected an integer >= 0, found -1")
+# The JSON reader's own rules (json/json.h): a position for broken text, a path for a duplicate key.
+# (EXPECT holds no ';', a CMake list separator that would cut it short: the messages' tails after
+# ';' are pinned in tests/json.)
+mwarp_bad_json(invalid_utf8 3 "invalid_utf8.json:1:64: error: invalid JSON: syntax error while parsing value - invalid string: ill-formed UTF-8 byte")
+mwarp_bad_json(control_character 3 "control_character.json:1:65: error: invalid JSON: syntax error while parsing value - invalid string: control character U+0009 (HT) must be escaped")
+mwarp_bad_json(lone_surrogate 3 "lone_surrogate.json:1:67: error: invalid JSON: syntax error while parsing value - invalid string: surrogate U+D800..U+DBFF must be followed by U+DC00..U+DFFF")
+mwarp_bad_json(partial_bom 3 "partial_bom.json:1:3: error: invalid JSON: syntax error while parsing value - invalid BOM")
+mwarp_bad_json(nul_after_value 3 "nul_after_value.json:1:101: error: invalid JSON: syntax error while parsing value - invalid literal")
+mwarp_bad_json(duplicate_key 3 "duplicate_key.json: error: constraints[0].frame: duplicate key")
+# Generated: 100,000 nested arrays (the reader stops at its depth limit, at the bracket that
+# opens level 257), and 400,000 empty objects (the old reader took a minute to reach the error).
+mwarp_bad(json.deep_nesting_100000 GENERATE deep_json RC 3
+  EXPECT "generated.json:1:257: error: invalid JSON: nesting too deep: expected at most 256 levels of arrays and objects"
+  ARGS edit ${WALK} @WORK@/generated.json -o @OUT@)
+mwarp_bad(json.empty_objects_400000 GENERATE empty_objects_json RC 3
+  EXPECT "generated.json: error: constraints[0].frame: missing"
+  ARGS edit ${WALK} @WORK@/generated.json -o @OUT@)
 # Two constraints on one effector at one frame are rejected, identical or conflicting (no "last
 # one wins"): the message names both JSON paths.
 mwarp_bad_json(duplicate_at_frame 3 "duplicate_at_frame.json: error: constraints[1].frame: constraints[0] and constraints[1] both constrain left_hand at frame 40")

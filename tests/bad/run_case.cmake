@@ -2,6 +2,7 @@
 #   -DMWARP=<binary> -DWORK=<fresh folder for this case> -DARGS=<arguments separated by |>
 #   -DEXPECT_RC=<exit code> -DEXPECT=<text that must appear in stderr, verbatim (not a regex)>
 #   [-DGENERATE=deep_joints|long_line|long_number|long_name]: writes WORK/generated.bvh first;
+#   [-DGENERATE=deep_json|empty_objects_json]: writes WORK/generated.json first;
 #   [-DGENERATE=symlink:<file>]: makes WORK/link.bvh, a symbolic link to <file>
 # In ARGS, @OUT@ is WORK/out/edited.bvh, @REPORT@ is WORK/out/report.json, @WORK@ is WORK.
 # Every run: the exit code, the stderr text, and "error:" at most once on stderr.
@@ -54,6 +55,15 @@ if(DEFINED GENERATE)
     string(CONCAT text "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n"
              "JOINT ${name}\n{\nOFFSET 0 1 0\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\n"
              "MOTION\nFrames: 2\nFrame Time: 0.033333\n0 90 0\n1 90 0\n")
+  elseif(GENERATE STREQUAL "deep_json")
+    # 100,000 nested arrays as a constraint file (WORK/generated.json).
+    set(gen "${WORK}/generated.json")
+    string(REPEAT "[" 100000 text)
+  elseif(GENERATE STREQUAL "empty_objects_json")
+    # 400,000 empty objects in the constraints array, 1.2 MB (WORK/generated.json).
+    set(gen "${WORK}/generated.json")
+    string(REPEAT "{}," 400000 objects)
+    set(text "{\"version\": 1, \"constraints\": [${objects}{}]}")
   elseif(GENERATE MATCHES "^symlink:(.*)$")
     # WORK/link.bvh, a symbolic link to the given file (no generated.bvh).
     file(CREATE_LINK "${CMAKE_MATCH_1}" "${WORK}/link.bvh" SYMBOLIC)
