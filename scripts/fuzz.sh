@@ -2,8 +2,13 @@
 # Builds the libFuzzer harnesses (clang, -DMWARP_FUZZ=ON: libFuzzer + ASan + UBSan) in build-fuzz
 # and runs each for a bounded time. Fails on any crash, leak, timeout, out-of-memory or sanitizer
 # report, leaving the input that caused it in build-fuzz/fuzz-runs/<harness>/artifacts/.
-# Usage: scripts/fuzz.sh [SECONDS per harness, default 60] [HARNESS...]   (bvh constraints edit)
+# Usage: scripts/fuzz.sh [SECONDS per harness, default 60] [HARNESS...]
+#          (bvh constraints edit json json_large)
 #        scripts/fuzz.sh 3600          an hour each
+# json_large is the large-input mode: each small input is expanded to up to 4 MiB (repetition,
+# nesting; tests/fuzz/targets.h ExpandLarge) and must be read within 5 s, so a reader whose cost
+# grows faster than its input (the old JSON reader took minutes on 4 MiB of "{},") fails as a
+# timeout; its inputs are at most 4 KiB before expansion.
 # Environment: MWARP_FUZZ_BUILD_DIR (default build-fuzz), MWARP_FUZZ_JOBS (parallel fuzzing
 # processes per harness, default 1).
 # New inputs found go to build-fuzz/fuzz-runs/<harness>/corpus (kept between runs, so a long run
@@ -15,7 +20,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-((${#harnesses[@]})) || harnesses=(bvh constraints edit)
+((${#harnesses[@]})) || harnesses=(bvh constraints edit json json_large)
 build_dir=${MWARP_FUZZ_BUILD_DIR:-build-fuzz}
 jobs=${MWARP_FUZZ_JOBS:-1}
 
@@ -35,11 +40,13 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$run/corpus" "$run/artifacts"
   rm -f "$run"/artifacts/* "$run"/log*.txt
   extra=()
+  timeout=10 max_len=8192
+  [[ $h == json_large ]] && timeout=5 max_len=4096
   [[ -f tests/fuzz/$h.dict ]] && extra+=(-dict="tests/fuzz/$h.dict")
   ((jobs > 1)) && extra+=(-jobs="$jobs" -workers="$jobs")
   status=0
-  "$build_dir/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=8192 -print_final_stats=1 -artifact_prefix="$run/artifacts/" "${extra[@]}" \
+  "$build_dir/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 \
+    -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$run/artifacts/" "${extra[@]}" \
     "$run/corpus" "tests/fuzz/corpus/$h" \
     >"$run/log.txt" 2>&1 || status=$?
   # With -jobs > 1 each worker logs to fuzz-<n>.log in the current folder.

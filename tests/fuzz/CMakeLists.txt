@@ -9,7 +9,7 @@ target_compile_definitions(mwarp_fuzz_targets PRIVATE MWARP_SOURCE_DIR="${PROJEC
 target_link_libraries(mwarp_fuzz_targets
   PUBLIC mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::roles mwarp::skeleton
   PRIVATE mwarp_warnings)
-foreach(harness bvh constraints edit)
+foreach(harness bvh constraints edit json json_large)
   add_executable(fuzz_${harness} fuzz_${harness}.cc)
   target_link_libraries(fuzz_${harness} PRIVATE mwarp_fuzz_targets mwarp_warnings)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "constraints/constraints.h"
 #include "core/error.h"
 #include "edit/edit.h"
+#include "ik/ik.h"
+#include "json/json.h"
 #include "report/report.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
@@ -79,7 +82,117 @@ std::string_view Text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
+// The checks of FuzzJson on `text`; `compare_values`: also compare the values read with
+// nlohmann's.
+void CheckJson(std::string_view text, bool compare_values) {
+  const bool nlohmann_accepts = nlohmann::json::accept(text.begin(), text.end());
+  try {
+    const json_text::Document doc = json_text::ParseJsonText(text, "fuzz.json");
+    if (!nlohmann_accepts) Broken("accepted a text nlohmann rejects");
+    // dump(): number kinds too (1 and 1.0 compare equal).
+    if (compare_values &&
+        json_text::Value(doc).ToNlohmann().dump() != nlohmann::json::parse(text).dump()) {
+      Broken("read a value other than nlohmann's");
+    }
+  } catch (const InputError& e) {
+    const bool known = text.find('\0') != std::string_view::npos ||
+                       e.message().find("duplicate key") != std::string::npos ||
+                       e.message().find("nesting too deep") != std::string::npos;
+    if (nlohmann_accepts && !known) {
+      std::fprintf(stderr, "%s\n", e.what());
+      Broken("rejected a text nlohmann accepts");
+    }
+  }
+  // The three readers: any outcome but an InputError is a bug (libFuzzer reports it).
+  try {
+    constraints::Parse(text, "fuzz.json");
+  } catch (const InputError&) {
+  }
+  try {
+    ik::ParseJointLimits(text, "fuzz.json");
+  } catch (const InputError&) {
+  }
+  try {
+    roles::ParseRolesFile(text, "fuzz.json");
+  } catch (const InputError&) {
+  }
+}
+
 }  // namespace
+
+std::string ExpandLarge(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return {};
+  const std::uint8_t control = data[0];
+  const std::string_view rest = Text(data + 1, size - 1);
+  const std::size_t first = rest.find('\0');
+  const std::string_view a = rest.substr(0, first);
+  std::string_view b, c;
+  if (first != std::string_view::npos) {
+    const std::size_t second = rest.find('\0', first + 1);
+    b = rest.substr(first + 1,
+                    second == std::string_view::npos ? std::string_view::npos : second - first - 1);
+    if (second != std::string_view::npos) c = rest.substr(second + 1);
+  }
+  const std::size_t target =
+      std::min<std::size_t>(std::size_t{32768} << ((control >> 2) & 7), std::size_t{4} << 20);
+  std::string out;
+  out.reserve(target + rest.size() + 64);
+  switch (control & 3) {
+    case 0:
+      out += a;
+      if (!b.empty()) {
+        for (std::size_t i = 0; i < target / b.size(); ++i) out += b;
+      }
+      out += c;
+      break;
+    case 1: {
+      const std::size_t n = target / std::max<std::size_t>(1, a.size() + c.size());
+      for (std::size_t i = 0; i < n; ++i) out += a;
+      out += b;
+      for (std::size_t i = 0; i < n; ++i) out += c;
+      break;
+    }
+    case 2: {
+      out += a;
+      const std::size_t n = target / (b.size() + 1);
+      for (std::size_t i = 0; i < n && out.size() < target; ++i) {
+        if (i > 0) out += ',';
+        const std::string index = std::to_string(i);
+        for (char ch : b) {
+          if (ch == '#') {
+            out += index;
+          } else {
+            out += ch;
+          }
+        }
+      }
+      out += c;
+      break;
+    }
+    default: {
+      out += a;
+      const std::size_t n = target / std::max<std::size_t>(1, b.size() + c.size());
+      if (!b.empty() || !c.empty()) {
+        for (std::size_t i = 0; i < n; ++i) {
+          out += b;
+          out += c;
+        }
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+int FuzzJson(const std::uint8_t* data, std::size_t size) {
+  CheckJson(Text(data, size), /*compare_values=*/true);
+  return 0;
+}
+
+int FuzzJsonLarge(const std::uint8_t* data, std::size_t size) {
+  CheckJson(ExpandLarge(data, size), /*compare_values=*/false);
+  return 0;
+}
 
 int FuzzBvh(const std::uint8_t* data, std::size_t size) {
   bvh::Clip clip;

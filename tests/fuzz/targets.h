@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace mwarp::fuzz {
 
@@ -15,6 +16,28 @@ int FuzzBvh(const std::uint8_t* data, std::size_t size);
 
 // constraints::Parse.
 int FuzzConstraints(const std::uint8_t* data, std::size_t size);
+
+// The JSON reader against nlohmann (an independent parser): a text nlohmann rejects is rejected,
+// a text accepted reads as nlohmann reads it (known differences, both rejections: a NUL byte after
+// the value, duplicate keys, nesting beyond json_text::kMaxDepth); then the constraint, limits and
+// roles readers on the same text. Any error must be an InputError.
+int FuzzJson(const std::uint8_t* data, std::size_t size);
+
+// Large-input mode, for the readers' cost (run with a tight per-input timeout, scripts/fuzz.sh):
+// ExpandLarge turns the small input into a text of up to 4 MiB by repetition or nesting, then the
+// checks of FuzzJson run on it (values compared by acceptance only). A reader whose time is
+// quadratic in the number of values (the old one took 13 s for 1 MB of "{}," objects) times out.
+int FuzzJsonLarge(const std::uint8_t* data, std::size_t size);
+
+// The expansion of FuzzJsonLarge. Input: a control byte, then pieces A, B, C separated by the
+// first two NUL bytes (missing pieces are empty). Control bits 2-4 give the target size, 32 KiB
+// << k (up to 4 MiB); bits 0-1 the shape, with n chosen to reach the target size:
+//   0: A B^n C                  (repetition: "[" "{}," "{}]")
+//   1: A^n B C^n                (nesting: "[" "1" "]")
+//   2: A B0 , B1 , ... , Bn-1 C  each copy of B with every '#' replaced by its index (distinct
+//                                keys, frames)
+//   3: A (B C)^n                (alternation)
+std::string ExpandLarge(const std::uint8_t* data, std::size_t size);
 
 // The whole edit path: the bytes as a constraint file against data/walk.bvh (read once),
 // CheckAgainstClip, edit::Edit, then every edited value finite, bvh::Write, the report's JSON and
