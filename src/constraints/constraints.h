@@ -20,8 +20,10 @@
 // - k: influence radius in frames, integer >= 0; default defaults.k, else 20.
 // - Every number in position, offset, elbow, quaternion and euler_deg is finite and of magnitude
 //   at most 1e12 (beyond it squared lengths overflow a double).
-// Unknown keys are errors. JSON comments and trailing commas are rejected with line:column.
-// Every error names the JSON path, e.g. "constraints[3].position: expected 3 numbers, found 2".
+// Unknown keys and duplicate keys are errors. JSON comments and trailing commas are rejected with
+// line:column (json/json.h). Every other error names the JSON path, e.g. "constraints[3].position:
+// expected 3 numbers, found 2"; in each object the checks run in the schema reader's order
+// (json/json.h): unknown keys, then each key in the order listed above, then rules between keys.
 #pragma once
 
 #include <optional>
