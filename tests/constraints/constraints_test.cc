@@ -232,6 +232,21 @@ const BadCase kBadCases[] = {
         {"frame": 1, "effector": "head", "offset": [0,0,0]},
         {"frame": 2, "effector": "head", "offset": [0,0,0], "frame": 3}]})",
      "constraints[1].frame: duplicate key"},
+    // The role table is read by roles::ReadOverrides, in the roles file's words.
+    {R"({"version": 1, "skeleton": {"roles": ["chest"]}, "constraints": []})",
+     "skeleton.roles: expected an object of role: joint name, found an array of 1"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
+        "orientation": {"euler_deg": [1, 2, 3], "order": 5}}]})",
+     "constraints[0].orientation.order: expected three distinct letters of X, Y, Z such as "
+     "\"ZXY\", found 5"},
+    // Checks run in declaration order (constraints.h): version before constraints, frame before
+    // effector, types before the rules between keys.
+    {R"({"version": 2})", "version: expected 1, found 2"},
+    {R"({"version": 1, "constraints": [{"effector": "hand", "frame": -1}]})",
+     "constraints[0].frame: expected an integer >= 0, found -1"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "position": [1],
+        "offset": [0,0,0]}]})",
+     "constraints[0].position: expected 3 numbers, found 1"},
 };
 
 TEST(Constraints, EveryRuleHasItsMessage) {

@@ -69,5 +69,70 @@ TEST(JointLimits, RejectsBadFiles) {
   ExpectError(bad_elbow, "5. elbow");
 }
 
+// The exact messages: the wording every JSON input file shares (json/json.h), as the constraint
+// file's tests pin it.
+void ExpectMessage(const std::string& text, const std::string& what) {
+  try {
+    ParseJointLimits(text, "x.json");
+    ADD_FAILURE() << "no error for " << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), what);
+  }
+}
+
+TEST(JointLimits, MessagesNameTheJsonPath) {
+  ExpectMessage("[]",
+                "x.json: error: expected a JSON object at the top level, found an array of 0");
+  ExpectMessage("{\"version\": 2}", "x.json: error: version: expected 1, found 2");
+  ExpectMessage("{}", "x.json: error: version: missing; expected 1");
+  ExpectMessage("{\"version\": 1}", "x.json: error: chest: missing; expected an object");
+  ExpectMessage(Minimal(", \"bogus\": 1"),
+                "x.json: error: wrist.bogus: unknown key; expected one of swing_max_deg, source, "
+                "note");
+  ExpectMessage(Minimal(", \"swing_max_deg\": 1"),
+                "x.json: error: wrist.swing_max_deg: duplicate key");
+  std::string text = Minimal();
+  text.replace(text.find("\"twist_min_deg\": -30, "), 22, "");
+  ExpectMessage(text, "x.json: error: chest.twist_min_deg: missing; expected a number");
+  text = Minimal();
+  text.replace(text.find("[1, 0, 0]"), 9, "[1, 0]");
+  ExpectMessage(text, "x.json: error: collar.cone_axis: expected 3 numbers, found 2");
+  text = Minimal();
+  text.replace(text.find("[1, 0, 0]"), 9, "[1e300, 0, 0]");  // its length would overflow
+  ExpectMessage(text,
+                "x.json: error: collar.cone_axis[0]: expected a number of magnitude at most 1e12, "
+                "found 1e+300");
+  text = Minimal();
+  text.replace(text.find("130"), 3, "\"130\"");
+  ExpectMessage(text,
+                "x.json: error: shoulder.swing_max_deg: expected a number, found string \"130\"");
+  ExpectMessage(Minimal() + "x",
+                "x.json:6:36: error: invalid JSON: syntax error while parsing value - invalid "
+                "literal; last read: 'x'; expected end of input");
+  // Optional sections are objects with their own keys too.
+  text = Minimal();
+  text.insert(text.size() - 1, ", \"knee\": {\"interior_min\": 45}");
+  ExpectMessage(text,
+                "x.json: error: knee.interior_min: unknown key; expected one of interior_min_deg, "
+                "source, note");
+  text = Minimal();
+  text.insert(text.size() - 1, ", \"ankle\": [60, 160]");
+  ExpectMessage(text, "x.json: error: ankle: expected an object, found an array of 2");
+}
+
+TEST(JointLimits, AbsentOptionalSectionsKeepTheBuiltInLimits) {
+  const JointLimits l = ParseJointLimits(Minimal(), "x.json");
+  const JointLimits def = DefaultJointLimits();
+  EXPECT_EQ(l.knee_interior_min, def.knee_interior_min);
+  EXPECT_EQ(l.ankle_min, def.ankle_min);
+  EXPECT_EQ(l.head_twist_max, def.head_twist_max);
+  EXPECT_EQ(l.hip_twist_min, def.hip_twist_min);
+  // A present optional section sets its numbers; documentation keys are allowed anywhere.
+  std::string text = Minimal();
+  text.insert(text.size() - 1,
+              ", \"knee\": {\"interior_min_deg\": 50, \"note\": [1, {}]}, \"description\": {}");
+  EXPECT_NEAR(ParseJointLimits(text, "x.json").knee_interior_min, 50 * kDegToRad, 1e-15);
+}
+
 }  // namespace
 }  // namespace mwarp::ik
