@@ -66,7 +66,8 @@ roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides&
   roles::RoleMap map = roles::DetectRoles(s);
   roles::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
   if (!roles_path.empty()) {
-    roles::ApplyOverrides(s, roles::ReadRolesFile(roles_path), roles_path, "roles", &map);
+    roles::ApplyOverrides(s, roles::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path),
+                          roles_path, "roles", &map);
   }
   return map;
 }
@@ -283,7 +284,9 @@ edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::str
   edit::EditOptions o;
   o.swivel = ParseSwivel(swivel);
   o.soft_reach = soft_reach;
-  if (!limits_path.empty()) o.limits = ik::ReadJointLimits(limits_path);
+  if (!limits_path.empty()) {
+    o.limits = ik::ParseJointLimits(io::ReadWholeFile(limits_path), limits_path);
+  }
   return o;
 }
 

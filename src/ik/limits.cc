@@ -2,20 +2,19 @@
 #include "ik/limits.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <set>
+#include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/error.h"
-#include "io/io.h"
 #include "json/json.h"
 
 namespace mwarp::ik {
 
 namespace {
-
-using nlohmann::json;
 
 // One number of the file: section.key (degrees on disk) -> a field of JointLimits (radians).
 struct AngleField {
@@ -23,7 +22,7 @@ struct AngleField {
   const char* key;
   double JointLimits::*field;
 };
-// One cone axis: section.cone_axis -> a field.
+// One cone: section.cone_axis and section.swing_max_deg -> a field.
 struct AxisField {
   const char* section;
   ConeLimit JointLimits::*cone;
@@ -55,18 +54,46 @@ constexpr AxisField kCones[] = {
     {"shoulder", &JointLimits::shoulder},
     {"hip", &JointLimits::hip},
 };
-// Text keys every section may carry (documentation only).
-constexpr const char* kDocKeys[] = {"definition", "figure", "source", "note"};
-constexpr const char* kTopDocKeys[] = {"description", "frame", "sources"};
+// The sections in file order of data/joint_limits.json; every section and every key in it is
+// optional (an absent one keeps its built-in value).
+constexpr const char* kSections[] = {"spine",   "collar", "shoulder", "elbow", "forearm",
+                                     "wrist",   "hip",    "knee",     "ankle", "neck",
+                                     "head"};
 
-[[noreturn]] void Fail(const std::string& source, const std::string& path, const std::string& msg) {
-  throw InputError(source, 0, 0, path + ": " + msg);
-}
+constexpr json_text::Type kAngle = json_text::type::Number();
+constexpr json_text::Type kAxis = json_text::type::Numbers(3, {1e12, "1e12"});
+constexpr json_text::Type kText = json_text::type::String();
+constexpr json_text::Type kVersion = json_text::type::Integer(1, 2, "2");
 
-double Number(const json& v, const std::string& source, const std::string& path) {
-  if (!v.is_number()) Fail(source, path, "expected a number, found " + json_text::Describe(v));
-  return v.get<double>();
-}
+// The declared keys of the top level and of each section, from the tables above.
+struct Schema {
+  // Version 1 passes the type check to get its own message below.
+  std::vector<json_text::Key> top = {{"version", json_text::kRequired, kVersion},
+                                     {"description", json_text::kOptional, kText},
+                                     {"frame", json_text::kOptional, kText},
+                                     {"sources", json_text::kOptional, json_text::type::Object()}};
+  std::vector<std::vector<json_text::Key>> sections;  // parallel to kSections
+
+  Schema() {
+    for (const char* name : kSections) {
+      top.push_back({name, json_text::kOptional, json_text::type::Object()});
+      std::vector<json_text::Key>& keys = sections.emplace_back();
+      for (const AxisField& c : kCones) {
+        if (std::string_view(c.section) != name) continue;
+        keys.push_back({"cone_axis", json_text::kOptional, kAxis});
+        keys.push_back({"swing_max_deg", json_text::kOptional, kAngle});
+      }
+      for (const AngleField& f : kAngles) {
+        if (std::string_view(f.section) == name) {
+          keys.push_back({f.key, json_text::kOptional, kAngle});
+        }
+      }
+      for (const char* doc : {"definition", "figure", "source", "note"}) {
+        keys.push_back({doc, json_text::kOptional, kText});
+      }
+    }
+  }
+};
 
 }  // namespace
 
@@ -107,78 +134,42 @@ std::string JointLimits::Validate() const {
 JointLimits DefaultJointLimits() { return JointLimits{}; }
 
 JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
-  const json doc = json_text::ParseJsonText(text, source);
-  if (!doc.is_object())
-    Fail(source, "(top level)", "expected an object, found " + json_text::Describe(doc));
-  if (!doc.contains("version")) Fail(source, "version", "missing (expected 2)");
-  const json& version = doc.at("version");
-  if (version.is_number_integer() && version.get<long long>() == 1) {
-    Fail(source, "version",
-         "1 is no longer read: version 2 measures the chest against the pelvis (spine), the "
-         "ankle as dorsiflexion about the knee's hinge, the neck as a bend from rest, and adds "
-         "shoulder, forearm and hip twist (see data/joint_limits.json)");
+  static const Schema schema;
+  const json_text::Document doc = json_text::ParseJsonText(text, source);
+  const json_text::Object file = json_text::Value(doc).AsObject(schema.top);
+  if (file.Integer("version") == 1) {
+    file.FailAt("version",
+        "1 is no longer read: version 2 measures the chest against the pelvis (spine), the ankle "
+        "as dorsiflexion about the knee's hinge, the neck as a bend from rest, and adds shoulder, "
+        "forearm and hip twist (see data/joint_limits.json)");
   }
-  if (!version.is_number_integer() || version.get<long long>() != 2) {
-    Fail(source, "version", "expected 2, found " + json_text::Describe(version));
-  }
-  std::set<std::string> sections;
-  for (const AngleField& f : kAngles) sections.insert(f.section);
-  for (const AxisField& c : kCones) sections.insert(c.section);
   JointLimits l;
-  for (auto it = doc.begin(); it != doc.end(); ++it) {
-    const std::string& name = it.key();
-    if (name == "version" ||
-        std::find(std::begin(kTopDocKeys), std::end(kTopDocKeys), name) != std::end(kTopDocKeys)) {
-      continue;
+  for (std::size_t i = 0; i < std::size(kSections); ++i) {
+    const std::optional<json_text::Value> value = file.Find(kSections[i]);
+    if (!value) continue;
+    const std::string_view name = kSections[i];
+    const json_text::Object section = value->AsObject(schema.sections[i]);
+    for (const AxisField& c : kCones) {
+      if (name != c.section) continue;
+      if (section.Has("cone_axis")) {
+        const std::array<double, 3> a = section.Numbers<3>("cone_axis");
+        (l.*c.cone).axis = Vec3(a[0], a[1], a[2]);
+      }
+      if (section.Has("swing_max_deg")) {
+        (l.*c.cone).swing_max = section.Number("swing_max_deg") * kDegToRad;
+      }
     }
-    if (!sections.contains(name)) Fail(source, name, "unknown key");
-    const json& section = it.value();
-    if (!section.is_object()) {
-      Fail(source, name, "expected an object, found " + json_text::Describe(section));
-    }
-    for (auto kv = section.begin(); kv != section.end(); ++kv) {
-      const std::string& key = kv.key();
-      const std::string path = name + "." + key;
-      if (std::find(std::begin(kDocKeys), std::end(kDocKeys), key) != std::end(kDocKeys)) {
-        if (!kv.value().is_string()) {
-          Fail(source, path, "expected a string, found " + json_text::Describe(kv.value()));
-        }
-        continue;
+    for (const AngleField& f : kAngles) {
+      if (name == f.section && section.Has(f.key)) {
+        l.*f.field = section.Number(f.key) * kDegToRad;
       }
-      bool known = false;
-      for (const AngleField& f : kAngles) {
-        if (name == f.section && key == f.key) {
-          l.*f.field = Number(kv.value(), source, path) * kDegToRad;
-          known = true;
-        }
-      }
-      for (const AxisField& c : kCones) {
-        if (name != c.section) continue;
-        if (key == "swing_max_deg") {
-          (l.*c.cone).swing_max = Number(kv.value(), source, path) * kDegToRad;
-          known = true;
-        } else if (key == "cone_axis") {
-          const json& v = kv.value();
-          if (!v.is_array() || v.size() != 3) {
-            Fail(source, path, "expected 3 numbers, found " + json_text::Describe(v));
-          }
-          for (std::size_t i = 0; i < 3; ++i) {
-            (l.*c.cone).axis[static_cast<Eigen::Index>(i)] =
-                Number(v.at(i), source, path + "[" + std::to_string(i) + "]");
-          }
-          known = true;
-        }
-      }
-      if (!known) Fail(source, path, "unknown key");
     }
   }
-  if (const std::string msg = l.Validate(); !msg.empty()) Fail(source, "limits", msg);
+  if (const std::string msg = l.Validate(); !msg.empty()) {
+    throw InputError(source, 0, 0, "limits: " + msg);
+  }
   for (const AxisField& c : kCones) (l.*c.cone).axis.normalize();
   return l;
-}
-
-JointLimits ReadJointLimits(const std::string& path) {
-  return ParseJointLimits(io::ReadWholeFile(path), path);
 }
 
 double SpineSwingRatio(const JointLimits& l, double flexion, double lateral) {

@@ -104,12 +104,12 @@ struct JointLimits {
 
 // The built-in limits: the same numbers as data/joint_limits.json (a test checks they agree).
 JointLimits DefaultJointLimits();
-// Parses a limits file (format: data/joint_limits.json, "version": 2; unknown keys are errors).
-// Throws InputError(source, line, col, msg) for broken JSON, InputError(source, 0, 0, "<key>:
-// ...") for missing, mistyped or invalid values.
+// Parses the text of a limits file read from `source` (format: data/joint_limits.json,
+// "version": 2; every section and key optional, an absent one keeps its built-in value; unknown
+// keys are errors; the caller reads the file). Throws InputError(source, line, col, msg) for
+// broken JSON, InputError(source, 0, 0, "<json path>: ...") for missing or mistyped values (the
+// wording of json/json.h), and InputError(source, 0, 0, "limits: <rule>") when Validate() fails.
 JointLimits ParseJointLimits(std::string_view text, const std::string& source);
-// Reads and parses a file. Throws IoError if it cannot be read.
-JointLimits ReadJointLimits(const std::string& path);
 
 // The limited angles of one pose (anatomy.h measures them). Radians. A chain whose roles are not
 // mapped is marked absent and never checked.

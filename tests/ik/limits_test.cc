@@ -10,6 +10,7 @@
 #include "clips.h"
 #include "core/error.h"
 #include "ik/ik.h"
+#include "io/io.h"
 
 namespace mwarp::ik {
 namespace {
@@ -31,7 +32,8 @@ std::vector<double> Numbers(const JointLimits& l) {
 }
 
 TEST(JointLimits, DataFileEqualsBuiltInDefaults) {
-  const std::vector<double> file = Numbers(ReadJointLimits(kDataFile));
+  const std::vector<double> file =
+      Numbers(ParseJointLimits(io::ReadWholeFile(kDataFile), kDataFile));
   const std::vector<double> def = Numbers(DefaultJointLimits());
   ASSERT_EQ(file.size(), def.size());
   // Degrees -> radians of the same decimal numbers, and normalised axes: at most 1 ulp apart.
@@ -74,8 +76,44 @@ TEST(JointLimits, RejectsBadFiles) {
   ExpectError(R"({"version": 2, "hip": {"twist_min_deg": 10}})", "3. twist_min <= 0");
 }
 
-TEST(JointLimits, MissingFileIsAnIoError) {
-  EXPECT_THROW(ReadJointLimits("/nonexistent/limits.json"), IoError);
+// The exact messages: the wording every JSON input file shares (json/json.h), as the constraint
+// file's tests pin it.
+void ExpectMessage(const std::string& text, const std::string& what) {
+  try {
+    ParseJointLimits(text, "x.json");
+    ADD_FAILURE() << "no error for " << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), what);
+  }
+}
+
+TEST(JointLimits, MessagesNameTheJsonPath) {
+  const std::string v2 = R"({"version": 2, )";
+  ExpectMessage("[]",
+                "x.json: error: expected a JSON object at the top level, found an array of 0");
+  ExpectMessage(R"({"version": 3})", "x.json: error: version: expected 2, found 3");
+  ExpectMessage("{}", "x.json: error: version: missing; expected 2");
+  ExpectMessage(v2 + R"("wrist": {"bogus": 1}})",
+                "x.json: error: wrist.bogus: unknown key; expected one of swing_max_deg, "
+                "definition, figure, source, note");
+  ExpectMessage(v2 + R"("wrist": {"swing_max_deg": 1, "swing_max_deg": 1}})",
+                "x.json: error: wrist.swing_max_deg: duplicate key");
+  ExpectMessage(v2 + R"("collar": {"cone_axis": [1, 0]}})",
+                "x.json: error: collar.cone_axis: expected 3 numbers, found 2");
+  ExpectMessage(v2 + R"("collar": {"cone_axis": [1e300, 0, 0]}})",  // its length would overflow
+                "x.json: error: collar.cone_axis[0]: expected a number of magnitude at most 1e12, "
+                "found 1e+300");
+  ExpectMessage(v2 + R"("shoulder": {"swing_max_deg": "130"}})",
+                "x.json: error: shoulder.swing_max_deg: expected a number, found string \"130\"");
+  ExpectMessage(v2 + R"("ankle": [60, 160]})",
+                "x.json: error: ankle: expected an object, found an array of 2");
+  ExpectMessage(v2 + R"("knee": {"interior_min_deg": 20, "note": 5}})",
+                "x.json: error: knee.note: expected a string, found 5");
+  ExpectMessage(v2 + R"("elbow": {"interior_min_deg": 190}})",
+                "x.json: error: limits: 5. interior minima must lie in [0, 180) degrees");
+  ExpectMessage(R"({"version": 2}x)",
+                "x.json:1:15: error: invalid JSON: syntax error while parsing value - invalid "
+                "literal; last read: 'x'; expected end of input");
 }
 
 // Hand-worked: the spine ellipse, a twist range and a cone, each widened by its original.
