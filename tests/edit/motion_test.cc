@@ -168,6 +168,9 @@ TEST(Motion, AHandKeyNearAHeadTurnStandsOnTheChestCurve) {
       RotAngle(Local(l, e.before[m + 6], chest).transpose() * Local(l, e.after[m + 6], chest));
   ASSERT_GT(at_m, 1.0 * kDegToRad);
   EXPECT_GT(at_hand, 0.5 * at_m);
+  // The head's solve moved the chest, and its record says so.
+  const std::vector<std::string>& adj = e.result.report.constraint_records[0].adjustments;
+  EXPECT_NE(std::find(adj.begin(), adj.end(), "chest"), adj.end());
   // The chest's angular speed: within 3 x the capture's + 1.5 x the head key's average rate.
   for (int f = m - k - 2; f < m + k + 8; ++f) {
     const double v =
