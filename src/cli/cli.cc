@@ -290,19 +290,19 @@ edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::str
   return o;
 }
 
-nlohmann::ordered_json OptionsJson(const std::string& swivel, double soft_reach,
-                                   const std::string& limits_path, const std::string& roles_path,
-                                   std::optional<int> k, bool strict,
-                                   const skeleton::PositionPolicy& policy) {
-  nlohmann::ordered_json o;
-  o["swivel"] = swivel;
-  o["soft_reach"] = soft_reach;
-  o["limits"] = limits_path.empty() ? "built-in" : limits_path;
-  o["roles"] =
-      roles_path.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(roles_path);
-  o["k"] = k ? nlohmann::ordered_json(*k) : nlohmann::ordered_json(nullptr);
-  o["strict"] = strict;
-  o["position_channels"] = {{"root", ModeName(policy.root)}, {"others", ModeName(policy.others)}};
+report::Options ReportOptions(const std::string& swivel, double soft_reach,
+                              const std::string& limits_path, const std::string& roles_path,
+                              std::optional<int> k, bool strict,
+                              const skeleton::PositionPolicy& policy) {
+  report::Options o;
+  o.swivel = swivel;
+  o.soft_reach = soft_reach;
+  if (!limits_path.empty()) o.limits = limits_path;
+  if (!roles_path.empty()) o.roles = roles_path;
+  o.k = k;
+  o.strict = strict;
+  o.position_root = ModeName(policy.root);
+  o.position_others = ModeName(policy.others);
   return o;
 }
 
@@ -334,15 +334,16 @@ ExitCode RunEdit(const EditOptions& options) {
   report::Report& rep = result.report;
   rep.clip = options.clip_path;
   rep.constraints = options.constraints_path;
-  rep.options = OptionsJson(options.swivel, options.soft_reach, options.limits_path,
+  rep.options = ReportOptions(options.swivel, options.soft_reach, options.limits_path,
                             options.roles_path, options.k, options.strict, skel.policy());
 
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const std::string summary = fmt::format(
-      "{}: {} of {} constraints met, {} unreachable, worst error {:.3g}, {} of {} frames changed, "
-      "{:.1f} ms",
-      options.output_path, rep.met, rep.constraint_records.size(), rep.unreachable, rep.worst_error,
+      "{}: {} of {} constraints met, {} unreachable{}, worst error {:.3g}, {} of {} frames "
+      "changed, {:.1f} ms",
+      options.output_path, rep.met, rep.constraint_records.size(), rep.unreachable,
+      rep.limited > 0 ? fmt::format(", {} limited", rep.limited) : "", rep.worst_error,
       rep.frames_changed, clip.num_frames, ms);
   if (options.strict && !result.all_met) {
     for (const report::ConstraintRecord& r : rep.constraint_records) {

@@ -123,6 +123,9 @@ class Pipeline {
         result_.report.constraint_records[static_cast<std::size_t>(c.index)];
     r.index = c.index;
     r.frame = c.frame;
+    r.k = c.k;
+    r.window_first = static_cast<int>(std::max<std::int64_t>(0, std::int64_t{c.frame} - c.k));
+    r.window_last = static_cast<int>(std::min<std::int64_t>(nf_ - 1, std::int64_t{c.frame} + c.k));
     r.effector = std::string(constraints::EffectorName(c.effector));
     return r;
   }
@@ -725,7 +728,7 @@ class Pipeline {
       if (met) {
         ++rep.met;
       } else {
-        ++rep.unreachable;
+        ++(r.status == "unreachable" || r.status == "degenerate" ? rep.unreachable : rep.limited);
         result_.all_met = false;
       }
       rep.worst_error = std::max(rep.worst_error, r.error);

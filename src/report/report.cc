@@ -57,6 +57,8 @@ nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r) {
   nlohmann::ordered_json j;
   j["index"] = r.index;
   j["frame"] = r.frame;
+  j["k"] = r.k;
+  j["window"] = {r.window_first, r.window_last};
   j["effector"] = r.effector;
   j["joint"] = r.joint;
   j["target"] = Vec(r.target);
@@ -78,9 +80,18 @@ std::string ToJson(const Report& r) {
   j["clip"] = r.clip;
   j["constraints_file"] = r.constraints;
   if (r.output) j["output"] = {{"path", r.output->path}, {"sha256", r.output->sha256}};
-  j["options"] = r.options;
+  const Options& o = r.options;
+  j["options"] = {
+      {"swivel", o.swivel},
+      {"soft_reach", o.soft_reach},
+      {"limits", o.limits},
+      {"roles", Optional(o.roles)},
+      {"k", Optional(o.k)},
+      {"strict", o.strict},
+      {"position_channels", {{"root", o.position_root}, {"others", o.position_others}}}};
   j["summary"] = {{"constraints", r.constraint_records.size()},
                   {"met", r.met},
+                  {"limited", r.limited},
                   {"unreachable", r.unreachable},
                   {"worst_error", r.worst_error},
                   {"frames", r.frame_records.size()},
@@ -120,11 +131,13 @@ std::string ToJson(const Report& r) {
 
 std::string ToCsv(const Report& r) {
   std::string s =
-      "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg,"
-      "warnings\n";
+      "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
+      "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
+      "clamped,phi_deg,beta_deg,warnings\n";
   for (const ConstraintRecord& c : r.constraint_records) {
-    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + c.effector + ',' +
+    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + std::to_string(c.k) +
+         ',' + std::to_string(c.window_first) + ',' + std::to_string(c.window_last) + ',' +
+         c.effector + ',' +
          Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
          Num(c.target.z()) + ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' +
          Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +

@@ -18,8 +18,13 @@ namespace mwarp::report {
 
 // One constraint, as met by the written file (FK of the edited frame, not the solver's own claim).
 struct ConstraintRecord {
-  int index = 0;                 // position in the constraint file's "constraints" array
-  int frame = 0;                 // 0-based
+  int index = 0;  // position in the constraint file's "constraints" array
+  int frame = 0;  // 0-based
+  int k = 0;      // influence radius used, frames (the constraint's own, else the default)
+  // The frames the constraint may change: [frame - k, frame + k] within the clip (JSON "window":
+  // [first, last]).
+  int window_first = 0;
+  int window_last = 0;
   std::string effector;          // "right_hand", "root", ...
   std::string joint;             // the effector's joint name ("" for root)
   Vec3 target = Vec3::Zero();    // world position asked for (offsets resolved), file units
@@ -64,17 +69,33 @@ struct OutputRecord {
   std::string sha256;  // SHA-256 of the BVH's bytes: 64 lowercase hex digits, as sha256sum prints
 };
 
+// The run's settings (JSON "options", in this order).
+struct Options {
+  std::string swivel = "keep";       // --swivel: keep, relative, table
+  double soft_reach = 0.0;           // --soft-reach share of a limb; 0 = off
+  std::string limits = "built-in";   // --limits FILE as given, or "built-in"
+  std::optional<std::string> roles;  // --roles FILE as given (JSON null without)
+  std::optional<int> k;              // --k N (JSON null without)
+  bool strict = false;               // --strict
+  // The position-channel reading (skeleton.h): "add" or "replace", root and other joints.
+  std::string position_root = "add";
+  std::string position_others = "add";
+};
+
 struct Report {
   std::string clip;         // the clip's path as given
   std::string constraints;  // the constraint file's path as given
   // The edited BVH (JSON: top-level "output" after "constraints_file"; CSV: a third table
   // "output_path,output_sha256"). `mwarp edit` always sets it; unset, both forms leave it out.
   std::optional<OutputRecord> output;
-  nlohmann::ordered_json options = nlohmann::ordered_json::object();  // the run's settings
+  Options options;
   std::vector<ConstraintRecord> constraint_records;
   std::vector<FrameRecord> frame_records;
-  // Summary.
-  int met = 0;  // constraints whose status is not unreachable
+  // Summary: every constraint is met (within tolerance in the written file), limited (unmet:
+  // in reach, a joint held at a limit), or unreachable (unmet: out of reach, or a degenerate
+  // chain).
+  int met = 0;
+  int limited = 0;
   int unreachable = 0;
   double worst_error = 0.0;  // max error over the constraints, file units
   int frames_changed = 0;

@@ -73,8 +73,8 @@ elseif(CASE STREQUAL "csv_report")
   file(STRINGS ${WORK}/out.csv lines)
   list(GET lines 0 header)
   list(GET lines 1 first)
-  if(NOT header MATCHES "^constraint,frame,effector,joint,target_x" OR
-     NOT first MATCHES "^0,60,root,Hip,")
+  if(NOT header MATCHES "^constraint,frame,k,window_first,window_last,effector,joint,target_x" OR
+     NOT first MATCHES "^0,60,15,45,75,root,Hip,")
     message(FATAL_ERROR "CSV: ${header} / ${first}")
   endif()
   list(FIND lines "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,limit_corrections" at)

@@ -291,6 +291,32 @@ TEST(Motion, ReportsWarnWhatTheKeysDidNotAskFor) {
   EXPECT_GT((P(e.after[110], ankle) - P(e.before[110], ankle)).norm(), 1e-3 * leg);
 }
 
+// The summary counts the two ways to miss apart: a hand turned half way round about its forearm
+// is held at the forearm's limit (limited), a hand three arms away is out of reach (unreachable).
+TEST(Motion, TheSummaryCountsLimitedAndUnreachableApart) {
+  const Loaded l = Shared("cmu_02_01_walk.bvh");
+  skeleton::Pose pose;
+  skeleton::ComputePose(l.skeleton, l.clip.Frame(60), &pose);
+  const int elbow = l.roles[Role::kRightElbow];
+  const int wrist = l.roles[Role::kRightWrist];
+  ConstraintSet set;
+  Constraint turned = MakeConstraint(0, 60, Effector::kRightHand, Vec3::Zero(), true, 10);
+  turned.orientation =
+      Quat(Eigen::AngleAxisd(kPi, (P(pose, wrist) - P(pose, elbow)).normalized()) * R(pose, wrist));
+  set.constraints.push_back(turned);
+  set.constraints.push_back(
+      MakeConstraint(1, 60, Effector::kLeftHand, Vec3(3 * ArmLength(l, 0), 0, 0), true, 10));
+  const Edited e = EditAndPose(l, set);
+  const report::Report& r = e.result.report;
+  EXPECT_EQ(r.constraint_records[0].status, "limited");
+  EXPECT_EQ(r.constraint_records[1].status, "unreachable");
+  EXPECT_EQ(r.met, 0);
+  EXPECT_EQ(r.limited, 1);
+  EXPECT_EQ(r.unreachable, 1);
+  EXPECT_EQ(r.constraint_records[0].window_first, 50);
+  EXPECT_EQ(r.constraint_records[0].window_last, 70);
+}
+
 // Near full reach the soft-reach option removes the elbow's snap: a hand pulled along its arm past
 // full reach and back, with a key on every frame, opens the elbow more slowly, at a key error of at
 // most 0.37 x the soft band (ik/arm.h step 2).

@@ -17,6 +17,9 @@ Report Sample() {
   ConstraintRecord c;
   c.index = 0;
   c.frame = 7;
+  c.k = 5;
+  c.window_first = 2;
+  c.window_last = 12;
   c.effector = "right_hand";
   c.joint = "Right,Hand";  // BVH joint names may hold any character but white space
   c.target = Vec3(1.0, 0.1, -2.5);
@@ -46,7 +49,11 @@ TEST(Report, JsonRoundTripsEveryNumberExactly) {
   const Report r = Sample();
   const nlohmann::json j = nlohmann::json::parse(ToJson(r));
   EXPECT_EQ(j["summary"]["met"], 1);
+  EXPECT_EQ(j["summary"]["limited"], 0);
+  EXPECT_EQ(j["summary"]["unreachable"], 0);
   EXPECT_EQ(j["constraints"][0]["met"], true);
+  EXPECT_EQ(j["constraints"][0]["k"], 5);
+  EXPECT_EQ(j["constraints"][0]["window"], nlohmann::json::array({2, 12}));
   EXPECT_EQ(j["constraints"][0]["joint"], "Right,Hand");
   EXPECT_EQ(j["constraints"][0]["achieved"][1].get<double>(), 0.1 + 1e-17);
   EXPECT_TRUE(j["constraints"][0]["beta_deg"].is_null());
@@ -57,6 +64,19 @@ TEST(Report, JsonRoundTripsEveryNumberExactly) {
   EXPECT_EQ(j["frames"][1]["changed"], true);
   // The compact frame lines are valid JSON numbers: integral doubles keep their ".0".
   EXPECT_NE(ToJson(r).find("\"max_angle_change_deg\": 0.0,"), std::string::npos);
+}
+
+// The run's settings in their fixed order, nulls for what was not given.
+TEST(Report, OptionsAreWrittenInOrder) {
+  Report r;
+  r.options.k = 12;
+  r.options.position_others = "replace";
+  const std::string json = ToJson(r);
+  const std::size_t at = json.find("\"options\"");
+  ASSERT_NE(at, std::string::npos);
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(json)["options"];
+  EXPECT_EQ(j.dump(), R"({"swivel":"keep","soft_reach":0.0,"limits":"built-in","roles":null,"k":12,)"
+                      R"("strict":false,"position_channels":{"root":"add","others":"replace"}})");
 }
 
 TEST(Report, JsonWithoutFramesIsValid) {
@@ -74,10 +94,11 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
   const std::string frames = csv.substr(blank + 2);
   EXPECT_EQ(
       constraints.substr(0, constraints.find('\n')),
-      "constraint,frame,effector,joint,target_x,target_y,target_z,achieved_x,achieved_y,"
-      "achieved_z,error,orientation_error_deg,status,met,adjustments,clamped,phi_deg,beta_deg,"
-      "warnings");
-  EXPECT_NE(constraints.find("\n0,7,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"), std::string::npos)
+      "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
+      "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
+      "clamped,phi_deg,beta_deg,warnings");
+  EXPECT_NE(constraints.find("\n0,7,5,2,12,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"),
+            std::string::npos)
       << constraints;
   EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,,\n"),
             std::string::npos)
