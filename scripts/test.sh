@@ -4,7 +4,8 @@
 #     io scripts: tests/io/kill_test.sh and pair_test.sh, each bounded to about a minute);
 #  2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (-DMWARP_SANITIZE=ON,
 #     RelWithDebInfo) in build-asan/, under CTest;
-#  3. the io and hash tests (threads, signals, processes) built with ThreadSanitizer
+#  3. the io, hash and edit-job tests (threads, signals, processes; 8 edits at once in one
+#     process) built with ThreadSanitizer
 #     (-DMWARP_TSAN=ON, only those targets) in build-tsan/, run with TSAN_OPTIONS=halt_on_error=1;
 #  4. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
 # Any failure, sanitizer report, leak, data race or fuzzing finding fails the script.
@@ -44,7 +45,7 @@ fi
 
 if [[ ${MWARP_TSAN_SUITE:-1} != 0 ]]; then
   tsan_dir=${MWARP_TSAN_BUILD_DIR:-build-tsan}
-  tsan_tests=(tests/io/io_test tests/io/io_kill_test tests/hash/hash_test)
+  tsan_tests=(tests/io/io_test tests/io/io_kill_test tests/hash/hash_test tests/edit/job_test)
   cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_TSAN=ON \
     -DMWARP_BUILD_BENCH=OFF >/dev/null
   cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]##*/}"

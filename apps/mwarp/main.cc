@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "cli/cli.h"
+#include "constraints/constraints.h"
 #include "core/error.h"
 #include "io/io.h"
 
@@ -130,7 +131,7 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
       ->required()
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--effector", options->effector,
-                  "left_hand, right_hand, left_foot, right_foot, head or root")
+                  "One of " + mwarp::constraints::EffectorNames([](const auto&) { return true; }))
       ->required();
   auto* position = cmd->add_option("--position", options->position, "World target X Y Z");
   auto* offset =
@@ -181,7 +182,7 @@ int RunGuarded(const std::function<ExitCode()>& run) {
 
 int main(int argc, char** argv) {
   mwarp::io::InstallSignalHandlers();  // temporaries removed on a signal; SIGXFSZ ignored
-  auto logger = spdlog::stderr_logger_st("mwarp");
+  auto logger = spdlog::stderr_logger_mt("mwarp");  // thread-safe: edits may run in threads
   logger->set_pattern("%v");
   spdlog::set_default_logger(logger);
 

@@ -12,7 +12,6 @@
 
 #include "constraints/constraints.h"
 #include "edit/edit.h"
-#include "hash/sha256.h"
 #include "io/io.h"
 #include "report/report.h"
 
@@ -21,10 +20,6 @@ namespace mwarp::cli {
 namespace {
 
 using roles::Role;
-
-std::string_view ModeName(skeleton::PositionMode m) {
-  return m == skeleton::PositionMode::kAdd ? "add" : "replace";
-}
 
 void WriteStdout(const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
@@ -56,11 +51,6 @@ std::vector<Limb> Limbs(const roles::BodyMeasures& m) {
 
 }  // namespace
 
-skeleton::PositionPolicy ChoosePolicy(const bvh::Clip& clip,
-                                      std::optional<skeleton::PositionMode> forced) {
-  return forced ? skeleton::ForcedPolicy(*forced) : skeleton::DetectPositionPolicy(clip);
-}
-
 roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,
                         const std::string& file_source, const std::string& roles_path) {
   roles::RoleMap map = roles::DetectRoles(s);
@@ -79,7 +69,7 @@ void LogClipWarnings(const bvh::Clip& clip) {
 ExitCode RunInfo(const InfoOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
-  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
   const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
   const std::vector<Role> missing = map.Missing();
   // Measured at frame 0; a clip without frames has nothing to measure.
@@ -132,8 +122,8 @@ ExitCode RunInfo(const InfoOptions& options) {
     } else {
       j["measures"] = nullptr;
     }
-    j["position_channels"] = {{"root", ModeName(policy.root)},
-                              {"others", ModeName(policy.others)},
+    j["position_channels"] = {{"root", skeleton::PositionModeName(policy.root)},
+                              {"others", skeleton::PositionModeName(policy.others)},
                               {"reason", policy.reason}};
     j["warnings"] = clip.warnings;
     out = j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
@@ -141,8 +131,9 @@ ExitCode RunInfo(const InfoOptions& options) {
     out += fmt::format("file: {}\n", clip.source);
     out += fmt::format("frames: {} (declared {}), frame time {} s ({:.3f} fps)\n", clip.num_frames,
                        clip.declared_frames, clip.frame_time, 1.0 / clip.frame_time);
-    out += fmt::format("position channels: root {}, others {}: {}\n", ModeName(policy.root),
-                       ModeName(policy.others), policy.reason);
+    out += fmt::format("position channels: root {}, others {}: {}\n",
+                       skeleton::PositionModeName(policy.root),
+                       skeleton::PositionModeName(policy.others), policy.reason);
     out += fmt::format("joints: {}, channels: {}\n", clip.joints.size(), clip.num_channels);
     for (const bvh::Joint& bj : clip.joints) {
       const std::string parent =
@@ -185,7 +176,7 @@ ExitCode RunCheck(const CheckOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
   const constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
-  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
+  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
   const roles::RoleMap map =
       MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
@@ -279,31 +270,30 @@ std::string OutputPathInReport(const std::string& output, const std::string& rep
   return relative.empty() ? output : relative.generic_string();
 }
 
-edit::EditOptions MakeEditOptions(const std::string& limits_path, const std::string& swivel,
-                                  double soft_reach) {
-  edit::EditOptions o;
-  o.swivel = ParseSwivel(swivel);
-  o.soft_reach = soft_reach;
-  if (!limits_path.empty()) {
-    o.limits = ik::ParseJointLimits(io::ReadWholeFile(limits_path), limits_path);
+// The request both edit and solve send: their shared options, the --roles and --limits files
+// read and parsed here (the library opens no option files).
+edit::Request MakeRequest(const std::string& clip_path, const std::string& swivel,
+                          double soft_reach, const std::string& roles_path,
+                          const std::string& limits_path,
+                          std::optional<skeleton::PositionMode> position_channels) {
+  edit::Request r;
+  r.clip_path = clip_path;
+  r.swivel = ParseSwivel(swivel);
+  r.soft_reach = soft_reach;
+  r.position_channels = position_channels;
+  if (!roles_path.empty()) {
+    r.roles = roles::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path);
+    r.roles_source = roles_path;
   }
-  return o;
+  if (!limits_path.empty()) {
+    r.limits = ik::ParseJointLimits(io::ReadWholeFile(limits_path), limits_path);
+    r.limits_source = limits_path;
+  }
+  return r;
 }
 
-report::Options ReportOptions(const std::string& swivel, double soft_reach,
-                              const std::string& limits_path, const std::string& roles_path,
-                              std::optional<int> k, bool strict,
-                              const skeleton::PositionPolicy& policy) {
-  report::Options o;
-  o.swivel = swivel;
-  o.soft_reach = soft_reach;
-  if (!limits_path.empty()) o.limits = limits_path;
-  if (!roles_path.empty()) o.roles = roles_path;
-  o.k = k;
-  o.strict = strict;
-  o.position_root = ModeName(policy.root);
-  o.position_others = ModeName(policy.others);
-  return o;
+void LogWarnings(const edit::Outcome& o) {
+  for (const std::string& w : o.warnings) spdlog::warn("{}", w);
 }
 
 }  // namespace
@@ -315,58 +305,37 @@ ExitCode RunEdit(const EditOptions& options) {
                      "the clip and the constraints cannot both come from standard input");
   }
   CheckOutputs(options);
-  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
-  LogClipWarnings(clip);
-  constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
-  if (options.k) {
-    for (constraints::Constraint& c : set.constraints) {
-      if (!c.k_given) c.k = *options.k;
-    }
+  edit::Request request =
+      MakeRequest(options.clip_path, options.swivel, options.soft_reach, options.roles_path,
+                  options.limits_path, options.position_channels);
+  request.constraints = constraints::ReadFile(options.constraints_path);
+  request.k = options.k;
+  request.strict = options.strict;
+  if (!options.report_path.empty()) {
+    request.report = EndsWith(options.report_path, ".csv") ? edit::ReportFormat::kCsv
+                                                           : edit::ReportFormat::kJson;
   }
-  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map =
-      MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
-  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
-  const edit::EditOptions edit_options =
-      MakeEditOptions(options.limits_path, options.swivel, options.soft_reach);
-
-  edit::EditResult result = edit::Edit(clip, skel, map, set, edit_options);
-  report::Report& rep = result.report;
-  rep.clip = options.clip_path;
-  rep.constraints = options.constraints_path;
-  rep.options = ReportOptions(options.swivel, options.soft_reach, options.limits_path,
-                            options.roles_path, options.k, options.strict, skel.policy());
+  request.output_name = OutputPathInReport(options.output_path, options.report_path);
+  edit::Outcome outcome = edit::RunJob(request);
+  LogWarnings(outcome);
 
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  const std::string summary = fmt::format(
-      "{}: {} of {} constraints met, {} unreachable{}, worst error {:.3g}, {} of {} frames "
-      "changed, {:.1f} ms",
-      options.output_path, rep.met, rep.constraint_records.size(), rep.unreachable,
-      rep.limited > 0 ? fmt::format(", {} limited", rep.limited) : "", rep.worst_error,
-      rep.frames_changed, clip.num_frames, ms);
-  if (options.strict && !result.all_met) {
-    for (const report::ConstraintRecord& r : rep.constraint_records) {
-      if (!r.met) {
-        spdlog::error("{}: error: constraints[{}] ({} at frame {}) not met: {}, error {:.3g}",
-                      options.constraints_path, r.index, r.effector, r.frame, r.status, r.error);
-      }
+  const std::string summary =
+      fmt::format("{}: {}, {:.1f} ms", options.output_path, edit::Summary(outcome), ms);
+  if (options.strict && outcome.exit != ExitCode::kOk) {
+    for (const std::string& m : edit::UnmetMessages(outcome)) {
+      spdlog::error("{}: error: {}", options.constraints_path, m);
     }
     spdlog::error("{} (--strict: nothing written)", summary);
-    return ExitCode::kUnreachable;
+    return outcome.exit;
   }
-  std::string edited = bvh::Write(clip, result.values);
-  rep.output = report::OutputRecord{OutputPathInReport(options.output_path, options.report_path),
-                                    hash::Sha256Hex(edited)};
   io::AtomicOutputs out;
-  out.Add(options.output_path, std::move(edited));
-  if (!options.report_path.empty()) {
-    out.Add(options.report_path,
-            EndsWith(options.report_path, ".csv") ? report::ToCsv(rep) : report::ToJson(rep));
-  }
+  out.Add(options.output_path, std::move(outcome.bvh));
+  if (!options.report_path.empty()) out.Add(options.report_path, std::move(outcome.report));
   out.Commit();
   spdlog::info("{}", summary);
-  return result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
+  return outcome.exit;
 }
 
 ExitCode RunSolve(const SolveOptions& options) {
@@ -374,7 +343,6 @@ ExitCode RunSolve(const SolveOptions& options) {
     throw UsageError("mwarp solve: give exactly one of --position X Y Z and --offset X Y Z");
   }
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
-  LogClipWarnings(clip);
   // The command line becomes a one-constraint file, validated like any other.
   nlohmann::json c = {{"frame", options.frame}, {"effector", options.effector}, {"k", 0}};
   if (options.position) c["position"] = *options.position;
@@ -385,17 +353,18 @@ ExitCode RunSolve(const SolveOptions& options) {
   }
   if (options.elbow) c["elbow"] = *options.elbow;
   const nlohmann::json file = {{"version", 1}, {"constraints", nlohmann::json::array({c})}};
-  const constraints::ConstraintSet set = constraints::Parse(file.dump(), "command line");
-  const skeleton::Skeleton skel(clip, ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
-  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
-  const edit::EditResult result =
-      edit::Edit(clip, skel, map, set,
-                 MakeEditOptions(options.limits_path, options.swivel, options.soft_reach));
+  edit::Request request =
+      MakeRequest(options.clip_path, options.swivel, options.soft_reach, options.roles_path,
+                  options.limits_path, options.position_channels);
+  request.constraints = constraints::Parse(file.dump(), "command line");
+  request.clip = &clip;
+  request.keep_values = true;
+  const edit::Outcome result = edit::RunJob(request);
+  LogWarnings(result);
 
   nlohmann::ordered_json out;
   out["clip"] = options.clip_path;
-  out["result"] = report::ConstraintToJson(result.report.constraint_records.at(0));
+  out["result"] = report::ConstraintToJson(result.record.constraint_records.at(0));
   nlohmann::ordered_json joints = nlohmann::ordered_json::object();
   const std::span<const double> before = clip.Frame(options.frame);
   const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
@@ -410,7 +379,7 @@ ExitCode RunSolve(const SolveOptions& options) {
   }
   out["changed_channels"] = std::move(joints);
   WriteStdout(out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n");
-  return result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
+  return result.exit;
 }
 
 }  // namespace mwarp::cli

@@ -6,6 +6,9 @@
 // write plain lines to standard error). Bad input is not reported here: the commands throw
 // InputError / IoError and main prints the message once and maps it to an exit code
 // (core/error.h ExitCode). This is the only part of src/ that logs.
+//
+// `edit` and `solve` read the files their options name (constraints, --roles, --limits), call
+// edit::RunJob (edit.h) and commit its outcome atomically (io.h); the editing itself lives there.
 #pragma once
 
 #include <array>
@@ -88,9 +91,6 @@ ExitCode RunInfo(const InfoOptions& options);
 ExitCode RunCheck(const CheckOptions& options);
 
 // Shared by the commands.
-// The policy: forced when `forced` is set, otherwise detected.
-skeleton::PositionPolicy ChoosePolicy(const bvh::Clip& clip,
-                                      std::optional<skeleton::PositionMode> forced);
 // Detected roles, then overrides from a constraint file (`file_overrides`, JSON path
 // "skeleton.roles" in `file_source`), then from `roles_path` (JSON path "roles") when non-empty.
 roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,

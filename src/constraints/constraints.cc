@@ -22,8 +22,43 @@ using json_text::Key;
 using json_text::kOptional;
 using json_text::kRequired;
 
-constexpr std::array<std::string_view, 6> kEffectorNames = {"left_hand",  "right_hand", "left_foot",
-                                                            "right_foot", "head",       "root"};
+using roles::Role;
+
+constexpr Role kLeftArm[] = {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
+                             Role::kLeftWrist};
+constexpr Role kRightArm[] = {Role::kChest, Role::kRightCollar, Role::kRightShoulder,
+                              Role::kRightElbow, Role::kRightWrist};
+constexpr Role kLeftLeg[] = {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle};
+constexpr Role kRightLeg[] = {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle};
+constexpr Role kHeadChain[] = {Role::kChest, Role::kNeck, Role::kHead};
+
+// The effector table (constraints.h), in Effector order.
+constexpr EffectorInfo kEffectors[] = {
+    {Effector::kLeftHand, "left_hand", "the left wrist joint", Chain::kArm, 0, kLeftArm, true,
+     true},
+    {Effector::kRightHand, "right_hand", "the right wrist joint", Chain::kArm, 1, kRightArm, true,
+     true},
+    {Effector::kLeftFoot, "left_foot", "the left ankle joint", Chain::kLeg, 0, kLeftLeg, true,
+     false},
+    {Effector::kRightFoot, "right_foot", "the right ankle joint", Chain::kLeg, 1, kRightLeg, true,
+     false},
+    {Effector::kHead, "head", "the head joint", Chain::kHead, -1, kHeadChain, true, false},
+    {Effector::kRoot,
+     "root",
+     "every joint, moved by one vector",
+     Chain::kRoot,
+     -1,
+     {},
+     false,
+     false},
+};
+
+// The names for the reader's "one of ..." check, from the table.
+constexpr std::array<std::string_view, std::size(kEffectors)> kEffectorNames = [] {
+  std::array<std::string_view, std::size(kEffectors)> names{};
+  for (std::size_t i = 0; i < names.size(); ++i) names[i] = kEffectors[i].name;
+  return names;
+}();
 
 // A quaternion whose norm is below this is "zero": normalising it would blow rounding noise up by
 // more than 1e9, so its direction is meaningless.
@@ -98,17 +133,18 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   out.effector = static_cast<Effector>(c.OneOf("effector"));
   out.is_offset = c.ExactlyOneOf("position", "offset") == 1;
   out.target = ToVec3(c.Numbers<3>(out.is_offset ? "offset" : "position"));
+  const EffectorInfo& info = Info(out.effector);
+  auto only_on = [&](const json_text::Value& value, bool (*accepts)(const EffectorInfo&)) {
+    value.Fail("only allowed on " + EffectorNames(accepts) + ", found effector " +
+               std::string(info.name));
+  };
   if (const auto orientation = c.Find("orientation")) {
-    if (out.effector == Effector::kRoot) {
-      orientation->Fail("not allowed on effector root (it only moves the figure)");
-    }
+    if (!info.orientation)
+      only_on(*orientation, [](const EffectorInfo& e) { return e.orientation; });
     out.orientation = ReadOrientation(*orientation);
   }
   if (const auto elbow = c.Find("elbow")) {
-    if (out.effector != Effector::kLeftHand && out.effector != Effector::kRightHand) {
-      elbow->Fail("only allowed on left_hand and right_hand, found effector " +
-                  std::string(EffectorName(out.effector)));
-    }
+    if (!info.elbow) only_on(*elbow, [](const EffectorInfo& e) { return e.elbow; });
     out.elbow = ToVec3(c.Numbers<3>("elbow"));
   }
   out.k_given = c.Has("k");
@@ -118,7 +154,36 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
 
 }  // namespace
 
-std::string_view EffectorName(Effector e) { return kEffectorNames[static_cast<std::size_t>(e)]; }
+std::span<const EffectorInfo> Effectors() { return kEffectors; }
+
+const EffectorInfo& Info(Effector e) {
+  const EffectorInfo& info = kEffectors[static_cast<std::size_t>(e)];
+  MWARP_ASSERT(info.effector == e, "effector table out of order");
+  return info;
+}
+
+std::string_view EffectorName(Effector e) { return Info(e).name; }
+
+std::string EffectorNames(bool (*accepts)(const EffectorInfo&)) {
+  std::vector<std::string_view> names;
+  for (const EffectorInfo& e : kEffectors) {
+    if (accepts(e)) names.push_back(e.name);
+  }
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) s += i + 1 == names.size() ? " and " : ", ";
+    s += names[i];
+  }
+  return s;
+}
+
+void ApplyDefaultK(std::optional<int> k, ConstraintSet* set) {
+  if (!k) return;
+  set->default_k = *k;
+  for (Constraint& c : set->constraints) {
+    if (!c.k_given) c.k = *k;
+  }
+}
 
 ConstraintSet Parse(std::string_view text, const std::string& source) {
   const json_text::Document doc = json_text::ParseJsonText(text, source);
@@ -148,29 +213,8 @@ ConstraintSet ReadFile(const std::string& path) {
   return Parse(text, path);
 }
 
-std::vector<roles::Role> RequiredRoles(Effector e) {
-  using roles::Role;
-  switch (e) {
-    case Effector::kLeftHand:
-      return {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
-              Role::kLeftWrist};
-    case Effector::kRightHand:
-      return {Role::kChest, Role::kRightCollar, Role::kRightShoulder, Role::kRightElbow,
-              Role::kRightWrist};
-    case Effector::kLeftFoot:
-      return {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle};
-    case Effector::kRightFoot:
-      return {Role::kRightHip, Role::kRightKnee, Role::kRightAnkle};
-    case Effector::kHead:
-      return {Role::kChest, Role::kNeck, Role::kHead};
-    case Effector::kRoot:
-      return {};
-  }
-  return {};
-}
-
 std::optional<roles::Role> EffectorRole(Effector e) {
-  const std::vector<roles::Role> chain = RequiredRoles(e);
+  const std::span<const roles::Role> chain = Info(e).roles;
   if (chain.empty()) return std::nullopt;
   return chain.back();
 }
@@ -187,7 +231,7 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
            " frames)");
     }
     std::string missing;
-    for (roles::Role r : RequiredRoles(c.effector)) {
+    for (roles::Role r : Info(c.effector).roles) {
       if (map[r] < 0) {
         if (!missing.empty()) missing += ", ";
         missing += roles::RoleKey(r);
@@ -198,7 +242,7 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
            " needs roles that are not mapped in this clip: " + missing +
            " (map them in skeleton.roles or with --roles)");
     }
-    if (c.effector == Effector::kRoot) {
+    if (Info(c.effector).chain == Chain::kRoot) {
       bool has_position = false;
       for (int a : skeleton.joint(0).position_channel) has_position = has_position || a >= 0;
       if (!has_position) {

@@ -8,16 +8,18 @@
 //         "orientation": { "quaternion": [w, x, y, z] } | { "euler_deg": [a, b, c], "order": "ZXY"
 //         }, "elbow": [x, y, z] } ] }
 //
-// - frame: 0-based integer. effector: left_hand | right_hand (wrist joint), left_foot | right_foot
-//   (ankle joint), head (head joint), root (every joint moves by one vector).
+// - frame: 0-based integer. effector: a name of the effector table below (Effectors()):
+//   left_hand | right_hand (wrist joint), left_foot | right_foot (ankle joint), head (head joint),
+//   root (every joint moves by one vector).
 // - Exactly one of position (absolute world position, file units) and offset (added to the
 //   effector's world position at that frame once the frame's root constraints moved the body).
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
-// z],
-//   non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h (intrinsic,
-//   listed order, degrees). Not allowed on root.
-// - elbow: world position the elbow should swivel towards; hands only.
-// - k: influence radius in frames, integer >= 0; default defaults.k, else 20.
+//   z], non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h
+//   (intrinsic, listed order, degrees). Only on effectors that accept it (all but root).
+// - elbow: world position the elbow should swivel towards; only on effectors that accept it
+//   (the hands).
+// - k: influence radius in frames, integer >= 0; default: the command line's (ApplyDefaultK),
+//   else defaults.k, else 20.
 // - Every number in position, offset, elbow, quaternion and euler_deg is finite and of magnitude
 //   at most 1e12 (beyond it squared lengths overflow a double).
 // Unknown keys and duplicate keys are errors. JSON comments and trailing commas are rejected with
@@ -27,6 +29,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,7 +40,37 @@
 namespace mwarp::constraints {
 
 enum class Effector { kLeftHand, kRightHand, kLeftFoot, kRightFoot, kHead, kRoot };
-std::string_view EffectorName(Effector e);  // "left_hand" ...
+
+// Which solver runs a constraint on an effector (edit.h dispatches on it).
+enum class Chain {
+  kArm,   // ik/arm.h: chest, collar, shoulder, elbow, wrist
+  kLeg,   // ik/leg.h: hip, knee, ankle
+  kHead,  // ik/head.h: chest, neck, head
+  kRoot,  // no chain: the root joint's position channels
+};
+
+// One row of the effector table: everything the tree knows about an effector. The reader, the
+// clip checks, edit's dispatch, the command line's help and the README's list derive from it
+// (tests/constraints checks the README against it).
+struct EffectorInfo {
+  Effector effector;
+  std::string_view name;  // in constraint files and on the command line
+  std::string_view what;  // for help texts: the joint its target is on
+  Chain chain;
+  int side;  // 0 left, 1 right (ik::SideIndex), -1 neither
+  // The roles the chain needs mapped, in chain order; the last is the joint the target is on.
+  // Empty for root.
+  std::span<const roles::Role> roles;
+  bool orientation;  // accepts "orientation"
+  bool elbow;        // accepts "elbow"
+};
+// The table, in Effector order.
+std::span<const EffectorInfo> Effectors();
+const EffectorInfo& Info(Effector e);
+std::string_view EffectorName(Effector e);  // Info(e).name
+// The names of the effectors for which `accepts(info)` holds, as a message lists them: "a",
+// "a and b", "a, b and c".
+std::string EffectorNames(bool (*accepts)(const EffectorInfo&));
 
 struct Constraint {
   int index = 0;  // position in the file's "constraints" array (solve order at one frame)
@@ -70,11 +103,12 @@ ConstraintSet ReadFile(const std::string& path);  // "-" = standard input
 void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
                       const skeleton::Skeleton& skeleton);
 
-// The roles a constraint on effector `e` needs mapped (e.g. right_hand: chest, right_collar,
-// right_shoulder, right_elbow, right_wrist). Empty for root.
-std::vector<roles::Role> RequiredRoles(Effector e);
 // The role of the joint an effector's target is about: the wrist, ankle or head (the last of
-// RequiredRoles). nullopt for root, which moves the first ROOT joint.
+// Info(e).roles). nullopt for root, which moves the first ROOT joint.
 std::optional<roles::Role> EffectorRole(Effector e);
+
+// The command line's --k: the radius of every constraint that does not set its own k (it
+// replaces the file's defaults.k). nullopt leaves the set as read.
+void ApplyDefaultK(std::optional<int> k, ConstraintSet* set);
 
 }  // namespace mwarp::constraints

@@ -18,14 +18,17 @@ namespace mwarp::edit {
 
 namespace {
 
+using constraints::Chain;
 using constraints::Constraint;
 using constraints::Effector;
 using roles::Role;
 
-bool IsHand(Effector e) { return e == Effector::kLeftHand || e == Effector::kRightHand; }
-bool IsFoot(Effector e) { return e == Effector::kLeftFoot || e == Effector::kRightFoot; }
+// What the effector table (constraints.h) says of an effector.
+Chain ChainOf(Effector e) { return constraints::Info(e).chain; }
+bool IsHand(Effector e) { return ChainOf(e) == Chain::kArm; }
+bool IsFoot(Effector e) { return ChainOf(e) == Chain::kLeg; }
 ik::Side SideOf(Effector e) {
-  return e == Effector::kLeftHand || e == Effector::kLeftFoot ? ik::Side::kLeft : ik::Side::kRight;
+  return constraints::Info(e).side == 0 ? ik::Side::kLeft : ik::Side::kRight;
 }
 
 // The effector's joint role (wrist, ankle, head); callers handle root first.
@@ -145,16 +148,19 @@ class Pipeline {
     return *head_;
   }
   std::vector<int> ChainJoints(const Constraint& c) {
-    if (IsHand(c.effector)) {
-      const auto& ch = Arm(SideOf(c.effector)).chain();
-      return {ch.begin(), ch.end()};
+    auto joints = [](const auto& chain) { return std::vector<int>(chain.begin(), chain.end()); };
+    switch (ChainOf(c.effector)) {
+      case Chain::kArm:
+        return joints(Arm(SideOf(c.effector)).chain());
+      case Chain::kLeg:
+        return joints(Leg(SideOf(c.effector)).chain());
+      case Chain::kHead:
+        return joints(Head().chain());
+      case Chain::kRoot:
+        break;
     }
-    if (IsFoot(c.effector)) {
-      const auto& ch = Leg(SideOf(c.effector)).chain();
-      return {ch.begin(), ch.end()};
-    }
-    const auto& ch = Head().chain();
-    return {ch.begin(), ch.end()};
+    MWARP_ASSERT(false, "root constraints have no chain");
+    return {};
   }
 
   // Fits a track's points and writes base + displacement into values_ (base: the original, or
@@ -238,7 +244,7 @@ class Pipeline {
     const skeleton::Joint& root = skeleton_.joint(0);
     std::map<int, Track> layers;
     for (const Constraint& c : set_.constraints) {
-      if (c.effector != Effector::kRoot) continue;
+      if (ChainOf(c.effector) != Chain::kRoot) continue;
       const Vec3 p0 = skeleton_.LocalTranslation(0, Original(c.frame));
       const Vec3 delta = c.is_offset ? c.target : Vec3(c.target - p0);
       for (int a = 0; a < 3; ++a) {
@@ -259,7 +265,7 @@ class Pipeline {
     skeleton::Pose pose;
     int posed = -1;
     for (const Constraint& c : set_.constraints) {
-      if (c.effector == Effector::kRoot) continue;
+      if (ChainOf(c.effector) == Chain::kRoot) continue;
       Solved& s = solved_[static_cast<std::size_t>(c.index)];
       s.constraint = &c;
       if (posed != c.frame) {
@@ -300,11 +306,12 @@ class Pipeline {
     return std::max<int>(k, static_cast<int>(std::min(m - first, last - m)));
   }
 
-  std::vector<const Constraint*> OnEffectors(std::initializer_list<Effector> effectors) const {
+  // The constraints on effectors for which `on(effector)` holds, file order.
+  template <class On>
+  std::vector<const Constraint*> ConstraintsOn(On on) const {
     std::vector<const Constraint*> out;
     for (const Constraint& c : set_.constraints) {
-      if (std::find(effectors.begin(), effectors.end(), c.effector) != effectors.end())
-        out.push_back(&c);
+      if (on(c.effector)) out.push_back(&c);
     }
     return out;
   }
@@ -357,8 +364,7 @@ class Pipeline {
     }
     Track turn;  // the hips' rotation (layer 1 turns nothing: its base is the original)
     turn.joint = skeleton_.joint(hips).euler_order ? hips : -1;
-    const std::vector<const Constraint*> foot_keys =
-        OnEffectors({Effector::kLeftFoot, Effector::kRightFoot});
+    const std::vector<const Constraint*> foot_keys = ConstraintsOn(IsFoot);
     bool any = false;
     for (int round = 0; round < 4; ++round) {
       bool added = false;
@@ -390,29 +396,38 @@ class Pipeline {
     if (any && hips_windows_.empty()) hips_windows_ = turn.written;
   }
 
+  // Runs the solver the effector table names for the constraint.
   void SolveOne(Solved* s, bool hold_chest, std::span<const double> ref, std::span<double> frame) {
     const Constraint& c = *s->constraint;
-    if (IsHand(c.effector)) {
-      ik::ArmGoal goal;
-      goal.p_world_wrist = s->target;
-      goal.world_R_wrist = c.orientation;
-      goal.p_world_elbow = c.elbow;
-      goal.swivel = options_.swivel;
-      goal.hold_chest = hold_chest;
-      goal.soft_reach = options_.soft_reach;
-      s->result = Arm(SideOf(c.effector)).Solve(frame, goal);
-    } else if (IsFoot(c.effector)) {
-      ik::LegGoal goal;
-      goal.p_world_ankle = s->target;
-      goal.world_R_ankle = c.orientation;
-      goal.soft_reach = options_.soft_reach;
-      s->result = Leg(SideOf(c.effector)).Solve(frame, goal);
-    } else {
-      MWARP_ASSERT(c.effector == Effector::kHead, "root constraints are not solved per chain");
-      ik::HeadGoal goal;
-      goal.p_world_head = s->target;
-      goal.world_R_head = c.orientation;
-      s->result = Head().Solve(frame, goal);
+    switch (ChainOf(c.effector)) {
+      case Chain::kArm: {
+        ik::ArmGoal goal;
+        goal.p_world_wrist = s->target;
+        goal.world_R_wrist = c.orientation;
+        goal.p_world_elbow = c.elbow;
+        goal.swivel = options_.swivel;
+        goal.hold_chest = hold_chest;
+        goal.soft_reach = options_.soft_reach;
+        s->result = Arm(SideOf(c.effector)).Solve(frame, goal);
+        break;
+      }
+      case Chain::kLeg: {
+        ik::LegGoal goal;
+        goal.p_world_ankle = s->target;
+        goal.world_R_ankle = c.orientation;
+        goal.soft_reach = options_.soft_reach;
+        s->result = Leg(SideOf(c.effector)).Solve(frame, goal);
+        break;
+      }
+      case Chain::kHead: {
+        ik::HeadGoal goal;
+        goal.p_world_head = s->target;
+        goal.world_R_head = c.orientation;
+        s->result = Head().Solve(frame, goal);
+        break;
+      }
+      case Chain::kRoot:
+        MWARP_ASSERT(false, "root constraints are not solved per chain");
     }
     ik::ApplyRotations(skeleton_, s->result, ref, frame);
     s->solved_error = s->result.position_error;
@@ -428,7 +443,7 @@ class Pipeline {
     bool has_head = false;
     for (Solved* s : list) {
       for (int j : ChainJoints(*s->constraint)) joints.push_back(j);
-      has_head = has_head || s->constraint->effector == Effector::kHead;
+      has_head = has_head || ChainOf(s->constraint->effector) == Chain::kHead;
     }
     // Solves write into the frame on the branch of its current values; the points below take only
     // the rotations.
@@ -453,7 +468,8 @@ class Pipeline {
     std::map<int, int> radius;
     for (const Solved* s : list) {
       const Constraint& c = *s->constraint;
-      const std::vector<const Constraint*> same = OnEffectors({c.effector});
+      const std::vector<const Constraint*> same =
+          ConstraintsOn([&](Effector e) { return e == c.effector; });
       for (const ik::JointRotation& r : s->result.rotations) {
         // The arm's reach adjustment (collar, chest) spans the hand's keys (SpanRadius).
         const bool adjustment = IsHand(c.effector) &&
@@ -681,7 +697,7 @@ class Pipeline {
       skeleton::ComputePose(skeleton_, frame, &pose);
       double scale = body.height;
       double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
-      if (c.effector == Effector::kRoot) {
+      if (ChainOf(c.effector) == Chain::kRoot) {
         r.achieved = skeleton_.LocalTranslation(0, frame);
       } else {
         const Solved& s = solved_[static_cast<std::size_t>(c.index)];
@@ -724,7 +740,7 @@ class Pipeline {
       if (scale <= 0.0) scale = 1.0;
       met = met && r.error <= allowance + kPositionTolerance * scale;
       r.met = met;
-      if (c.effector == Effector::kRoot) r.status = met ? "reached" : "unreachable";
+      if (ChainOf(c.effector) == Chain::kRoot) r.status = met ? "reached" : "unreachable";
       if (met) {
         ++rep.met;
       } else {
@@ -775,14 +791,16 @@ class Pipeline {
     if (hips_windows_.empty()) return;
     skeleton::Pose before, after;
     const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
-    for (Effector foot : {Effector::kLeftFoot, Effector::kRightFoot}) {
+    for (const constraints::EffectorInfo& info : constraints::Effectors()) {
+      if (info.chain != Chain::kLeg) continue;
+      const Effector foot = info.effector;
       const int ankle = roles_[TargetRole(foot)];
       if (ankle < 0) continue;
       std::set<int> held;
       for (const Constraint& c : set_.constraints) {
         if (c.effector == foot) held.insert(c.frame);
       }
-      const int side = foot == Effector::kLeftFoot ? 0 : 1;
+      const auto side = static_cast<std::size_t>(info.side);
       const double leg = body.upper_leg[side] + body.lower_leg[side];
       for (const auto& [a, b] : hips_windows_) {
         double worst = 0.0;
@@ -868,7 +886,7 @@ void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
   skeleton::Pose pose;
   std::set<int> frames;
   for (const constraints::Constraint& c : set.constraints) {
-    if (c.effector != constraints::Effector::kRoot) frames.insert(c.frame);  // solved frames
+    if (ChainOf(c.effector) != Chain::kRoot) frames.insert(c.frame);  // solved frames
   }
   for (int m : frames) {
     skeleton::ComputePose(skeleton, clip.Frame(m), &pose);
@@ -890,7 +908,13 @@ EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
   CheckMagnitudes(clip, skeleton, set);
-  return Pipeline(clip, skeleton, roles, set, options).Run();
+  try {
+    return Pipeline(clip, skeleton, roles, set, options).Run();
+  } catch (const InputError& e) {
+    // A chain the rig cannot be solved on (ik's constructors): the clip is the file at fault.
+    if (!e.file().empty()) throw;
+    throw InputError(clip.source, e.line(), e.column(), e.message());
+  }
 }
 
 }  // namespace mwarp::edit

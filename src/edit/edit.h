@@ -1,5 +1,5 @@
 // The editing pipeline of `mwarp edit`: constraints -> IK at each constrained frame ->
-// per-channel displacement points -> multilevel B-spline displacement curves -> edited motion,
+// per-joint displacement points -> multilevel B-spline displacement curves -> edited motion,
 // plus the report, whose errors are measured by FK of the edited values (the exact doubles the
 // writer writes, so they agree with FK of the written file).
 //
@@ -15,15 +15,16 @@
 //     rather than forcing it back. Foot goals the curve itself carries out of reach get points of
 //     their own, up to four rounds.
 //  3. Chains: at each constrained frame, on the motion of layers 1-2, the chains are solved in
-//     file order (ik/arm.h, leg.h, head.h); when a later chain moved a joint an earlier chain
-//     shares (the chest, for two hands), the earlier chains are solved again with that joint
-//     held, so every goal of the frame holds together; a head goal owns the chest, hands at its
-//     frame keep the chest as the head leaves it. Only the joints a solve changed get points:
-//     (m, new - original) per rotation channel, with the constraint's radius k (the largest k of
-//     the constraints that changed that joint at m), on the Euler branch and 360-degree wrap of
-//     the joint's previous key when that key's window reaches this one (else of the original
-//     frame), so dense keys never see a false 360-degree jump. warp::FitChannelDisplacement fits
-//     each channel; frames outside every window keep their values bit for bit.
+//     file order by the solver the effector table names (constraints.h; ik/arm.h, leg.h, head.h);
+//     when a later chain moved a joint an earlier chain shares (the chest, for two hands), the
+//     earlier chains are solved again with that joint held, so every goal of the frame holds
+//     together; a head goal owns the chest, hands at its frame keep the chest as the head leaves
+//     it. Only the joints a solve changed get points: per joint, the rotation vector of
+//     original^T x new in the joint's own frame (a bend about a hinge stays a bend), with the
+//     constraint's radius k (a collar or chest adjustment: the span of every key on that
+//     effector). Three multilevel B-splines per joint (warp.h) fit them; each frame is written as
+//     original x exp(v) on the Euler branch nearest the frame before it, so dense keys never see a
+//     360-degree jump; frames outside every window keep their values bit for bit.
 //  4. On top: a key whose frame another key's curve changed (a head turn's chest six frames from a
 //     hand key) is solved again on the warped frame, with the shared joints held at their curve's
 //     value there (points pinning them), up to three rounds.
@@ -39,10 +40,12 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
+#include "core/error.h"
 #include "ik/ik.h"
 #include "report/report.h"
 #include "roles/roles.h"
@@ -80,5 +83,75 @@ struct EditResult {
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// `mwarp edit` as one library call (job.cc): a request (the clip, the constraints, the options)
+// in, the outcome (the edited BVH's bytes, the report's bytes, the unmet constraints, the exit
+// status) out. The command line (cli.h) only reads the arguments' files, calls RunJob, prints and
+// writes; a batch runner calls it once per job.
+//
+// Files: RunJob reads the clip (bvh::ReadFile: a path, "-" for standard input) unless the request
+// carries it, and writes nothing: committing the outcome (io::AtomicOutputs) is the caller's.
+// Threads: jobs share no state, so any number may run at once (tests/edit/job_test.cc runs 8
+// concurrently, also under ThreadSanitizer).
+// ---------------------------------------------------------------------------------------------
+
+enum class ReportFormat { kNone, kJson, kCsv };
+
+struct Request {
+  // The clip: read from `clip_path` ("-" = standard input); or, when `clip_text` is set, parsed
+  // from it; or, when `clip` is set, that clip (not owned: it outlives the call). Messages and
+  // the report name it `clip_path` in every case.
+  std::string clip_path;
+  std::optional<std::string> clip_text;
+  const bvh::Clip* clip = nullptr;
+  // The constraints as read (constraints::Parse / ReadFile); `source` names them in messages and
+  // in the report. `k` (the command line's --k) replaces the default radius of every constraint
+  // that does not set its own (constraints::ApplyDefaultK).
+  constraints::ConstraintSet constraints;
+  std::optional<int> k;
+  // Role overrides of a --roles file, applied after the constraint file's skeleton.roles (JSON
+  // path "roles" in `roles_source`); nullopt = none.
+  std::optional<roles::RoleOverrides> roles;
+  std::string roles_source;
+  // Joint limits of a --limits file named `limits_source`; nullopt = the built-in ones.
+  std::optional<ik::JointLimits> limits;
+  std::string limits_source;
+  ik::SwivelMode swivel = ik::SwivelMode::kKeep;
+  double soft_reach = 0.0;  // share of a limb, [0, 0.5]; 0 = off
+  bool strict = false;      // an unmet constraint: exit kUnreachable, nothing to write
+  // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
+  std::optional<skeleton::PositionMode> position_channels;
+  ReportFormat report = ReportFormat::kNone;
+  // How the report names the edited BVH (report::OutputRecord::path); with its SHA-256.
+  std::string output_name;
+  bool keep_values = false;  // also return the edited values (Outcome::values)
+};
+
+struct Outcome {
+  // kOk: every constraint met; kUnreachable: some were not (with `strict`, bvh and report are
+  // then empty: nothing is to be written).
+  ExitCode exit = ExitCode::kOk;
+  std::string bvh;         // the edited clip, byte-exact where unchanged (bvh::Write)
+  std::string report;      // the report in the requested format; empty for ReportFormat::kNone
+  report::Report record;   // the report's data (also without a report format)
+  std::vector<int> unmet;  // indices of the constraints not met, file order
+  std::vector<std::string> warnings;  // the clip's parse warnings, "<clip>: warning: ..."
+  std::vector<double> values;         // edited values (Clip::values layout) when `keep_values`
+  int frames = 0;                     // the clip's frame count
+};
+
+// Runs one edit. Throws InputError (bad clip, constraints that do not fit it, a chain the rig
+// cannot be solved on: the message names the clip and the joint), IoError (the clip cannot be
+// read) and ResourceError, as the readers do; an unmet constraint is not an error (Outcome).
+Outcome RunJob(const Request& request);
+
+// "5 of 5 constraints met, 0 unreachable, worst error 5.73e-14, 83 of 150 frames changed" (with
+// ", 2 limited" after "unreachable" when a limit held some off): the command line's summary
+// without the output's name and the time.
+std::string Summary(const Outcome& outcome);
+// "constraints[3] (right_hand at frame 60) not met: unreachable, error 418", one per unmet
+// constraint (what --strict prints).
+std::vector<std::string> UnmetMessages(const Outcome& outcome);
 
 }  // namespace mwarp::edit

@@ -64,6 +64,14 @@ inline void RotateColumns(Mat3& r, int axis, double angle) {
 
 }  // namespace
 
+PositionPolicy ChoosePolicy(const bvh::Clip& clip, std::optional<PositionMode> forced) {
+  return forced ? ForcedPolicy(*forced) : DetectPositionPolicy(clip);
+}
+
+std::string_view PositionModeName(PositionMode mode) {
+  return mode == PositionMode::kAdd ? "add" : "replace";
+}
+
 PositionPolicy ForcedPolicy(PositionMode mode) {
   PositionPolicy p;
   p.root = mode;

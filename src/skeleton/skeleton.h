@@ -61,6 +61,10 @@ struct PositionPolicy {
 PositionPolicy DetectPositionPolicy(const bvh::Clip& clip);
 // Both modes forced to `mode`.
 PositionPolicy ForcedPolicy(PositionMode mode);
+// ForcedPolicy(*forced) when `forced` is set (--position-channels), else DetectPositionPolicy.
+PositionPolicy ChoosePolicy(const bvh::Clip& clip, std::optional<PositionMode> forced);
+// "add" or "replace", as the command line and the report spell them.
+std::string_view PositionModeName(PositionMode mode);
 
 struct Joint {
   std::string name;

@@ -46,6 +46,11 @@ function(mwarp_bad_json name rc expect)
 endfunction()
 
 # ---- BVH: rejected (exit 3, file:line:column) ----
+# A solver that cannot run on the rig names the clip and the joint (not an empty file name).
+mwarp_bad_clip(bvh.elbow_two_channels ${CLIPS}/elbow_two_channels.bvh 3
+  "elbow_two_channels.bvh: error: arm IK: joint rElbow needs three rotation channels on distinct axes"
+  WITH ${JSON}/right_hand_offset.json)
+
 mwarp_bad_clip(bvh.empty ${CLIPS}/empty.bvh 3
   "empty.bvh:1:1: error: expected HIERARCHY, found end of file")
 mwarp_bad_clip(bvh.binary_garbage ${CLIPS}/binary_garbage.bvh 3

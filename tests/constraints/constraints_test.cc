@@ -16,6 +16,7 @@
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "core/euler.h"
+#include "io/io.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
@@ -190,7 +191,8 @@ const BadCase kBadCases[] = {
      "constraints[0].elbow: expected 3 numbers, found 2"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "root", "offset": [0,0,0],
         "orientation": {"quaternion": [1, 0, 0, 0]}}]})",
-     "constraints[0].orientation: not allowed on effector root (it only moves the figure)"},
+     "constraints[0].orientation: only allowed on left_hand, right_hand, left_foot, right_foot "
+     "and head, found effector root"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": [1, 0, 0, 0]}]})",
      "constraints[0].orientation: expected an object, found an array of 4"},
@@ -319,21 +321,60 @@ TEST(Constraints, ReadFileReadsAndNamesTheFile) {
   EXPECT_THROW(ReadFile("/nonexistent/dir/c.json"), IoError);
 }
 
-TEST(Constraints, RequiredRolesPerEffector) {
+TEST(Constraints, TheEffectorTableNamesRolesChainsAndFields) {
   using roles::Role;
-  EXPECT_EQ(RequiredRoles(Effector::kRightHand),
+  auto roles_of = [](Effector e) {
+    const std::span<const Role> r = Info(e).roles;
+    return std::vector<Role>(r.begin(), r.end());
+  };
+  EXPECT_EQ(roles_of(Effector::kRightHand),
             (std::vector<Role>{Role::kChest, Role::kRightCollar, Role::kRightShoulder,
                                Role::kRightElbow, Role::kRightWrist}));
-  EXPECT_EQ(RequiredRoles(Effector::kLeftHand),
+  EXPECT_EQ(roles_of(Effector::kLeftHand),
             (std::vector<Role>{Role::kChest, Role::kLeftCollar, Role::kLeftShoulder,
                                Role::kLeftElbow, Role::kLeftWrist}));
-  EXPECT_EQ(RequiredRoles(Effector::kLeftFoot),
+  EXPECT_EQ(roles_of(Effector::kLeftFoot),
             (std::vector<Role>{Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle}));
-  EXPECT_EQ(RequiredRoles(Effector::kRightFoot),
+  EXPECT_EQ(roles_of(Effector::kRightFoot),
             (std::vector<Role>{Role::kRightHip, Role::kRightKnee, Role::kRightAnkle}));
-  EXPECT_EQ(RequiredRoles(Effector::kHead),
-            (std::vector<Role>{Role::kChest, Role::kNeck, Role::kHead}));
-  EXPECT_TRUE(RequiredRoles(Effector::kRoot).empty());
+  EXPECT_EQ(roles_of(Effector::kHead), (std::vector<Role>{Role::kChest, Role::kNeck, Role::kHead}));
+  EXPECT_TRUE(roles_of(Effector::kRoot).empty());
+  EXPECT_EQ(EffectorRole(Effector::kLeftFoot), Role::kLeftAnkle);
+  EXPECT_EQ(EffectorRole(Effector::kRoot), std::nullopt);
+  // In Effector order, each row its own effector; sides and chains as the solvers take them.
+  ASSERT_EQ(Effectors().size(), 6u);
+  for (std::size_t i = 0; i < Effectors().size(); ++i) {
+    EXPECT_EQ(static_cast<std::size_t>(Effectors()[i].effector), i);
+  }
+  EXPECT_EQ(Info(Effector::kLeftHand).chain, Chain::kArm);
+  EXPECT_EQ(Info(Effector::kLeftHand).side, 0);
+  EXPECT_EQ(Info(Effector::kRightFoot).chain, Chain::kLeg);
+  EXPECT_EQ(Info(Effector::kRightFoot).side, 1);
+  EXPECT_EQ(Info(Effector::kHead).chain, Chain::kHead);
+  EXPECT_EQ(Info(Effector::kRoot).chain, Chain::kRoot);
+  EXPECT_EQ(EffectorNames([](const EffectorInfo& e) { return e.elbow; }),
+            "left_hand and right_hand");
+}
+
+// The README's list of effectors is the table's: every name with the joint it is on, and no other.
+TEST(Constraints, TheReadmeListsTheEffectorTable) {
+  const std::string readme = io::ReadWholeFile(std::string(MWARP_SOURCE_DIR) + "/README.md");
+  const std::string begin = "<!-- effectors: from src/constraints/constraints.cc kEffectors -->";
+  const std::string end = "<!-- /effectors -->";
+  const std::size_t a = readme.find(begin);
+  const std::size_t b = readme.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  std::string want =
+      begin + "\n| effector | its target is on | also accepts |\n| --- | --- | --- |\n";
+  for (const EffectorInfo& e : Effectors()) {
+    std::string fields;
+    if (e.orientation) fields += "`orientation`";
+    if (e.elbow) fields += std::string(fields.empty() ? "" : ", ") + "`elbow`";
+    want += "| `" + std::string(e.name) + "` | " + std::string(e.what) + " | " +
+            (fields.empty() ? std::string("-") : fields) + " |\n";
+  }
+  EXPECT_EQ(readme.substr(a, b - a), want);
 }
 
 // A small clip: Hips (6 channels) -> Chest -> Neck -> Head, and one right arm. 10 frames.

@@ -1,0 +1,101 @@
+// `mwarp edit` as one library call (edit.h, "RunJob").
+#include <fmt/format.h>
+
+#include <optional>
+#include <utility>
+
+#include "edit/edit.h"
+#include "hash/sha256.h"
+
+namespace mwarp::edit {
+
+namespace {
+
+std::string_view SwivelName(ik::SwivelMode m) {
+  switch (m) {
+    case ik::SwivelMode::kKeep:
+      return "keep";
+    case ik::SwivelMode::kRelative:
+      return "relative";
+    case ik::SwivelMode::kTable:
+      return "table";
+  }
+  return "keep";
+}
+
+}  // namespace
+
+Outcome RunJob(const Request& request) {
+  std::optional<bvh::Clip> read;
+  if (!request.clip) {
+    read = request.clip_text ? bvh::Parse(*request.clip_text, request.clip_path)
+                             : bvh::ReadFile(request.clip_path);
+  }
+  const bvh::Clip& clip = request.clip ? *request.clip : *read;
+  Outcome out;
+  out.frames = clip.num_frames;
+  for (const std::string& w : clip.warnings) {
+    out.warnings.push_back(clip.source + ": warning: " + w);
+  }
+  constraints::ConstraintSet set = request.constraints;
+  constraints::ApplyDefaultK(request.k, &set);
+  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
+  roles::RoleMap map = roles::DetectRoles(skel);
+  roles::ApplyOverrides(skel, set.role_overrides, set.source, "skeleton.roles", &map);
+  if (request.roles)
+    roles::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
+  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+
+  EditOptions options;
+  options.swivel = request.swivel;
+  options.soft_reach = request.soft_reach;
+  if (request.limits) options.limits = *request.limits;
+  EditResult result = Edit(clip, skel, map, set, options);
+
+  report::Report& rep = result.report;
+  rep.clip = request.clip_path;
+  rep.constraints = set.source;
+  report::Options& o = rep.options;
+  o.swivel = SwivelName(request.swivel);
+  o.soft_reach = request.soft_reach;
+  if (request.limits) o.limits = request.limits_source;
+  if (request.roles) o.roles = request.roles_source;
+  o.k = request.k;
+  o.strict = request.strict;
+  o.position_root = skeleton::PositionModeName(skel.policy().root);
+  o.position_others = skeleton::PositionModeName(skel.policy().others);
+  for (const report::ConstraintRecord& r : rep.constraint_records) {
+    if (!r.met) out.unmet.push_back(r.index);
+  }
+  out.exit = result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
+  if (!(request.strict && !result.all_met)) {
+    out.bvh = bvh::Write(clip, result.values);
+    rep.output = report::OutputRecord{request.output_name, hash::Sha256Hex(out.bvh)};
+    if (request.report == ReportFormat::kJson) out.report = report::ToJson(rep);
+    if (request.report == ReportFormat::kCsv) out.report = report::ToCsv(rep);
+  }
+  if (request.keep_values) out.values = std::move(result.values);
+  out.record = std::move(rep);
+  return out;
+}
+
+std::string Summary(const Outcome& o) {
+  const report::Report& r = o.record;
+  return fmt::format(
+      "{} of {} constraints met, {} unreachable{}, worst error {:.3g}, {} of {} frames changed",
+      r.met, r.constraint_records.size(), r.unreachable,
+      r.limited > 0 ? fmt::format(", {} limited", r.limited) : "", r.worst_error, r.frames_changed,
+      o.frames);
+}
+
+std::vector<std::string> UnmetMessages(const Outcome& o) {
+  std::vector<std::string> out;
+  for (int i : o.unmet) {
+    const report::ConstraintRecord& r = o.record.constraint_records[static_cast<std::size_t>(i)];
+    out.push_back(fmt::format("constraints[{}] ({} at frame {}) not met: {}, error {:.3g}", r.index,
+                              r.effector, r.frame, r.status, r.error));
+  }
+  return out;
+}
+
+}  // namespace mwarp::edit
