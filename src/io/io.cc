@@ -943,9 +943,11 @@ std::vector<Lock> RecoverAndClean(const CommitLocks& held,
     for (const std::string& name : names) {
       const ParsedName p = ParseName(name);
       if (p.kind != ParsedName::Kind::kTemp) continue;
-      const bool ours = std::any_of(targets.begin(), targets.end(), [&](const auto& t) {
-        return t.first == dir_path && NamesTarget(p, t.second);
-      });
+      // dir_path by an init-capture: clang before 16 cannot capture a structured binding.
+      const bool ours =
+          std::any_of(targets.begin(), targets.end(), [&p, &dir = dir_path](const auto& t) {
+            return t.first == dir && NamesTarget(p, t.second);
+          });
       struct stat st {};
       if (!ours || ::fstatat(dirfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0) continue;
       if (OwnerGone(p.owner, st)) ::unlinkat(dirfd, name.c_str(), 0);
