@@ -13,7 +13,10 @@ namespace {
 
 Mat3 RandomRotation(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  Quat q(n(rng), n(rng), n(rng), n(rng));
+  // Drawn in sequence, z first (the order g++ evaluated the constructor's arguments in): arguments
+  // are unsequenced, and clang, which goes left to right, drew other chains.
+  const double z = n(rng), y = n(rng), x = n(rng), w = n(rng);
+  Quat q(w, x, y, z);
   return q.normalized().toRotationMatrix();
 }
 
