@@ -30,7 +30,8 @@ find_package(fmt REQUIRED)  # formatting in the library (spdlog uses the same)
 
 # Warnings: a non-exported INTERFACE target, linked PRIVATE by every mwarp target.
 add_library(mwarp_warnings INTERFACE)
-target_compile_options(mwarp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+target_compile_options(mwarp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                -Wsign-conversion
                                                 $<$<BOOL:${MWARP_WARNINGS_AS_ERRORS}>:-Werror>)
 
 if(MWARP_TSAN AND (MWARP_SANITIZE OR MWARP_FUZZ))

@@ -108,7 +108,7 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
 
   // Hands and feet, per side.
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const int i = SideIndex(side);
+    const auto i = static_cast<std::size_t>(SideIndex(side));
     const bool right = side == Side::kRight;
     const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
     const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
@@ -175,7 +175,7 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
     if (!(neck_rest_interior_ > 0.0)) neck_rest_interior_ = kPi;
   }
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const int i = SideIndex(side);
+    const auto i = static_cast<std::size_t>(SideIndex(side));
     const bool right = side == Side::kRight;
     const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
     const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);

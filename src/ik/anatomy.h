@@ -69,15 +69,15 @@ class Anatomy {
   Vec3 ChestDirection(const Vec3& right_side_coords, Side side) const;
   Vec3 PelvisDirection(const Vec3& right_side_coords, Side side) const;
   // The swivel reference r of swivel.h in the chest frame: ChestDirection((1, 0, 1)).
-  const Vec3& SwivelReference(Side side) const { return swivel_reference_[SideIndex(side)]; }
+  const Vec3& SwivelReference(Side side) const { return swivel_reference_[Slot(side)]; }
 
-  const Vec3& hand_axis(Side s) const { return hand_axis_[SideIndex(s)]; }      // wrist frame
-  const Vec3& hand_side(Side s) const { return hand_side_[SideIndex(s)]; }      // wrist frame
-  const Vec3& foot_axis(Side s) const { return foot_axis_[SideIndex(s)]; }      // ankle frame
-  const Vec3& elbow_hinge(Side s) const { return elbow_hinge_[SideIndex(s)]; }  // shoulder frame
-  const Vec3& knee_hinge(Side s) const { return knee_hinge_[SideIndex(s)]; }    // hip frame
-  bool elbow_hinge_measured(Side s) const { return elbow_measured_[SideIndex(s)]; }
-  bool knee_hinge_measured(Side s) const { return knee_measured_[SideIndex(s)]; }
+  const Vec3& hand_axis(Side s) const { return hand_axis_[Slot(s)]; }      // wrist frame
+  const Vec3& hand_side(Side s) const { return hand_side_[Slot(s)]; }      // wrist frame
+  const Vec3& foot_axis(Side s) const { return foot_axis_[Slot(s)]; }      // ankle frame
+  const Vec3& elbow_hinge(Side s) const { return elbow_hinge_[Slot(s)]; }  // shoulder frame
+  const Vec3& knee_hinge(Side s) const { return knee_hinge_[Slot(s)]; }    // hip frame
+  bool elbow_hinge_measured(Side s) const { return elbow_measured_[Slot(s)]; }
+  bool knee_hinge_measured(Side s) const { return knee_measured_[Slot(s)]; }
   // The neck hinge's interior angle (chest -> neck -> head) at rest, radians.
   double neck_rest_interior() const { return neck_rest_interior_; }
   // Head frame: head -> end (first child with an offset, else End Site), unit.
@@ -136,6 +136,8 @@ class Anatomy {
   bool anatomical_rest() const { return anatomical_rest_; }
 
  private:
+  // SideIndex(s) as an index into the per-side arrays below.
+  static std::size_t Slot(Side s) { return static_cast<std::size_t>(SideIndex(s)); }
   const skeleton::Skeleton* skeleton_;
   roles::RoleMap roles_;
   int hips_ = 0;

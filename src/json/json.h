@@ -266,8 +266,8 @@ class Value {
   std::size_t AsOneOf(const Type& t) const;
   // kNumbers with t.count == N.
   template <int N>
-  std::array<double, N> AsNumbers(const Type& t) const {
-    std::array<double, N> out{};
+  std::array<double, static_cast<std::size_t>(N)> AsNumbers(const Type& t) const {
+    std::array<double, static_cast<std::size_t>(N)> out{};
     NumbersInto(t, out.data(), N);
     return out;
   }
@@ -349,10 +349,10 @@ class Object {
   std::string String(std::string_view key) const;
   std::size_t OneOf(std::string_view key) const;
   template <int N>
-  std::array<double, N> Numbers(std::string_view key) const {
+  std::array<double, static_cast<std::size_t>(N)> Numbers(std::string_view key) const {
     MWARP_ASSERT(TypeOf(key).kind == Type::Kind::kNumbers && TypeOf(key).count == N,
                  "Numbers<N> of a key not declared Numbers(N)");
-    std::array<double, N> out{};
+    std::array<double, static_cast<std::size_t>(N)> out{};
     Present(key).NumbersValues(out.data());
     return out;
   }

@@ -534,7 +534,8 @@ TEST_F(IoTest, ThreadsWritingOneDescriptorDoNotInterleave) {
   std::thread reader([&] {
     char buffer[1 << 16];
     ssize_t n;
-    while ((n = ::read(fds[0], buffer, sizeof buffer)) > 0) received.append(buffer, n);
+    while ((n = ::read(fds[0], buffer, sizeof buffer)) > 0)
+      received.append(buffer, static_cast<std::size_t>(n));
   });
   std::vector<std::thread> threads;
   for (int t = 0; t < 8; ++t) {

@@ -28,7 +28,8 @@ std::vector<DisplacementPoint> RandomIntegerPoints(std::mt19937_64& rng, int fra
   std::shuffle(all.begin(), all.end(), rng);
   std::uniform_real_distribution<double> u(-scale, scale);
   std::vector<DisplacementPoint> pts;
-  for (int i = 0; i < count; ++i) pts.push_back({static_cast<double>(all[i]), u(rng)});
+  for (int i = 0; i < count; ++i)
+    pts.push_back({static_cast<double>(all[static_cast<std::size_t>(i)]), u(rng)});
   return pts;
 }
 

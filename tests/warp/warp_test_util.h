@@ -22,6 +22,11 @@ inline double MaxAbs(const std::vector<double>& v) {
   return m;
 }
 
+// b[f] for a signed frame number f >= 0.
+inline double At(const std::vector<double>& b, std::int64_t f) {
+  return b[static_cast<std::size_t>(f)];
+}
+
 // Largest |b[f-1] - 2 b[f] + b[f+1]| over the buffer.
 inline double MaxSecondDifference(const std::vector<double>& b) {
   double m = 0.0;

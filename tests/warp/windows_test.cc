@@ -14,6 +14,7 @@
 namespace mwarp::warp {
 namespace {
 
+using testing::At;
 using testing::kFitTolerance;
 using testing::MaxAbs;
 using testing::MaxSecondDifference;
@@ -62,10 +63,10 @@ TEST(FitChannelDisplacement, SinglePointIsASymmetricBumpPeakingAtTheFrame) {
     for (std::int64_t j = 1; j <= k + 3; ++j) {
       // Mirror-image data on a lattice centred at m: equal up to the rounding of mirrored
       // arithmetic, a few ulps of |d| per level.
-      EXPECT_NEAR(b[m - j], b[m + j], 1e-14 * std::abs(d)) << "j " << j;
+      EXPECT_NEAR(At(b, m - j), At(b, m + j), 1e-14 * std::abs(d)) << "j " << j;
       // The bump never leaves [d, 0]: no overshoot, no sign change.
-      EXPECT_LE(b[m + j], 1e-14);
-      EXPECT_GE(b[m + j], d * (1.0 + 1e-12));
+      EXPECT_LE(At(b, m + j), 1e-14);
+      EXPECT_GE(At(b, m + j), d * (1.0 + 1e-12));
     }
     ExpectExactZerosOutside(cs, r);
   }
@@ -109,9 +110,9 @@ TEST(FitChannelDisplacement, ValueAndSlopeFadeToZeroAtTheWindowEdge) {
     for (std::int64_t edge : {m - k, m + k}) {
       const std::int64_t inward = edge < m ? edge + 1 : edge - 1;
       const std::int64_t outward = edge < m ? edge - 1 : edge + 1;
-      EXPECT_EQ(b[outward], 0.0);
-      EXPECT_LE(std::abs(b[edge]), 2.0 * d / kk) << "edge " << edge;
-      EXPECT_LE(std::abs(b[edge] - b[inward]), 4.0 * d / kk) << "edge " << edge;
+      EXPECT_EQ(At(b, outward), 0.0);
+      EXPECT_LE(std::abs(At(b, edge)), 2.0 * d / kk) << "edge " << edge;
+      EXPECT_LE(std::abs(At(b, edge) - At(b, inward)), 4.0 * d / kk) << "edge " << edge;
     }
     ExpectExactZerosOutside(cs, r);
   }
