@@ -15,12 +15,13 @@ option(MWARP_SANITIZE "Build everything with AddressSanitizer + UndefinedBehavio
 option(MWARP_TSAN "Build everything with ThreadSanitizer (not with MWARP_SANITIZE or MWARP_FUZZ)" OFF)
 option(MWARP_WARNINGS_AS_ERRORS "Turn warnings into errors" OFF)
 option(MWARP_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang; adds ASan + UBSan)" OFF)
+option(MWARP_HEADER_CHECK "Compile each public header of src/ alone (cmake/MwarpHeaders.cmake)" ON)
 set(MWARP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared folder beside the checkout (mocap clips for tests and benchmarks)")
 message(STATUS "mwarp: MWARP_BUILD_TESTS=${MWARP_BUILD_TESTS} MWARP_BUILD_BENCH=${MWARP_BUILD_BENCH} "
                "MWARP_SANITIZE=${MWARP_SANITIZE} MWARP_TSAN=${MWARP_TSAN} "
                "MWARP_WARNINGS_AS_ERRORS=${MWARP_WARNINGS_AS_ERRORS} "
-               "MWARP_FUZZ=${MWARP_FUZZ}")
+               "MWARP_FUZZ=${MWARP_FUZZ} MWARP_HEADER_CHECK=${MWARP_HEADER_CHECK}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -55,6 +56,12 @@ if(MWARP_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Public and internal headers; each public header compiled alone (target mwarp_header_check).
+include(cmake/MwarpHeaders.cmake)
+if(MWARP_HEADER_CHECK)
+  add_custom_target(mwarp_header_check ALL)
+endif()
+
 # mwarp_module(<name> SOURCES ... DEPS ...): library mwarp_<name>, alias mwarp::<name>, include
 # root src/ so that headers are included as "bvh/bvh.h".
 function(mwarp_module name)
@@ -63,6 +70,9 @@ function(mwarp_module name)
   add_library(mwarp::${name} ALIAS mwarp_${name})
   target_include_directories(mwarp_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(mwarp_${name} PUBLIC ${M_DEPS} PRIVATE mwarp_warnings)
+  if(MWARP_HEADER_CHECK)
+    mwarp_header_check(${name})
+  endif()
 endfunction()
 
 add_subdirectory(src)

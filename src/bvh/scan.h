@@ -1,4 +1,4 @@
-// Private to src/bvh: character classes and the number scanner shared by the parser and writer.
+// Internal to src/bvh: character classes and the number scanner shared by the parser and writer.
 #pragma once
 
 #include <charconv>

@@ -1,6 +1,6 @@
-// Private helpers of the chain solvers (arm.cc, leg.cc, head.cc) and anatomy.cc: not part of the
-// public headers. Conventions as in chain.h: world frame, file units, radians, rotations act on
-// column vectors.
+// Internal to src/ik: helpers of the chain solvers (arm.cc, leg.cc, head.cc) and anatomy.cc, not
+// part of the public headers. Conventions as in chain.h: world frame, file units, radians,
+// rotations act on column vectors.
 //
 // A chain is N joints of a descendant path, index 0 the chain's first joint (chest or hip), as in
 // ArmFrame / LegFrame / HeadFrame: `parent_R_joint[k]` is joint k's local rotation,

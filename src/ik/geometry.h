@@ -1,4 +1,4 @@
-// Small rotation helpers shared by the ik module (private: not part of the public ik.h).
+// Internal to src/ik: small rotation helpers shared by the module's sources (not part of ik.h).
 //
 // All vectors are Eigen column vectors; rotations act on column vectors. Angles are radians.
 // Every helper is total: degenerate input (zero vectors, antiparallel pairs) gives a defined,
