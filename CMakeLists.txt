@@ -86,6 +86,7 @@ if(MWARP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(MWARP_FUZZ)
+  enable_testing()  # the harnesses' replay tests (tests/fuzz/CMakeLists.txt)
   add_subdirectory(tests/fuzz)
 endif()
 # The generator of data/walk.bvh (the project's own example clip); a test checks the file is its output.

@@ -9,6 +9,8 @@
 # nesting; tests/fuzz/targets.h ExpandLarge) and must be read within 5 s, so a reader whose cost
 # grows faster than its input (the old JSON reader took minutes on 4 MiB of "{},") fails as a
 # timeout; its inputs are at most 4 KiB before expansion.
+# The build is CMakePresets.json's fuzz preset (whose tests, ctest --preset fuzz, run each harness
+# once over its seeds and crashers).
 # Environment: MWARP_FUZZ_BUILD_DIR (default build-fuzz), MWARP_FUZZ_JOBS (parallel fuzzing
 # processes per harness, default 1).
 # New inputs found go to build-fuzz/fuzz-runs/<harness>/corpus (kept between runs, so a long run

@@ -10,7 +10,8 @@
 #     (-DMWARP_TSAN=ON, only those targets) in build-tsan/, run with TSAN_OPTIONS=halt_on_error=1;
 #  5. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
 # Any failure, sanitizer report, leak, data race or fuzzing finding fails the script. Each stage
-# prints its own time and the time so far.
+# prints its own time and the time so far. CMakePresets.json has the same builds (dev, clang, asan,
+# tsan, fuzz).
 # The tests read real clips from ../shared/mocap (beside the checkout) and fail if it is missing.
 # Environment: MWARP_BUILD_DIR (default build), MWARP_CLANG_BUILD_DIR (default build-clang),
 # MWARP_CLANG_SUITE (default 1; 0 skips 2.), MWARP_ASAN_BUILD_DIR (default build-asan),
