@@ -5,7 +5,8 @@
 #  2. the same suite built with clang++ (Debian 12's clang 14; Release, no benchmarks) in
 #     build-clang/, under CTest;
 #  3. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (-DMWARP_SANITIZE=ON,
-#     RelWithDebInfo) in build-asan/, under CTest;
+#     RelWithDebInfo; without the header check, which stages 1 and 2 compile) in build-asan/, under
+#     CTest;
 #  4. the io and hash tests (threads, signals, processes) built with ThreadSanitizer
 #     (-DMWARP_TSAN=ON, only those targets) in build-tsan/, run with TSAN_OPTIONS=halt_on_error=1;
 #  5. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
@@ -56,7 +57,8 @@ fi
 
 if [[ ${MWARP_SANITIZE_SUITE:-1} != 0 ]]; then
   suite "${MWARP_ASAN_BUILD_DIR:-build-asan}" \
-    "-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_SANITIZE=ON -DMWARP_BUILD_BENCH=OFF" \
+    "-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_SANITIZE=ON -DMWARP_BUILD_BENCH=OFF
+     -DMWARP_HEADER_CHECK=OFF" \
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
     UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
   passed "sanitizer suite"
