@@ -219,10 +219,13 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
     const std::set<int> windows = Windows(set, n);
     for (int edge = 1; edge < n; ++edge) {
       if (windows.count(edge) == windows.count(edge - 1)) continue;
-      skeleton::ComputePose(l.skeleton,
-                            std::span<const double>(r.values.data() + (edge - 1) * nc, nc), &a);
-      skeleton::ComputePose(l.skeleton, std::span<const double>(r.values.data() + edge * nc, nc),
-                            &b);
+      skeleton::ComputePose(
+          l.skeleton,
+          std::span<const double>(r.values.data() + static_cast<std::size_t>(edge - 1) * nc, nc),
+          &a);
+      skeleton::ComputePose(
+          l.skeleton,
+          std::span<const double>(r.values.data() + static_cast<std::size_t>(edge) * nc, nc), &b);
       for (std::size_t j = 0; j < nj; ++j) {
         EXPECT_LE((a.p_world[j] - b.p_world[j]).norm(), 1.5 * max_step[j] + 1e-3 * body.height)
             << "joint " << l.skeleton.joint(static_cast<int>(j)).name << " edge " << edge;

@@ -33,6 +33,8 @@ double RotAngle(const Mat3& r) {
 struct Edited {
   EditResult result;
   std::vector<skeleton::Pose> before, after;
+  const skeleton::Pose& Before(int f) const { return before[static_cast<std::size_t>(f)]; }
+  const skeleton::Pose& After(int f) const { return after[static_cast<std::size_t>(f)]; }
 };
 
 Edited EditAndPose(const Loaded& l, const ConstraintSet& set, const EditOptions& options = {}) {
@@ -134,8 +136,8 @@ TEST(Motion, AHipsAdjustmentIsOneDisplacementAndAHandKeyStandsOnIt) {
   EXPECT_GT(at_hand, 0.8 * at_m);
   // The hips' speed: at most 1.5 x the key's average rate (at_m / k) + 3 x the capture's.
   for (int f = m - k - 2; f < m + k + 2; ++f) {
-    const double v = (P(e.after[f + 1], hips) - P(e.after[f], hips)).norm();
-    const double cap = (P(e.before[f + 1], hips) - P(e.before[f], hips)).norm();
+    const double v = (P(e.After(f + 1), hips) - P(e.After(f), hips)).norm();
+    const double cap = (P(e.Before(f + 1), hips) - P(e.Before(f), hips)).norm();
     EXPECT_LE(v, 3 * cap + 1.5 * at_m / k + 1e-6 * leg) << "frame " << f;
   }
 }
@@ -174,9 +176,9 @@ TEST(Motion, AHandKeyNearAHeadTurnStandsOnTheChestCurve) {
   // The chest's angular speed: within 3 x the capture's + 1.5 x the head key's average rate.
   for (int f = m - k - 2; f < m + k + 8; ++f) {
     const double v =
-        RotAngle(Local(l, e.after[f], chest).transpose() * Local(l, e.after[f + 1], chest));
+        RotAngle(Local(l, e.After(f), chest).transpose() * Local(l, e.After(f + 1), chest));
     const double cap =
-        RotAngle(Local(l, e.before[f], chest).transpose() * Local(l, e.before[f + 1], chest));
+        RotAngle(Local(l, e.Before(f), chest).transpose() * Local(l, e.Before(f + 1), chest));
     EXPECT_LE(v, 3 * cap + 1.5 * at_m / k + 1e-3 * kDegToRad) << "frame " << f;
   }
 }
@@ -209,17 +211,20 @@ TEST(Motion, KeysOnEveryFrameAlongACircleStaySmooth) {
     }
     const Edited e = EditAndPose(l, set);
     for (int f = f0; f <= f0 + w; ++f) {
-      EXPECT_LT((P(e.after[f], l.roles[Role::kLeftWrist]) - path[f - f0]).norm(), 1e-6 * arm)
+      EXPECT_LT((P(e.After(f), l.roles[Role::kLeftWrist]) - path[static_cast<std::size_t>(f - f0)])
+                    .norm(),
+                1e-6 * arm)
           << file << " frame " << f;
     }
     for (Role role : {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
                       Role::kLeftWrist}) {
       const int j = l.roles[role];
       auto speed = [&](const std::vector<skeleton::Pose>& p, int f) {
-        return RotAngle(Local(l, p[f], j).transpose() * Local(l, p[f + 1], j));
+        return RotAngle(Local(l, p[static_cast<std::size_t>(f)], j).transpose() *
+                        Local(l, p[static_cast<std::size_t>(f + 1)], j));
       };
       auto disp = [&](int f) {
-        return Mat3(Local(l, e.before[f], j).transpose() * Local(l, e.after[f], j));
+        return Mat3(Local(l, e.Before(f), j).transpose() * Local(l, e.After(f), j));
       };
       for (int f = f0 - 1; f < f0 + w + 1; ++f) {
         double cap = 0, ask = 0;
@@ -341,7 +346,7 @@ TEST(Motion, SoftReachRemovesTheElbowSnapAtAKnownCost) {
     double v = 0;
     for (int f = f0; f < f0 + w; ++f)
       v = std::max(
-          v, RotAngle(Local(l, e.after[f], elbow).transpose() * Local(l, e.after[f + 1], elbow)));
+          v, RotAngle(Local(l, e.After(f), elbow).transpose() * Local(l, e.After(f + 1), elbow)));
     return v;
   };
   const Edited hard = EditAndPose(l, set);

@@ -119,12 +119,12 @@ struct Case {
 // FNV-1a of the clip's name: a seed that differs per clip and is the same everywhere.
 std::uint64_t NameHash(const std::string& s) {
   std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ull;
+  for (const char ch : s) h = (h ^ static_cast<unsigned char>(ch)) * 0x100000001b3ull;
   return h;
 }
 
 Case MakeCase(const Clip& c, int seed) {
-  Rng rng(NameHash(c.name) + static_cast<std::uint64_t>(seed) * 0x9E3779B97F4A7C15ull);
+  Rng rng(NameHash(c.name) + static_cast<std::uint64_t>(seed) * std::uint64_t{0x9E3779B97F4A7C15});
   const int n = c.clip.num_frames;
   const double arm = c.body.upper_arm[1] + c.body.lower_arm[1];
   const double leg = c.body.upper_leg[1] + c.body.lower_leg[1];
