@@ -32,6 +32,8 @@ int Clip::FindJoint(std::string_view name) const {
   return -1;
 }
 
-Clip ReadFile(const std::string& path) { return Parse(io::ReadWholeFile(path), path); }
+Clip ReadFile(const std::string& path, Decode decode) {
+  return Parse(io::ReadWholeFile(path), path, decode);
+}
 
 }  // namespace mwarp::bvh

@@ -23,6 +23,12 @@
 // e.g. assimp's Boxing_Toes, have one extra). Fewer lines than declared: error "truncated" at the
 // end of the file: a clip with missing frames cannot be edited safely.
 //
+// Decoding: Decode::kAll (the default) keeps every frame's values in Clip::values. Decode::kLazy
+// checks every frame line exactly as kAll does (the same errors, at the same places) but keeps no
+// values: Clip::values stays empty, Clip::decoded is false, and DecodeFrame / ChannelValues give a
+// frame's or a channel's values from the text when they are needed. `mwarp edit` reads lazily and
+// decodes only the frames its edit reads, so an edit's cost and memory follow what it changes.
+//
 // Units: OFFSET and position values in file units, rotation values in degrees; Clip stores them
 // exactly as parsed (no conversion). Joints are in file (depth-first) order: parent < child.
 #pragma once
@@ -33,6 +39,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/error.h"
 #include "core/types.h"
 
 namespace mwarp::bvh {
@@ -72,15 +79,19 @@ struct Clip {
   double frame_time = 0.0;    // seconds, > 0
   int num_frames = 0;         // frame lines actually present (>= declared_frames)
 
-  // values[f * num_channels + c]: channel c of frame f, as parsed (degrees / file units).
+  // values[f * num_channels + c]: channel c of frame f, as parsed (degrees / file units). Empty
+  // when read with Decode::kLazy (decoded == false).
   std::vector<double> values;
+  bool decoded = true;
   std::vector<LineSpan> frame_lines;  // one per frame
   std::string eol = "\n";             // the file's line ending: "\n" or "\r\n" (of its first line)
 
   // Messages about accepted oddities (frame-count mismatch, ...), without file prefix.
   std::vector<std::string> warnings;
 
+  // Frame f's values; only for a decoded clip (else DecodeFrame).
   std::span<const double> Frame(int f) const {
+    MWARP_ASSERT(decoded, "bvh::Clip::Frame on a clip read with Decode::kLazy");
     return {values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(num_channels),
             static_cast<std::size_t>(num_channels)};
   }
@@ -90,18 +101,61 @@ struct Clip {
 // Limits that keep a hostile file from costing a crash or unbounded memory.
 inline constexpr int kMaxDepth = 1000;  // nesting of ROOT/JOINT/End Site blocks (each a level)
 
+enum class Decode : std::uint8_t { kAll, kLazy };
+
 // Parses `text` (the whole file). `source` names the file in error messages. Throws InputError with
 // 1-based line and column for every malformed input: truncated file, unknown keyword, a CHANNELS
 // count that does not match the names, a motion line with too few or too many numbers, a token
 // that is not a number, NaN or Inf, frame time <= 0, duplicate joint names, nesting deeper than
 // kMaxDepth, fewer frame lines than declared.
-Clip Parse(std::string text, std::string source);
+Clip Parse(std::string text, std::string source, Decode decode = Decode::kAll);
 
 // Reads a file ("-" = standard input) and parses it. Throws IoError if it cannot be read.
-Clip ReadFile(const std::string& path);
+Clip ReadFile(const std::string& path, Decode decode = Decode::kAll);
 
-// The file's bytes with the frames replaced by `values` (same layout as Clip::values). Values must
-// be finite (MWARP_ASSERT: the solvers never hand NaN or Inf to the writer).
+// Frame f's values (num_channels of them), decoded from its line: the same doubles Frame(f)
+// holds in a decoded clip. Either mode; f in [0, num_frames).
+void DecodeFrame(const Clip& clip, int f, std::span<double> out);
+// Channel `channel` of every frame, in frame order. For a lazy clip the line's numbers before it
+// are skipped, not converted (the root's position channels, first on every line, cost little).
+std::vector<double> ChannelValues(const Clip& clip, int channel);
+
+// The file's bytes with the frames replaced by `values` (same layout as Clip::values, so the clip
+// must be decoded). Values must be finite (MWARP_ASSERT: the solvers never hand NaN or Inf to the
+// writer).
 std::string Write(const Clip& clip, std::span<const double> values);
+
+// Some frames' new values: frames[i] (ascending, distinct) gets
+// rows[i * num_channels, (i + 1) * num_channels). Frames not listed keep their values.
+struct FrameRows {
+  std::vector<int> frames;
+  std::vector<double> rows;
+};
+
+// An edited file as pieces in order: the clip's own bytes wherever they are unchanged, the
+// rewritten frame lines (with the separators between consecutive ones) from a buffer of its own.
+// Refers to the clip it was written from, which must outlive it and stay where it is.
+class Output {
+ public:
+  std::size_t size() const { return size_; }
+  // The pieces as views (valid while this object and the clip live).
+  std::vector<std::string_view> Views() const;
+  std::string str() const;  // the bytes in one string
+
+ private:
+  friend Output WriteRows(const Clip& clip, const FrameRows& changes);
+  struct Piece {
+    bool own;  // in lines_ (else in the clip's text)
+    std::uint64_t begin, end;
+  };
+  const std::string* text_ = nullptr;
+  std::string lines_;
+  std::vector<Piece> pieces_;
+  std::size_t size_ = 0;
+};
+
+// The same bytes as Write() with `changes` applied (a listed frame whose values are bitwise its
+// own is copied as it is), for a decoded or a lazy clip, without copying the unchanged bytes.
+Output WriteRows(const Clip& clip, const FrameRows& changes);
 
 }  // namespace mwarp::bvh

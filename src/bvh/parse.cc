@@ -47,8 +47,9 @@ std::string Quote(std::string_view token) {
 
 class Parser {
  public:
-  explicit Parser(Clip& clip)
+  Parser(Clip& clip, Decode decode)
       : clip_(clip),
+        store_(decode == Decode::kAll),
         begin_(clip.text.data()),
         end_(clip.text.data() + clip.text.size()),
         p_(begin_),
@@ -384,7 +385,7 @@ class Parser {
     // most one value per two remaining bytes (a digit and a separator).
     const std::size_t lines = static_cast<std::size_t>(std::count(p_, end_, '\n')) + 1;
     const std::size_t bytes = static_cast<std::size_t>(end_ - p_);
-    clip_.values.reserve(std::min(lines * nc, bytes / 2 + 1));
+    if (store_) clip_.values.reserve(std::min(lines * nc, bytes / 2 + 1));
     clip_.frame_lines.reserve(std::min(lines, nc == 0 ? lines : bytes / (2 * nc) + 1));
 
     const char* p = p_;
@@ -400,7 +401,7 @@ class Parser {
         if (r.status != NumberStatus::kOk || (r.end < end_ && !IsSpace(*r.end) && *r.end != '\n')) {
           BadValue(p, r.status);
         }
-        clip_.values.push_back(value);
+        if (store_) clip_.values.push_back(value);
         ++found;
         p = r.end;
       }
@@ -456,6 +457,7 @@ class Parser {
   }
 
   Clip& clip_;
+  const bool store_;  // Decode::kAll: keep every value in clip_.values
   const char* begin_;
   const char* end_;
   const char* p_;
@@ -467,12 +469,60 @@ class Parser {
 
 }  // namespace
 
-Clip Parse(std::string text, std::string source) {
+Clip Parse(std::string text, std::string source, Decode decode) {
   Clip clip;
   clip.source = std::move(source);
   clip.text = std::move(text);
-  Parser(clip).Run();
+  clip.decoded = decode == Decode::kAll;
+  Parser(clip, decode).Run();
   return clip;
+}
+
+void DecodeFrame(const Clip& clip, int f, std::span<double> out) {
+  MWARP_ASSERT(
+      f >= 0 && f < clip.num_frames && out.size() == static_cast<std::size_t>(clip.num_channels),
+      "bvh::DecodeFrame: frame or size out of range");
+  if (clip.decoded) {
+    const std::span<const double> values = clip.Frame(f);
+    std::copy(values.begin(), values.end(), out.begin());
+    return;
+  }
+  const LineSpan line = clip.frame_lines[static_cast<std::size_t>(f)];
+  const char* p = clip.text.data() + line.begin;
+  const char* end = clip.text.data() + line.end;
+  for (double& v : out) {
+    while (IsSpace(*p)) ++p;
+    const auto r = internal::ParseNumber(p, end, &v);
+    MWARP_ASSERT(r.status == NumberStatus::kOk,
+                 "bvh::DecodeFrame: a checked line no longer parses");
+    p = r.end;
+  }
+}
+
+std::vector<double> ChannelValues(const Clip& clip, int channel) {
+  MWARP_ASSERT(channel >= 0 && channel < clip.num_channels,
+               "bvh::ChannelValues: channel out of range");
+  const auto c = static_cast<std::size_t>(channel);
+  const auto nc = static_cast<std::size_t>(clip.num_channels);
+  std::vector<double> out(static_cast<std::size_t>(clip.num_frames));
+  for (std::size_t f = 0; f < out.size(); ++f) {
+    if (clip.decoded) {
+      out[f] = clip.values[f * nc + c];
+      continue;
+    }
+    const LineSpan line = clip.frame_lines[f];
+    const char* p = clip.text.data() + line.begin;
+    const char* end = clip.text.data() + line.end;
+    for (std::size_t i = 0;; ++i) {  // the numbers before `channel` are skipped, not converted
+      while (IsSpace(*p)) ++p;
+      if (i == c) break;
+      while (p < end && !IsSpace(*p)) ++p;
+    }
+    const auto r = internal::ParseNumber(p, end, &out[f]);
+    MWARP_ASSERT(r.status == NumberStatus::kOk,
+                 "bvh::ChannelValues: a checked line no longer parses");
+  }
+  return out;
 }
 
 }  // namespace mwarp::bvh

@@ -1,8 +1,10 @@
 // BVH writer: the clip's bytes, with only the changed numbers of changed frame lines rewritten.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "bvh/bvh.h"
 #include "bvh/scan.h"
@@ -47,7 +49,77 @@ void RewriteLine(const char* begin, const char* end, std::span<const double> ori
   Append(out, p, end);  // trailing whitespace, if any
 }
 
+// Separators shorter than this between two rewritten lines go into the rewritten buffer, so a run
+// of changed lines is one piece.
+constexpr std::uint64_t kJoinGap = 64;
+
 }  // namespace
+
+std::vector<std::string_view> Output::Views() const {
+  std::vector<std::string_view> out;
+  out.reserve(pieces_.size());
+  for (const Piece& p : pieces_) {
+    const std::string& from = p.own ? lines_ : *text_;
+    out.emplace_back(from.data() + p.begin, p.end - p.begin);
+  }
+  return out;
+}
+
+std::string Output::str() const {
+  std::string out;
+  out.reserve(size_);
+  for (const std::string_view v : Views()) out.append(v.data(), v.size());
+  return out;
+}
+
+Output WriteRows(const Clip& clip, const FrameRows& changes) {
+  const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
+  MWARP_ASSERT(changes.rows.size() == changes.frames.size() * nc,
+               "bvh::WriteRows: rows must have num_channels entries per frame");
+  Output out;
+  out.text_ = &clip.text;
+  auto from_text = [&](std::uint64_t begin, std::uint64_t end) {
+    if (begin == end) return;
+    if (!out.pieces_.empty() && !out.pieces_.back().own && out.pieces_.back().end == begin) {
+      out.pieces_.back().end = end;
+    } else {
+      out.pieces_.push_back({false, begin, end});
+    }
+  };
+  auto open_own = [&] {
+    if (out.pieces_.empty() || !out.pieces_.back().own) {
+      out.pieces_.push_back({true, out.lines_.size(), out.lines_.size()});
+    }
+  };
+  std::vector<double> original(nc);
+  std::uint64_t copied = 0;  // clip.text[0, copied) is in pieces_
+  int last = -1;
+  for (std::size_t i = 0; i < changes.frames.size(); ++i) {
+    const int f = changes.frames[i];
+    MWARP_ASSERT(f > last && f < clip.num_frames, "bvh::WriteRows: frames must ascend in range");
+    last = f;
+    const std::span<const double> now(changes.rows.data() + i * nc, nc);
+    DecodeFrame(clip, f, original);
+    if (nc == 0 || std::memcmp(now.data(), original.data(), nc * sizeof(double)) == 0) continue;
+    const LineSpan line = clip.frame_lines[static_cast<std::size_t>(f)];
+    const bool joined = !out.pieces_.empty() && out.pieces_.back().own &&
+                        out.pieces_.back().end == out.lines_.size() &&
+                        line.begin - copied < kJoinGap;
+    if (joined) {
+      Append(out.lines_, clip.text.data() + copied, clip.text.data() + line.begin);
+    } else {
+      from_text(copied, line.begin);
+      open_own();
+    }
+    RewriteLine(clip.text.data() + line.begin, clip.text.data() + line.end, original, now,
+                out.lines_);
+    out.pieces_.back().end = out.lines_.size();
+    copied = line.end;
+  }
+  from_text(copied, clip.text.size());
+  for (const Output::Piece& p : out.pieces_) out.size_ += p.end - p.begin;
+  return out;
+}
 
 std::string Write(const Clip& clip, std::span<const double> values) {
   MWARP_ASSERT(values.size() == clip.values.size(),

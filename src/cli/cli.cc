@@ -331,7 +331,7 @@ ExitCode RunEdit(const EditOptions& options) {
     return outcome.exit;
   }
   io::AtomicOutputs out;
-  out.Add(options.output_path, std::move(outcome.bvh));
+  out.Add(options.output_path, outcome.bvh.Views());
   if (!options.report_path.empty()) out.Add(options.report_path, std::move(outcome.report));
   out.Commit();
   spdlog::info("{}", summary);

@@ -72,6 +72,70 @@ struct Track {
   std::vector<std::pair<std::int64_t, std::int64_t>> written;
 };
 
+// The frames an edit reads, each held twice: its original values (decoded from the clip's line on
+// first use, so a lazily read clip is decoded only where the edit looks) and its current, edited
+// values (the original until a layer writes). A frame never asked for is unchanged. Rows live in
+// chunks that never move, so a span stays valid while others are added.
+class FrameStore {
+ public:
+  explicit FrameStore(const bvh::Clip& clip)
+      : clip_(clip),
+        nc_(static_cast<std::size_t>(clip.num_channels)),
+        slot_(static_cast<std::size_t>(clip.num_frames), -1) {}
+
+  std::span<const double> Original(std::int64_t f) { return Row(Slot(f), 0); }
+  std::span<double> Current(std::int64_t f) { return Row(Slot(f), 1); }
+  // The frames held, ascending.
+  std::vector<std::int64_t> Frames() const {
+    std::vector<std::int64_t> out;
+    out.reserve(count_);
+    for (std::size_t f = 0; f < slot_.size(); ++f) {
+      if (slot_[f] >= 0) out.push_back(static_cast<std::int64_t>(f));
+    }
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kChunkRows = 256;
+
+  std::size_t Slot(std::int64_t f) {
+    MWARP_ASSERT(f >= 0 && static_cast<std::size_t>(f) < slot_.size(), "frame out of range");
+    std::int64_t& s = slot_[static_cast<std::size_t>(f)];
+    if (s < 0) {
+      if (count_ % kChunkRows == 0) {
+        chunks_.push_back(std::make_unique<double[]>(kChunkRows * 2 * nc_));
+      }
+      s = static_cast<std::int64_t>(count_++);
+      const std::span<double> original = Row(static_cast<std::size_t>(s), 0);
+      bvh::DecodeFrame(clip_, static_cast<int>(f), original);
+      const std::span<double> current = Row(static_cast<std::size_t>(s), 1);
+      std::copy(original.begin(), original.end(), current.begin());
+    }
+    return static_cast<std::size_t>(s);
+  }
+  std::span<double> Row(std::size_t slot, std::size_t which) {
+    double* chunk = chunks_[slot / kChunkRows].get();
+    return {chunk + ((slot % kChunkRows) * 2 + which) * nc_, nc_};
+  }
+
+  const bvh::Clip& clip_;
+  std::size_t nc_;
+  std::vector<std::int64_t> slot_;  // per frame: its row, or -1
+  std::vector<std::unique_ptr<double[]>> chunks_;
+  std::size_t count_ = 0;
+};
+
+// The hinge estimate's frames of a clip (ik::HingeSampleFrames), their original values in order.
+std::vector<double> HingeMotion(const bvh::Clip& clip) {
+  const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
+  const std::vector<int> frames = ik::HingeSampleFrames(clip.num_frames);
+  std::vector<double> out(frames.size() * nc);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    bvh::DecodeFrame(clip, frames[i], std::span<double>(out).subspan(i * nc, nc));
+  }
+  return out;
+}
+
 // The rotation vector of a rotation (angle x unit axis, angle in [0, pi]).
 Vec3 Log(const Mat3& r) {
   const Eigen::AngleAxisd aa(r);
@@ -93,10 +157,12 @@ class Pipeline {
         options_(options),
         nc_(static_cast<std::size_t>(clip.num_channels)),
         nf_(clip.num_frames),
-        anatomy_(skeleton, roles, clip.Frame(0), clip.values) {}
+        store_(clip),
+        rest_(nc_, 0.0),
+        anatomy_(skeleton, roles, nf_ > 0 ? store_.Original(0) : std::span<const double>(rest_),
+                 HingeMotion(clip)) {}
 
   EditResult Run() {
-    values_ = clip_.values;
     result_.report.constraint_records.resize(set_.constraints.size());
     solved_.resize(set_.constraints.size());
     WarpRoot();
@@ -106,19 +172,53 @@ class Pipeline {
     SolveOnTop();
     HoldLimits();
     Measure();
-    result_.values = std::move(values_);
+    Results();
     return std::move(result_);
   }
 
  private:
-  std::span<double> Row(std::vector<double>& v, std::int64_t f) {
-    return {v.data() + static_cast<std::size_t>(f) * nc_, nc_};
+  std::span<double> Current(std::int64_t f) { return store_.Current(f); }
+  std::span<const double> Original(std::int64_t f) { return store_.Original(f); }
+  double& Value(std::int64_t f, std::size_t c) { return store_.Current(f)[c]; }
+
+  // The frames some layer changed, ascending (those the store holds whose values differ).
+  std::vector<std::int64_t> ChangedFrames() {
+    std::vector<std::int64_t> out;
+    for (const std::int64_t f : store_.Frames()) {
+      const std::span<const double> a = Original(f);
+      const std::span<double> b = Current(f);
+      for (std::size_t c = 0; c < nc_; ++c) {
+        if (!SameBits(a[c], b[c])) {
+          out.push_back(f);
+          break;
+        }
+      }
+    }
+    return out;
   }
-  std::span<const double> Original(std::int64_t f) const {
-    return clip_.Frame(static_cast<int>(f));
-  }
-  double& Value(std::int64_t f, std::size_t c) {
-    return values_[static_cast<std::size_t>(f) * nc_ + c];
+
+  // The edited values: the changed frames' rows, and every frame's when asked for.
+  void Results() {
+    const std::vector<std::int64_t> changed = ChangedFrames();
+    result_.changes.frames.reserve(changed.size());
+    result_.changes.rows.reserve(changed.size() * nc_);
+    for (const std::int64_t f : changed) {
+      result_.changes.frames.push_back(static_cast<int>(f));
+      const std::span<double> row = Current(f);
+      result_.changes.rows.insert(result_.changes.rows.end(), row.begin(), row.end());
+    }
+    if (!options_.full_values) return;
+    result_.values.resize(static_cast<std::size_t>(nf_) * nc_);
+    for (std::int64_t f = 0; f < nf_; ++f) {
+      bvh::DecodeFrame(
+          clip_, static_cast<int>(f),
+          std::span<double>(result_.values).subspan(static_cast<std::size_t>(f) * nc_, nc_));
+    }
+    for (std::size_t i = 0; i < changed.size(); ++i) {
+      std::copy_n(result_.changes.rows.begin() + static_cast<std::ptrdiff_t>(i * nc_), nc_,
+                  result_.values.begin() +
+                      static_cast<std::ptrdiff_t>(static_cast<std::size_t>(changed[i]) * nc_));
+    }
   }
 
   report::ConstraintRecord& Record(const Constraint& c) {
@@ -168,7 +268,7 @@ class Pipeline {
   // this one does not go back to the base. A rotation track writes each frame's rotation
   // original x exp(d) in the joint's channel order, on the branch and wraps of the frame before
   // (moved as the capture moves), so its channels follow the capture's own continuity.
-  void Fit(Track* t, const std::vector<double>* base = nullptr) {
+  void Fit(Track* t, const std::map<std::int64_t, double>* base = nullptr) {
     std::vector<std::size_t> channels;
     if (t->joint >= 0) {
       for (const auto& [axis, ch] : skeleton_.joint(t->joint).rotation_channels) {
@@ -179,7 +279,10 @@ class Pipeline {
       channels.push_back(t->channel);
     }
     auto base_at = [&](std::int64_t f, std::size_t c) {
-      return base ? (*base)[static_cast<std::size_t>(f)] : Original(f)[c];
+      if (base) {
+        if (const auto it = base->find(f); it != base->end()) return it->second;
+      }
+      return Original(f)[c];
     };
     for (const auto& [a, b] : t->written) {
       for (std::int64_t f = a; f <= b; ++f) {
@@ -221,7 +324,7 @@ class Pipeline {
           for (std::size_t c : channels) ref[c] = Value(f - 1, c) + (orig[c] - prev_orig[c]);
         }
         skeleton_.SetLocalRotation(t->joint, skeleton_.LocalRotation(t->joint, orig) * Exp(v), ref,
-                                   Row(values_, f));
+                                   Current(f));
       }
     }
   }
@@ -269,7 +372,7 @@ class Pipeline {
       Solved& s = solved_[static_cast<std::size_t>(c.index)];
       s.constraint = &c;
       if (posed != c.frame) {
-        skeleton::ComputePose(skeleton_, Row(values_, c.frame), &pose);
+        skeleton::ComputePose(skeleton_, Current(c.frame), &pose);
         posed = c.frame;
       }
       const Vec3 p = pose.p_world[static_cast<std::size_t>(roles_[TargetRole(c.effector)])];
@@ -352,16 +455,20 @@ class Pipeline {
   void AdjustHips() {
     const int hips = HipsJoint();
     const std::vector<int> channels = HipsPositionChannels();
-    std::map<int, std::vector<double>> base;  // the position channels after layer 1
+    // The position channels after layer 1, at the frames it may have changed (the others are
+    // the original's).
+    std::map<int, std::map<std::int64_t, double>> base;
     std::map<int, Track> moves;
+    const std::vector<std::int64_t> held = store_.Frames();
     for (int ch : channels) {
-      std::vector<double>& col = base[ch];
-      col.resize(static_cast<std::size_t>(nf_));
-      for (std::int64_t f = 0; f < nf_; ++f) {
-        col[static_cast<std::size_t>(f)] = Value(f, static_cast<std::size_t>(ch));
-      }
+      std::map<std::int64_t, double>& col = base[ch];
+      for (const std::int64_t f : held) col[f] = Value(f, static_cast<std::size_t>(ch));
       moves[ch].channel = static_cast<std::size_t>(ch);
     }
+    auto base_at = [&](int ch, std::int64_t f) {
+      const auto it = base[ch].find(f);
+      return it != base[ch].end() ? it->second : Original(f)[static_cast<std::size_t>(ch)];
+    };
     Track turn;  // the hips' rotation (layer 1 turns nothing: its base is the original)
     turn.joint = skeleton_.joint(hips).euler_order ? hips : -1;
     const std::vector<const Constraint*> foot_keys = ConstraintsOn(IsFoot);
@@ -376,12 +483,12 @@ class Pipeline {
           feet = feet || IsFoot(s->constraint->effector);
         }
         if (!feet) continue;
-        std::vector<double> frame(Row(values_, m).begin(), Row(values_, m).end());
+        std::vector<double> frame(Current(m).begin(), Current(m).end());
         if (!AdjustFrame(m, frame)) continue;
         k = SpanRadius(m, k, foot_keys);
         for (int ch : channels) {
           const std::size_t c = static_cast<std::size_t>(ch);
-          moves[ch].points[m] = {Vec3(frame[c] - base[ch][static_cast<std::size_t>(m)], 0, 0), k};
+          moves[ch].points[m] = {Vec3(frame[c] - base_at(ch, m), 0, 0), k};
         }
         if (turn.joint >= 0) turn.points[m] = RotationPoint(hips, frame, m, k);
         for (Solved* s : by_frame_[m]) s->hips_adjusted = true;
@@ -438,7 +545,7 @@ class Pipeline {
   // solves changed. `on_top`: layer 4 (see the header); returns the channels whose points changed.
   std::set<int> SolveFrame(int m, bool on_top) {
     std::vector<Solved*>& list = by_frame_[m];
-    std::vector<double> frame(Row(values_, m).begin(), Row(values_, m).end());
+    std::vector<double> frame(Current(m).begin(), Current(m).end());
     std::vector<int> joints;
     bool has_head = false;
     for (Solved* s : list) {
@@ -535,7 +642,7 @@ class Pipeline {
     for (int round = 0; round < 3; ++round) {
       std::set<int> joints;
       for (const auto& [m, list] : by_frame_) {
-        skeleton::ComputePose(skeleton_, Row(values_, m), &pose);
+        skeleton::ComputePose(skeleton_, Current(m), &pose);
         bool holds = true;
         for (const Solved* s : list) holds = holds && HoldsAsSolved(*s, pose);
         if (holds) continue;
@@ -549,18 +656,7 @@ class Pipeline {
 
   // Layer 5.
   void HoldLimits() {
-    // The frames any layer changed.
-    std::vector<std::int64_t> frames;
-    for (std::int64_t f = 0; f < nf_; ++f) {
-      const std::span<const double> a = Original(f);
-      const std::span<double> b = Row(values_, f);
-      for (std::size_t c = 0; c < nc_; ++c) {
-        if (!SameBits(a[c], b[c])) {
-          frames.push_back(f);
-          break;
-        }
-      }
-    }
+    const std::vector<std::int64_t> frames = ChangedFrames();
     if (frames.empty()) return;
     // The channel -> joint map, for the limit groups a frame's changed channels can move.
     std::vector<int> joint_of(nc_, -1);
@@ -574,7 +670,7 @@ class Pipeline {
     auto moved_groups = [&](std::int64_t f) {
       unsigned groups = 0;
       const std::span<const double> a = Original(f);
-      const std::span<double> b = Row(values_, f);
+      const std::span<double> b = Current(f);
       for (std::size_t c = 0; c < nc_; ++c) {
         if (joint_of[c] >= 0 && !SameBits(a[c], b[c])) {
           groups |= anatomy_.GroupsMovedBy(joint_of[c]);
@@ -618,7 +714,7 @@ class Pipeline {
       const unsigned groups = moved_groups(f);
       if (groups == 0) return std::vector<ik::LimitViolation>{};
       const ik::LimitAngles& o = original_angles(f, groups);
-      fk(Row(values_, f), groups);
+      fk(Current(f), groups);
       return ik::CheckLimits(limits, o, anatomy_.Measure(pose, limits, groups), tol);
     };
     // Writes a correction of frame f's pose into `frame` (nearest branch to its current values).
@@ -665,7 +761,7 @@ class Pipeline {
       if (picks.empty()) return;
       std::set<int> joints;
       for (const auto& [f, v] : picks) {
-        std::vector<double> frame(Row(values_, f).begin(), Row(values_, f).end());
+        std::vector<double> frame(Current(f).begin(), Current(f).end());
         const int joint = hold(f, v, frame);
         if (joint < 0) continue;
         Chain(joint).points[f] = RotationPoint(joint, frame, f, 0);
@@ -680,7 +776,7 @@ class Pipeline {
         if (v.empty()) break;
         for (const ik::LimitViolation& x : v) {
           note(f, x);
-          hold(f, x, Row(values_, f));
+          hold(f, x, Current(f));
         }
       }
     }
@@ -690,10 +786,10 @@ class Pipeline {
   void Measure() {
     report::Report& rep = result_.report;
     skeleton::Pose pose;
-    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
+    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
-      const std::span<double> frame = Row(values_, c.frame);
+      const std::span<double> frame = Current(c.frame);
       skeleton::ComputePose(skeleton_, frame, &pose);
       double scale = body.height;
       double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
@@ -758,12 +854,19 @@ class Pipeline {
         rotation[static_cast<std::size_t>(ch)] = true;
       }
     }
-    rep.frame_records.resize(static_cast<std::size_t>(nf_));
-    for (std::int64_t f = 0; f < nf_; ++f) {
-      report::FrameRecord& fr = rep.frame_records[static_cast<std::size_t>(f)];
+    // Frames the store does not hold are unchanged, without a limit correction: their records
+    // are the default ones.
+    if (options_.frame_records) {
+      rep.frame_records.resize(static_cast<std::size_t>(nf_));
+      for (std::int64_t f = 0; f < nf_; ++f) {
+        rep.frame_records[static_cast<std::size_t>(f)].frame = static_cast<int>(f);
+      }
+    }
+    for (const std::int64_t f : store_.Frames()) {
+      report::FrameRecord fr;
       fr.frame = static_cast<int>(f);
       const std::span<const double> before = Original(f);
-      const std::span<double> after = Row(values_, f);
+      const std::span<double> after = Current(f);
       for (std::size_t c = 0; c < nc_; ++c) {
         if (SameBits(before[c], after[c])) continue;
         ++fr.channels_changed;
@@ -782,6 +885,7 @@ class Pipeline {
         fr.limit_corrections.assign(it->second.begin(), it->second.end());
         ++rep.frames_limit_corrected;
       }
+      if (options_.frame_records) rep.frame_records[static_cast<std::size_t>(f)] = std::move(fr);
     }
   }
 
@@ -790,7 +894,7 @@ class Pipeline {
   void WarnMovedFeet() {
     if (hips_windows_.empty()) return;
     skeleton::Pose before, after;
-    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, clip_.Frame(0));
+    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
     for (const constraints::EffectorInfo& info : constraints::Effectors()) {
       if (info.chain != Chain::kLeg) continue;
       const Effector foot = info.effector;
@@ -808,7 +912,7 @@ class Pipeline {
         for (std::int64_t f = a; f <= b; ++f) {
           if (held.contains(static_cast<int>(f))) continue;
           skeleton::ComputePose(skeleton_, Original(f), &before);
-          skeleton::ComputePose(skeleton_, Row(values_, f), &after);
+          skeleton::ComputePose(skeleton_, Current(f), &after);
           const double d = (after.p_world[static_cast<std::size_t>(ankle)] -
                             before.p_world[static_cast<std::size_t>(ankle)])
                                .norm();
@@ -860,11 +964,12 @@ class Pipeline {
   const EditOptions& options_;
   std::size_t nc_;
   std::int64_t nf_;
+  FrameStore store_;
+  std::vector<double> rest_;  // zeros: the reference frame of a clip without frames
   ik::Anatomy anatomy_;
   std::unique_ptr<ik::ArmSolver> arms_[2];
   std::unique_ptr<ik::LegSolver> legs_[2];
   std::unique_ptr<ik::HeadSolver> head_;
-  std::vector<double> values_;
   std::vector<Solved> solved_;                    // by constraint index (root ones stay empty)
   std::map<int, std::vector<Solved*>> by_frame_;  // non-root constraints per frame, file order
   std::map<int, Track> chains_;                   // layers 3-5: rotation tracks per joint
@@ -888,8 +993,10 @@ void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
   for (const constraints::Constraint& c : set.constraints) {
     if (ChainOf(c.effector) != Chain::kRoot) frames.insert(c.frame);  // solved frames
   }
+  std::vector<double> values(static_cast<std::size_t>(clip.num_channels));
   for (int m : frames) {
-    skeleton::ComputePose(skeleton, clip.Frame(m), &pose);
+    bvh::DecodeFrame(clip, m, values);
+    skeleton::ComputePose(skeleton, values, &pose);
     for (std::size_t j = 0; j < pose.p_world.size(); ++j) {
       if (!(pose.p_world[j].cwiseAbs().maxCoeff() <= kMaxMagnitude)) {
         throw InputError(clip.source, 0, 0,

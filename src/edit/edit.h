@@ -39,6 +39,7 @@
 // the distance the soft reach stopped the joint short of it).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,10 +68,15 @@ struct EditOptions {
   // Soft reach for hand and foot goals (ik/arm.h step 2): share of the limb's length, [0, 0.5];
   // 0 = off, every key exact.
   double soft_reach = 0.0;
+  // What the result holds besides its changes: every frame's values (EditResult::values), and a
+  // record for every frame in the report (else none; the summary's counts are kept either way).
+  bool full_values = true;
+  bool frame_records = true;
 };
 
 struct EditResult {
-  std::vector<double> values;  // edited frames, Clip::values layout
+  bvh::FrameRows changes;      // the frames the edit changed, with their new values
+  std::vector<double> values;  // every frame, Clip::values layout (EditOptions::full_values)
   // Constraint records, frame records and summary; clip, constraints and options are left for
   // the caller to fill.
   report::Report report;
@@ -123,7 +129,8 @@ struct Request {
   // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
   std::optional<skeleton::PositionMode> position_channels;
   ReportFormat report = ReportFormat::kNone;
-  // How the report names the edited BVH (report::OutputRecord::path); with its SHA-256.
+  // How the report names the edited BVH (report::OutputRecord::path, with its SHA-256; both only
+  // when a report is asked for).
   std::string output_name;
   bool keep_values = false;  // also return the edited values (Outcome::values)
 };
@@ -132,7 +139,11 @@ struct Outcome {
   // kOk: every constraint met; kUnreachable: some were not (with `strict`, bvh and report are
   // then empty: nothing is to be written).
   ExitCode exit = ExitCode::kOk;
-  std::string bvh;         // the edited clip, byte-exact where unchanged (bvh::Write)
+  // The edited clip, byte-exact where unchanged (bvh::WriteRows): pieces of the clip's own bytes
+  // and the rewritten lines, valid while `clip` (or the request's clip) lives; bvh.str() is the
+  // whole file.
+  bvh::Output bvh;
+  std::shared_ptr<const bvh::Clip> clip;  // the clip RunJob read; null when the request had one
   std::string report;      // the report in the requested format; empty for ReportFormat::kNone
   report::Report record;   // the report's data (also without a report format)
   std::vector<int> unmet;  // indices of the constraints not met, file order

@@ -1,6 +1,7 @@
 // `mwarp edit` as one library call (edit.h, "RunJob").
 #include <fmt/format.h>
 
+#include <memory>
 #include <optional>
 #include <utility>
 
@@ -26,13 +27,16 @@ std::string_view SwivelName(ik::SwivelMode m) {
 }  // namespace
 
 Outcome RunJob(const Request& request) {
-  std::optional<bvh::Clip> read;
+  // A clip RunJob reads is checked whole but decoded only where the edit reads it (bvh::Decode).
+  std::shared_ptr<const bvh::Clip> read;
   if (!request.clip) {
-    read = request.clip_text ? bvh::Parse(*request.clip_text, request.clip_path)
-                             : bvh::ReadFile(request.clip_path);
+    read = std::make_shared<const bvh::Clip>(
+        request.clip_text ? bvh::Parse(*request.clip_text, request.clip_path, bvh::Decode::kLazy)
+                          : bvh::ReadFile(request.clip_path, bvh::Decode::kLazy));
   }
   const bvh::Clip& clip = request.clip ? *request.clip : *read;
   Outcome out;
+  out.clip = read;
   out.frames = clip.num_frames;
   for (const std::string& w : clip.warnings) {
     out.warnings.push_back(clip.source + ": warning: " + w);
@@ -50,6 +54,8 @@ Outcome RunJob(const Request& request) {
   options.swivel = request.swivel;
   options.soft_reach = request.soft_reach;
   if (request.limits) options.limits = *request.limits;
+  options.full_values = request.keep_values;
+  options.frame_records = request.report != ReportFormat::kNone;
   EditResult result = Edit(clip, skel, map, set, options);
 
   report::Report& rep = result.report;
@@ -69,8 +75,12 @@ Outcome RunJob(const Request& request) {
   }
   out.exit = result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
   if (!(request.strict && !result.all_met)) {
-    out.bvh = bvh::Write(clip, result.values);
-    rep.output = report::OutputRecord{request.output_name, hash::Sha256Hex(out.bvh)};
+    out.bvh = bvh::WriteRows(clip, result.changes);
+    if (request.report != ReportFormat::kNone) {
+      hash::Sha256 sha;
+      for (const std::string_view piece : out.bvh.Views()) sha.Update(piece);
+      rep.output = report::OutputRecord{request.output_name, hash::Hex(sha.Finish())};
+    }
     if (request.report == ReportFormat::kJson) out.report = report::ToJson(rep);
     if (request.report == ReportFormat::kCsv) out.report = report::ToCsv(rep);
   }

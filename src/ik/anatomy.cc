@@ -259,6 +259,14 @@ void Anatomy::MarkGroups() {
   }
 }
 
+std::vector<int> HingeSampleFrames(int frames) {
+  std::vector<int> out;
+  if (frames <= 0) return out;
+  const int step = (frames + kHingeSamples - 1) / kHingeSamples;
+  for (int f = 0; f < frames; f += step) out.push_back(f);
+  return out;
+}
+
 void Anatomy::MeasureHinges(std::span<const double> motion) {
   const skeleton::Skeleton& s = *skeleton_;
   auto joint = [&](Role r) { return roles_[r]; };

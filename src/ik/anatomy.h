@@ -41,6 +41,11 @@ std::string_view SideName(Side s);                                 // "left", "r
 inline int SideIndex(Side s) { return s == Side::kLeft ? 0 : 1; }  // [0] left, [1] right
 inline double Mirror(Side s) { return s == Side::kLeft ? -1.0 : 1.0; }
 
+// The frames the hinge estimate reads of a clip of `frames` frames: every step-th from 0, at most
+// 1000 of them. An Anatomy given only these frames' values, in this order, as its motion measures
+// the same hinges as one given every frame.
+std::vector<int> HingeSampleFrames(int frames);
+
 class Anatomy {
  public:
   // `reference_frame` (frame 0) gives the rest translations; `motion` (every frame, Clip::values

@@ -814,12 +814,22 @@ struct RecordFile {
 
 struct AtomicOutputs::Pending {
   std::string path;
-  std::string bytes;
+  std::string bytes;                    // owned bytes (Add with a string)
+  std::vector<std::string_view> views;  // or the caller's pieces (Add with views)
   Target target;
   std::string temp;                        // the temporary file's name in target.dir, once made
   std::unique_ptr<CleanupNode> temp_node;  // linked while the temporary file may exist
 
   Pending(std::string p, std::string b) : path(std::move(p)), bytes(std::move(b)) {}
+  Pending(std::string p, std::vector<std::string_view> v)
+      : path(std::move(p)), views(std::move(v)) {}
+  int Write(int fd) const {
+    if (const int err = WriteAll(fd, bytes)) return err;
+    for (const std::string_view v : views) {
+      if (const int err = WriteAll(fd, v)) return err;
+    }
+    return 0;
+  }
   Pending(const Pending&) = delete;
   Pending& operator=(const Pending&) = delete;
   ~Pending() { RemoveTemp(); }
@@ -1085,6 +1095,10 @@ void AtomicOutputs::Add(const std::string& path, std::string bytes) {
   pending_.push_back(std::make_unique<Pending>(path, std::move(bytes)));
 }
 
+void AtomicOutputs::Add(const std::string& path, std::vector<std::string_view> pieces) {
+  pending_.push_back(std::make_unique<Pending>(path, std::move(pieces)));
+}
+
 void AtomicOutputs::Abandon() { pending_.clear(); }
 
 void AtomicOutputs::Commit() {
@@ -1136,7 +1150,7 @@ void AtomicOutputs::Commit() {
                         ": " + Reason(err));
         }
       }
-      if (const int err = WriteAll(fd.get(), p->bytes)) ThrowWriteError(p->path, err);
+      if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
       if (keep_mode) {
         // Owner and group first (changing them clears set-id bits), where permitted.
         if ((t.st.st_uid != ::geteuid() || t.st.st_gid != ::getegid()) &&
@@ -1156,7 +1170,7 @@ void AtomicOutputs::Commit() {
       Target& t = p->target;
       if (t.kind == Target::Kind::kDescriptor) {
         std::lock_guard<std::mutex> lock(g_descriptor_mutex);
-        if (const int err = WriteAll(t.descriptor, p->bytes)) ThrowWriteError(p->path, err);
+        if (const int err = p->Write(t.descriptor)) ThrowWriteError(p->path, err);
       } else if (t.kind == Target::Kind::kInPlace) {
         UniqueFd fd(
             ::openat(t.dir.get(), t.name.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NOFOLLOW));
@@ -1167,7 +1181,7 @@ void AtomicOutputs::Commit() {
         if (::fstat(fd.get(), &now) != 0 || S_ISREG(now.st_mode)) {
           throw IoError(p->path + ": error: changed into a regular file while being written");
         }
-        if (const int err = WriteAll(fd.get(), p->bytes)) ThrowWriteError(p->path, err);
+        if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
         if (const int err = fd.Close()) ThrowWriteError(p->path, err);
       }
     }

@@ -127,6 +127,9 @@ class AtomicOutputs {
 
   // Queues `bytes` for `path` ("-" = standard output); nothing is touched until Commit().
   void Add(const std::string& path, std::string bytes);
+  // Queues the concatenation of `pieces` (not copied: the memory they view must stay valid and
+  // unchanged until Commit() returns or this object is destroyed).
+  void Add(const std::string& path, std::vector<std::string_view> pieces);
   // Writes every queued output as described above. Throws IoError / ResourceError / UsageError
   // and leaves no temporary file behind. Outputs written to a file descriptor are written whole
   // under a process-wide mutex, so concurrent commits to standard output do not interleave.

@@ -114,8 +114,7 @@ PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
       const auto e = static_cast<Eigen::Index>(a);
       double sum = 0.0;
       double sum_sq = 0.0;
-      for (int f = 0; f < clip.num_frames; ++f) {
-        const double v = clip.Frame(f)[static_cast<std::size_t>(index[a])];
+      for (const double v : bvh::ChannelValues(clip, index[a])) {
         sum += v;
         sum_sq += v * v;
       }
@@ -153,13 +152,17 @@ PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
   int near_offset = 0;
   int near_origin = 0;
   int with_positions = 0;
+  std::vector<double> frame;  // frame 0, decoded when a joint needs it
   for (const bvh::Joint& j : clip.joints) {
     if (j.parent == kNoParent) continue;
     const auto index = PositionChannels(j);
     if (!HasAny(index)) continue;
     ++with_positions;
     if (clip.num_frames == 0) continue;
-    const auto frame = clip.Frame(0);
+    if (frame.empty()) {
+      frame.resize(static_cast<std::size_t>(clip.num_channels));
+      bvh::DecodeFrame(clip, 0, frame);
+    }
     Vec3 v = Vec3::Zero();
     for (std::size_t a = 0; a < 3; ++a) {
       if (index[a] >= 0)

@@ -44,7 +44,7 @@ TEST(Job, GivesTheGoldenBytes) {
     r.output_name = "walk_" + std::string(name) + ".bvh";
     const Outcome o = RunJob(r);
     EXPECT_EQ(o.exit, ExitCode::kOk) << name;
-    EXPECT_EQ(o.bvh, io::ReadWholeFile(kGolden + "walk_" + name + ".bvh")) << name;
+    EXPECT_EQ(o.bvh.str(), io::ReadWholeFile(kGolden + "walk_" + name + ".bvh")) << name;
     EXPECT_EQ(o.report, io::ReadWholeFile(kGolden + "walk_" + name + ".report.json")) << name;
     EXPECT_TRUE(o.unmet.empty());
   }
@@ -66,14 +66,14 @@ TEST(Job, OptionsStrictAndTheDefaultRadius) {
   // reach_and_wave: defaults.k is 12, constraints 0 and 4 set k = 20, the others take --k.
   EXPECT_EQ(j["constraints"][0]["k"], 20);
   EXPECT_EQ(j["constraints"][1]["k"], 3);
-  EXPECT_EQ(j["output"]["sha256"], hash::Sha256Hex(o.bvh));
+  EXPECT_EQ(j["output"]["sha256"], hash::Sha256Hex(o.bvh.str()));
 
   Request far = Example("reach_and_wave");
   far.constraints.constraints[1].target = Vec3(0, 1e4, 0);  // an offset far out of reach
   far.strict = true;
   o = RunJob(far);
   EXPECT_EQ(o.exit, ExitCode::kUnreachable);
-  EXPECT_TRUE(o.bvh.empty());
+  EXPECT_EQ(o.bvh.size(), 0u);
   EXPECT_TRUE(o.report.empty());
   ASSERT_EQ(o.unmet, std::vector<int>{1});
   ASSERT_EQ(UnmetMessages(o).size(), 1u);
@@ -106,16 +106,16 @@ TEST(Job, EightJobsRunAndCommitAtOnce) {
       r.output_name = base + ".bvh";
       together[i] = RunJob(r);
       io::AtomicOutputs out;
-      out.Add((dir / (base + ".bvh")).string(), together[i].bvh);
+      out.Add((dir / (base + ".bvh")).string(), together[i].bvh.str());
       out.Add((dir / (base + ".json")).string(), together[i].report);
       out.Commit();
     });
   }
   for (std::thread& t : threads) t.join();
   for (std::size_t i = 0; i < names.size(); ++i) {
-    EXPECT_EQ(together[i].bvh, alone[i].bvh) << names[i];
+    EXPECT_EQ(together[i].bvh.str(), alone[i].bvh.str()) << names[i];
     if (i % 2 == 1) {
-      EXPECT_EQ(io::ReadWholeFile((dir / (names[i] + ".bvh")).string()), alone[i].bvh);
+      EXPECT_EQ(io::ReadWholeFile((dir / (names[i] + ".bvh")).string()), alone[i].bvh.str());
     }
   }
   const std::string bvh = io::ReadWholeFile((dir / "shared.bvh").string());
