@@ -6,6 +6,7 @@
 #include <charconv>
 #include <climits>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -383,7 +384,13 @@ class Parser {
     const std::size_t nc = static_cast<std::size_t>(clip_.num_channels);
     // Reserve from what the file holds, never from "Frames:": one frame per remaining line, and at
     // most one value per two remaining bytes (a digit and a separator).
-    const std::size_t lines = static_cast<std::size_t>(std::count(p_, end_, '\n')) + 1;
+    std::size_t lines = 1;
+    for (const char* q = p_;
+         (q = static_cast<const char*>(std::memchr(q, '\n', static_cast<std::size_t>(end_ - q)))) !=
+         nullptr;
+         ++q) {
+      ++lines;
+    }
     const std::size_t bytes = static_cast<std::size_t>(end_ - p_);
     if (store_) clip_.values.reserve(std::min(lines * nc, bytes / 2 + 1));
     clip_.frame_lines.reserve(std::min(lines, nc == 0 ? lines : bytes / (2 * nc) + 1));
@@ -397,7 +404,8 @@ class Parser {
         if (p == end_ || *p == '\n') break;
         if (found == nc) TooManyValues(p, found);
         double value = 0.0;
-        const auto r = internal::ParseNumber(p, end_, &value);
+        const auto r =
+            store_ ? internal::ParseNumber(p, end_, &value) : internal::CheckNumber(p, end_);
         if (r.status != NumberStatus::kOk || (r.end < end_ && !IsSpace(*r.end) && *r.end != '\n')) {
           BadValue(p, r.status);
         }

@@ -100,4 +100,42 @@ inline NumberResult ParseNumber(const char* p, const char* end, double* out) {
   return {ptr, NumberStatus::kOk};
 }
 
+// Checks the number that starts at `p` as ParseNumber would read it, without converting it when
+// that cannot change the verdict: at most 19 digits and an exponent within +-280 always give a
+// finite, nonzero-or-exact-zero double (10^19 x 10^280 is finite; 10^-19 x 10^-280 is far above the
+// smallest subnormal). Anything else (more digits, a larger exponent, no digit at all) is read by
+// ParseNumber, so the status and end are ParseNumber's in every case.
+inline NumberResult CheckNumber(const char* p, const char* end) {
+  const char* s = p;
+  if (s < end && (*s == '-' || *s == '+')) ++s;
+  int digits = 0;
+  while (s < end && IsDigit(*s)) {
+    ++digits;
+    ++s;
+  }
+  if (s < end && *s == '.') {
+    ++s;
+    while (s < end && IsDigit(*s)) {
+      ++digits;
+      ++s;
+    }
+  }
+  if (digits > 0 && digits <= 19) {
+    if (s == end || (*s != 'e' && *s != 'E')) return {s, NumberStatus::kOk};
+    const char* t = s + 1;
+    if (t < end && (*t == '+' || *t == '-')) ++t;
+    int exponent = 0;
+    int exponent_digits = 0;
+    while (t < end && IsDigit(*t) && exponent_digits < 4) {
+      exponent = exponent * 10 + (*t - '0');
+      ++exponent_digits;
+      ++t;
+    }
+    if (exponent_digits == 0) return {s, NumberStatus::kOk};  // the 'e' is not the number's
+    if (exponent <= 280 && (t == end || !IsDigit(*t))) return {t, NumberStatus::kOk};
+  }
+  double unused = 0.0;
+  return ParseNumber(p, end, &unused);
+}
+
 }  // namespace mwarp::bvh::internal

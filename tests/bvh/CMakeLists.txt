@@ -1,1 +1,2 @@
-mwarp_test(bvh_test SOURCES bvh_test.cc bvh_errors_test.cc bvh_property_test.cc DEPS mwarp::bvh)
+mwarp_test(bvh_test SOURCES bvh_test.cc bvh_errors_test.cc bvh_property_test.cc lazy_test.cc
+           DEPS mwarp::bvh mwarp::io)

@@ -195,11 +195,30 @@ int FuzzJsonLarge(const std::uint8_t* data, std::size_t size) {
 }
 
 int FuzzBvh(const std::uint8_t* data, std::size_t size) {
+  // The lazy reader (bvh::Decode::kLazy) must reach the eager reader's verdict, message included,
+  // and decode the eager reader's doubles.
+  std::string lazy_error;
+  bvh::Clip lazy;
+  try {
+    lazy = bvh::Parse(std::string(Text(data, size)), "fuzz.bvh", bvh::Decode::kLazy);
+  } catch (const InputError& e) {
+    lazy_error = e.what();
+  }
   bvh::Clip clip;
   try {
     clip = bvh::Parse(std::string(Text(data, size)), "fuzz.bvh");
-  } catch (const InputError&) {
+  } catch (const InputError& e) {
+    if (lazy_error != e.what()) Broken("the lazy reader's verdict differs from the eager one's");
     return 0;
+  }
+  if (!lazy_error.empty()) Broken("the lazy reader rejects what the eager one accepts");
+  std::vector<double> row(static_cast<std::size_t>(clip.num_channels));
+  for (int f = 0; f < clip.num_frames; ++f) {
+    bvh::DecodeFrame(lazy, f, row);
+    const std::span<const double> want = clip.Frame(f);
+    if (!SameBits(row, std::vector<double>(want.begin(), want.end()))) {
+      Broken("DecodeFrame of a lazy clip differs from the eager clip's frame");
+    }
   }
   if (bvh::Write(clip, clip.values) != clip.text) Broken("Write(clip, clip.values) != the file");
   // Change every other value (finite results only) and check the rewritten lines.

@@ -10,7 +10,8 @@
 
 namespace mwarp::fuzz {
 
-// bvh::Parse; for a parsed clip: Write(clip, clip.values) is the file's bytes exactly, and
+// bvh::Parse, eager and lazy (the same verdict and message; DecodeFrame gives the eager frames);
+// for a parsed clip: Write(clip, clip.values) is the file's bytes exactly, and
 // Parse(Write(clip, changed values)) gives back the changed values bit for bit.
 int FuzzBvh(const std::uint8_t* data, std::size_t size);
 

@@ -126,6 +126,31 @@ TEST_F(IoTest, CommitWritesEveryOutputAndNoTemporary) {
   EXPECT_TRUE(Others({"a.bvh", "b.json"}).empty());
 }
 
+// Pieces are written in order without a copy of their own: to a replaced file, and in place to a
+// FIFO's reader (a pipe stays a pipe), with an empty piece among them.
+TEST_F(IoTest, PiecesAreWrittenInOrder) {
+  const std::string big(3 << 20, 'x');  // larger than one write() to a pipe
+  const std::string a = "HIERARCHY\n", c = "\nend";
+  fs::path file = dir_ / "p.bvh";
+  std::ofstream(file) << "old";
+  {
+    AtomicOutputs out;
+    out.Add(file.string(), std::vector<std::string_view>{a, "", big, c});
+    out.Commit();
+  }
+  EXPECT_EQ(Slurp(file), a + big + c);
+  EXPECT_TRUE(Others({"p.bvh"}).empty());
+  fs::path fifo = dir_ / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string read;
+  std::thread reader([&] { read = Slurp(fifo); });
+  AtomicOutputs out;
+  out.Add(fifo.string(), std::vector<std::string_view>{a, big, c});
+  out.Commit();
+  reader.join();
+  EXPECT_EQ(read, a + big + c);
+}
+
 TEST_F(IoTest, FailedOutputLeavesEveryTargetUntouched) {
   fs::path a = dir_ / "a.bvh";
   std::ofstream(a) << "old";
