@@ -56,7 +56,10 @@ class Rng {
   }
   Vec3 Direction() {  // unit, uniform on the sphere (rejection from the cube)
     for (;;) {
-      const Vec3 v(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1));
+      const double x = Uniform(-1, 1);
+      const double y = Uniform(-1, 1);
+      const double z = Uniform(-1, 1);
+      const Vec3 v(x, y, z);
       const double n = v.norm();
       if (n > 0.1 && n <= 1.0) return v / n;
     }
@@ -142,10 +145,12 @@ Case MakeCase(const Clip& c, int seed) {
   auto P = [&](Role r) { return pose.p_world[static_cast<std::size_t>(c.roles[r])]; };
   auto hand = [&](int frame, int k, bool extras) {
     const bool right = rng.Uniform() < 0.5;
-    json f = {{"offset", Vec(rng.Uniform(0.02, 0.25) * arm * rng.Direction())}, {"k", k}};
+    const double reach = rng.Uniform(0.02, 0.25);
+    json f = {{"offset", Vec(reach * arm * rng.Direction())}, {"k", k}};
     if (extras) {
       pose_at(frame);
-      const Mat3 turn = Eigen::AngleAxisd(rng.Uniform(0, 0.8), rng.Direction()).toRotationMatrix();
+      const double angle = rng.Uniform(0, 0.8);
+      const Mat3 turn = Eigen::AngleAxisd(angle, rng.Direction()).toRotationMatrix();
       f["orientation"] = QuatJson(turn * R(right ? Role::kRightWrist : Role::kLeftWrist));
       f["elbow"] =
           Vec(P(right ? Role::kRightElbow : Role::kLeftElbow) + 0.2 * arm * rng.Direction());
@@ -154,25 +159,35 @@ Case MakeCase(const Clip& c, int seed) {
   };
   auto foot = [&](int frame, int k) {
     const Vec3 d = rng.Uniform() < 0.5 ? -c.body.up : rng.Direction();
-    add(rng.Uniform() < 0.5 ? "right_foot" : "left_foot", frame,
-        {{"offset", Vec(rng.Uniform(0.02, 0.2) * leg * d)}, {"k", k}});
+    const std::string effector = rng.Uniform() < 0.5 ? "right_foot" : "left_foot";
+    const double reach = rng.Uniform(0.02, 0.2);
+    add(effector, frame, {{"offset", Vec(reach * leg * d)}, {"k", k}});
   };
   auto head = [&](int frame, int k) {
     pose_at(frame);
-    const Mat3 turn = Eigen::AngleAxisd(rng.Uniform(0, 0.5), rng.Direction()).toRotationMatrix();
+    const double angle = rng.Uniform(0, 0.5);
+    const Mat3 turn = Eigen::AngleAxisd(angle, rng.Direction()).toRotationMatrix();
+    const double reach = rng.Uniform(0.0, 0.08);
     add("head", frame,
-        {{"offset", Vec(rng.Uniform(0.0, 0.08) * arm * rng.Direction())},
+        {{"offset", Vec(reach * arm * rng.Direction())},
          {"orientation", QuatJson(turn * R(Role::kHead))},
          {"k", k}});
   };
   auto root = [&](int frame, int k) {
-    add("root", frame, {{"offset", Vec(rng.Uniform(0.0, 0.1) * leg * rng.Direction())}, {"k", k}});
+    const double reach = rng.Uniform(0.0, 0.1);
+    add("root", frame, {{"offset", Vec(reach * leg * rng.Direction())}, {"k", k}});
   };
+  // Every draw is its own statement: the order in which a call's arguments (or an operator's
+  // operands) are evaluated is unspecified, and gcc and clang differ.
   auto frame = [&] { return rng.Int(0, n - 1); };
   auto radius = [&] { return rng.Int(0, 25); };
+  auto hand_at = [&](bool extras) {
+    const int f = frame();
+    hand(f, radius(), extras);
+  };
   switch (seed % 8) {
     case 0:
-      hand(frame(), radius(), false);
+      hand_at(false);
       break;
     case 1: {  // both hands at one frame
       const int f = frame(), k = radius();
@@ -181,16 +196,24 @@ Case MakeCase(const Clip& c, int seed) {
       break;
     }
     case 2:
-      if (c.Legs()) foot(frame(), radius());
-      hand(frame(), radius(), false);
+      if (c.Legs()) {
+        const int f = frame();
+        foot(f, radius());
+      }
+      hand_at(false);
       break;
     case 3:
-      if (c.Head()) head(frame(), radius());
-      hand(frame(), radius(), false);
+      if (c.Head()) {
+        const int f = frame();
+        head(f, radius());
+      }
+      hand_at(false);
       break;
-    case 4:
-      root(frame(), radius());
-      hand(frame(), radius(), true);
+    case 4: {
+      const int f = frame();
+      root(f, radius());
+    }
+      hand_at(true);
       break;
     case 5: {  // several effectors at one frame, in file order
       const int f = frame(), k = radius();
@@ -202,7 +225,7 @@ Case MakeCase(const Clip& c, int seed) {
       break;
     }
     case 6:
-      hand(frame(), radius(), true);
+      hand_at(true);
       break;
     case 7: {  // dense keys: a hand along a line, a key every 2 frames
       const int f0 = rng.Int(0, std::max(0, n - 13));
