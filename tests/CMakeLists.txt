@@ -1,7 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Test support: tolerances and the path to ../shared/mocap (tests that need it fail, never skip).
+# Test support: tests/support/, the header-only helpers shared by the test modules, included as
+# "support/<name>.h": paths.h (../shared/mocap and the checkout), clips.h and human_clips.h (loaded
+# clips), constraints.h, tolerances.h (each with its reason). A test that includes clips.h links
+# mwarp::bvh, skeleton and roles; human_clips.h, mwarp::ik; constraints.h, mwarp::constraints.
+# A missing shared clip fails the test, never skips it.
 add_library(mwarp_test_support INTERFACE)
 target_include_directories(mwarp_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mwarp_test_support INTERFACE

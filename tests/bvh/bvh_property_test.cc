@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
-#include "bvh/mocap.h"
+#include "support/clips.h"
 
 namespace mwarp::bvh {
 namespace {

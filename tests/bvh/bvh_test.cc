@@ -13,8 +13,9 @@
 #include <string_view>
 #include <vector>
 
-#include "bvh/mocap.h"
 #include "core/error.h"
+#include "support/clips.h"
+#include "support/paths.h"
 
 namespace mwarp::bvh {
 namespace {

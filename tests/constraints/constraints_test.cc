@@ -19,6 +19,7 @@
 #include "io/io.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
+#include "support/paths.h"
 
 namespace mwarp::constraints {
 namespace {
@@ -358,7 +359,7 @@ TEST(Constraints, TheEffectorTableNamesRolesChainsAndFields) {
 
 // The README's list of effectors is the table's: every name with the joint it is on, and no other.
 TEST(Constraints, TheReadmeListsTheEffectorTable) {
-  const std::string readme = io::ReadWholeFile(std::string(MWARP_SOURCE_DIR) + "/README.md");
+  const std::string readme = io::ReadWholeFile(testing::SourcePath("README.md").string());
   const std::string begin = "<!-- effectors: from src/constraints/constraints.cc kEffectors -->";
   const std::string end = "<!-- /effectors -->";
   const std::size_t a = readme.find(begin);

@@ -9,9 +9,11 @@
 #include <random>
 #include <set>
 
-#include "bvh/mocap.h"
 #include "constraints/constraints.h"
-#include "edit_support.h"
+#include "support/clips.h"
+#include "support/constraints.h"
+#include "support/paths.h"
+#include "support/tolerances.h"
 
 namespace mwarp::edit {
 namespace {
@@ -156,8 +158,8 @@ TEST(Edit, SameInputGivesSameBytes) {
 // Real clips: hand goals taken from the wrist positions of other frames (reachable by a human
 // arm of that skeleton, up to collar/chest adjustment), plus a root push.
 TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
-  const auto files = bvh::testing::AllMocapFiles();
-  ASSERT_FALSE(files.empty()) << "missing " << MWARP_SHARED_MOCAP_DIR;
+  const auto files = testing::AllMocapFiles();
+  ASSERT_FALSE(files.empty()) << "missing " << testing::MocapDir();
   int edited = 0;
   int total = 0;
   int reached = 0;
@@ -199,7 +201,8 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
       if (rec.status == "unreachable" || rec.status == "limited") continue;
       ++reached;
       const double arm = body.upper_arm[1] + body.lower_arm[1];
-      EXPECT_LE(rec.error, 1e-6 * std::max(arm, body.height)) << rec.index << " " << rec.status;
+      EXPECT_LE(rec.error, testing::kPositionRel * std::max(arm, body.height))
+          << rec.index << " " << rec.status;
     }
     ExpectUntouchedOutsideWindows(l, set, r.values);
     // No new jump at a window edge: each joint's per-frame world movement stays within 1.5x the

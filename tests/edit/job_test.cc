@@ -15,15 +15,16 @@
 #include "edit/edit.h"
 #include "hash/sha256.h"
 #include "io/io.h"
+#include "support/paths.h"
 
 namespace mwarp::edit {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kWalk = std::string(MWARP_SOURCE_DIR) + "/data/walk.bvh";
-const std::string kExamples = std::string(MWARP_SOURCE_DIR) + "/examples/constraints/";
-const std::string kGolden = std::string(MWARP_SOURCE_DIR) + "/tests/golden/";
+const std::string kWalk = testing::SourcePath("data/walk.bvh").string();
+const std::string kExamples = testing::SourcePath("examples/constraints/").string();
+const std::string kGolden = testing::SourcePath("tests/golden/").string();
 
 Request Example(const std::string& name) {
   Request r;

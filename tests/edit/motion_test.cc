@@ -10,9 +10,11 @@
 #include <vector>
 
 #include "edit/edit.h"
-#include "edit_support.h"
 #include "ik/anatomy.h"
 #include "ik/limits.h"
+#include "support/clips.h"
+#include "support/constraints.h"
+#include "support/tolerances.h"
 
 namespace mwarp::edit {
 namespace {
@@ -213,7 +215,7 @@ TEST(Motion, KeysOnEveryFrameAlongACircleStaySmooth) {
     for (int f = f0; f <= f0 + w; ++f) {
       EXPECT_LT((P(e.After(f), l.roles[Role::kLeftWrist]) - path[static_cast<std::size_t>(f - f0)])
                     .norm(),
-                1e-6 * arm)
+                testing::kPositionRel * arm)
           << file << " frame " << f;
     }
     for (Role role : {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,

@@ -13,7 +13,10 @@
 
 #include "constraints/constraints.h"
 #include "edit/edit.h"
-#include "edit_support.h"
+#include "support/clips.h"
+#include "support/constraints.h"
+#include "support/paths.h"
+#include "support/tolerances.h"
 
 namespace mwarp::edit {
 namespace {
@@ -29,7 +32,7 @@ using testing::MakeConstraint;
 struct Loaded : testing::Loaded {
   std::string name;
   explicit Loaded(const std::string& file)
-      : testing::Loaded(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + file), name(file) {}
+      : testing::Loaded(testing::MocapPath(file).string()), name(file) {}
 };
 
 Role EffectorJoint(Effector e) { return *constraints::EffectorRole(e); }
@@ -41,7 +44,7 @@ double Angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm()
 // push up is beyond the legs' reach on the stance leg, so the root must be adjusted back.
 TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
   const std::string file = "cmu_02_01_walk.bvh";
-  ASSERT_TRUE(std::filesystem::exists(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + file))
+  ASSERT_TRUE(std::filesystem::exists(testing::MocapDir() / file))
       << "shared mocap clip missing: " << file;
   const Loaded l(file);
   const roles::BodyMeasures body = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
@@ -86,12 +89,13 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
     const std::string where =
         "frame " + std::to_string(c.frame) + " " + rec.effector + " " + rec.status;
     // Issue 5's bound: 1e-6 x leg length at the constrained frames.
-    EXPECT_LE((at(pose, ankle) - c.target).norm(), 1e-6 * leg) << where;
+    EXPECT_LE((at(pose, ankle) - c.target).norm(), testing::kPositionRel * leg) << where;
     const double interior = Angle(at(pose, hip) - at(pose, knee), at(pose, ankle) - at(pose, knee));
     const double interior0 =
         Angle(at(before, hip) - at(before, knee), at(before, ankle) - at(before, knee));
-    // Knee limit (widened by the capture, ik.h); 1e-7 rad for an independent FK near the bound.
-    EXPECT_GE(interior, std::min(limits.knee_interior_min, interior0) - 1e-7) << where;
+    // Knee limit (widened by the capture, ik.h), checked by an independent FK near the bound.
+    EXPECT_GE(interior, std::min(limits.knee_interior_min, interior0) - testing::kLimitRad)
+        << where;
     EXPECT_LE(interior, kPi + 1e-12) << where;
     if (std::find(rec.adjustments.begin(), rec.adjustments.end(), "root") !=
         rec.adjustments.end()) {
@@ -178,7 +182,7 @@ void FiveEffectors(const Loaded& l, bool head_first, int* met, int* total) {
     }
     // Met: within 1e-6 of the chain length (the chest is shared by hands and head, the root by
     // everything; a later chain must not have undone an earlier one).
-    EXPECT_LE((achieved - rec.target).norm(), 1e-6 * scale) << where;
+    EXPECT_LE((achieved - rec.target).norm(), testing::kPositionRel * scale) << where;
     ++*met;
   }
 }
@@ -195,7 +199,7 @@ TEST(WholeBody, FiveEffectorFramesAreAllMetOnRealClips) {
                                           "opencollar_sl_kneel.bvh",
                                           "pybvh_test1_zup_mixed_orders.bvh"};
   for (const std::string& f : files) {
-    ASSERT_TRUE(std::filesystem::exists(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + f)) << f;
+    ASSERT_TRUE(std::filesystem::exists(testing::MocapDir() / f)) << f;
     const Loaded l(f);
     FiveEffectors(l, /*head_first=*/false, &met, &total);
     FiveEffectors(l, /*head_first=*/true, &met, &total);

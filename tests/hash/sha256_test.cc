@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "support/paths.h"
+
 namespace mwarp::hash {
 namespace {
 
@@ -109,19 +111,18 @@ std::string Slurp(const std::filesystem::path& p) {
 // coreutils' sha256sum, an implementation of its own, on every shared clip.
 TEST(Sha256, AgreesWithSha256sumOnTheSharedClips) {
   int clips = 0;
-  for (const auto& e : std::filesystem::directory_iterator(MWARP_SHARED_MOCAP_DIR)) {
-    if (e.path().extension() != ".bvh") continue;
-    const std::string command = "sha256sum '" + e.path().string() + "'";
+  for (const std::filesystem::path& path : testing::AllMocapFiles()) {
+    const std::string command = "sha256sum '" + path.string() + "'";
     FILE* pipe = ::popen(command.c_str(), "r");
     ASSERT_NE(pipe, nullptr);
     char line[65] = {};
     ASSERT_EQ(std::fread(line, 1, 64, pipe), 64u) << command;
     ::pclose(pipe);
-    const std::string bytes = Slurp(e.path());
-    for (Sha256Impl impl : Impls()) EXPECT_EQ(Sha256Hex(bytes, impl), line) << e.path();
+    const std::string bytes = Slurp(path);
+    for (Sha256Impl impl : Impls()) EXPECT_EQ(Sha256Hex(bytes, impl), line) << path;
     ++clips;
   }
-  EXPECT_GE(clips, 20) << "the shared mocap folder " << MWARP_SHARED_MOCAP_DIR;
+  EXPECT_GE(clips, 20) << "the shared mocap folder " << testing::MocapDir();
 }
 
 }  // namespace

@@ -13,8 +13,8 @@
 #include "bvh/bvh.h"
 #include "ik/ik.h"
 #include "ik/swivel.h"
-#include "ik_tolerances.h"
 #include "skeleton/skeleton.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik::test {
 
@@ -69,8 +69,8 @@ inline std::string LimitViolations(const Anatomy& anatomy, const JointLimits& li
   skeleton::ComputePose(anatomy.skeleton(), captured, &a);
   skeleton::ComputePose(anatomy.skeleton(), output, &b);
   std::ostringstream out;
-  for (const LimitViolation& v :
-       CheckLimits(limits, anatomy.Measure(a, limits), anatomy.Measure(b, limits), kLimitRad)) {
+  for (const LimitViolation& v : CheckLimits(limits, anatomy.Measure(a, limits),
+                                             anatomy.Measure(b, limits), testing::kLimitRad)) {
     out << v.angle << " side " << v.side << " by " << v.excess * kRadToDeg << " deg; ";
   }
   return out.str();
@@ -110,7 +110,7 @@ void CheckCapturedGoalKeepsFrame(const skeleton::Skeleton& s, const bvh::Clip& c
     ASSERT_EQ(r.status, SolveStatus::kReached) << where;
     const std::vector<double> out = Applied(s, r, clip.Frame(i));
     for (std::size_t k = 0; k < out.size(); ++k) {
-      ASSERT_NEAR(out[k], clip.Frame(i)[k], kNoFlipDeg) << where << " ch " << k;
+      ASSERT_NEAR(out[k], clip.Frame(i)[k], testing::kNoFlipDeg) << where << " ch " << k;
     }
   }
 }

@@ -10,23 +10,23 @@
 
 #include "arm_support.h"
 #include "bvh/bvh.h"
-#include "clips.h"
 #include "core/error.h"
 #include "ik/ik.h"
 #include "ik/swivel.h"
-#include "ik_tolerances.h"
+#include "support/human_clips.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik {
 namespace {
 
 using test::Fk;
-using test::HumanClips;
 using test::IsReached;
+using testing::HumanClips;
 
 constexpr std::array<Side, 2> kSides = {Side::kLeft, Side::kRight};
 
 TEST(ArmClips, EveryHumanClipIsCovered) {
-  EXPECT_EQ(HumanClips().size(), test::kExpectedHumanClips);
+  EXPECT_EQ(HumanClips().size(), testing::kExpectedHumanClips);
 }
 
 // (a) Round trip: the arm pose of frame j is the goal at frame i.
@@ -63,15 +63,15 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
         const test::ChainFk out = Fk(s, solver, rf);
         const double len = r.chain_length;
         // The record tells the truth about the written channels.
-        ASSERT_LT((out.p[4] - r.p_world_end).norm(), test::kPositionRel * len) << where;
+        ASSERT_LT((out.p[4] - r.p_world_end).norm(), testing::kPositionRel * len) << where;
         ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), rf), "") << where;
         ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
             << where;
         if (IsReached(r.status)) {
           ++reached;
-          ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), test::kPositionRel * len) << where;
+          ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), testing::kPositionRel * len) << where;
           const double ori = test::RotAngle(out.r[4].transpose() * goal_pose.r[4]) * kRadToDeg;
-          ASSERT_LE(ori, test::kOrientationDeg) << where;
+          ASSERT_LE(ori, testing::kOrientationDeg) << where;
         } else {
           // Not reached must have a reason: a clamp, or a goal out of reach.
           ASSERT_TRUE(!r.clamped.empty() || r.status == SolveStatus::kUnreachable) << where;
@@ -120,7 +120,8 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
               << where;
           const test::ChainFk out = Fk(s, solver, rf);
           if (IsReached(r.status)) {
-            ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(), test::kPositionRel * r.chain_length)
+            ASSERT_LE((out.p[4] - goal.p_world_wrist).norm(),
+                      testing::kPositionRel * r.chain_length)
                 << where;
             // The collar/chest moved the shoulder: the captured shoulder could not have done it.
             ASSERT_GT((out.p[2] - cap.p[2]).norm(), 1e-9 * r.chain_length) << where;
@@ -196,7 +197,7 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
         const Vec3 to_goal = (goal.p_world_wrist - out.p[2]).normalized();
         EXPECT_LT(test::Angle(out.p[4] - out.p[2], to_goal), 1e-6) << where;
         EXPECT_NEAR(r.position_error, (goal.p_world_wrist - out.p[2]).norm() - len,
-                    test::kPositionRel * len)
+                    testing::kPositionRel * len)
             << where;
       }
       // Goal exactly on the shoulder: finite output and a clear status.
@@ -300,7 +301,7 @@ TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
           const auto f = c.clip.Frame(i);
           const std::vector<double> rf = test::Applied(s, r, f);
           for (std::size_t k = 0; k < f.size(); ++k) {
-            ASSERT_LE(std::abs(rf[k] - f[k]), test::kNoFlipDeg)
+            ASSERT_LE(std::abs(rf[k] - f[k]), testing::kNoFlipDeg)
                 << c.name << " " << SideName(side) << " frame " << i << " channel " << k;
           }
         }
@@ -481,9 +482,9 @@ TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
     const test::ChainFk ro = Fk(*x.s, right, test::Applied(*x.s, rr, f));
     const test::ChainFk lo = Fk(*x.s, left, test::Applied(*x.s, rl, f));
     for (int k = 0; k < 5; ++k) {
-      EXPECT_LT((lo.p[k] - m * ro.p[k]).norm(), test::kMirrorRel * rr.chain_length)
+      EXPECT_LT((lo.p[k] - m * ro.p[k]).norm(), testing::kMirrorRel * rr.chain_length)
           << n << " joint " << k << " " << StatusName(rr.status);
-      EXPECT_LT((lo.r[k] - m * ro.r[k] * m).norm(), test::kMirrorRel) << n << " joint " << k;
+      EXPECT_LT((lo.r[k] - m * ro.r[k] * m).norm(), testing::kMirrorRel) << n << " joint " << k;
     }
   }
   for (const auto& [k, v] : statuses) std::printf("  mirror status %s: %d\n", k.c_str(), v);
@@ -516,13 +517,14 @@ TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
     const ChainResult r = right.Solve(x.clip.Frame(0), g);
     ASSERT_EQ(r.status, SolveStatus::kReached) << StatusName(r.status);
     const test::ChainFk out = Fk(*x.s, right, test::Applied(*x.s, r, x.clip.Frame(0)));
-    EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), test::kPositionRel * len);
+    EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), testing::kPositionRel * len);
     const Vec3 bend_axis =
         out.r[2].transpose() * (out.p[3] - out.p[2]).cross(out.p[4] - out.p[3]).normalized();
     EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(Side::kRight)).norm(), 1e-9) << d.transpose();
     if (!r.clamped.empty()) continue;
     ++kept;
-    EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg, test::kOrientationDeg);
+    EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg,
+              testing::kOrientationDeg);
   }
   EXPECT_GT(kept, 0);
 }

@@ -10,14 +10,14 @@
 #include <string>
 
 #include "arm_support.h"
-#include "clips.h"
 #include "ik/ik.h"
-#include "ik_tolerances.h"
+#include "support/human_clips.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik {
 namespace {
 
-using test::HumanClips;
+using testing::HumanClips;
 
 struct HeadFk {
   Vec3 p[3];
@@ -86,14 +86,14 @@ TEST(HeadClips, RoundTripBetweenFramesMeetsTheBounds) {
       const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
       for (double v : rf) ASSERT_TRUE(std::isfinite(v)) << where;
       const HeadFk out = Fk(s, solver, rf);
-      ASSERT_LT((out.p[2] - r.p_world_end).norm(), test::kPositionRel * r.chain_length) << where;
+      ASSERT_LT((out.p[2] - r.p_world_end).norm(), testing::kPositionRel * r.chain_length) << where;
       ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
           << where;
       if (r.status == SolveStatus::kReached) {
         ++reached;
-        ASSERT_LE((out.p[2] - goal.p_world_head).norm(), test::kPositionRel * r.chain_length)
+        ASSERT_LE((out.p[2] - goal.p_world_head).norm(), testing::kPositionRel * r.chain_length)
             << where;
-        ASSERT_LE(test::RotAngle(out.r[2].transpose() * want) * kRadToDeg, test::kOrientationDeg)
+        ASSERT_LE(test::RotAngle(out.r[2].transpose() * want) * kRadToDeg, testing::kOrientationDeg)
             << where;
         // The planar construction, for head moves of a quarter of the chain or more (head.h
         // step 1): the neck keeps its captured angle from the (E, H, C) plane.
@@ -157,7 +157,7 @@ TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
                                     test::Applied(s, r, c.clip.Frame(0))),
               "")
         << c.name;
-    EXPECT_LE(r.position_error, test::kPositionRel * r.chain_length) << c.name;
+    EXPECT_LE(r.position_error, testing::kPositionRel * r.chain_length) << c.name;
   }
 }
 
@@ -194,9 +194,9 @@ TEST(HeadClips, GazeSurvivesAHeadMove) {
     ASSERT_EQ(r.status, SolveStatus::kReached) << c.name;
     ++checked;
     const HeadFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
-    EXPECT_LE(test::RotAngle(out.r[2].transpose() * cap.r[2]) * kRadToDeg, test::kOrientationDeg)
+    EXPECT_LE(test::RotAngle(out.r[2].transpose() * cap.r[2]) * kRadToDeg, testing::kOrientationDeg)
         << c.name;
-    EXPECT_LE((out.p[2] - goal.p_world_head).norm(), test::kPositionRel * len) << c.name;
+    EXPECT_LE((out.p[2] - goal.p_world_head).norm(), testing::kPositionRel * len) << c.name;
   }
   EXPECT_GE(checked, 20);
 }

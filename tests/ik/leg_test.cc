@@ -11,14 +11,14 @@
 #include <string>
 
 #include "arm_support.h"
-#include "clips.h"
 #include "ik/ik.h"
-#include "ik_tolerances.h"
+#include "support/human_clips.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik {
 namespace {
 
-using test::HumanClips;
+using testing::HumanClips;
 
 constexpr std::array<Side, 2> kSides = {Side::kLeft, Side::kRight};
 
@@ -41,7 +41,7 @@ LegFk Fk(const skeleton::Skeleton& s, const LegSolver& solver, std::span<const d
   return c;
 }
 
-bool HasLegs(const test::LoadedClip& c) {
+bool HasLegs(const testing::LoadedClip& c) {
   using roles::Role;
   for (Role r : {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle, Role::kRightHip,
                  Role::kRightKnee, Role::kRightAnkle}) {
@@ -51,7 +51,7 @@ bool HasLegs(const test::LoadedClip& c) {
 }
 
 TEST(LegClips, EveryHumanClipHasLegs) {
-  ASSERT_EQ(HumanClips().size(), test::kExpectedHumanClips);
+  ASSERT_EQ(HumanClips().size(), testing::kExpectedHumanClips);
   for (const auto& c : HumanClips()) EXPECT_TRUE(HasLegs(c)) << c.name;
 }
 
@@ -83,16 +83,18 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
         const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
         for (double v : rf) ASSERT_TRUE(std::isfinite(v)) << where;
         const LegFk out = Fk(s, solver, rf);
-        ASSERT_LT((out.p[2] - r.p_world_end).norm(), test::kPositionRel * r.chain_length) << where;
+        ASSERT_LT((out.p[2] - r.p_world_end).norm(), testing::kPositionRel * r.chain_length)
+            << where;
         ASSERT_EQ(test::ChangedOutsideChain(s, solver, c.clip.Frame(i), rf), "") << where;
         ASSERT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
             << where;
         // The hip-to-ankle distance is the same bones' own: always within the straight leg.
         if (r.status == SolveStatus::kReached) {
           ++reached;
-          ASSERT_LE((out.p[2] - goal.p_world_ankle).norm(), test::kPositionRel * r.chain_length)
+          ASSERT_LE((out.p[2] - goal.p_world_ankle).norm(), testing::kPositionRel * r.chain_length)
               << where;
-          ASSERT_LE(test::RotAngle(out.r[2].transpose() * want) * kRadToDeg, test::kOrientationDeg)
+          ASSERT_LE(test::RotAngle(out.r[2].transpose() * want) * kRadToDeg,
+                    testing::kOrientationDeg)
               << where;
         } else {
           ASSERT_FALSE(r.clamped.empty()) << where;  // not reached must name a limit
@@ -135,7 +137,7 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
         ++straight;
         EXPECT_NEAR(test::Angle(out.p[0] - out.p[1], out.p[2] - out.p[1]), kPi, 1e-6) << where;
         EXPECT_LT(test::Angle(out.p[2] - out.p[0], dir), 1e-6) << where;
-        EXPECT_NEAR(r.position_error, 0.5 * len, test::kPositionRel * len) << where;
+        EXPECT_NEAR(r.position_error, 0.5 * len, testing::kPositionRel * len) << where;
       }
       LegGoal near;
       near.p_world_ankle = cap.p[0] + 0.05 * len * dir;
@@ -185,9 +187,9 @@ TEST(LegClips, FootKeepsCapturedWorldOrientation) {
     if (r.status != SolveStatus::kReached || !r.clamped.empty()) continue;
     ++checked;
     const LegFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
-    EXPECT_LE(test::RotAngle(out.r[2].transpose() * cap.r[2]) * kRadToDeg, test::kOrientationDeg)
+    EXPECT_LE(test::RotAngle(out.r[2].transpose() * cap.r[2]) * kRadToDeg, testing::kOrientationDeg)
         << c.name;
-    EXPECT_LE((out.p[2] - goal.p_world_ankle).norm(), test::kPositionRel * len) << c.name;
+    EXPECT_LE((out.p[2] - goal.p_world_ankle).norm(), testing::kPositionRel * len) << c.name;
   }
   EXPECT_GE(checked, 20);
 }

@@ -7,15 +7,16 @@
 #include <set>
 #include <string>
 
-#include "clips.h"
 #include "core/error.h"
 #include "ik/ik.h"
 #include "io/io.h"
+#include "support/human_clips.h"
+#include "support/paths.h"
 
 namespace mwarp::ik {
 namespace {
 
-const std::string kDataFile = std::string(MWARP_SOURCE_DIR) + "/data/joint_limits.json";
+const std::string kDataFile = testing::SourcePath("data/joint_limits.json").string();
 
 std::vector<double> Numbers(const JointLimits& l) {
   return {l.spine_flexion_max, l.spine_extension_max,    l.spine_lateral_max,
@@ -182,7 +183,7 @@ TEST(Anatomy, GroupsMovedByAJointAgreeWithForwardKinematics) {
     return g;
   };
   int checked = 0;
-  for (const auto& c : test::HumanClips()) {
+  for (const auto& c : testing::HumanClips()) {
     SCOPED_TRACE(c.name);
     const skeleton::Skeleton& s = *c.skeleton;
     const int f = c.clip.num_frames / 2;
@@ -227,7 +228,7 @@ TEST(JointLimits, AtMostOnePercentOfCapturedFramesLieOutsideEachLimit) {
   int frames = 0;
   int any = 0;
   skeleton::Pose pose;
-  for (const auto& c : test::HumanClips()) {
+  for (const auto& c : testing::HumanClips()) {
     for (int f = 0; f < c.clip.num_frames; ++f) {
       skeleton::ComputePose(*c.skeleton, c.clip.Frame(f), &pose);
       const std::vector<LimitViolation> v =

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "arm_support.h"
-#include "clips.h"
 #include "numerical_reference.h"
+#include "support/human_clips.h"
 
 namespace mwarp::ik {
 namespace {
@@ -14,7 +14,7 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
   int numerical_reached = 0;
   int both = 0;
   int analytic_only = 0;
-  for (const auto& c : test::HumanClips()) {
+  for (const auto& c : testing::HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (Side side : {Side::kLeft, Side::kRight}) {
       const ArmSolver solver(*c.anatomy, side, test::OpenLimits());

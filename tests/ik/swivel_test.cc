@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "ik_tolerances.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik {
 namespace {
@@ -33,9 +33,9 @@ TEST(Swivel, ZeroIsTheLowestPointForHorizontalArmsAndPositiveLiftsOutwards) {
   for (const Vec3& axis : {Vec3(0, 0, 1), Vec3(-1, 0, 0), Vec3(-1, 0, 1).normalized(),
                            Vec3(-0.3, 0, 1).normalized()}) {
     const SwivelFrame f = MakeSwivelFrame(axis, RightBasis());
-    EXPECT_NEAR(f.zero.dot(-Vec3::UnitY()), 1.0, test::kGeometry) << axis.transpose();
-    EXPECT_NEAR(f.quarter.dot(axis), 0.0, test::kGeometry);
-    EXPECT_NEAR(f.quarter.norm(), 1.0, test::kGeometry);
+    EXPECT_NEAR(f.zero.dot(-Vec3::UnitY()), 1.0, testing::kGeometry) << axis.transpose();
+    EXPECT_NEAR(f.quarter.dot(axis), 0.0, testing::kGeometry);
+    EXPECT_NEAR(f.quarter.norm(), 1.0, testing::kGeometry);
   }
   // Arm reaching forward: +90 deg points outwards (the figure's right is -X).
   EXPECT_LT(MakeSwivelFrame(Vec3::UnitZ(), RightBasis()).quarter.x(), 0.0);
@@ -43,8 +43,8 @@ TEST(Swivel, ZeroIsTheLowestPointForHorizontalArmsAndPositiveLiftsOutwards) {
   const Vec3 lowered = (Vec3(-1, 0, 1).normalized() - std::sqrt(3.0) * Vec3::UnitY()).normalized();
   const SwivelFrame f = MakeSwivelFrame(lowered, RightBasis());
   const Vec3 down_perp = (-Vec3::UnitY() + Vec3::UnitY().dot(lowered) * lowered).normalized();
-  EXPECT_NEAR(f.zero.dot(down_perp), 1.0, test::kGeometry);
-  EXPECT_NEAR(SwivelAngle(f, SwivelDirection(f, 1.1)), 1.1, test::kGeometry);
+  EXPECT_NEAR(f.zero.dot(down_perp), 1.0, testing::kGeometry);
+  EXPECT_NEAR(SwivelAngle(f, SwivelDirection(f, 1.1)), 1.1, testing::kGeometry);
 }
 
 TEST(Swivel, LeftIsTheMirrorImageOfRight) {
@@ -86,7 +86,7 @@ TEST(Swivel, HandRollZeroIsPalmDownAndGrowsAsTheThumbTurnsUp) {
   const Vec3 right = fwd.cross(up);  // -X
   const Vec3 h = fwd;                // hand pointing forward
   // Right hand palm down: thumb medial (towards the left = -right).
-  EXPECT_NEAR(HandRoll(h, -right, RightBasis()), 0.0, test::kGeometry);
+  EXPECT_NEAR(HandRoll(h, -right, RightBasis()), 0.0, testing::kGeometry);
   // Thumb turned up by 30 degrees (supination): beta = 30.
   const Vec3 s = Eigen::AngleAxisd(30 * kDegToRad, h) * -right;
   EXPECT_GT(s.y(), 0.0);

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "ik_tolerances.h"
+#include "support/tolerances.h"
 
 namespace mwarp::ik {
 namespace {
@@ -54,13 +54,13 @@ TEST(TwoBone, RandomGoalsInReachAreMetExactly) {
     const Vec3 pole = RandomVec(rng, 1.0);
     const TwoBoneSolution s = SolveTwoBone(c, goal, pole, 0.0);
     ASSERT_TRUE(s.in_reach) << "seed " << seed << " i " << i;
-    EXPECT_LT((EndOf(c, s) - goal).norm(), test::kGeometry) << "seed " << seed << " i " << i;
-    EXPECT_LT((s.p_world_end - goal).norm(), test::kGeometry);
+    EXPECT_LT((EndOf(c, s) - goal).norm(), testing::kGeometry) << "seed " << seed << " i " << i;
+    EXPECT_LT((s.p_world_end - goal).norm(), testing::kGeometry);
     // Bone lengths kept, rotation orthonormal, elbow on the pole's side of the axis.
-    EXPECT_NEAR((s.p_world_mid - c.p_world_root).norm(), lu, test::kGeometry);
+    EXPECT_NEAR((s.p_world_mid - c.p_world_root).norm(), lu, testing::kGeometry);
     EXPECT_NEAR((s.world_R_root.transpose() * s.world_R_root - Mat3::Identity()).norm(), 0,
-                test::kGeometry);
-    EXPECT_NEAR(s.world_R_root.determinant(), 1.0, test::kGeometry);
+                testing::kGeometry);
+    EXPECT_NEAR(s.world_R_root.determinant(), 1.0, testing::kGeometry);
     const Vec3 u = (goal - c.p_world_root).normalized();
     const Vec3 pole_perp = (pole - pole.dot(u) * u).normalized();
     const Vec3 mid_perp =
@@ -76,8 +76,8 @@ TEST(TwoBone, CapturedGoalAndPoleChangeNothing) {
     const TwoBoneChain c = RandomChain(rng);
     const Vec3 end = c.p_world_root + c.world_R_root * (c.root_p_mid + c.root_R_mid * c.mid_p_end);
     const TwoBoneSolution s = SolveTwoBone(c, end, CapturedPole(c), 0.0);
-    EXPECT_LT((s.world_R_root - c.world_R_root).norm(), test::kGeometry) << i;
-    EXPECT_LT((s.mid_R_bend - Mat3::Identity()).norm(), test::kGeometry) << i;
+    EXPECT_LT((s.world_R_root - c.world_R_root).norm(), testing::kGeometry) << i;
+    EXPECT_LT((s.mid_R_bend - Mat3::Identity()).norm(), testing::kGeometry) << i;
   }
 }
 
@@ -91,7 +91,7 @@ TEST(TwoBone, TargetBeyondReachStraightensChain) {
   const TwoBoneSolution s = SolveTwoBone(c, goal, Vec3::UnitY(), 0.0);
   EXPECT_FALSE(s.in_reach);
   EXPECT_NEAR(s.interior_angle, kPi, 1e-12);
-  EXPECT_LT((EndOf(c, s) - (c.p_world_root + (lu + ll) * dir)).norm(), test::kGeometry);
+  EXPECT_LT((EndOf(c, s) - (c.p_world_root + (lu + ll) * dir)).norm(), testing::kGeometry);
 }
 
 TEST(TwoBone, TargetTooCloseStopsAtMinimumInterior) {
@@ -105,7 +105,7 @@ TEST(TwoBone, TargetTooCloseStopsAtMinimumInterior) {
   EXPECT_FALSE(s.in_reach);
   EXPECT_NEAR(s.interior_angle, min_interior, 1e-12);
   const double d_min = std::sqrt(lu * lu + ll * ll - 2 * lu * ll * std::cos(min_interior));
-  EXPECT_NEAR((EndOf(c, s) - c.p_world_root).norm(), d_min, test::kGeometry);
+  EXPECT_NEAR((EndOf(c, s) - c.p_world_root).norm(), d_min, testing::kGeometry);
 }
 
 TEST(TwoBone, GoalOnTheRootGivesFiniteOutput) {
@@ -127,12 +127,12 @@ TEST(TwoBone, StraightCapturedLimbBendsTowardsThePole) {
   const Vec3 pole(0, 0, -1);
   const TwoBoneSolution s = SolveTwoBone(c, goal, pole, 0.0);
   ASSERT_TRUE(s.in_reach);
-  EXPECT_LT((EndOf(c, s) - goal).norm(), test::kGeometry);
+  EXPECT_LT((EndOf(c, s) - goal).norm(), testing::kGeometry);
   const Vec3 u = goal.normalized();
   const Vec3 mid_perp = s.p_world_mid - s.p_world_mid.dot(u) * u;
   EXPECT_GT(mid_perp.dot(pole), 0.0);
   // Hinge perpendicular to the upper bone, i.e. a pure bend.
-  EXPECT_NEAR(s.hinge_root.dot(c.root_p_mid.normalized()), 0.0, test::kGeometry);
+  EXPECT_NEAR(s.hinge_root.dot(c.root_p_mid.normalized()), 0.0, testing::kGeometry);
 }
 
 TEST(TwoBone, PoleAlongTheAxisStillSolves) {
@@ -143,7 +143,7 @@ TEST(TwoBone, PoleAlongTheAxisStillSolves) {
   const Vec3 dir(0, 1, 0);
   const Vec3 goal = c.p_world_root + 0.5 * (lu + ll + std::abs(lu - ll)) * dir;
   const TwoBoneSolution s = SolveTwoBone(c, goal, dir, 0.0);  // pole collinear with the axis
-  EXPECT_LT((EndOf(c, s) - goal).norm(), test::kGeometry);
+  EXPECT_LT((EndOf(c, s) - goal).norm(), testing::kGeometry);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "io/io.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
+#include "support/paths.h"
 
 namespace mwarp {
 namespace {
@@ -43,8 +44,7 @@ using roles::Role;
 
 constexpr int kSeedsPerClip = 12;
 
-const fs::path kMocap = MWARP_SHARED_MOCAP_DIR;
-const fs::path kExpected = fs::path(MWARP_SOURCE_DIR) / "tests/regress/expected";
+const fs::path kExpected = testing::SourcePath("tests/regress/expected");
 
 class Rng {
  public:
@@ -99,14 +99,12 @@ struct Clip {
   bool Head() const { return Has({Role::kChest, Role::kNeck, Role::kHead}); }
 };
 
-// The human clips: those whose arms map (as tests/ik/clips.h), sorted by name.
+// The human clips: those whose arms map (as tests/support/human_clips.h), sorted by name.
 std::vector<std::string> ClipNames() {
   std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(kMocap)) {
-    if (e.path().extension() != ".bvh") continue;
-    if (Clip(e.path()).Arms()) out.push_back(e.path().filename().string());
+  for (const fs::path& path : testing::AllMocapFiles()) {
+    if (Clip(path).Arms()) out.push_back(path.filename().string());
   }
-  std::sort(out.begin(), out.end());
   return out;
 }
 
@@ -232,7 +230,7 @@ std::string RunCase(const std::string& clip, const Case& c, const fs::path& dir)
   const fs::path constraints = dir / "c.json";
   std::ofstream(constraints) << c.file.dump(1) << '\n';
   std::vector<std::string> words = {"cd",
-                                    kMocap.string(),
+                                    testing::MocapDir().string(),
                                     "&&",
                                     MWARP_BIN,
                                     "edit",
@@ -265,7 +263,7 @@ class Regress : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Regress, EditOutputsAreByteIdenticalToTheStoredOnes) {
   const std::string name = GetParam();
-  const Clip clip(kMocap / name);
+  const Clip clip(testing::MocapPath(name));
   const fs::path dir =
       fs::temp_directory_path() / ("mwarp_regress_" + std::to_string(::getpid()) + "_" + name);
   fs::create_directories(dir);

@@ -18,15 +18,13 @@
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "skeleton/skeleton.h"
+#include "support/clips.h"
+#include "support/paths.h"
 
 namespace mwarp::roles {
 namespace {
 
 using Names = std::array<std::string, kNumRoles>;
-
-std::filesystem::path MocapPath(const std::string& name) {
-  return std::filesystem::path(MWARP_SHARED_MOCAP_DIR) / name;
-}
 
 struct Loaded {
   bvh::Clip clip;
@@ -35,14 +33,7 @@ struct Loaded {
       : clip(std::move(c)), skel(clip, skeleton::DetectPositionPolicy(clip)) {}
 };
 
-Loaded LoadMocap(const std::string& name) {
-  const auto path = MocapPath(name);
-  if (!std::filesystem::exists(path)) {
-    ADD_FAILURE() << "shared mocap clip missing: " << path
-                  << " (tests need ../shared/mocap beside the checkout)";
-  }
-  return Loaded(bvh::ReadFile(path.string()));
-}
+Loaded LoadMocap(const std::string& name) { return Loaded(testing::LoadMocap(name)); }
 
 Loaded FromText(const std::string& text) { return Loaded(bvh::Parse(text, "test.bvh")); }
 
@@ -174,10 +165,10 @@ TEST(Roles, KeysRoundTrip) {
 TEST(Roles, EveryHumanClipInSharedMocapMapsAsSourcesSays) {
   // Every human clip of the folder is listed: a new file there must be added here.
   std::vector<std::string> on_disk;
-  for (const auto& e : std::filesystem::directory_iterator(MWARP_SHARED_MOCAP_DIR)) {
-    if (e.path().extension() == ".bvh") on_disk.push_back(e.path().filename().string());
+  for (const std::filesystem::path& p : testing::AllMocapFiles()) {
+    on_disk.push_back(p.filename().string());
   }
-  ASSERT_FALSE(on_disk.empty()) << "no clips in " << MWARP_SHARED_MOCAP_DIR;
+  ASSERT_FALSE(on_disk.empty()) << "no clips in " << testing::MocapDir();
   for (const std::string& f : on_disk) {
     const bool synthetic = f.rfind("pybvh_rotation_first_root", 0) == 0 ||
                            f.rfind("pybvh_full_precision_frame_time", 0) == 0;

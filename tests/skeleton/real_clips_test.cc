@@ -12,6 +12,8 @@
 
 #include "bvh/bvh.h"
 #include "skeleton/skeleton.h"
+#include "support/paths.h"
+#include "support/tolerances.h"
 
 namespace mwarp::skeleton {
 namespace {
@@ -65,20 +67,6 @@ const std::map<std::string, Expected>& Table() {
   return table;
 }
 
-std::vector<fs::path> MocapFiles() {
-  const fs::path dir = MWARP_SHARED_MOCAP_DIR;
-  std::vector<fs::path> files;
-  if (!fs::is_directory(dir)) {
-    ADD_FAILURE() << "the shared mocap folder " << dir << " is missing (tests need it)";
-    return files;
-  }
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() == ".bvh") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 struct Loaded {
   std::string name;
   bvh::Clip clip;
@@ -87,7 +75,8 @@ struct Loaded {
 const std::vector<Loaded>& Clips() {
   static const std::vector<Loaded> clips = [] {
     std::vector<Loaded> out;
-    for (const fs::path& p : MocapFiles()) out.push_back({p.filename().string(), bvh::ReadFile(p)});
+    for (const fs::path& p : testing::AllMocapFiles())
+      out.push_back({p.filename().string(), bvh::ReadFile(p)});
     return out;
   }();
   return clips;
@@ -109,10 +98,10 @@ double Extent(const Skeleton& s, const Pose& pose, int axis = -1) {
 }
 
 TEST(RealClips, AllListedFilesArePresent) {
-  const auto files = MocapFiles();
+  const auto files = testing::AllMocapFiles();
   EXPECT_EQ(files.size(), Table().size());
   for (const auto& [name, expected] : Table()) {
-    EXPECT_TRUE(fs::exists(fs::path(MWARP_SHARED_MOCAP_DIR) / name)) << name;
+    EXPECT_TRUE(fs::exists(testing::MocapDir() / name)) << name;
   }
 }
 
@@ -242,8 +231,8 @@ TEST(RealClips, SetLocalRotationRoundTripOnRealFrames) {
         s.SetLocalRotation(j, s.LocalRotation(j, frame), frame, out);
       }
       for (std::size_t c = 0; c < out.size(); ++c) {
-        // 1e-9 deg: deg -> rad -> matrix -> rad -> deg costs ~1e-13 deg on angles up to ~1000.
-        ASSERT_NEAR(out[c], frame[c], 1e-9) << "frame " << f << " channel " << c;
+        // deg -> rad -> matrix -> rad -> deg costs ~1e-13 deg on angles up to ~1000.
+        ASSERT_NEAR(out[c], frame[c], testing::kNoFlipDeg) << "frame " << f << " channel " << c;
       }
     }
     EXPECT_GT(joints_with_order, 0);

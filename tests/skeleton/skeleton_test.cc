@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "support/tolerances.h"
+
 namespace mwarp::skeleton {
 namespace {
 
@@ -236,9 +238,11 @@ TEST(Skeleton, SetLocalRotationRoundTripsAndFollowsTheReference) {
   const auto frame0 = b.clip.Frame(0);
   std::vector<double> out(3, 0.0);
   s.SetLocalRotation(root, s.LocalRotation(root, frame0), frame0, out);
-  // 1e-9 deg: conversion deg -> rad -> matrix -> rad -> deg on angles of a few hundred degrees.
-  for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(out[static_cast<std::size_t>(k)], frame0[static_cast<std::size_t>(k)], 1e-9);
+  // Conversion deg -> rad -> matrix -> rad -> deg on angles of a few hundred degrees.
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(out[static_cast<std::size_t>(k)], frame0[static_cast<std::size_t>(k)],
+                testing::kNoFlipDeg);
+  }
 
   // A rotation 1 degree about local X further: angles stay on the reference's branch and wraps.
   // The middle angle is 10 degrees from gimbal lock, where a 1-degree turn can move the outer

@@ -1,9 +1,11 @@
-// The human clips of ../shared/mocap, loaded once per test binary. Missing folder or a clip that
-// no longer parses is a test failure (never a skip).
+// The human clips of ../shared/mocap with their anatomy, loaded once per test binary. A missing
+// folder or a clip that no longer parses is a test failure (never a skip). Header-only; a target
+// that includes it links mwarp::ik (and mwarp::bvh).
 #pragma once
 
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -13,34 +15,26 @@
 #include "ik/anatomy.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
+#include "support/paths.h"
 
-namespace mwarp::ik::test {
+namespace mwarp::testing {
 
 struct LoadedClip {
   std::string name;  // file name
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> skeleton;
   roles::RoleMap roles;
-  std::unique_ptr<Anatomy> anatomy;  // with the clip's motion (hinges measured)
+  std::unique_ptr<ik::Anatomy> anatomy;  // with the clip's motion (hinges measured)
 };
 
 // Every clip whose detected roles cover both arm chains (chest, collars, shoulders, elbows,
-// wrists). The pybvh parser fixtures without arms are the only clips expected to be left out.
+// wrists), sorted by name. The pybvh parser fixtures without arms are the only clips expected to
+// be left out.
 inline const std::vector<LoadedClip>& HumanClips() {
   static const std::vector<LoadedClip> clips = [] {
     std::vector<LoadedClip> out;
-    const std::filesystem::path dir = MWARP_SHARED_MOCAP_DIR;
-    if (!std::filesystem::is_directory(dir)) {
-      ADD_FAILURE() << "shared mocap folder missing: " << dir;
-      return out;
-    }
-    std::vector<std::filesystem::path> files;
-    for (const auto& e : std::filesystem::directory_iterator(dir)) {
-      if (e.path().extension() == ".bvh") files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
     using roles::Role;
-    for (const auto& p : files) {
+    for (const std::filesystem::path& p : AllMocapFiles()) {
       LoadedClip c;
       c.name = p.filename().string();
       c.clip = bvh::ReadFile(p.string());
@@ -54,7 +48,8 @@ inline const std::vector<LoadedClip>& HumanClips() {
         arms = arms && c.roles[r] >= 0;
       }
       if (!arms) continue;
-      c.anatomy = std::make_unique<Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
+      c.anatomy =
+          std::make_unique<ik::Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
       out.push_back(std::move(c));
     }
     return out;
@@ -66,4 +61,4 @@ inline const std::vector<LoadedClip>& HumanClips() {
 // two synthetic pybvh fixtures); the count guards against silently testing fewer.
 inline constexpr std::size_t kExpectedHumanClips = 25;
 
-}  // namespace mwarp::ik::test
+}  // namespace mwarp::testing

@@ -1,0 +1,36 @@
+// Clips loaded for the tests: a shared clip by name, and a clip (shared or the project's
+// data/walk.bvh) with its skeleton and detected roles. Header-only; a target that includes it
+// links mwarp::bvh, mwarp::skeleton and mwarp::roles.
+#pragma once
+
+#include <string>
+
+#include "bvh/bvh.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+#include "support/paths.h"
+
+namespace mwarp::testing {
+
+// Reads and parses a shared clip by file name. ADD_FAILURE()s and throws when it is missing.
+inline bvh::Clip LoadMocap(const std::string& name) {
+  return bvh::ReadFile(MocapPath(name).string());
+}
+
+struct Loaded {
+  bvh::Clip clip;
+  skeleton::Skeleton skeleton;
+  roles::RoleMap roles;
+  // Reads `path` (a missing file throws IoError, failing the test).
+  explicit Loaded(const std::string& path)
+      : clip(bvh::ReadFile(path)),
+        skeleton(clip, skeleton::DetectPositionPolicy(clip)),
+        roles(roles::DetectRoles(skeleton)) {}
+};
+
+// The project's data/walk.bvh.
+inline Loaded Walk() { return Loaded(SourcePath("data/walk.bvh").string()); }
+// A shared clip by file name (ADD_FAILURE()s first when it is missing).
+inline Loaded Shared(const std::string& file) { return Loaded(MocapPath(file).string()); }
+
+}  // namespace mwarp::testing
