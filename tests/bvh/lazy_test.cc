@@ -13,6 +13,7 @@
 #include "bvh/scan.h"
 #include "core/error.h"
 #include "io/io.h"
+#include "support/paths.h"
 
 namespace mwarp::bvh {
 namespace {
@@ -25,20 +26,11 @@ bool SameBits(std::span<const double> a, std::span<const double> b) {
   return true;
 }
 
-std::vector<std::filesystem::path> SharedClips() {
-  std::vector<std::filesystem::path> out;
-  for (const auto& e : std::filesystem::directory_iterator(MWARP_SHARED_MOCAP_DIR)) {
-    if (e.path().extension() == ".bvh") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 // Every frame, every channel, and the edited bytes of seeded changes (some frames rewritten,
 // some listed with their own values, which must stay as they are).
 TEST(Lazy, SharedClipsDecodeAndWriteAsEager) {
-  const std::vector<std::filesystem::path> files = SharedClips();
-  ASSERT_GE(files.size(), 20u) << "shared mocap folder " << MWARP_SHARED_MOCAP_DIR;
+  const std::vector<std::filesystem::path> files = testing::AllMocapFiles();
+  ASSERT_GE(files.size(), 20u) << "shared mocap folder " << testing::MocapDir();
   for (const auto& path : files) {
     const std::string text = io::ReadWholeFile(path.string());
     const Clip all = Parse(text, path.string(), Decode::kAll);
