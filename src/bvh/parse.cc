@@ -382,18 +382,14 @@ class Parser {
 
   void ParseFrames() {
     const std::size_t nc = static_cast<std::size_t>(clip_.num_channels);
-    // Reserve from what the file holds, never from "Frames:": one frame per remaining line, and at
-    // most one value per two remaining bytes (a digit and a separator).
-    std::size_t lines = 1;
-    for (const char* q = p_;
-         (q = static_cast<const char*>(std::memchr(q, '\n', static_cast<std::size_t>(end_ - q)))) !=
-         nullptr;
-         ++q) {
-      ++lines;
-    }
+    // Reserve for the declared frames, but never more than the bytes can hold (a line holds at
+    // least one byte, and each value at least two: a digit and a separator); more lines than
+    // declared grow the vectors as they come.
     const std::size_t bytes = static_cast<std::size_t>(end_ - p_);
-    if (store_) clip_.values.reserve(std::min(lines * nc, bytes / 2 + 1));
-    clip_.frame_lines.reserve(std::min(lines, nc == 0 ? lines : bytes / (2 * nc) + 1));
+    const std::size_t declared = static_cast<std::size_t>(std::max(clip_.declared_frames, 0));
+    const std::size_t lines = std::min(declared, nc == 0 ? bytes + 1 : bytes / (2 * nc) + 1);
+    if (store_) clip_.values.reserve(lines * nc);
+    clip_.frame_lines.reserve(lines);
 
     const char* p = p_;
     while (p < end_) {
