@@ -394,6 +394,19 @@ class Parser {
     const char* p = p_;
     while (p < end_) {
       const char* line_begin = p;
+      if (!store_ && nc > 0) {  // the lazy reader's fast path for the common line
+        const char* eol =
+            static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end_ - p)));
+        if (eol == nullptr) eol = end_;
+        if (internal::IsPlainFrameLine(p, eol, nc)) {
+          const char* content_end = eol;
+          if (content_end > line_begin && content_end[-1] == '\r') --content_end;
+          clip_.frame_lines.push_back({static_cast<std::uint64_t>(line_begin - begin_),
+                                       static_cast<std::uint64_t>(content_end - begin_)});
+          p = eol < end_ ? eol + 1 : eol;
+          continue;
+        }
+      }
       std::size_t found = 0;
       for (;;) {
         while (p < end_ && IsSpace(*p)) ++p;

@@ -1,9 +1,11 @@
 // Internal to src/bvh: character classes and the number scanner shared by the parser and writer.
 #pragma once
 
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <system_error>
 
 namespace mwarp::bvh::internal {
@@ -136,6 +138,54 @@ inline NumberResult CheckNumber(const char* p, const char* end) {
   }
   double unused = 0.0;
   return ParseNumber(p, end, &unused);
+}
+
+// The number of decimal digits at the start of [p, end), at most 8, read 8 bytes at a time when
+// they are there (SWAR: a byte is a digit when (byte ^ '0') < 10; a carry out of a non-digit byte
+// can only disturb the bytes after it, which are not counted).
+inline int DigitRun8(const char* p, const char* end) {
+  if (end - p >= 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    if constexpr (std::endian::native == std::endian::little) {
+      const std::uint64_t x = w ^ 0x3030303030303030ull;
+      const std::uint64_t bad = ((x + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
+      return bad == 0 ? 8 : std::countr_zero(bad) / 8;
+    }
+  }
+  int n = 0;
+  while (n < 8 && p + n < end && IsDigit(p[n])) ++n;
+  return n;
+}
+
+// A run of digits at `p`: its end (counted in `digits`, up to a cap that the caller checks).
+inline const char* SkipDigits(const char* p, const char* end, int* digits) {
+  for (;;) {
+    const int n = DigitRun8(p, end);
+    p += n;
+    *digits += n;
+    if (n < 8 || *digits > 19) return p;
+  }
+}
+
+// The common frame line, checked fast for the lazy reader: exactly `count` numbers in [p, end) (a
+// line without its '\n'), each a plain decimal of at most 19 digits (optional sign, digits,
+// optional '.' and digits, no exponent) followed by whitespace or the line's end. Such a number
+// is always a finite double, so CheckNumber would accept it. False means "not this simple", not
+// "bad": the caller then reads the line the exact way (which also words any error).
+inline bool IsPlainFrameLine(const char* p, const char* end, std::size_t count) {
+  std::size_t found = 0;
+  for (;;) {
+    while (p < end && IsSpace(*p)) ++p;
+    if (p == end) return found == count;
+    if (found == count) return false;
+    if (*p == '-' || *p == '+') ++p;
+    int digits = 0;
+    p = SkipDigits(p, end, &digits);
+    if (p < end && *p == '.') p = SkipDigits(p + 1, end, &digits);
+    if (digits == 0 || digits > 19 || (p < end && !IsSpace(*p))) return false;
+    ++found;
+  }
 }
 
 }  // namespace mwarp::bvh::internal

@@ -146,5 +146,48 @@ TEST(Lazy, CheckNumberAgreesWithParseNumber) {
   }
 }
 
+// Seeded frame lines over the characters numbers are made of: the lazy reader (its fast path for
+// plain lines included) and the eager one give the same verdict, message and doubles.
+TEST(Lazy, RandomFrameLinesAsEager) {
+  const std::string head =
+      "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 2 Xrotation Yrotation\n End Site\n {\n"
+      "  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n";
+  const std::string alphabet = "0123456789012345678901234567890123456789..--+eE \t\r";
+  std::mt19937_64 rng(5);
+  int accepted = 0;
+  for (int i = 0; i < 50000; ++i) {
+    std::string line(rng() % 40, '0');
+    for (char& c : line) c = alphabet[rng() % alphabet.size()];
+    if (i % 3 == 0) line = std::to_string(rng() % 1000) + "." + std::to_string(rng()) + " -" + line;
+    const std::string text = head + line + "\n1 2" + (i % 2 ? "\n" : "");
+    std::string eager, lazy;
+    Clip all, lz;
+    try {
+      all = Parse(text, "t.bvh", Decode::kAll);
+    } catch (const InputError& e) {
+      eager = e.what();
+    }
+    try {
+      lz = Parse(text, "t.bvh", Decode::kLazy);
+    } catch (const InputError& e) {
+      lazy = e.what();
+    }
+    ASSERT_EQ(lazy, eager) << "'" << line << "'";
+    if (!eager.empty()) continue;
+    ++accepted;
+    ASSERT_EQ(lz.num_frames, all.num_frames);
+    std::vector<double> row(2);
+    for (int f = 0; f < all.num_frames; ++f) {
+      DecodeFrame(lz, f, row);
+      ASSERT_TRUE(SameBits(row, all.Frame(f))) << "'" << line << "'";
+      ASSERT_EQ(lz.frame_lines[static_cast<std::size_t>(f)].begin,
+                all.frame_lines[static_cast<std::size_t>(f)].begin);
+      ASSERT_EQ(lz.frame_lines[static_cast<std::size_t>(f)].end,
+                all.frame_lines[static_cast<std::size_t>(f)].end);
+    }
+  }
+  EXPECT_GT(accepted, 2000);  // the cases are not all errors (4,294 of 50,000 parse)
+}
+
 }  // namespace
 }  // namespace mwarp::bvh
