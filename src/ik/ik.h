@@ -2,7 +2,7 @@
 // section 4): arm (arm.h), leg (leg.h) and head (head.h) solvers, the root (hips) adjustment
 // (root.h), the two-bone core (two_bone.h), the elbow swivel and hand roll (swivel.h), joint
 // limits (limits.h) and the anatomical frames they are measured in (anatomy.h). Pure math: no
-// I/O but the limits file reader, no logging.
+// I/O (the limits file arrives as text: limits.h ParseJointLimits), no logging.
 //
 // Conventions of every header here:
 // - World frame, the clip's file units, radians in memory (degrees where a name ends in _deg);
