@@ -76,6 +76,28 @@ void AddInfo(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunInfo(*options); }});
 }
 
+void AddPose(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::PoseOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "pose", "World position and orientation of joints at frames (for authoring targets)");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_option("--frame", options->frame, "Frame, 0-based (default 0)");
+  cmd->add_option("--frames", options->frames, "Frames A:B, inclusive (a trajectory)");
+  cmd->add_option("--time", options->time, "Time in seconds: the nearest frame");
+  cmd->add_option("--joints", options->joints, "These joints only (names, comma-separated)")
+      ->delimiter(',');
+  cmd->add_flag("--effectors", options->effectors,
+                "One row per effector (left_hand ... root) on its joint, instead of joints");
+  cmd->add_flag_callback(
+      "--json", [options] { options->format = "json"; }, "Print JSON");
+  cmd->add_flag_callback(
+      "--csv", [options] { options->format = "csv"; },
+      "Print one CSV table (a row per frame and joint)");
+  cmd->add_option("--roles", options->roles_path, "Role overrides (for --effectors)");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunPose(*options); }});
+}
+
 void AddCheck(CLI::App& app, std::vector<Command>* commands) {
   auto options = std::make_shared<mwarp::cli::CheckOptions>();
   CLI::App* cmd =
@@ -198,6 +220,7 @@ int main(int argc, char** argv) {
 
   std::vector<Command> commands;
   AddInfo(app, &commands);
+  AddPose(app, &commands);
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);

@@ -21,12 +21,6 @@ namespace {
 
 using roles::Role;
 
-void WriteStdout(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("-: error: cannot write to standard output");
-  }
-}
-
 std::string ChannelList(const bvh::Joint& j) {
   std::string s;
   for (bvh::Channel c : j.channels) {
@@ -50,6 +44,12 @@ std::vector<Limb> Limbs(const roles::BodyMeasures& m) {
 }
 
 }  // namespace
+
+void WriteStdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("-: error: cannot write to standard output");
+  }
+}
 
 roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,
                         const std::string& file_source, const std::string& roles_path) {

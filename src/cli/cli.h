@@ -14,6 +14,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "bvh/bvh.h"
 #include "core/error.h"
@@ -50,6 +51,20 @@ struct EditOptions {
   double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
   bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+};
+
+struct PoseOptions {
+  std::string clip_path;  // BVH clip, "-" = standard input. Required.
+  // Which frames (at most one of the three; none = frame 0): --frame F, --frames A:B (inclusive),
+  // --time T (seconds: the frame nearest T / frame time).
+  std::optional<int> frame;
+  std::optional<std::string> frames;
+  std::optional<double> time;
+  std::vector<std::string> joints;  // --joints A,B: these joints only (file names); empty = all
+  bool effectors = false;           // --effectors: one row per mapped effector instead of joints
+  std::string format = "text";      // --json, --csv: "json" | "csv" | "text"
+  std::string roles_path;           // --roles FILE (for --effectors)
+  std::optional<skeleton::PositionMode> position_channels;
 };
 
 struct SolveOptions {
@@ -90,7 +105,15 @@ ExitCode RunInfo(const InfoOptions& options);
 // (kBadInput).
 ExitCode RunCheck(const CheckOptions& options);
 
+// `mwarp pose`: the world position and orientation (quaternion w x y z, and Euler angles in the
+// joint's own channel order, degrees) of every joint, the chosen joints or the effectors' joints at
+// the chosen frames, by the FK the report uses (skeleton.h), in file units. Text, JSON or one CSV
+// table on standard output. kOk; a frame outside the clip or an unknown joint is a UsageError.
+ExitCode RunPose(const PoseOptions& options);
+
 // Shared by the commands.
+// Writes `text` to standard output; IoError if it cannot.
+void WriteStdout(const std::string& text);
 // Detected roles, then overrides from a constraint file (`file_overrides`, JSON path
 // "skeleton.roles" in `file_source`), then from `roles_path` (JSON path "roles") when non-empty.
 roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,

@@ -132,3 +132,21 @@ mwarp_cli_test(check_roles_file_completes_the_map RC 0
   STDOUT "ok: 1 constraint on ")
 mwarp_cli_test(check_missing_constraints_file RC 5
   ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/no_such.json STDERR "no_such.json")
+
+# --- pose (tests/pose/ checks its numbers against an independent FK) ---
+mwarp_cli_test(pose_text RC 0 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 5 --joints Hips,RightHand
+  STDOUT "^frame 5 \\(0.041665 s\\)\n  Hips +[-0-9.e]+ +[-0-9.e]+ +[-0-9.e]+   q [-0-9. ]+   ZYX [-0-9.e ]+\n  RightHand ")
+mwarp_cli_test(pose_json RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 1:2 --effectors
+  JSON units=file frames/0/frame=1 frames/1/frame=2 frames/0/joints/0/effector=left_hand
+       frames/0/joints/0/joint=LeftHand frames/0/joints/5/effector=root
+       frames/0/joints/0/order=ZYX)
+mwarp_cli_test(pose_frame_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 343
+  STDERR "--frame 343: the clip has 343 frames \\(0..342, 2.84[0-9]* s\\)" ERRORS 1)
+mwarp_cli_test(pose_time_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --time 10
+  STDERR "--time 10 \\(frame 1200 at 0.008333 s per frame\\): the clip has 343 frames" ERRORS 1)
+mwarp_cli_test(pose_bad_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 9:3
+  STDERR "--frames 9:3: expected A:B, two frame numbers with A <= B" ERRORS 1)
+mwarp_cli_test(pose_one_selector RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 1 --time 0
+  STDERR "give at most one of --frame, --frames and --time" ERRORS 1)
+mwarp_cli_test(pose_unknown_joint RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints Hips,Tail
+  STDERR "--joints: no joint 'Tail' in .*cmu_02_01_walk.bvh" ERRORS 1)

@@ -1,0 +1,172 @@
+// `mwarp pose`: world positions and orientations of joints at frames (cli.h, RunPose).
+#include <spdlog/fmt/fmt.h>
+
+#include <charconv>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cli/cli.h"
+#include "constraints/constraints.h"
+#include "core/euler.h"
+
+namespace mwarp::cli {
+
+namespace {
+
+struct Row {
+  std::string effector;  // --effectors: its name; else empty
+  int joint = 0;
+};
+
+// "A:B" (inclusive, A <= B), both within [0, frames).
+std::pair<int, int> ParseRange(const std::string& text, int frames) {
+  const std::size_t colon = text.find(':');
+  int a = 0, b = 0;
+  auto number = [](std::string_view s, int* out) {
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+    return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
+  };
+  if (colon == std::string::npos || !number(std::string_view(text).substr(0, colon), &a) ||
+      !number(std::string_view(text).substr(colon + 1), &b) || a > b) {
+    throw UsageError("--frames " + text + ": expected A:B, two frame numbers with A <= B");
+  }
+  if (a < 0 || b >= frames) {
+    throw UsageError(
+        fmt::format("--frames {}: the clip has {} frames (0..{})", text, frames, frames - 1));
+  }
+  return {a, b};
+}
+
+std::pair<int, int> ChosenFrames(const PoseOptions& o, const bvh::Clip& clip) {
+  const int given = (o.frame ? 1 : 0) + (o.frames ? 1 : 0) + (o.time ? 1 : 0);
+  if (given > 1) throw UsageError("mwarp pose: give at most one of --frame, --frames and --time");
+  const int n = clip.num_frames;
+  if (n == 0) throw UsageError("mwarp pose: " + clip.source + " has no frames");
+  if (o.frames) return ParseRange(*o.frames, n);
+  int f = o.frame.value_or(0);
+  std::string what = fmt::format("--frame {}", f);
+  if (o.time) {
+    const double x = *o.time / clip.frame_time;
+    if (!std::isfinite(x) || std::abs(x) > 1e9) {
+      throw UsageError(fmt::format("--time {}: not a time within the clip", *o.time));
+    }
+    f = static_cast<int>(std::lround(x));
+    what = fmt::format("--time {} (frame {} at {} s per frame)", *o.time, f, clip.frame_time);
+  }
+  if (f < 0 || f >= n) {
+    throw UsageError(fmt::format("{}: the clip has {} frames (0..{}, {} s)", what, n, n - 1,
+                                 (n - 1) * clip.frame_time));
+  }
+  return {f, f};
+}
+
+std::vector<Row> ChosenRows(const PoseOptions& o, const bvh::Clip& clip,
+                            const skeleton::Skeleton& skel) {
+  std::vector<Row> rows;
+  if (o.effectors && !o.joints.empty()) {
+    throw UsageError("mwarp pose: give --joints or --effectors, not both");
+  }
+  if (o.effectors) {
+    const roles::RoleMap map = MapRoles(skel, {}, "", o.roles_path);
+    for (const constraints::EffectorInfo& e : constraints::Effectors()) {
+      const int j = e.roles.empty() ? 0 : map[e.roles.back()];
+      if (j >= 0) rows.push_back({std::string(e.name), j});
+    }
+    return rows;
+  }
+  if (o.joints.empty()) {
+    for (int j = 0; j < skel.size(); ++j) rows.push_back({"", j});
+    return rows;
+  }
+  for (const std::string& name : o.joints) {
+    const int j = clip.FindJoint(name);
+    if (j < 0) throw UsageError("--joints: no joint '" + name + "' in " + clip.source);
+    rows.push_back({"", j});
+  }
+  return rows;
+}
+
+// A CSV field: quoted, with quotes doubled (joint names may hold spaces, commas or quotes).
+std::string CsvField(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+}  // namespace
+
+ExitCode RunPose(const PoseOptions& options) {
+  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+  LogClipWarnings(clip);
+  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
+  const auto [first, last] = ChosenFrames(options, clip);
+  const std::vector<Row> rows = ChosenRows(options, clip, skel);
+
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  std::string csv =
+      "frame,time,effector,joint,x,y,z,qw,qx,qy,qz,order,euler0_deg,euler1_deg,"
+      "euler2_deg\n";
+  std::string text;
+  skeleton::Pose pose;
+  for (int f = first; f <= last; ++f) {
+    skeleton::ComputePose(skel, clip.Frame(f), &pose);
+    const double t = f * clip.frame_time;
+    nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+    text += fmt::format("frame {} ({:.6g} s)\n", f, t);
+    for (const Row& r : rows) {
+      const auto j = static_cast<std::size_t>(r.joint);
+      const Vec3& p = pose.p_world[j];
+      const Mat3& rot = pose.world_R_joint[j];
+      Quat q(rot);
+      q.normalize();
+      if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two signs: w >= 0
+      const std::string& name = skel.joint(r.joint).name;
+      const std::optional<EulerOrder>& order = skel.joint(r.joint).euler_order;
+      Vec3 e = Vec3::Zero();
+      if (order) e = MatrixToEuler(*order, rot) * kRadToDeg;
+      nlohmann::ordered_json row;
+      if (!r.effector.empty()) row["effector"] = r.effector;
+      row["joint"] = name;
+      row["position"] = {p.x(), p.y(), p.z()};
+      row["quaternion"] = {q.w(), q.x(), q.y(), q.z()};
+      if (order) {
+        row["order"] = order->ToString();
+        row["euler_deg"] = {e.x(), e.y(), e.z()};
+      } else {
+        row["order"] = nullptr;
+        row["euler_deg"] = nullptr;
+      }
+      joints.push_back(std::move(row));
+      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", f, t, r.effector, CsvField(name),
+                         p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(),
+                         order ? order->ToString() : std::string());
+      csv += order ? fmt::format(",{},{},{}\n", e.x(), e.y(), e.z()) : std::string(",,,\n");
+      text += fmt::format(
+          "  {:<16} {:>11.6g} {:>11.6g} {:>11.6g}   q {:>9.6f} {:>9.6f} {:>9.6f} {:>9.6f}",
+          r.effector.empty() ? name : r.effector + " " + name, p.x(), p.y(), p.z(), q.w(), q.x(),
+          q.y(), q.z());
+      text += order ? fmt::format("   {} {:.6g} {:.6g} {:.6g}\n", order->ToString(), e.x(), e.y(),
+                                  e.z())
+                    : std::string("\n");
+    }
+    frames.push_back({{"frame", f}, {"time", t}, {"joints", std::move(joints)}});
+  }
+  if (options.format == "json") {
+    nlohmann::ordered_json out;
+    out["clip"] = clip.source;
+    out["units"] = "file";
+    out["frame_time"] = clip.frame_time;
+    out["frames"] = std::move(frames);
+    WriteStdout(out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n");
+  } else if (options.format == "csv") {
+    WriteStdout(csv);
+  } else {
+    WriteStdout(text);
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace mwarp::cli
