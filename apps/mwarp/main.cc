@@ -27,6 +27,7 @@
 #include "cli/cli.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "core/version.h"
 #include "io/io.h"
 
 namespace {
@@ -211,6 +212,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mwarp: edit BVH motion with constraints (analytic IK + multilevel B-splines)",
                "mwarp"};
   app.footer(kExitCodes);
+  app.set_version_flag("--version", "mwarp " + std::string(mwarp::kVersion));
   app.require_subcommand(1);
   app.fallthrough();  // -q / -v are accepted after the subcommand too
   bool quiet = false;
@@ -224,6 +226,24 @@ int main(int argc, char** argv) {
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);
+
+  // The first word that is not a flag names the command: an unknown one is named as such (CLI11
+  // would only say that a subcommand is required).
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.starts_with('-')) continue;
+    std::string known;
+    bool found = false;
+    for (const Command& c : commands) {
+      found = found || c.app->get_name() == word;
+      known += (known.empty() ? "" : ", ") + c.app->get_name();
+    }
+    if (!found) {
+      spdlog::error("error: unknown command '{}'; the commands are {} (mwarp --help)", word, known);
+      return static_cast<int>(ExitCode::kUsage);
+    }
+    break;
+  }
 
   try {
     app.parse(argc, argv);

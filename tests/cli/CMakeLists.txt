@@ -33,7 +33,10 @@ mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
   STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
-mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate)
+mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
+  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, check, solve, edit \\(mwarp --help\\)\n$")
+mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
+mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
 mwarp_cli_test(bad_position_channels_value_is_usage_error RC 2
   ARGS info ${MOCAP}/cmu_02_01_walk.bvh --position-channels double)
