@@ -65,6 +65,25 @@ void AddPositionChannelsOption(CLI::App* cmd,
       ->check(CLI::IsMember({"add", "replace"}));
 }
 
+// An integer >= 0, with a message that says so (CLI11's own range check prints DBL_MAX in full).
+CLI::Validator NonNegativeInteger() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        std::size_t used = 0;
+        long long v = -1;
+        try {
+          v = std::stoll(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != value.size() || v < 0 || v > 2147483647) {
+          return "expected an integer from 0 to 2147483647, found " + value;
+        }
+        return "";
+      },
+      "INT>=0");
+}
+
 void AddInfo(CLI::App& app, std::vector<Command>* commands) {
   auto options = std::make_shared<mwarp::cli::InfoOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -130,7 +149,7 @@ void AddEdit(CLI::App& app, std::vector<Command>* commands) {
                   "Joint limits file (format of data/joint_limits.json; default: built in)");
   cmd->add_option("--k", options->k,
                   "Influence radius in frames for constraints that do not set their own k")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInteger());
   cmd->add_option("--swivel", options->swivel,
                   "Elbow swivel: keep (default: the captured elbow), relative or table (the "
                   "paper's Table 1 from the hand's roll)")
@@ -152,21 +171,27 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
   cmd->add_option("clip", options->clip_path, "BVH clip")->required();
   cmd->add_option("--frame", options->frame, "Frame, 0-based")
       ->required()
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInteger());
   cmd->add_option("--effector", options->effector,
                   "One of " + mwarp::constraints::EffectorNames([](const auto&) { return true; }))
       ->required();
-  auto* position = cmd->add_option("--position", options->position, "World target X Y Z");
+  // Vectors: "X Y Z" or "X,Y,Z", as the help shows them.
+  auto* position =
+      cmd->add_option("--position", options->position, "World target X Y Z")->delimiter(',');
   auto* offset =
-      cmd->add_option("--offset", options->offset, "Offset X Y Z from the current position");
+      cmd->add_option("--offset", options->offset, "Offset X Y Z from the current position")
+          ->delimiter(',');
   position->excludes(offset);
   auto* quaternion = cmd->add_option("--quaternion", options->quaternion,
-                                     "World orientation as a quaternion W X Y Z");
+                                     "World orientation as a quaternion W X Y Z")
+                         ->delimiter(',');
   auto* euler = cmd->add_option("--euler", options->euler_deg,
-                                "World orientation as Euler angles A B C in degrees (--order)");
+                                "World orientation as Euler angles A B C in degrees (--order)")
+                    ->delimiter(',');
   quaternion->excludes(euler);
   cmd->add_option("--order", options->order, "Euler order of --euler (default ZXY)")->needs(euler);
-  cmd->add_option("--elbow", options->elbow, "Elbow position X Y Z to swivel towards (hands)");
+  cmd->add_option("--elbow", options->elbow, "Elbow position X Y Z to swivel towards (hands)")
+      ->delimiter(',');
   cmd->add_option("--swivel", options->swivel, "keep (default), relative or table")
       ->check(CLI::IsMember({"keep", "relative", "table"}));
   cmd->add_option("--soft-reach", options->soft_reach, "Soft reach, 0..0.5 (default 0)")

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <utility>
 #include <vector>
 
 #include "constraints/constraints.h"
@@ -212,9 +214,14 @@ ik::SwivelMode ParseSwivel(const std::string& s) {
   return ik::SwivelMode::kKeep;
 }
 
-bool EndsWith(const std::string& s, std::string_view suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+// Whether `s` ends with `suffix` (lower case ASCII), in any case: REPORT.CSV is a CSV report.
+bool EndsWithNoCase(const std::string& s, std::string_view suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (std::size_t i = 0; i < suffix.size(); ++i) {
+    const char c = s[s.size() - suffix.size() + i];
+    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != suffix[i]) return false;
+  }
+  return true;
 }
 
 // Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
@@ -312,8 +319,8 @@ ExitCode RunEdit(const EditOptions& options) {
   request.k = options.k;
   request.strict = options.strict;
   if (!options.report_path.empty()) {
-    request.report = EndsWith(options.report_path, ".csv") ? edit::ReportFormat::kCsv
-                                                           : edit::ReportFormat::kJson;
+    request.report = EndsWithNoCase(options.report_path, ".csv") ? edit::ReportFormat::kCsv
+                                                                 : edit::ReportFormat::kJson;
   }
   request.output_name = OutputPathInReport(options.output_path, options.report_path);
   edit::Outcome outcome = edit::RunJob(request);
@@ -339,8 +346,11 @@ ExitCode RunEdit(const EditOptions& options) {
 }
 
 ExitCode RunSolve(const SolveOptions& options) {
-  if (!options.position == !options.offset) {
-    throw UsageError("mwarp solve: give exactly one of --position X Y Z and --offset X Y Z");
+  const bool orientation = options.quaternion || options.euler_deg;
+  if (!options.position && !options.offset && !orientation) {
+    throw UsageError(
+        "mwarp solve: give a target: --position X Y Z, --offset X Y Z, or an orientation alone "
+        "(--quaternion W X Y Z or --euler A B C)");
   }
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   // The command line becomes a one-constraint file, validated like any other.
@@ -356,10 +366,33 @@ ExitCode RunSolve(const SolveOptions& options) {
   edit::Request request =
       MakeRequest(options.clip_path, options.swivel, options.soft_reach, options.roles_path,
                   options.limits_path, options.position_channels);
-  request.constraints = constraints::Parse(file.dump(), "command line");
   request.clip = &clip;
   request.keep_values = true;
-  const edit::Outcome result = edit::RunJob(request);
+  // The constraint is made from flags: an error names the flag, not a JSON path.
+  edit::Outcome result;
+  try {
+    request.constraints = constraints::Parse(file.dump(), "mwarp solve");
+    result = edit::RunJob(request);
+  } catch (const InputError& e) {
+    if (e.file() != "mwarp solve") throw;
+    std::string m = e.message();
+    for (const auto& [path, flag] : std::initializer_list<std::pair<std::string, std::string>>{
+             {"constraints[0].orientation.quaternion", "--quaternion"},
+             {"constraints[0].orientation.euler_deg", "--euler"},
+             {"constraints[0].orientation.order", "--order"},
+             {"constraints[0].orientation", "--quaternion/--euler"},
+             {"constraints[0].position", "--position"},
+             {"constraints[0].offset", "--offset"},
+             {"constraints[0].elbow", "--elbow"},
+             {"constraints[0].frame", "--frame"},
+             {"constraints[0].effector", "--effector"}}) {
+      if (m.starts_with(path)) {
+        m = flag + m.substr(path.size());
+        break;
+      }
+    }
+    throw InputError("mwarp solve", 0, 0, m);
+  }
   LogWarnings(result);
 
   nlohmann::ordered_json out;

@@ -131,8 +131,17 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   out.index = index;
   out.frame = static_cast<int>(c.Integer("frame"));
   out.effector = static_cast<Effector>(c.OneOf("effector"));
-  out.is_offset = c.ExactlyOneOf("position", "offset") == 1;
-  out.target = ToVec3(c.Numbers<3>(out.is_offset ? "offset" : "position"));
+  // An orientation-only goal keeps the effector where it is: an offset of zero.
+  if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {
+    out.is_offset = true;
+    out.target = Vec3::Zero();
+  } else {
+    if (!c.Has("position") && !c.Has("offset")) {
+      c.Fail("expected one of position and offset (or an orientation alone), found neither");
+    }
+    out.is_offset = c.ExactlyOneOf("position", "offset") == 1;
+    out.target = ToVec3(c.Numbers<3>(out.is_offset ? "offset" : "position"));
+  }
   const EffectorInfo& info = Info(out.effector);
   auto only_on = [&](const json_text::Value& value, bool (*accepts)(const EffectorInfo&)) {
     value.Fail("only allowed on " + EffectorNames(accepts) + ", found effector " +

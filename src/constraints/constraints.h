@@ -12,7 +12,8 @@
 //   left_hand | right_hand (wrist joint), left_foot | right_foot (ankle joint), head (head joint),
 //   root (every joint moves by one vector).
 // - Exactly one of position (absolute world position, file units) and offset (added to the
-//   effector's world position at that frame once the frame's root constraints moved the body).
+//   effector's world position at that frame once the frame's root constraints moved the body);
+//   or neither, with an orientation: an orientation-only goal keeps the position (offset 0).
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
 //   z], non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h
 //   (intrinsic, listed order, degrees). Only on effectors that accept it (all but root).

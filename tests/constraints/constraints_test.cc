@@ -107,6 +107,18 @@ TEST(Constraints, QuaternionIsNormalisedAndInWxyzOrder) {
   EXPECT_EQ(q.y(), 0.0);
 }
 
+// An orientation alone keeps the position: an offset of zero (issue 12).
+TEST(Constraints, OrientationOnlyGoalKeepsThePosition) {
+  const ConstraintSet set = Parse(
+      R"({"version": 1, "constraints": [{"frame": 3, "effector": "head",
+          "orientation": {"euler_deg": [0, 30, 0], "order": "ZXY"}}]})",
+      "o.json");
+  const Constraint& c = set.constraints.at(0);
+  EXPECT_TRUE(c.is_offset);
+  EXPECT_EQ(c.target, Vec3::Zero());
+  ASSERT_TRUE(c.orientation.has_value());
+}
+
 TEST(Constraints, EveryEffectorNameRoundTrips) {
   const std::vector<std::pair<std::string, Effector>> all = {
       {"left_hand", Effector::kLeftHand}, {"right_hand", Effector::kRightHand},
@@ -167,7 +179,8 @@ const BadCase kBadCases[] = {
      "constraints[0].effector: expected one of left_hand, right_hand, left_foot, right_foot, head, "
      "root, found string \"left_arm\""},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head"}]})",
-     "constraints[0]: expected exactly one of position and offset, found neither"},
+     "constraints[0]: expected one of position and offset (or an orientation alone), found "
+     "neither"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "position": [0,0,0],
         "offset": [0,0,0]}]})",
      "constraints[0]: expected exactly one of position and offset, found both"},
