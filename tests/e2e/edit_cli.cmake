@@ -81,6 +81,12 @@ elseif(CASE STREQUAL "csv_report")
   if(at LESS 0)
     message(FATAL_ERROR "CSV has no frames table")
   endif()
+  # The suffix in any case: REPORT.CSV is CSV too.
+  run(0 ARGS edit ${walk} ${examples}/several_effectors.json -o out2.bvh --report OUT.CSV -q)
+  file(STRINGS ${WORK}/OUT.CSV upper_lines LIMIT_COUNT 1)
+  if(NOT upper_lines MATCHES "^constraint,frame,k,")
+    message(FATAL_ERROR "OUT.CSV is not CSV: ${upper_lines}")
+  endif()
 elseif(CASE STREQUAL "failed_run_keeps_previous_output")
   # A good run, then a bad constraint file against the same outputs: both stay as they were.
   run(0 ARGS edit ${walk} ${examples}/reach_and_wave.json -o out.bvh --report out.json -q)
