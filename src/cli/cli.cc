@@ -342,6 +342,11 @@ ExitCode RunEdit(const EditOptions& options) {
   if (!options.report_path.empty()) out.Add(options.report_path, std::move(outcome.report));
   out.Commit();
   spdlog::info("{}", summary);
+  // Every unmet constraint named (unless -q), every constraint with -v.
+  for (const std::string& m : edit::ConstraintMessages(outcome)) spdlog::debug("{}", m);
+  for (const std::string& m : edit::UnmetMessages(outcome)) {
+    spdlog::warn("{}: warning: {}", options.constraints_path, m);
+  }
   return outcome.exit;
 }
 

@@ -834,7 +834,8 @@ class Pipeline {
         met = *r.orientation_error_deg <= kOrientationToleranceDeg;
       }
       if (scale <= 0.0) scale = 1.0;
-      met = met && r.error <= allowance + kPositionTolerance * scale;
+      r.position_tolerance = allowance + kPositionTolerance * scale;
+      met = met && r.error <= r.position_tolerance;
       r.met = met;
       if (ChainOf(c.effector) == Chain::kRoot) r.status = met ? "reached" : "unreachable";
       if (met) {

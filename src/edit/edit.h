@@ -161,8 +161,11 @@ Outcome RunJob(const Request& request);
 // ", 2 limited" after "unreachable" when a limit held some off): the command line's summary
 // without the output's name and the time.
 std::string Summary(const Outcome& outcome);
-// "constraints[3] (right_hand at frame 60) not met: unreachable, error 418", one per unmet
-// constraint (what --strict prints).
+// One line per unmet constraint, naming what failed against its tolerance:
+// "constraints[2] (right_hand at frame 60) not met: limited: position off by 6.19e-15 (within
+// 0.0368), orientation off by 55.1 deg (more than 0.0001 deg)".
 std::vector<std::string> UnmetMessages(const Outcome& outcome);
+// The same line for every constraint, met or not (what -v prints).
+std::vector<std::string> ConstraintMessages(const Outcome& outcome);
 
 }  // namespace mwarp::edit

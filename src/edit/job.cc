@@ -98,13 +98,32 @@ std::string Summary(const Outcome& o) {
       o.frames);
 }
 
+// "right_hand at frame 60: limited: position off by 6.19e-15 (within 0.0368), orientation off by
+// 55.1 deg (more than 0.0001 deg)".
+std::string Describe(const report::ConstraintRecord& r) {
+  std::string out =
+      fmt::format("constraints[{}] ({} at frame {}) {}: {}: position off by {:.3g} ({} {:.3g})",
+                  r.index, r.effector, r.frame, r.met ? "met" : "not met", r.status, r.error,
+                  r.error <= r.position_tolerance ? "within" : "more than", r.position_tolerance);
+  if (r.orientation_error_deg) {
+    const bool ok = *r.orientation_error_deg <= kOrientationToleranceDeg;
+    out += fmt::format(", orientation off by {:.3g} deg ({} {:.3g} deg)", *r.orientation_error_deg,
+                       ok ? "within" : "more than", kOrientationToleranceDeg);
+  }
+  return out;
+}
+
 std::vector<std::string> UnmetMessages(const Outcome& o) {
   std::vector<std::string> out;
   for (int i : o.unmet) {
-    const report::ConstraintRecord& r = o.record.constraint_records[static_cast<std::size_t>(i)];
-    out.push_back(fmt::format("constraints[{}] ({} at frame {}) not met: {}, error {:.3g}", r.index,
-                              r.effector, r.frame, r.status, r.error));
+    out.push_back(Describe(o.record.constraint_records[static_cast<std::size_t>(i)]));
   }
+  return out;
+}
+
+std::vector<std::string> ConstraintMessages(const Outcome& o) {
+  std::vector<std::string> out;
+  for (const report::ConstraintRecord& r : o.record.constraint_records) out.push_back(Describe(r));
   return out;
 }
 

@@ -37,6 +37,9 @@ struct ConstraintRecord {
   // Within tolerance by FK of the written values (edit.h: kPositionTolerance x chain length,
   // kOrientationToleranceDeg); what summary.met counts and --strict checks.
   bool met = false;
+  // The position tolerance `error` was held to (file units; soft reach's allowance included), for
+  // messages that say which quantity failed. Not written to the report.
+  double position_tolerance = 0.0;
   std::vector<std::string> adjustments;  // "collar", "chest", "root" where the solver used them
   std::vector<std::string> clamped;      // joint names held at a joint limit
   std::optional<double> phi_deg;         // elbow swivel used (hands)
