@@ -249,9 +249,8 @@ void CheckOutputs(const EditOptions& o) {
          {&o.clip_path, &o.constraints_path, &o.roles_path, &o.limits_path}) {
       if (in->empty() || *in == "-") continue;
       if (SamePath(*output, *in)) {
-        throw InputError(*output, 0, 0,
-                         std::string(what) + " would overwrite the input '" + *in +
-                             "'; choose another output path");
+        throw UsageError(std::string(what) + " would overwrite the input '" + *in + "' (" +
+                         *output + "); choose another output path");
       }
     }
   }
@@ -308,8 +307,7 @@ void LogWarnings(const edit::Outcome& o) {
 ExitCode RunEdit(const EditOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.clip_path == "-" && options.constraints_path == "-") {
-    throw InputError("-", 0, 0,
-                     "the clip and the constraints cannot both come from standard input");
+    throw UsageError("the clip and the constraints cannot both come from standard input");
   }
   CheckOutputs(options);
   edit::Request request =

@@ -213,14 +213,14 @@ mwarp_bad_json(elbow_on_axis 0 "1 of 1 constraints met" CLIP ${TPOSE})
 mwarp_bad_json(straight_arm_beyond_reach 4 "0 of 1 constraints met, 1 unreachable, worst error 418" CLIP ${TPOSE})
 
 # ---- outputs: never an input, never half-written ----
-mwarp_bad(out.equal_to_input RC 3 EXPECT "error: -o would overwrite the input"
+mwarp_bad(out.equal_to_input RC 2 EXPECT "error: -o would overwrite the input"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o ${TPOSE})
-mwarp_bad(out.input_other_spelling RC 3 EXPECT "error: -o would overwrite the input"
+mwarp_bad(out.input_other_spelling RC 2 EXPECT "error: -o would overwrite the input"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o ${CLIPS}/../clips/./walk_tpose.bvh)
-mwarp_bad(out.input_through_symlink GENERATE symlink:${TPOSE} RC 3
-  EXPECT "link.bvh: error: -o would overwrite the input"
+mwarp_bad(out.input_through_symlink GENERATE symlink:${TPOSE} RC 2
+  EXPECT "link.bvh); choose another output path"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @WORK@/link.bvh)
-mwarp_bad(out.report_equal_to_constraints RC 3 EXPECT "error: --report would overwrite the input"
+mwarp_bad(out.report_equal_to_constraints RC 2 EXPECT "error: --report would overwrite the input"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @OUT@ --report ${JSON}/root_offset.json)
 mwarp_bad(out.missing_folder RC 5 EXPECT "error: cannot create a temporary file in"
   ARGS edit ${TPOSE} ${JSON}/root_offset.json -o @WORK@/out/no/such/folder/x.bvh)
