@@ -37,7 +37,7 @@ using mwarp::ExitCode;
 constexpr const char* kExitCodes =
     "Exit codes:\n"
     "  0  success\n"
-    "  1  internal error (a bug in mwarp)\n"
+    "  1  internal error (a bug in mwarp); mwarp diff: the clips differ\n"
     "  2  bad command line\n"
     "  3  bad input: a clip, constraint, roles or limits file is malformed or inconsistent\n"
     "  4  some constraints could not be met: output written anyway (with --strict: nothing "
@@ -116,6 +116,21 @@ void AddPose(CLI::App& app, std::vector<Command>* commands) {
   cmd->add_option("--roles", options->roles_path, "Role overrides (for --effectors)");
   AddPositionChannelsOption(cmd, &options->position_channels);
   commands->push_back({cmd, [options] { return mwarp::cli::RunPose(*options); }});
+}
+
+void AddDiff(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::DiffOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "diff", "Compare two clips by structure and joint positions (exit 0 same, 1 different)");
+  cmd->add_option("a", options->a_path, "First BVH clip")->required();
+  cmd->add_option("b", options->b_path, "Second BVH clip")->required();
+  cmd->add_option("--tolerance", options->tolerance,
+                  "Largest joint distance that counts as the same, file units (default: 1e-9 x "
+                  "the figure's height)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", options->json, "Print one JSON object");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunDiff(*options); }});
 }
 
 void AddCheck(CLI::App& app, std::vector<Command>* commands) {
@@ -248,6 +263,7 @@ int main(int argc, char** argv) {
   std::vector<Command> commands;
   AddInfo(app, &commands);
   AddPose(app, &commands);
+  AddDiff(app, &commands);
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);

@@ -67,6 +67,13 @@ struct PoseOptions {
   std::optional<skeleton::PositionMode> position_channels;
 };
 
+struct DiffOptions {
+  std::string a_path, b_path;       // the two clips. Required.
+  std::optional<double> tolerance;  // --tolerance T (file units); default 1e-9 x figure height
+  bool json = false;                // --json
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
+};
+
 struct SolveOptions {
   std::string clip_path;                          // BVH clip. Required.
   int frame = 0;                                  // --frame F, 0-based
@@ -110,6 +117,13 @@ ExitCode RunCheck(const CheckOptions& options);
 // the chosen frames, by the FK the report uses (skeleton.h), in file units. Text, JSON or one CSV
 // table on standard output. kOk; a frame outside the clip or an unknown joint is a UsageError.
 ExitCode RunPose(const PoseOptions& options);
+
+// `mwarp diff`: compares two clips by structure (joints, parents, channels, frame count and time)
+// and by the world position of every joint on every frame, both read with A's position-channel
+// policy. Prints the frames that differ most (joint, distance in file units and as a share of
+// the figure's height). kOk when the structure is the same and no joint is farther apart than
+// the tolerance on any frame, kDifferent (1) otherwise.
+ExitCode RunDiff(const DiffOptions& options);
 
 // Shared by the commands.
 // Writes `text` to standard output; IoError if it cannot.

@@ -17,6 +17,7 @@ namespace mwarp {
 enum class ExitCode : int {
   kOk = 0,               // everything asked for was done (all constraints met)
   kInternal = 1,         // a bug in mwarp (assertion, unexpected exception)
+  kDifferent = 1,        // `mwarp diff`: the clips differ beyond the tolerance (as diff(1))
   kUsage = 2,            // bad command line
   kBadInput = 3,         // a clip, constraint, roles or limits file is malformed or inconsistent
   kUnreachable = 4,      // output written, but some constraints could not be met

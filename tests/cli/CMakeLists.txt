@@ -34,7 +34,7 @@ mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
-  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, check, solve, edit \\(mwarp --help\\)\n$")
+  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
@@ -153,3 +153,19 @@ mwarp_cli_test(pose_one_selector RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --fr
   STDERR "give at most one of --frame, --frames and --time" ERRORS 1)
 mwarp_cli_test(pose_unknown_joint RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints Hips,Tail
   STDERR "--joints: no joint 'Tail' in .*cmu_02_01_walk.bvh" ERRORS 1)
+
+# --- diff: 0 within the tolerance, 1 beyond it or when the structure differs ---
+set(GOLDEN ${PROJECT_SOURCE_DIR}/tests/golden)
+mwarp_cli_test(diff_same RC 0 ARGS diff ${GOLDEN}/walk_reach_and_wave.bvh ${GOLDEN}/walk_reach_and_wave.bvh
+  STDOUT "^0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nsame within tolerance\n$")
+mwarp_cli_test(diff_moved_wrist RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
+  STDOUT "^83 of 150 frames differ, 83 beyond the tolerance .*largest distance 91.4 \\(0.534 of the height\\)\n  frame 66: rWrist off by 91.4\n.*different\n$")
+mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100
+  STDOUT "83 of 150 frames differ, 0 beyond the tolerance 100")
+mwarp_cli_test(diff_structure RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "^structure: joints: 19 against 31\nstructure: joint 0: 'Hip' against 'Hips'\n")
+mwarp_cli_test(diff_json RC 1 ARGS diff --json ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
+  JSON frames=150 frames_differing=83 frames_beyond_tolerance=83 worst_frames/0/frame=66
+       worst_frames/0/joint=rWrist within_tolerance=OFF)  # CMake prints a JSON false as OFF
+mwarp_cli_test(diff_missing_file RC 5 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/no_such.bvh
+  STDERR "no_such.bvh" ERRORS 1)
