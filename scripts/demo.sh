@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Sets up and builds mwarp (scripts/setup.sh), then runs the main job on the bundled clip: edits
+# Sets up and builds the mwarp binary alone (scripts/setup.sh), then runs the main job on the bundled clip: edits
 # data/walk.bvh with examples/constraints/reach_and_wave.json, writing out/walk_reach_and_wave.bvh
 # and its report out/walk_reach_and_wave.report.json.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-scripts/setup.sh
+# The demo runs the binary only: build that target, not the tests and benchmarks.
+MWARP_BUILD_TARGETS=mwarp scripts/setup.sh
 mkdir -p out
 mwarp=${MWARP_BUILD_DIR:-build}/apps/mwarp/mwarp
 "$mwarp" info data/walk.bvh

@@ -3,7 +3,8 @@
 # Idempotent: installs only missing packages, and a second build only rebuilds what changed.
 # Usage: scripts/setup.sh            (sourced by demo.sh and test.sh; also fine on its own)
 # Environment: MWARP_BUILD_DIR (default build), MWARP_CMAKE_ARGS (extra configure arguments),
-# MWARP_INFRA_TESTS (1: also the packages of tests/infra: Slurm, munge, GNU parallel, Chromium).
+# MWARP_INFRA_TESTS (1: also the packages of tests/infra: Slurm, munge, GNU parallel, Chromium),
+# MWARP_BUILD_TARGETS (only these targets; default all), MWARP_BUILD_JOBS (default: the cores).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -30,4 +31,6 @@ fi
 build_dir=${MWARP_BUILD_DIR:-build}
 # shellcheck disable=SC2086
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release ${MWARP_CMAKE_ARGS:-} >/dev/null
-cmake --build "$build_dir" -j "$(nproc)"
+# MWARP_BUILD_TARGETS (e.g. "mwarp"): build only these targets (the demo needs the binary alone).
+# shellcheck disable=SC2086
+cmake --build "$build_dir" -j "${MWARP_BUILD_JOBS:-$(nproc)}" ${MWARP_BUILD_TARGETS:+--target $MWARP_BUILD_TARGETS}
