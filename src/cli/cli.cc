@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
@@ -409,7 +410,12 @@ ExitCode RunSolve(const SolveOptions& options) {
     for (std::size_t i = 0; i < j.channels.size(); ++i) {
       const std::size_t ch = static_cast<std::size_t>(j.first_channel) + i;
       const double v = result.values[static_cast<std::size_t>(options.frame) * nc + ch];
-      if (v != before[ch]) channels[std::string(bvh::ChannelName(j.channels[i]))] = v;
+      // Re-deriving Euler angles from a recomposed matrix moves an untouched channel by ~1e-13
+      // degrees (2.01 -> 2.0099999999999993); only changes beyond 1e-9 (degrees or file units)
+      // are changes.
+      if (std::abs(v - before[ch]) > 1e-9) {
+        channels[std::string(bvh::ChannelName(j.channels[i]))] = v;
+      }
     }
     if (!channels.empty()) joints[j.name] = std::move(channels);
   }

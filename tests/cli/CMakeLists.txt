@@ -169,3 +169,11 @@ mwarp_cli_test(diff_json RC 1 ARGS diff --json ${PROJECT_SOURCE_DIR}/data/walk.b
        worst_frames/0/joint=rWrist within_tolerance=OFF)  # CMake prints a JSON false as OFF
 mwarp_cli_test(diff_missing_file RC 5 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/no_such.bvh
   STDERR "no_such.bvh" ERRORS 1)
+
+# --- solve prints only channels that really changed ---
+mwarp_cli_test(solve_zero_offset_changes_nothing RC 0
+  ARGS solve -q ${MOCAP}/cmu_02_01_walk.bvh --frame 120 --effector right_hand --offset 0 0 0
+  STDOUT "\"changed_channels\": {}\n}\n$")
+mwarp_cli_test(solve_lists_changed_channels RC 0
+  ARGS solve -q ${MOCAP}/cmu_02_01_walk.bvh --frame 120 --effector right_hand --offset 0,3,0
+  STDOUT "\"changed_channels\": {\n    \"RightArm\": {")
