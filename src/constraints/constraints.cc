@@ -83,24 +83,26 @@ constexpr Key kFileKeys[] = {
 constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // roles::ReadOverrides
 constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt}};
 constexpr Key kConstraintKeys[] = {
-    {"frame", kRequired, kNonNegativeInt},
-    {"effector", kRequired, type::OneOf(kEffectorNames)},
-    {"position", kOptional, kVector},
-    {"offset", kOptional, kVector},
-    {"orientation", kOptional, type::Object()},
-    {"elbow", kOptional, kVector},
-    {"k", kOptional, kNonNegativeInt},
+    {"frame", kRequired, kNonNegativeInt},   {"effector", kRequired, type::OneOf(kEffectorNames)},
+    {"position", kOptional, kVector},        {"offset", kOptional, kVector},
+    {"orientation", kOptional, type::Any()},  // an object, or "keep" (ReadOrientation)
+    {"elbow", kOptional, kVector},           {"k", kOptional, kNonNegativeInt},
 };
+constexpr std::string_view kRotationFrames[] = {"world", "parent"};
 constexpr Key kOrientationKeys[] = {
     {"quaternion", kOptional, type::Numbers(4, kMaxMagnitude)},
     {"euler_deg", kOptional, kVector},
     {"order", kOptional, type::String("three distinct letters of X, Y, Z such as \"ZXY\"")},
+    {"rotate_deg", kOptional, kVector},
+    {"frame", kOptional, type::OneOf(kRotationFrames)},
 };
 
 Vec3 ToVec3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
 
-Quat ReadOrientation(const json_text::Value& v) {
-  const json_text::Object o = v.AsObject(kOrientationKeys);
+Quat ReadAbsolute(const json_text::Object& o) {
+  if (!o.Has("quaternion") && !o.Has("euler_deg")) {
+    o.Fail("expected one of quaternion, euler_deg and rotate_deg (or \"keep\"), found none");
+  }
   if (o.ExactlyOneOf("quaternion", "euler_deg") == 0) {
     if (const auto order = o.Find("order")) order->Fail("only allowed with euler_deg");
     const auto q = o.Numbers<4>("quaternion");  // [w, x, y, z]
@@ -125,6 +127,30 @@ Quat ReadOrientation(const json_text::Value& v) {
   return Quat(r).normalized();
 }
 
+// An absolute orientation (quaternion, euler_deg) into c->orientation, or a relative one
+// (rotate_deg, "keep") into c->relative.
+void ReadOrientation(const json_text::Value& v, Constraint* c) {
+  if (v.is_string()) {
+    if (v.AsString() != "keep") v.FailExpected("\"keep\" or an object");
+    c->relative = RelativeOrientation{};
+    return;
+  }
+  if (!v.is_object()) v.FailExpected("\"keep\" or an object");
+  const json_text::Object o = v.AsObject(kOrientationKeys);
+  if (o.Has("rotate_deg")) {
+    for (const char* other : {"quaternion", "euler_deg", "order"}) {
+      if (const auto x = o.Find(other)) x->Fail("not allowed with rotate_deg");
+    }
+    RelativeOrientation r;
+    r.rotation = ToVec3(o.Numbers<3>("rotate_deg")) * kDegToRad;
+    if (o.Has("frame")) r.parent_frame = o.OneOf("frame") == 1;
+    c->relative = r;
+    return;
+  }
+  if (const auto frame = o.Find("frame")) frame->Fail("only allowed with rotate_deg");
+  c->orientation = ReadAbsolute(o);
+}
+
 Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   const json_text::Object c = v.AsObject(kConstraintKeys);
   Constraint out;
@@ -132,7 +158,7 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   out.frame = static_cast<int>(c.Integer("frame"));
   out.effector = static_cast<Effector>(c.OneOf("effector"));
   // An orientation-only goal keeps the effector where it is: an offset of zero.
-  if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {
+  if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {  // absolute or relative
     out.is_offset = true;
     out.target = Vec3::Zero();
   } else {
@@ -150,7 +176,7 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   if (const auto orientation = c.Find("orientation")) {
     if (!info.orientation)
       only_on(*orientation, [](const EffectorInfo& e) { return e.orientation; });
-    out.orientation = ReadOrientation(*orientation);
+    ReadOrientation(*orientation, &out);
   }
   if (const auto elbow = c.Find("elbow")) {
     if (!info.elbow) only_on(*elbow, [](const EffectorInfo& e) { return e.elbow; });

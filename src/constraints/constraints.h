@@ -73,6 +73,15 @@ std::string_view EffectorName(Effector e);  // Info(e).name
 // "a and b", "a, b and c".
 std::string EffectorNames(bool (*accepts)(const EffectorInfo&));
 
+// An orientation given relative to the captured one at the constraint's frame (resolved into an
+// absolute orientation by edit, which knows the pose): "keep" (rotation zero), or
+// {"rotate_deg": [x, y, z]} (a rotation vector, degrees: axis x angle) applied in world
+// coordinates, or with "frame": "parent" in the joint's parent's coordinates.
+struct RelativeOrientation {
+  Vec3 rotation = Vec3::Zero();  // rotation vector, radians
+  bool parent_frame = false;
+};
+
 struct Constraint {
   int index = 0;  // position in the file's "constraints" array (solve order at one frame)
   int frame = 0;
@@ -80,9 +89,10 @@ struct Constraint {
   bool is_offset = false;           // true: `target` is an offset from the original position
   Vec3 target = Vec3::Zero();       // world frame, file units (position or offset)
   std::optional<Quat> orientation;  // world_R_effector, unit
-  std::optional<Vec3> elbow;        // world frame, file units; hands only
-  int k = 20;                       // influence radius in frames, >= 0
-  bool k_given = false;             // the constraint itself set k (else k came from the default)
+  std::optional<RelativeOrientation> relative;  // instead of `orientation` until resolved
+  std::optional<Vec3> elbow;                    // world frame, file units; hands only
+  int k = 20;                                   // influence radius in frames, >= 0
+  bool k_given = false;  // the constraint itself set k (else k came from the default)
 };
 
 struct ConstraintSet {

@@ -1010,14 +1010,44 @@ void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
   }
 }
 
+// The set with every relative orientation (constraints.h RelativeOrientation) made absolute on
+// the captured pose of its frame: R x captured (world), or the rotation taken in the joint's
+// parent's coordinates (parent). Root moves translate the body only, so the captured orientation
+// is the one the goal is relative to.
+constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
+                                           const skeleton::Skeleton& skeleton,
+                                           const roles::RoleMap& roles,
+                                           const constraints::ConstraintSet& set) {
+  constraints::ConstraintSet out = set;
+  skeleton::Pose pose;
+  std::vector<double> values(static_cast<std::size_t>(clip.num_channels));
+  for (Constraint& c : out.constraints) {
+    if (!c.relative) continue;
+    bvh::DecodeFrame(clip, c.frame, values);
+    skeleton::ComputePose(skeleton, values, &pose);
+    const int j = roles[TargetRole(c.effector)];
+    const Mat3& captured = pose.world_R_joint[static_cast<std::size_t>(j)];
+    Mat3 turn = Exp(c.relative->rotation);
+    const int parent = skeleton.joint(j).parent;
+    if (c.relative->parent_frame && parent >= 0) {
+      const Mat3& world_R_parent = pose.world_R_joint[static_cast<std::size_t>(parent)];
+      turn = world_R_parent * turn * world_R_parent.transpose();
+    }
+    c.orientation = Quat(turn * captured).normalized();
+    c.relative.reset();
+  }
+  return out;
+}
+
 }  // namespace
 
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
   CheckMagnitudes(clip, skeleton, set);
+  const constraints::ConstraintSet resolved = ResolveRelative(clip, skeleton, roles, set);
   try {
-    return Pipeline(clip, skeleton, roles, set, options).Run();
+    return Pipeline(clip, skeleton, roles, resolved, options).Run();
   } catch (const InputError& e) {
     // A chain the rig cannot be solved on (ik's constructors): the clip is the file at fault.
     if (!e.file().empty()) throw;

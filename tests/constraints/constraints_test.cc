@@ -119,6 +119,24 @@ TEST(Constraints, OrientationOnlyGoalKeepsThePosition) {
   ASSERT_TRUE(c.orientation.has_value());
 }
 
+TEST(Constraints, RelativeOrientations) {
+  const ConstraintSet set = Parse(
+      R"({"version": 1, "constraints": [
+          {"frame": 3, "effector": "head", "orientation": "keep", "offset": [0, 1, 0]},
+          {"frame": 4, "effector": "right_hand", "orientation": {"rotate_deg": [0, 30, 0]}},
+          {"frame": 5, "effector": "left_foot",
+           "orientation": {"rotate_deg": [10, 0, 0], "frame": "parent"}}]})",
+      "r.json");
+  const auto& c = set.constraints;
+  ASSERT_TRUE(c[0].relative && c[1].relative && c[2].relative);
+  EXPECT_FALSE(c[0].orientation || c[1].orientation || c[2].orientation);
+  EXPECT_EQ(c[0].relative->rotation, Vec3::Zero());
+  EXPECT_NEAR(c[1].relative->rotation.y(), 30 * kDegToRad, 1e-15);
+  EXPECT_FALSE(c[1].relative->parent_frame);
+  EXPECT_TRUE(c[2].relative->parent_frame);
+  EXPECT_TRUE(c[1].is_offset);  // orientation alone: the position is kept
+}
+
 TEST(Constraints, EveryEffectorNameRoundTrips) {
   const std::vector<std::pair<std::string, Effector>> all = {
       {"left_hand", Effector::kLeftHand}, {"right_hand", Effector::kRightHand},
@@ -178,6 +196,17 @@ const BadCase kBadCases[] = {
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "left_arm", "offset": [0,0,0]}]})",
      "constraints[0].effector: expected one of left_hand, right_hand, left_foot, right_foot, head, "
      "root, found string \"left_arm\""},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "orientation": "hold"}]})",
+     "constraints[0].orientation: expected \"keep\" or an object, found string \"hold\""},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head",
+        "orientation": {"rotate_deg": [0, 1, 0], "quaternion": [1, 0, 0, 0]}}]})",
+     "constraints[0].orientation.quaternion: not allowed with rotate_deg"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head",
+        "orientation": {"rotate_deg": [0, 1, 0], "frame": "local"}}]})",
+     "constraints[0].orientation.frame: expected one of world, parent, found string \"local\""},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head",
+        "orientation": {"euler_deg": [0, 1, 0], "order": "ZXY", "frame": "world"}}]})",
+     "constraints[0].orientation.frame: only allowed with rotate_deg"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head"}]})",
      "constraints[0]: expected one of position and offset (or an orientation alone), found "
      "neither"},
@@ -209,10 +238,11 @@ const BadCase kBadCases[] = {
      "and head, found effector root"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": [1, 0, 0, 0]}]})",
-     "constraints[0].orientation: expected an object, found an array of 4"},
+     "constraints[0].orientation: expected \"keep\" or an object, found an array of 4"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": {}}]})",
-     "constraints[0].orientation: expected exactly one of quaternion and euler_deg, found neither"},
+     "constraints[0].orientation: expected one of quaternion, euler_deg and rotate_deg (or "
+     "\"keep\"), found none"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": {"quaternion": [1, 0, 0, 0], "euler_deg": [0, 0, 0]}}]})",
      "constraints[0].orientation: expected exactly one of quaternion and euler_deg, found both"},
@@ -240,7 +270,7 @@ const BadCase kBadCases[] = {
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": {"euler_deg": [1, 2, 3], "order": "ZXY", "degrees": true}}]})",
      "constraints[0].orientation.degrees: unknown key; expected one of quaternion, euler_deg, "
-     "order"},
+     "order, rotate_deg, frame"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
         "orientation": {"euler_deg": [1, 2, true], "order": "ZXY"}}]})",
      "constraints[0].orientation.euler_deg[2]: expected a number, found true"},

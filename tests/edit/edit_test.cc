@@ -53,6 +53,46 @@ void ExpectUntouchedOutsideWindows(const Loaded& l, const ConstraintSet& set,
   }
 }
 
+// Relative orientations (issue 12): "keep" holds the captured world orientation while the hand
+// moves; rotate_deg turns it from the captured one about a world axis, or about an axis of the
+// joint's parent. Checked by FK of the edited frame against the captured one.
+TEST(Edit, RelativeOrientationsTurnFromTheCapturedOne) {
+  const Loaded l = Walk();
+  const int wrist = l.roles[roles::Role::kRightWrist];
+  const int forearm = l.skeleton.joint(wrist).parent;
+  skeleton::Pose before;
+  skeleton::ComputePose(l.skeleton, l.clip.Frame(60), &before);
+  const Mat3 captured = before.world_R_joint[static_cast<std::size_t>(wrist)];
+  const Mat3 parent = before.world_R_joint[static_cast<std::size_t>(forearm)];
+  const Mat3 turn = Eigen::AngleAxisd(20 * kDegToRad, Vec3::UnitY()).toRotationMatrix();
+  struct Case {
+    constraints::RelativeOrientation relative;
+    Mat3 want;
+  };
+  constraints::RelativeOrientation keep, world, in_parent;
+  world.rotation = Vec3(0, 20 * kDegToRad, 0);
+  in_parent.rotation = world.rotation;
+  in_parent.parent_frame = true;
+  for (const Case& c : {Case{keep, captured}, Case{world, turn * captured},
+                        Case{in_parent, parent * turn * parent.transpose() * captured}}) {
+    ConstraintSet set;
+    set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-3, 5, 4}, true, 10));
+    set.constraints[0].relative = c.relative;
+    const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+    ASSERT_TRUE(r.all_met) << r.report.constraint_records[0].status;
+    skeleton::Pose after;
+    skeleton::ComputePose(l.skeleton,
+                          std::span<const double>(r.values).subspan(
+                              60 * static_cast<std::size_t>(l.clip.num_channels),
+                              static_cast<std::size_t>(l.clip.num_channels)),
+                          &after);
+    const Mat3 got = after.world_R_joint[static_cast<std::size_t>(wrist)];
+    // kOrientationToleranceDeg: the met criterion.
+    EXPECT_LT(Eigen::AngleAxisd(got.transpose() * c.want).angle() * kRadToDeg,
+              kOrientationToleranceDeg);
+  }
+}
+
 TEST(Edit, HandOffsetIsMetAndOnlyItsWindowChanges) {
   const Loaded l = Walk();
   ConstraintSet set;
