@@ -130,6 +130,9 @@ std::string Write(const Clip& clip, std::span<const double> values);
 struct FrameRows {
   std::vector<int> frames;
   std::vector<double> rows;
+  // Optional: the same frames' original values (the writer compares each number with its own
+  // value to keep unchanged text); empty = decoded from the clip.
+  std::vector<double> original;
 };
 
 // An edited file as pieces in order: the clip's own bytes wherever they are unchanged, the

@@ -74,8 +74,9 @@ std::string Output::str() const {
 
 Output WriteRows(const Clip& clip, const FrameRows& changes) {
   const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
-  MWARP_ASSERT(changes.rows.size() == changes.frames.size() * nc,
-               "bvh::WriteRows: rows must have num_channels entries per frame");
+  MWARP_ASSERT(changes.rows.size() == changes.frames.size() * nc &&
+                   (changes.original.empty() || changes.original.size() == changes.rows.size()),
+               "bvh::WriteRows: rows (and original) must have num_channels entries per frame");
   Output out;
   out.text_ = &clip.text;
   auto from_text = [&](std::uint64_t begin, std::uint64_t end) {
@@ -99,7 +100,12 @@ Output WriteRows(const Clip& clip, const FrameRows& changes) {
     MWARP_ASSERT(f > last && f < clip.num_frames, "bvh::WriteRows: frames must ascend in range");
     last = f;
     const std::span<const double> now(changes.rows.data() + i * nc, nc);
-    DecodeFrame(clip, f, original);
+    if (changes.original.empty()) {
+      DecodeFrame(clip, f, original);
+    } else {
+      std::copy_n(changes.original.begin() + static_cast<std::ptrdiff_t>(i * nc), nc,
+                  original.begin());
+    }
     if (nc == 0 || std::memcmp(now.data(), original.data(), nc * sizeof(double)) == 0) continue;
     const LineSpan line = clip.frame_lines[static_cast<std::size_t>(f)];
     const bool joined = !out.pieces_.empty() && out.pieces_.back().own &&

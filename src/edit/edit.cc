@@ -202,10 +202,13 @@ class Pipeline {
     const std::vector<std::int64_t> changed = ChangedFrames();
     result_.changes.frames.reserve(changed.size());
     result_.changes.rows.reserve(changed.size() * nc_);
+    result_.changes.original.reserve(changed.size() * nc_);
     for (const std::int64_t f : changed) {
       result_.changes.frames.push_back(static_cast<int>(f));
       const std::span<double> row = Current(f);
       result_.changes.rows.insert(result_.changes.rows.end(), row.begin(), row.end());
+      const std::span<const double> was = Original(f);
+      result_.changes.original.insert(result_.changes.original.end(), was.begin(), was.end());
     }
     if (!options_.full_values) return;
     result_.values.resize(static_cast<std::size_t>(nf_) * nc_);
