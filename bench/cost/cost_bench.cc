@@ -68,8 +68,8 @@ fs::path BigClip(int mb) {
   const std::size_t body = text.find('\n', time_at) + 1;
   const std::string_view frames = std::string_view(text).substr(body);
   const auto lines = static_cast<std::size_t>(std::count(frames.begin(), frames.end(), '\n'));
-  const std::size_t copies = (static_cast<std::size_t>(mb) * 1000000 + frames.size() - 1) /
-                             frames.size();
+  const std::size_t copies =
+      (static_cast<std::size_t>(mb) * 1000000 + frames.size() - 1) / frames.size();
   const fs::path part = Dir() / ("climb_" + std::to_string(mb) + "mb.part");
   {
     std::ofstream o(part, std::ios::binary);
