@@ -56,9 +56,8 @@ constexpr AxisField kCones[] = {
 };
 // The sections in file order of data/joint_limits.json; every section and every key in it is
 // optional (an absent one keeps its built-in value).
-constexpr const char* kSections[] = {"spine",   "collar", "shoulder", "elbow", "forearm",
-                                     "wrist",   "hip",    "knee",     "ankle", "neck",
-                                     "head"};
+constexpr const char* kSections[] = {"spine", "collar", "shoulder", "elbow", "forearm", "wrist",
+                                     "hip",   "knee",   "ankle",    "neck",  "head"};
 
 constexpr json_text::Type kAngle = json_text::type::Number();
 constexpr json_text::Type kAxis = json_text::type::Numbers(3, {1e12, "1e12"});
@@ -138,7 +137,8 @@ JointLimits ParseJointLimits(std::string_view text, const std::string& source) {
   const json_text::Document doc = json_text::ParseJsonText(text, source);
   const json_text::Object file = json_text::Value(doc).AsObject(schema.top);
   if (file.Integer("version") == 1) {
-    file.FailAt("version",
+    file.FailAt(
+        "version",
         "1 is no longer read: version 2 measures the chest against the pelvis (spine), the ankle "
         "as dorsiflexion about the knee's hinge, the neck as a bend from rest, and adds shoulder, "
         "forearm and hip twist (see data/joint_limits.json)");

@@ -135,10 +135,9 @@ std::string ToCsv(const Report& r) {
       "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
       "clamped,phi_deg,beta_deg,warnings\n";
   for (const ConstraintRecord& c : r.constraint_records) {
-    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + std::to_string(c.k) +
-         ',' + std::to_string(c.window_first) + ',' + std::to_string(c.window_last) + ',' +
-         c.effector + ',' +
-         Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
+    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + std::to_string(c.k) + ',' +
+         std::to_string(c.window_first) + ',' + std::to_string(c.window_last) + ',' + c.effector +
+         ',' + Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
          Num(c.target.z()) + ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' +
          Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +
          ',' + c.status + ',' + (c.met ? "1" : "0") + ',' + Join(c.adjustments) + ',' +

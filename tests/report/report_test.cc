@@ -75,8 +75,9 @@ TEST(Report, OptionsAreWrittenInOrder) {
   const std::size_t at = json.find("\"options\"");
   ASSERT_NE(at, std::string::npos);
   const nlohmann::ordered_json j = nlohmann::ordered_json::parse(json)["options"];
-  EXPECT_EQ(j.dump(), R"({"swivel":"keep","soft_reach":0.0,"limits":"built-in","roles":null,"k":12,)"
-                      R"("strict":false,"position_channels":{"root":"add","others":"replace"}})");
+  EXPECT_EQ(j.dump(),
+            R"({"swivel":"keep","soft_reach":0.0,"limits":"built-in","roles":null,"k":12,)"
+            R"("strict":false,"position_channels":{"root":"add","others":"replace"}})");
 }
 
 TEST(Report, JsonWithoutFramesIsValid) {
@@ -92,11 +93,10 @@ TEST(Report, CsvHasBothTablesAndQuotes) {
   ASSERT_NE(blank, std::string::npos);
   const std::string constraints = csv.substr(0, blank + 1);
   const std::string frames = csv.substr(blank + 2);
-  EXPECT_EQ(
-      constraints.substr(0, constraints.find('\n')),
-      "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
-      "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
-      "clamped,phi_deg,beta_deg,warnings");
+  EXPECT_EQ(constraints.substr(0, constraints.find('\n')),
+            "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
+            "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
+            "clamped,phi_deg,beta_deg,warnings");
   EXPECT_NE(constraints.find("\n0,7,5,2,12,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"),
             std::string::npos)
       << constraints;
