@@ -110,12 +110,14 @@ ExitCode RunPose(const PoseOptions& options) {
       "frame,time,effector,joint,x,y,z,qw,qx,qy,qz,order,euler0_deg,euler1_deg,"
       "euler2_deg\n";
   std::string text;
+  const bool json = options.format == "json", csv_out = options.format == "csv";
+  const bool text_out = !json && !csv_out;
   skeleton::Pose pose;
   for (int f = first; f <= last; ++f) {
     skeleton::ComputePose(skel, clip.Frame(f), &pose);
     const double t = f * clip.frame_time;
     nlohmann::ordered_json joints = nlohmann::ordered_json::array();
-    text += fmt::format("frame {} ({:.6g} s)\n", f, t);
+    if (text_out) text += fmt::format("frame {} ({:.6g} s)\n", f, t);
     for (const Row& r : rows) {
       const auto j = static_cast<std::size_t>(r.joint);
       const Vec3& p = pose.p_world[j];
@@ -127,41 +129,40 @@ ExitCode RunPose(const PoseOptions& options) {
       const std::optional<EulerOrder>& order = skel.joint(r.joint).euler_order;
       Vec3 e = Vec3::Zero();
       if (order) e = MatrixToEuler(*order, rot) * kRadToDeg;
-      nlohmann::ordered_json row;
-      if (!r.effector.empty()) row["effector"] = r.effector;
-      row["joint"] = name;
-      row["position"] = {p.x(), p.y(), p.z()};
-      row["quaternion"] = {q.w(), q.x(), q.y(), q.z()};
-      if (order) {
-        row["order"] = order->ToString();
-        row["euler_deg"] = {e.x(), e.y(), e.z()};
+      if (json) {
+        nlohmann::ordered_json row;
+        if (!r.effector.empty()) row["effector"] = r.effector;
+        row["joint"] = name;
+        row["position"] = {p.x(), p.y(), p.z()};
+        row["quaternion"] = {q.w(), q.x(), q.y(), q.z()};
+        row["order"] = order ? nlohmann::ordered_json(order->ToString()) : nullptr;
+        row["euler_deg"] = order ? nlohmann::ordered_json({e.x(), e.y(), e.z()}) : nullptr;
+        joints.push_back(std::move(row));
+      } else if (csv_out) {
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", f, t, r.effector, CsvField(name),
+                           p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(),
+                           order ? order->ToString() : std::string());
+        csv += order ? fmt::format(",{},{},{}\n", e.x(), e.y(), e.z()) : std::string(",,,\n");
       } else {
-        row["order"] = nullptr;
-        row["euler_deg"] = nullptr;
+        text += fmt::format(
+            "  {:<16} {:>11.6g} {:>11.6g} {:>11.6g}   q {:>9.6f} {:>9.6f} {:>9.6f} {:>9.6f}",
+            r.effector.empty() ? name : r.effector + " " + name, p.x(), p.y(), p.z(), q.w(), q.x(),
+            q.y(), q.z());
+        text += order ? fmt::format("   {} {:.6g} {:.6g} {:.6g}\n", order->ToString(), e.x(), e.y(),
+                                    e.z())
+                      : std::string("\n");
       }
-      joints.push_back(std::move(row));
-      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", f, t, r.effector, CsvField(name),
-                         p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z(),
-                         order ? order->ToString() : std::string());
-      csv += order ? fmt::format(",{},{},{}\n", e.x(), e.y(), e.z()) : std::string(",,,\n");
-      text += fmt::format(
-          "  {:<16} {:>11.6g} {:>11.6g} {:>11.6g}   q {:>9.6f} {:>9.6f} {:>9.6f} {:>9.6f}",
-          r.effector.empty() ? name : r.effector + " " + name, p.x(), p.y(), p.z(), q.w(), q.x(),
-          q.y(), q.z());
-      text += order ? fmt::format("   {} {:.6g} {:.6g} {:.6g}\n", order->ToString(), e.x(), e.y(),
-                                  e.z())
-                    : std::string("\n");
     }
-    frames.push_back({{"frame", f}, {"time", t}, {"joints", std::move(joints)}});
+    if (json) frames.push_back({{"frame", f}, {"time", t}, {"joints", std::move(joints)}});
   }
-  if (options.format == "json") {
+  if (json) {
     nlohmann::ordered_json out;
     out["clip"] = clip.source;
     out["units"] = "file";
     out["frame_time"] = clip.frame_time;
     out["frames"] = std::move(frames);
     WriteStdout(out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n");
-  } else if (options.format == "csv") {
+  } else if (csv_out) {
     WriteStdout(csv);
   } else {
     WriteStdout(text);

@@ -1048,9 +1048,13 @@ EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
   CheckMagnitudes(clip, skeleton, set);
-  const constraints::ConstraintSet resolved = ResolveRelative(clip, skeleton, roles, set);
+  // A copy of the set only when some orientation is relative (a file may hold 500 k constraints).
+  const bool relative = std::any_of(set.constraints.begin(), set.constraints.end(),
+                                    [](const Constraint& c) { return c.relative.has_value(); });
+  const constraints::ConstraintSet resolved =
+      relative ? ResolveRelative(clip, skeleton, roles, set) : constraints::ConstraintSet{};
   try {
-    return Pipeline(clip, skeleton, roles, resolved, options).Run();
+    return Pipeline(clip, skeleton, roles, relative ? resolved : set, options).Run();
   } catch (const InputError& e) {
     // A chain the rig cannot be solved on (ik's constructors): the clip is the file at fault.
     if (!e.file().empty()) throw;
