@@ -45,7 +45,8 @@ constexpr const char* kExitCodes =
     "  5  a file could not be read or written (nothing was written)\n"
     "  6  mwarp info: some of the 18 roles could not be mapped\n"
     "  7  resource exhausted: out of memory, the file size limit (ulimit -f), or an input\n"
-    "     without a size (pipe, device) longer than 1 GiB (nothing was written)\n";
+    "     without a size (pipe, device) longer than 1 GiB (nothing was written)\n"
+    "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n";
 
 struct Command {
   CLI::App* app;
@@ -217,6 +218,49 @@ void AddSolve(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunSolve(*options); }});
 }
 
+void AddBatch(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::BatchOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "batch",
+      "Edit many clips: a manifest (JSON Lines or CSV) or a folder, in threads, resumable, "
+      "shardable (exit 0 all met, 4 some unmet, 8 some jobs failed)");
+  cmd->add_option("manifest", options->manifest,
+                  "Jobs, one per line: JSON Lines {\"clip\", \"constraints\", \"output\", "
+                  "\"report\", ...} or CSV (*.csv) with those columns; paths relative to its "
+                  "folder");
+  cmd->add_option("--clips", options->clips_dir, "Folder form: every *.bvh under DIR (recursing)");
+  cmd->add_option("--constraints", options->constraints_path,
+                  "Folder form: the constraint file for every clip");
+  cmd->add_option("--out", options->out_dir, "Folder form: edited clips go to DIR/<same path>");
+  cmd->add_option("--reports", options->reports_dir,
+                  "Folder form: reports go to DIR/<same path>.report.json");
+  cmd->add_option("--jobs", options->jobs, "Jobs run at once, in threads (default: the cores)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--shard", options->shard,
+                  "Run only shard I of N (0-based, I/N): a job's shard is a hash of its key");
+  cmd->add_option("--results", options->results_path,
+                  "Results file, JSON Lines: one line per job (status, errors, hashes, time)");
+  cmd->add_flag("--resume", options->resume,
+                "Skip jobs the results file records as done whose inputs, options and outputs "
+                "are unchanged");
+  cmd->add_flag("--dry-run", options->dry_run, "List the jobs that would run (and skip); run none");
+  cmd->add_option("--merge", options->merge,
+                  "Merge the shards' results files into one summary (and --results FILE)")
+      ->expected(1, -1);
+  mwarp::batch::EditJob& d = options->defaults;
+  cmd->add_option("--roles", d.roles_path, "Role overrides for every job (a job's \"roles\" wins)");
+  cmd->add_option("--limits", d.limits_path, "Joint limits file for every job");
+  cmd->add_option("--k", d.k, "Default influence radius, as mwarp edit --k")
+      ->check(NonNegativeInteger());
+  cmd->add_option("--swivel", d.swivel, "keep (default), relative or table, as mwarp edit")
+      ->check(CLI::IsMember({"keep", "relative", "table"}));
+  cmd->add_option("--soft-reach", d.soft_reach, "Soft reach, 0..0.5 (default 0), as mwarp edit")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_flag("--strict", d.strict, "An unmet constraint fails its job (nothing written)");
+  AddPositionChannelsOption(cmd, &d.position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunBatch(*options); }});
+}
+
 int RunGuarded(const std::function<ExitCode()>& run) {
   try {
     return static_cast<int>(run());
@@ -267,6 +311,7 @@ int main(int argc, char** argv) {
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);
+  AddBatch(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).

@@ -1,3 +1,4 @@
-mwarp_module(cli SOURCES cli.cc diff.cc pose.cc DEPS
+mwarp_module(cli SOURCES cli.cc batch.cc diff.cc pose.cc DEPS
+                 mwarp::batch
                  mwarp::edit mwarp::report mwarp::io mwarp::hash mwarp::constraints mwarp::roles
                  mwarp::skeleton mwarp::bvh spdlog::spdlog)

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -209,96 +208,6 @@ ExitCode RunCheck(const CheckOptions& options) {
 
 namespace {
 
-ik::SwivelMode ParseSwivel(const std::string& s) {
-  if (s == "table") return ik::SwivelMode::kTable;
-  if (s == "relative") return ik::SwivelMode::kRelative;
-  return ik::SwivelMode::kKeep;
-}
-
-// Whether `s` ends with `suffix` (lower case ASCII), in any case: REPORT.CSV is a CSV report.
-bool EndsWithNoCase(const std::string& s, std::string_view suffix) {
-  if (s.size() < suffix.size()) return false;
-  for (std::size_t i = 0; i < suffix.size(); ++i) {
-    const char c = s[s.size() - suffix.size() + i];
-    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != suffix[i]) return false;
-  }
-  return true;
-}
-
-// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
-// the same normalised path (for files that do not exist yet). "-" is standard input or output.
-bool SamePath(const std::string& a, const std::string& b) {
-  if (a == "-" || b == "-") return a == b;
-  if (a == b || io::SameFile(a, b)) return true;
-  std::error_code ea, eb;
-  // absolute() first: weakly_canonical leaves a relative path with no existing prefix relative.
-  const std::filesystem::path ca =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(a), ea);
-  const std::filesystem::path cb =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(b), eb);
-  return !ea && !eb && ca == cb;
-}
-
-// No output may be one of the inputs, and the two outputs must be two places (standard output
-// carries at most one of them).
-void CheckOutputs(const EditOptions& o) {
-  const std::pair<const std::string*, const char*> outputs[] = {{&o.output_path, "-o"},
-                                                                {&o.report_path, "--report"}};
-  for (const auto& [output, what] : outputs) {
-    if (output->empty() || *output == "-") continue;
-    for (const std::string* in :
-         {&o.clip_path, &o.constraints_path, &o.roles_path, &o.limits_path}) {
-      if (in->empty() || *in == "-") continue;
-      if (SamePath(*output, *in)) {
-        throw UsageError(std::string(what) + " would overwrite the input '" + *in + "' (" +
-                         *output + "); choose another output path");
-      }
-    }
-  }
-  if (!o.report_path.empty() && SamePath(o.output_path, o.report_path)) {
-    throw UsageError(o.output_path == "-"
-                         ? "-o - and --report - cannot both write to standard output"
-                         : "-o and --report name the same file '" + o.report_path + "'");
-  }
-}
-
-// The edited BVH as its report names it (report::OutputRecord::path): relative to the report's
-// folder when both are files, as given when the report goes to standard output or a descriptor.
-std::string OutputPathInReport(const std::string& output, const std::string& report) {
-  namespace fs = std::filesystem;
-  if (output == "-" || report.empty() || report == "-") return output;
-  std::error_code eo, er;
-  const fs::path o = fs::absolute(output, eo).lexically_normal();
-  const fs::path r = fs::absolute(report, er).lexically_normal();
-  if (eo || er || r.string().starts_with("/dev/") || r.string().starts_with("/proc/")) {
-    return output;
-  }
-  const fs::path relative = o.lexically_relative(r.parent_path());
-  return relative.empty() ? output : relative.generic_string();
-}
-
-// The request both edit and solve send: their shared options, the --roles and --limits files
-// read and parsed here (the library opens no option files).
-edit::Request MakeRequest(const std::string& clip_path, const std::string& swivel,
-                          double soft_reach, const std::string& roles_path,
-                          const std::string& limits_path,
-                          std::optional<skeleton::PositionMode> position_channels) {
-  edit::Request r;
-  r.clip_path = clip_path;
-  r.swivel = ParseSwivel(swivel);
-  r.soft_reach = soft_reach;
-  r.position_channels = position_channels;
-  if (!roles_path.empty()) {
-    r.roles = roles::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path);
-    r.roles_source = roles_path;
-  }
-  if (!limits_path.empty()) {
-    r.limits = ik::ParseJointLimits(io::ReadWholeFile(limits_path), limits_path);
-    r.limits_source = limits_path;
-  }
-  return r;
-}
-
 void LogWarnings(const edit::Outcome& o) {
   for (const std::string& w : o.warnings) spdlog::warn("{}", w);
 }
@@ -307,22 +216,8 @@ void LogWarnings(const edit::Outcome& o) {
 
 ExitCode RunEdit(const EditOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (options.clip_path == "-" && options.constraints_path == "-") {
-    throw UsageError("the clip and the constraints cannot both come from standard input");
-  }
-  CheckOutputs(options);
-  edit::Request request =
-      MakeRequest(options.clip_path, options.swivel, options.soft_reach, options.roles_path,
-                  options.limits_path, options.position_channels);
-  request.constraints = constraints::ReadFile(options.constraints_path);
-  request.k = options.k;
-  request.strict = options.strict;
-  if (!options.report_path.empty()) {
-    request.report = EndsWithNoCase(options.report_path, ".csv") ? edit::ReportFormat::kCsv
-                                                                 : edit::ReportFormat::kJson;
-  }
-  request.output_name = OutputPathInReport(options.output_path, options.report_path);
-  edit::Outcome outcome = edit::RunJob(request);
+  batch::EditRun run = batch::RunEditJob(options, /*hash_inputs=*/false);
+  edit::Outcome& outcome = run.outcome;
   LogWarnings(outcome);
 
   const double ms =
@@ -336,10 +231,7 @@ ExitCode RunEdit(const EditOptions& options) {
     spdlog::error("{} (--strict: nothing written)", summary);
     return outcome.exit;
   }
-  io::AtomicOutputs out;
-  out.Add(options.output_path, outcome.bvh.Views());
-  if (!options.report_path.empty()) out.Add(options.report_path, std::move(outcome.report));
-  out.Commit();
+  batch::CommitEditJob(options, &outcome);
   spdlog::info("{}", summary);
   // Every unmet constraint named (unless -q), every constraint with -v.
   for (const std::string& m : edit::ConstraintMessages(outcome)) spdlog::debug("{}", m);
@@ -367,9 +259,14 @@ ExitCode RunSolve(const SolveOptions& options) {
   }
   if (options.elbow) c["elbow"] = *options.elbow;
   const nlohmann::json file = {{"version", 1}, {"constraints", nlohmann::json::array({c})}};
-  edit::Request request =
-      MakeRequest(options.clip_path, options.swivel, options.soft_reach, options.roles_path,
-                  options.limits_path, options.position_channels);
+  batch::EditJob job;
+  job.clip_path = options.clip_path;
+  job.swivel = options.swivel;
+  job.soft_reach = options.soft_reach;
+  job.roles_path = options.roles_path;
+  job.limits_path = options.limits_path;
+  job.position_channels = options.position_channels;
+  edit::Request request = batch::BaseRequest(job);
   request.clip = &clip;
   request.keep_values = true;
   // The constraint is made from flags: an error names the flag, not a JSON path.

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "batch/batch.h"
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "roles/roles.h"
@@ -39,19 +40,8 @@ struct CheckOptions {
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
 };
 
-struct EditOptions {
-  std::string clip_path;         // BVH clip, "-" = standard input. Required.
-  std::string constraints_path;  // constraint JSON, "-" = standard input (not both). Required.
-  std::string output_path;       // -o: edited BVH, "-" = standard output. Required.
-  std::string report_path;       // --report: ".csv" gives CSV, anything else JSON; empty = none
-  std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
-  std::string limits_path;       // --limits FILE (data/joint_limits.json format); empty = built-in
-  std::optional<int> k;          // --k N: radius of constraints that do not set their own k
-  std::string swivel = "keep";   // --swivel keep|relative|table
-  double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
-  bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
-  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
-};
+// `mwarp edit`'s options are one edit from files (batch.h), so a batch job is the same edit.
+using EditOptions = batch::EditJob;
 
 struct PoseOptions {
   std::string clip_path;  // BVH clip, "-" = standard input. Required.
@@ -90,6 +80,26 @@ struct SolveOptions {
   std::string limits_path;
   std::optional<skeleton::PositionMode> position_channels;
 };
+
+struct BatchOptions {
+  // The jobs: a manifest (JSON Lines, or CSV when it ends ".csv"; batch.h), or the folder form
+  // --clips DIR --constraints FILE --out DIR [--reports DIR]; exactly one of the two.
+  std::string manifest;
+  std::string clips_dir, constraints_path, out_dir, reports_dir;
+  batch::EditJob defaults;         // --k, --swivel, --soft-reach, --strict, --roles, --limits, ...
+  std::optional<int> jobs;         // --jobs N; default: the cores
+  std::string shard;               // --shard I/N; empty = the whole batch
+  std::string results_path;        // --results FILE
+  bool resume = false;             // --resume
+  bool dry_run = false;            // --dry-run: list what would run on standard output, run nothing
+  std::vector<std::string> merge;  // --merge FILES: merge shards' results instead of running
+};
+
+// `mwarp batch`: runs the jobs (batch.h), prints one summary line on standard error (and a
+// progress bar when it is a terminal and -q is not given), writes the results file. 0 / 4 / 8
+// (batch::BatchExit); with --merge, the merged batch's. Errors of the batch itself throw as the
+// other commands do.
+ExitCode RunBatch(const BatchOptions& options);
 
 // `mwarp edit`: solves every constraint, warps the clip and writes the edited BVH (and the report)
 // atomically. kOk when every constraint is met, kUnreachable when the output was written but some

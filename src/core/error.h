@@ -27,6 +27,9 @@ enum class ExitCode : int {
   // ignored), or an input without a size (pipe, device) longer than io::kMaxUnsizedInput.
   // Nothing was written.
   kResource = 7,
+  // `mwarp batch`: some jobs failed (bad input, I/O, resources): their outputs were not written,
+  // every other job's were (batch.h).
+  kJobsFailed = 8,
 };
 
 class InputError : public std::runtime_error {

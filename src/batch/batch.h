@@ -1,0 +1,245 @@
+// Edits from files, one or many: `mwarp edit` and `mwarp batch` (README "Editing a library").
+//
+// One edit (EditJob): the files and options `mwarp edit` takes on its command line. RunEditJob
+// reads the files (--roles, --limits, the constraints, then the clip, in that order, as `mwarp
+// edit` always has) and calls edit::RunJob; CommitEditJob writes its outputs atomically
+// (io::AtomicOutputs). `mwarp edit` is exactly these two calls, and so is every batch job: a
+// job's output bytes are those of `mwarp edit` given the same paths, whatever the thread count.
+//
+// Many edits (a batch):
+// - Jobs come from a manifest (ReadManifest) or a folder (FolderJobs), each with a key: the
+//   manifest's "output" as written (lexically normalised, '/' separators), or the clip's path
+//   relative to --clips in the folder form. Keys are unique within a batch. Paths in a manifest
+//   are relative to the manifest's folder as given (a manifest "lib/m.jsonl" with "clip": "a.bvh"
+//   gives the clip path "lib/a.bvh"; absolute paths stay as they are); the report names the clip
+//   and the constraints by those paths, as `mwarp edit lib/a.bvh ...` would.
+// - Manifest, JSON Lines: one object per line; blank lines are skipped. Keys: "clip",
+//   "constraints", "output" (strings, required), "report" (string: ".csv" gives CSV, else JSON),
+//   "roles", "limits" (paths), "k" (integer >= 0), "swivel" ("keep" | "relative" | "table"),
+//   "soft_reach" (number in [0, 0.5]), "strict" (true | false), "position_channels" ("add" |
+//   "replace"). A key a line does not set takes the batch's value (the command line's --k,
+//   --swivel, ...). Unknown keys are errors.
+// - Manifest, CSV (a name ending ".csv", any case): RFC 4180 (commas, double quotes, "" inside
+//   quotes; LF or CRLF), a header row naming columns from the keys above (any order; "clip",
+//   "constraints" and "output" required), one job per row; an empty cell leaves that key unset.
+// - A manifest error (syntax, unknown or missing key, a bad value, an output or report that two
+//   jobs share or that names another job's input) is an InputError "manifest:line[:column]: error:
+//   ..." and nothing runs. Errors found while running (a bad clip or constraint file, an output
+//   that names its own input, a full disk) cost that job only (JobResult::exit).
+// - Folder form: every regular file named *.bvh (any case) under `clips` (recursing, symbolic
+//   links to files followed, not to folders), sorted by relative path (bytes); the output is
+//   out/<relative path>, the report (when `reports` is given) reports/<relative path without
+//   .bvh>.report.json; one constraint file for all.
+// - Output folders: a batch creates the folders of each job's output and report when missing
+//   (`mwarp edit` does not).
+// - Shards (Shard, "I/N", 0 <= I < N): job j belongs to shard ShardOf(key_j, N) =
+//   (the first 8 bytes of SHA-256(key_j), big-endian) mod N. So a job's shard depends on its key
+//   and N alone: the same on every machine and run, whatever the job's line or the other jobs.
+//   Shards are disjoint and their union is the batch; their sizes are balanced only on average.
+// - Threads: `jobs` workers take the jobs in order; each worker holds one job's clip, outcome
+//   and report at a time (at most `jobs` clips in memory), and a job's memory is freed before its
+//   worker takes the next. A job throwing InputError, UsageError, IoError, ResourceError or
+//   std::bad_alloc fails alone; a MWARP_ASSERT still aborts the process (it is a bug).
+// - Results (JSON Lines, JobResult::ToJson): while running, one line is appended per finished
+//   job (one write(2) each, after its outputs are committed); at the end the file is replaced
+//   atomically by one line per job of this shard, in job order. A job's "fingerprint" is
+//   SHA-256 over the mwarp version, the job's paths, the SHA-256 of each input file's bytes
+//   (clip, constraints, roles, limits) and its options.
+// - Resume: a job is skipped (its old line kept, with "resumed": true) when the last readable
+//   line for its key has the same fingerprint, exit 0 or 4, and output (and report) whose
+//   SHA-256 on disk equals the one recorded. Lines that do not parse (a kill during an append)
+//   are ignored: that job runs again. Since a line is appended only after the job's commit and
+//   io::AtomicOutputs removes stale temporaries of a target at its next commit, a batch killed at
+//   any moment (SIGKILL included) and resumed ends with the outputs of an uninterrupted run and
+//   no temporary file. The results file is not fsync()ed per line: after a power loss a job may
+//   run again, never be skipped wrongly (its outputs are checked by hash).
+// - Exit status of a batch (BatchExit): 0 every job met every constraint; 4 every job wrote its
+//   outputs, some with unmet constraints (or, with strict, wrote nothing because of them);
+//   8 (ExitCode::kJobsFailed) some jobs failed (bad input, I/O, resources): their outputs are not
+//   written, every other job's are. Errors of the batch itself: 2 (command line), 3 (manifest),
+//   5 (the results file).
+// - Merge (MergeResults): the results files of the shards of one batch into one, by job index;
+//   a job in two files is an error; jobs missing from all of them count as failed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "core/error.h"
+#include "edit/edit.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::batch {
+
+// ---- One edit from files ----
+
+struct EditJob {
+  std::string clip_path;         // BVH clip, "-" = standard input. Required.
+  std::string constraints_path;  // constraint JSON, "-" = standard input (not both). Required.
+  std::string output_path;       // edited BVH, "-" = standard output. Required.
+  std::string report_path;       // ".csv" (any case) gives CSV, anything else JSON; empty = none
+  std::string roles_path;        // roles overrides, applied after the file's skeleton.roles
+  std::string limits_path;       // joint limits (data/joint_limits.json format); empty = built-in
+  std::optional<int> k;          // radius of constraints that do not set their own k
+  std::string swivel = "keep";   // keep | relative | table
+  double soft_reach = 0.0;       // share of a limb, [0, 0.5]; 0 = off
+  bool strict = false;           // an unmet constraint: exit 4, nothing written
+  // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
+  std::optional<skeleton::PositionMode> position_channels;
+};
+
+// SHA-256 (64 hex digits) of each input file's bytes; empty for a path not given.
+struct InputHashes {
+  std::string clip, constraints, roles, limits;
+};
+
+struct EditRun {
+  edit::Outcome outcome;
+  std::shared_ptr<const bvh::Clip> clip;  // the clip read; outcome.bvh views its bytes
+  InputHashes inputs;                     // filled when RunEditJob was asked to hash
+};
+
+// The request both `mwarp edit` and `mwarp solve` send: the clip path, swivel, soft reach and
+// position channels of `job`, with its --roles and --limits files read and parsed (the library
+// opens no option files). When `hashes` is given, the SHA-256 of those files go there.
+edit::Request BaseRequest(const EditJob& job, InputHashes* hashes = nullptr);
+// UsageError when an output names an input (also through a symlink or another spelling) or both
+// outputs name one place; when clip and constraints both come from standard input.
+void CheckPaths(const EditJob& job);
+// CheckPaths, reads the files, runs edit::RunJob. Writes nothing. Throws what the readers and
+// RunJob throw.
+EditRun RunEditJob(const EditJob& job, bool hash_inputs);
+// Commits the outcome's BVH and report (when report_path is set) atomically, unless it holds
+// nothing to write (strict and unmet). Throws IoError / ResourceError / UsageError (io.h).
+void CommitEditJob(const EditJob& job, edit::Outcome* outcome);
+// Whether CommitEditJob writes anything for this outcome.
+bool HasOutputs(const EditJob& job, const edit::Outcome& outcome);
+
+// ---- A batch ----
+
+struct Job {
+  std::string key;  // unique in the batch: shard and resume key (see above)
+  int line = 0;     // manifest line, 1-based; 0 in the folder form
+  EditJob edit;     // paths as the job's edit sees them
+};
+
+// Jobs of the manifest at `path` ("-" = standard input, paths relative to the current folder).
+// Keys the manifest does not set take the values of `defaults` (whose path fields other than
+// roles and limits are ignored). Throws InputError (see above), IoError.
+std::vector<Job> ReadManifest(const std::string& path, const EditJob& defaults);
+// Manifest jobs from text already read (`source` names it; paths relative to `base`).
+std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
+                               const std::string& base, const EditJob& defaults);
+// The folder form. `reports` empty = no reports. Throws IoError (a folder that cannot be
+// read), InputError (no clip found).
+std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
+                            const std::string& out, const std::string& reports,
+                            const EditJob& defaults);
+
+struct Shard {
+  int index = 0;  // 0-based, < count
+  int count = 1;
+};
+// "I/N" with 0 <= I < N; UsageError otherwise.
+Shard ParseShard(const std::string& text);
+// The shard of a job with this key among `count` shards (see above).
+int ShardOf(const std::string& key, int count);
+
+enum class JobStatus { kOk, kUnmet, kFailed };
+
+// One line of a results file.
+struct JobResult {
+  int index = 0;  // the job's index in the batch (manifest order), 0-based
+  int of = 0;     // the number of jobs in the batch (every shard)
+  std::string key;
+  Shard shard;
+  EditJob job;
+  InputHashes inputs;
+  std::string fingerprint;        // empty when the inputs could not be read
+  ExitCode exit = ExitCode::kOk;  // what `mwarp edit` would exit with for this job
+  std::string error;              // the error message (exit not 0 or 4), else empty
+  int constraints = 0, met = 0, unreachable = 0, limited = 0;
+  std::vector<int> unmet;    // indices of the unmet constraints, file order
+  double worst_error = 0.0;  // file units
+  int frames = 0, frames_changed = 0;
+  std::string output_sha256, report_sha256;  // of what was written; empty if nothing
+  std::vector<std::string> warnings;         // the clip's parse warnings
+  std::string summary;  // edit::Summary, "5 of 5 constraints met, ..." (empty on failure)
+  std::vector<std::string> unmet_messages;  // edit::UnmetMessages
+  double seconds = 0.0;                     // wall time of the job
+  bool resumed = false;                     // skipped by --resume: this is the earlier run's record
+  std::string version;                      // mwarp version that ran it
+
+  JobStatus status() const;
+  // One line of JSON, no newline. Keys in a fixed order.
+  std::string ToJson() const;
+  // Reads a line written by ToJson; nullopt for anything else.
+  static std::optional<JobResult> FromJson(std::string_view line);
+};
+
+// Fingerprint of a job (see above) from its input hashes.
+std::string Fingerprint(const EditJob& job, const InputHashes& inputs);
+
+struct BatchOptions {
+  int threads = 1;           // --jobs N (>= 1)
+  Shard shard;               // --shard I/N
+  std::string results_path;  // --results FILE; empty = none
+  bool resume = false;       // --resume (needs results_path)
+};
+
+// What a run would do: the jobs of the shard, each either to run or carried over.
+struct Plan {
+  int total = 0;             // jobs in the batch (all shards)
+  std::vector<int> indices;  // the shard's jobs, batch order
+  // Per entry of `indices`: the earlier record when --resume skips the job.
+  std::vector<std::optional<JobResult>> carried;
+  std::vector<Job> jobs;  // the whole batch
+  int to_run() const;
+};
+
+// Selects the shard and, with resume, reads the results file and checks each job (hashing its
+// inputs and recorded outputs). UsageError: resume without a results file, a results file that
+// is one of the jobs' files.
+Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options);
+
+struct Progress {
+  int done = 0, total = 0;  // jobs of the shard finished (carried ones included) / all
+  int failed = 0, unmet = 0;
+  int ran = 0;         // jobs run by this process so far
+  double seconds = 0;  // since the run started
+};
+
+// Runs the plan with options.threads workers. `on_done` is called (one at a time, from the
+// worker threads) after each job that ran, and once with nothing for the carried ones at the
+// start. Returns the shard's results in batch order. Throws IoError when the results file cannot
+// be written (jobs already committed stay).
+std::vector<JobResult> RunPlan(
+    const Plan& plan, const BatchOptions& options,
+    const std::function<void(const JobResult*, const Progress&)>& on_done);
+
+struct Totals {
+  int jobs = 0, ok = 0, unmet = 0, failed = 0, missing = 0, resumed = 0;
+  double seconds = 0.0;  // sum of the jobs' times
+};
+Totals Count(const std::vector<JobResult>& results);
+// 0, 4 or 8 (see above).
+ExitCode BatchExit(const Totals& totals);
+
+struct Merged {
+  std::vector<JobResult> results;  // by index
+  int total = 0;                   // jobs in the batch (the records' "of")
+  std::vector<int> missing;        // indices no file holds
+};
+// Reads results files (a line that does not parse is an InputError "file:line: error: ..."),
+// keeps each file's last line per key; a key in two files, or files of different batches
+// (different "of"), is an InputError.
+Merged MergeResults(const std::vector<std::string>& paths);
+// One JSON line per result, newline-terminated (a results file's text).
+std::string ResultsText(const std::vector<JobResult>& results);
+
+}  // namespace mwarp::batch

@@ -1,0 +1,371 @@
+// The jobs of a batch: manifests (JSON Lines, CSV), the folder form, shards (batch.h).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "batch/batch.h"
+#include "hash/sha256.h"
+#include "io/io.h"
+#include "json/json.h"
+
+namespace mwarp::batch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool EndsWithNoCase(std::string_view s, std::string_view suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (std::size_t i = 0; i < suffix.size(); ++i) {
+    const char c = s[s.size() - suffix.size() + i];
+    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != suffix[i]) return false;
+  }
+  return true;
+}
+
+// `path` as the job sees it: relative paths are taken from `base` (the manifest's folder).
+std::string Join(const std::string& base, const std::string& path) {
+  if (path.empty() || path == "-" || fs::path(path).is_absolute() || base.empty()) return path;
+  return (fs::path(base) / path).lexically_normal().generic_string();
+}
+
+constexpr std::string_view kSwivels[] = {"keep", "relative", "table"};
+constexpr std::string_view kPositionModes[] = {"add", "replace"};
+
+// The keys of a manifest job, in the order they are checked.
+constexpr json_text::Key kJobKeys[] = {
+    {"clip", json_text::kRequired, json_text::type::String()},
+    {"constraints", json_text::kRequired, json_text::type::String()},
+    {"output", json_text::kRequired, json_text::type::String()},
+    {"report", json_text::kOptional, json_text::type::String()},
+    {"roles", json_text::kOptional, json_text::type::String()},
+    {"limits", json_text::kOptional, json_text::type::String()},
+    {"k", json_text::kOptional, json_text::type::Integer(0, 2147483647, "an integer >= 0")},
+    {"swivel", json_text::kOptional, json_text::type::OneOf(kSwivels)},
+    {"soft_reach", json_text::kOptional, json_text::type::Number()},
+    {"strict", json_text::kOptional, json_text::type::Any()},
+    {"position_channels", json_text::kOptional, json_text::type::OneOf(kPositionModes)},
+};
+
+// The job from a checked JSON object.
+Job JobFromObject(const json_text::Object& o, const std::string& base, const EditJob& defaults,
+                  int line) {
+  Job job;
+  job.line = line;
+  job.edit = defaults;
+  job.edit.clip_path = Join(base, o.String("clip"));
+  job.edit.constraints_path = Join(base, o.String("constraints"));
+  const std::string output = o.String("output");
+  if (output.empty()) o.FailAt("output", "expected a path, found an empty string");
+  job.edit.output_path = Join(base, output);
+  job.key = fs::path(output).lexically_normal().generic_string();
+  job.edit.report_path = o.Has("report") ? Join(base, o.String("report")) : "";
+  if (o.Has("roles")) job.edit.roles_path = Join(base, o.String("roles"));
+  if (o.Has("limits")) job.edit.limits_path = Join(base, o.String("limits"));
+  if (o.Has("k")) job.edit.k = static_cast<int>(o.Integer("k"));
+  if (o.Has("swivel")) job.edit.swivel = std::string(kSwivels[o.OneOf("swivel")]);
+  if (o.Has("soft_reach")) {
+    const double s = o.Number("soft_reach");
+    if (!(s >= 0.0 && s <= 0.5)) {
+      o.FailAt("soft_reach", fmt::format("expected a number from 0 to 0.5, found {}", s));
+    }
+    job.edit.soft_reach = s;
+  }
+  if (o.Has("strict")) {
+    const json_text::Value v = o.Get("strict");
+    if (!v.is_boolean()) o.FailAt("strict", "expected true or false, found " + v.Describe());
+    job.edit.strict = v.ToNlohmann().get<bool>();
+  }
+  if (o.Has("position_channels")) {
+    job.edit.position_channels = o.OneOf("position_channels") == 0
+                                     ? skeleton::PositionMode::kAdd
+                                     : skeleton::PositionMode::kReplace;
+  }
+  return job;
+}
+
+// Rethrows a line's error with the manifest's line (a JSON error's column is kept).
+[[noreturn]] void FailLine(const InputError& e, const std::string& source, int line) {
+  throw InputError(source, line, e.line() == 1 ? e.column() : 0, e.message());
+}
+
+std::vector<Job> ParseJsonLines(std::string_view text, const std::string& source,
+                                const std::string& base, const EditJob& defaults) {
+  std::vector<Job> jobs;
+  int line = 0;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    std::string_view row = text.substr(pos, nl == std::string_view::npos ? nl : nl - pos);
+    pos = nl == std::string_view::npos ? text.size() : nl + 1;
+    ++line;
+    if (row.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+    try {
+      const json_text::Document doc = json_text::ParseJsonText(row, source);
+      jobs.push_back(JobFromObject(
+          json_text::Value(doc).AsObject(kJobKeys, json_text::type::Object("a JSON object (one "
+                                                                           "job per line)")),
+          base, defaults, line));
+    } catch (const InputError& e) {
+      FailLine(e, source, line);
+    }
+  }
+  return jobs;
+}
+
+// RFC 4180 rows: fields separated by commas, optionally double-quoted ("" is a quote); a row
+// ends at LF or CRLF outside quotes. Each row with its 1-based line.
+std::vector<std::pair<int, std::vector<std::string>>> CsvRows(std::string_view text,
+                                                              const std::string& source) {
+  std::vector<std::pair<int, std::vector<std::string>>> rows;
+  std::vector<std::string> row;
+  std::string field;
+  int line = 1, row_line = 1;
+  bool quoted = false, any = false;
+  std::size_t i = 0;
+  if (text.starts_with("\xEF\xBB\xBF")) i = 3;
+  auto end_row = [&] {
+    row.push_back(std::move(field));
+    field.clear();
+    const bool blank = row.size() == 1 && row[0].empty();
+    if (!blank) rows.emplace_back(row_line, std::move(row));
+    row.clear();
+    any = false;
+  };
+  int column = 1;
+  for (; i < text.size(); ++i, ++column) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        if (c == '\n') {
+          ++line;
+          column = 0;
+        }
+        field += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      if (!field.empty()) {
+        throw InputError(source, line, column,
+                         "a quote inside an unquoted field (quote the "
+                         "whole field and write \"\" for a quote)");
+      }
+      quoted = true;
+      any = true;
+    } else if (c == ',') {
+      row.push_back(std::move(field));
+      field.clear();
+      any = true;
+    } else if (c == '\n' || (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n')) {
+      if (c == '\r') ++i;
+      end_row();
+      ++line;
+      row_line = line;
+      column = 0;
+    } else {
+      field += c;
+      any = true;
+    }
+  }
+  if (quoted) throw InputError(source, row_line, 0, "a quoted field is not closed");
+  if (any || !field.empty()) end_row();
+  return rows;
+}
+
+std::vector<Job> ParseCsv(std::string_view text, const std::string& source, const std::string& base,
+                          const EditJob& defaults) {
+  const auto rows = CsvRows(text, source);
+  if (rows.empty()) throw InputError(source, 0, 0, "no header row (clip,constraints,output,...)");
+  const std::vector<std::string>& header = rows[0].second;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    const bool known = std::any_of(std::begin(kJobKeys), std::end(kJobKeys),
+                                   [&](const json_text::Key& k) { return k.name == header[c]; });
+    if (!known) {
+      std::string names;
+      for (const json_text::Key& k : kJobKeys)
+        names += (names.empty() ? "" : ", ") + std::string(k.name);
+      throw InputError(source, rows[0].first, 0,
+                       fmt::format("column {} '{}': unknown column; expected one of {}", c + 1,
+                                   header[c], names));
+    }
+    if (std::find(header.begin(), header.begin() + static_cast<std::ptrdiff_t>(c), header[c]) !=
+        header.begin() + static_cast<std::ptrdiff_t>(c)) {
+      throw InputError(source, rows[0].first, 0,
+                       fmt::format("column {} '{}': the column appears twice", c + 1, header[c]));
+    }
+  }
+  std::vector<Job> jobs;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const auto& [line, cells] = rows[r];
+    if (cells.size() != header.size()) {
+      throw InputError(
+          source, line, 0,
+          fmt::format("expected {} fields (as the header), found {}", header.size(), cells.size()));
+    }
+    // The row as a JSON object (numbers and booleans as JSON reads them), checked like a line
+    // of JSON Lines, so both forms say the same things.
+    nlohmann::ordered_json o = nlohmann::ordered_json::object();
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (cells[c].empty()) continue;
+      const std::string& h = header[c];
+      if (h == "k" || h == "soft_reach" || h == "strict") {
+        nlohmann::ordered_json v = nlohmann::ordered_json::parse(cells[c], nullptr, false);
+        o[h] = v.is_discarded() ? nlohmann::ordered_json(cells[c]) : v;
+      } else {
+        o[h] = cells[c];
+      }
+    }
+    try {
+      const std::string json = o.dump();
+      const json_text::Document doc = json_text::ParseJsonText(json, source);
+      jobs.push_back(JobFromObject(json_text::Value(doc).AsObject(kJobKeys), base, defaults, line));
+    } catch (const InputError& e) {
+      throw InputError(source, line, 0, e.message());
+    }
+  }
+  return jobs;
+}
+
+// Keys, outputs and reports are unique; no output or report is another job's input.
+void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
+  std::map<std::string, int> keys;
+  std::map<std::string, std::pair<int, std::string>> written;  // absolute path -> line, what
+  auto where = [](const Job& j) {
+    return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.clip_path;
+  };
+  auto absolute = [](const std::string& p) {
+    std::error_code ec;
+    return fs::absolute(p, ec).lexically_normal().generic_string();
+  };
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    if (!keys.emplace(j.key, static_cast<int>(i)).second) {
+      throw InputError(source, j.line, 0,
+                       fmt::format("output '{}' is also the output of {}", j.key,
+                                   where(jobs[static_cast<std::size_t>(keys[j.key])])));
+    }
+    for (const std::string* p : {&j.edit.output_path, &j.edit.report_path}) {
+      if (p->empty() || *p == "-") continue;
+      const auto [it, fresh] = written.emplace(absolute(*p), std::make_pair(j.line, *p));
+      if (!fresh) {
+        throw InputError(source, j.line, 0,
+                         fmt::format("'{}' is written by two jobs (also by {})", *p,
+                                     it->second.first > 0 ? fmt::format("line {}", it->second.first)
+                                                          : std::string("another job")));
+      }
+    }
+  }
+  for (const Job& j : jobs) {
+    for (const std::string* in :
+         {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.roles_path, &j.edit.limits_path}) {
+      if (in->empty() || *in == "-") continue;
+      const auto it = written.find(absolute(*in));
+      if (it != written.end()) {
+        throw InputError(source, j.line, 0,
+                         fmt::format("input '{}' is written by {}", *in,
+                                     it->second.first > 0 ? fmt::format("line {}", it->second.first)
+                                                          : std::string("another job")));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
+                               const std::string& base, const EditJob& defaults) {
+  std::vector<Job> jobs = EndsWithNoCase(source, ".csv")
+                              ? ParseCsv(text, source, base, defaults)
+                              : ParseJsonLines(text, source, base, defaults);
+  CheckUnique(jobs, source);
+  return jobs;
+}
+
+std::vector<Job> ReadManifest(const std::string& path, const EditJob& defaults) {
+  const std::string base = path == "-" ? "" : fs::path(path).parent_path().generic_string();
+  return ParseManifest(io::ReadWholeFile(path), path, base, defaults);
+}
+
+std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
+                            const std::string& out, const std::string& reports,
+                            const EditJob& defaults) {
+  std::error_code ec;
+  if (!fs::is_directory(clips, ec)) {
+    throw IoError(clips + ": error: not a folder (--clips names the folder of the clips)");
+  }
+  std::vector<std::string> relative;
+  fs::recursive_directory_iterator it(clips, ec), end;
+  if (ec) throw IoError(clips + ": error: cannot list the folder: " + ec.message());
+  for (; it != end; it.increment(ec)) {
+    if (ec) throw IoError(clips + ": error: cannot list the folder: " + ec.message());
+    std::error_code fe;
+    if (!it->is_regular_file(fe) || !EndsWithNoCase(it->path().filename().string(), ".bvh")) {
+      continue;
+    }
+    relative.push_back(it->path().lexically_relative(clips).generic_string());
+  }
+  std::sort(relative.begin(), relative.end());
+  if (relative.empty()) throw InputError(clips, 0, 0, "no *.bvh file in this folder");
+  std::vector<Job> jobs;
+  for (const std::string& rel : relative) {
+    Job job;
+    job.key = rel;
+    job.edit = defaults;
+    job.edit.clip_path = (fs::path(clips) / rel).generic_string();
+    job.edit.constraints_path = constraints;
+    job.edit.output_path = (fs::path(out) / rel).generic_string();
+    if (!reports.empty()) {
+      job.edit.report_path =
+          (fs::path(reports) / (rel.substr(0, rel.size() - 4) + ".report.json")).generic_string();
+    }
+    jobs.push_back(std::move(job));
+  }
+  CheckUnique(jobs, clips);
+  return jobs;
+}
+
+Shard ParseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  auto number = [](std::string_view s, int* v) {
+    if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string_view::npos) {
+      return false;
+    }
+    *v = std::stoi(std::string(s));
+    return true;
+  };
+  Shard s;
+  if (slash == std::string::npos || !number(std::string_view(text).substr(0, slash), &s.index) ||
+      !number(std::string_view(text).substr(slash + 1), &s.count) || s.count < 1 ||
+      s.index >= s.count) {
+    throw UsageError("--shard " + text +
+                     ": expected I/N with 0 <= I < N (shards are 0-based: 0/4 ... 3/4)");
+  }
+  return s;
+}
+
+int ShardOf(const std::string& key, int count) {
+  hash::Sha256 sha;
+  sha.Update(key);
+  const hash::Sha256Digest d = sha.Finish();
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | d[static_cast<std::size_t>(i)];
+  return static_cast<int>(v % static_cast<std::uint64_t>(count));
+}
+
+}  // namespace mwarp::batch

@@ -1,0 +1,544 @@
+// Running a batch: plan (shard, resume), worker threads, the results file, merging (batch.h).
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "batch/batch.h"
+#include "core/version.h"
+#include "hash/sha256.h"
+#include "io/io.h"
+
+namespace mwarp::batch {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+namespace {
+
+std::string PositionName(const std::optional<skeleton::PositionMode>& m) {
+  if (!m) return "detect";
+  return std::string(skeleton::PositionModeName(*m));
+}
+
+ordered_json Options(const EditJob& j) {
+  ordered_json o;
+  o["k"] = j.k ? ordered_json(*j.k) : ordered_json(nullptr);
+  o["swivel"] = j.swivel;
+  o["soft_reach"] = j.soft_reach;
+  o["strict"] = j.strict;
+  o["roles"] = j.roles_path;
+  o["limits"] = j.limits_path;
+  o["position_channels"] = PositionName(j.position_channels);
+  return o;
+}
+
+ordered_json Inputs(const InputHashes& h) {
+  return {
+      {"clip", h.clip}, {"constraints", h.constraints}, {"roles", h.roles}, {"limits", h.limits}};
+}
+
+// SHA-256 of a regular file's bytes; empty when it is not one or cannot be read.
+std::string HashFile(const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || !fs::is_regular_file(path, ec)) return "";
+  try {
+    return hash::Sha256Hex(io::ReadWholeFile(path));
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+// The input hashes of a job, as RunEditJob computes them; nullopt when a file cannot be read.
+std::optional<InputHashes> HashInputs(const EditJob& job) {
+  InputHashes h;
+  for (auto [path, out] :
+       {std::pair{&job.clip_path, &h.clip}, std::pair{&job.constraints_path, &h.constraints},
+        std::pair{&job.roles_path, &h.roles}, std::pair{&job.limits_path, &h.limits}}) {
+    if (path->empty()) continue;
+    *out = HashFile(*path);
+    if (out->empty()) return std::nullopt;
+  }
+  return h;
+}
+
+std::string Absolute(const std::string& p) {
+  std::error_code ec;
+  return fs::absolute(p, ec).lexically_normal().generic_string();
+}
+
+// Creates the folder of `path` when it is missing (a batch's outputs may go to new folders).
+void MakeParent(const std::string& path) {
+  if (path.empty() || path == "-") return;
+  const fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw IoError(parent.string() + ": error: cannot create the folder: " + ec.message());
+}
+
+JobResult RunOne(const Job& job, int index, int of, const Shard& shard) {
+  const auto start = std::chrono::steady_clock::now();
+  JobResult r;
+  r.index = index;
+  r.of = of;
+  r.key = job.key;
+  r.shard = shard;
+  r.job = job.edit;
+  r.version = std::string(kVersion);
+  auto fail = [&](ExitCode code, std::string message) {
+    r.exit = code;
+    r.error = std::move(message);
+  };
+  try {
+    EditRun run = RunEditJob(job.edit, /*hash_inputs=*/true);
+    r.inputs = run.inputs;
+    r.fingerprint = Fingerprint(job.edit, run.inputs);
+    edit::Outcome& o = run.outcome;
+    const report::Report& rep = o.record;
+    r.exit = o.exit;
+    r.constraints = static_cast<int>(rep.constraint_records.size());
+    r.met = rep.met;
+    r.unreachable = rep.unreachable;
+    r.limited = rep.limited;
+    r.unmet = o.unmet;
+    r.worst_error = rep.worst_error;
+    r.frames = o.frames;
+    r.frames_changed = rep.frames_changed;
+    r.warnings = o.warnings;
+    r.summary = edit::Summary(o);
+    r.unmet_messages = edit::UnmetMessages(o);
+    if (HasOutputs(job.edit, o)) {
+      hash::Sha256 sha;
+      for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
+      r.output_sha256 = hash::Hex(sha.Finish());
+      if (!job.edit.report_path.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
+      MakeParent(job.edit.output_path);
+      MakeParent(job.edit.report_path);
+      CommitEditJob(job.edit, &o);
+    }
+  } catch (const InputError& e) {
+    fail(ExitCode::kBadInput, e.what());
+  } catch (const UsageError& e) {
+    fail(ExitCode::kUsage, std::string("error: ") + e.what());
+  } catch (const IoError& e) {
+    fail(ExitCode::kIo, e.what());
+  } catch (const ResourceError& e) {
+    fail(ExitCode::kResource, e.what());
+  } catch (const std::bad_alloc&) {
+    fail(ExitCode::kResource, job.edit.clip_path + ": error: out of memory");
+  } catch (const std::exception& e) {
+    fail(ExitCode::kInternal, std::string("internal error: ") + e.what());
+  }
+  if (r.exit != ExitCode::kOk && r.exit != ExitCode::kUnreachable) {
+    r.output_sha256.clear();
+    r.report_sha256.clear();
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+// Appends lines to a results file, each with one write(2).
+class Appender {
+ public:
+  Appender(const std::string& path, bool keep) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (keep ? 0 : O_TRUNC),
+                 0666);
+    if (fd_ < 0) Fail();
+    // A line cut short by a kill: end it, so the next line stays readable.
+    const off_t size = ::lseek(fd_, 0, SEEK_END);
+    char last = '\n';
+    if (size > 0 && ::pread(fd_, &last, 1, size - 1) == 1 && last != '\n') Write("\n");
+  }
+  Appender(const Appender&) = delete;
+  Appender& operator=(const Appender&) = delete;
+  ~Appender() { Close(); }
+  void Write(const std::string& text) {
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) Fail();
+      done += static_cast<std::size_t>(n);
+    }
+  }
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  [[noreturn]] void Fail() const {
+    throw IoError(path_ + ": error: cannot write the results file: " + std::strerror(errno));
+  }
+  std::string path_;
+  int fd_ = -1;
+};
+
+}  // namespace
+
+std::string Fingerprint(const EditJob& job, const InputHashes& inputs) {
+  const ordered_json j = {{"version", kVersion},
+                          {"clip", job.clip_path},
+                          {"constraints", job.constraints_path},
+                          {"output", job.output_path},
+                          {"report", job.report_path},
+                          {"options", Options(job)},
+                          {"inputs", Inputs(inputs)}};
+  return hash::Sha256Hex(j.dump());
+}
+
+JobStatus JobResult::status() const {
+  if (exit == ExitCode::kOk) return JobStatus::kOk;
+  if (exit == ExitCode::kUnreachable) return JobStatus::kUnmet;
+  return JobStatus::kFailed;
+}
+
+std::string JobResult::ToJson() const {
+  static constexpr const char* kStatus[] = {"ok", "unmet", "failed"};
+  auto text_or_null = [](const std::string& s) {
+    return s.empty() ? ordered_json(nullptr) : ordered_json(s);
+  };
+  ordered_json j;
+  j["index"] = index;
+  j["of"] = of;
+  j["key"] = key;
+  j["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
+  j["clip"] = job.clip_path;
+  j["constraints"] = job.constraints_path;
+  j["output"] = job.output_path;
+  j["report"] = text_or_null(job.report_path);
+  j["options"] = Options(job);
+  j["status"] = kStatus[static_cast<int>(status())];
+  j["exit"] = static_cast<int>(exit);
+  j["error"] = text_or_null(error);
+  j["constraints_total"] = constraints;
+  j["met"] = met;
+  j["unmet"] = unmet;
+  j["unreachable"] = unreachable;
+  j["limited"] = limited;
+  j["worst_error"] = worst_error;
+  j["frames"] = frames;
+  j["frames_changed"] = frames_changed;
+  j["summary"] = summary;
+  j["unmet_messages"] = unmet_messages;
+  j["warnings"] = warnings;
+  j["output_sha256"] = text_or_null(output_sha256);
+  j["report_sha256"] = text_or_null(report_sha256);
+  j["inputs"] = Inputs(inputs);
+  j["fingerprint"] = fingerprint;
+  j["version"] = version;
+  j["seconds"] = seconds;
+  j["resumed"] = resumed;
+  return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
+}
+
+std::optional<JobResult> JobResult::FromJson(std::string_view line) {
+  const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;
+  try {
+    auto text = [&](const char* k) {
+      const auto& v = j.at(k);
+      return v.is_null() ? std::string() : v.get<std::string>();
+    };
+    JobResult r;
+    r.index = j.at("index").get<int>();
+    r.of = j.at("of").get<int>();
+    r.key = j.at("key").get<std::string>();
+    const std::string shard = j.at("shard").get<std::string>();
+    r.shard = ParseShard(shard);
+    r.job.clip_path = text("clip");
+    r.job.constraints_path = text("constraints");
+    r.job.output_path = text("output");
+    r.job.report_path = text("report");
+    const auto& o = j.at("options");
+    if (!o.at("k").is_null()) r.job.k = o.at("k").get<int>();
+    r.job.swivel = o.at("swivel").get<std::string>();
+    r.job.soft_reach = o.at("soft_reach").get<double>();
+    r.job.strict = o.at("strict").get<bool>();
+    r.job.roles_path = o.at("roles").get<std::string>();
+    r.job.limits_path = o.at("limits").get<std::string>();
+    const std::string pc = o.at("position_channels").get<std::string>();
+    if (pc == "add") r.job.position_channels = skeleton::PositionMode::kAdd;
+    if (pc == "replace") r.job.position_channels = skeleton::PositionMode::kReplace;
+    r.exit = static_cast<ExitCode>(j.at("exit").get<int>());
+    r.error = text("error");
+    r.constraints = j.at("constraints_total").get<int>();
+    r.met = j.at("met").get<int>();
+    r.unmet = j.at("unmet").get<std::vector<int>>();
+    r.unreachable = j.at("unreachable").get<int>();
+    r.limited = j.at("limited").get<int>();
+    r.worst_error = j.at("worst_error").get<double>();
+    r.frames = j.at("frames").get<int>();
+    r.frames_changed = j.at("frames_changed").get<int>();
+    r.summary = j.at("summary").get<std::string>();
+    r.unmet_messages = j.at("unmet_messages").get<std::vector<std::string>>();
+    r.warnings = j.at("warnings").get<std::vector<std::string>>();
+    r.output_sha256 = text("output_sha256");
+    r.report_sha256 = text("report_sha256");
+    const auto& in = j.at("inputs");
+    r.inputs = {in.at("clip").get<std::string>(), in.at("constraints").get<std::string>(),
+                in.at("roles").get<std::string>(), in.at("limits").get<std::string>()};
+    r.fingerprint = j.at("fingerprint").get<std::string>();
+    r.version = j.at("version").get<std::string>();
+    r.seconds = j.at("seconds").get<double>();
+    r.resumed = j.at("resumed").get<bool>();
+    if (r.index < 0 || r.of <= r.index) return std::nullopt;
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string ResultsText(const std::vector<JobResult>& results) {
+  std::string out;
+  for (const JobResult& r : results) out += r.ToJson() + "\n";
+  return out;
+}
+
+int Plan::to_run() const {
+  return static_cast<int>(
+      std::count_if(carried.begin(), carried.end(), [](const auto& c) { return !c.has_value(); }));
+}
+
+Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
+  if (options.resume && options.results_path.empty()) {
+    throw UsageError("--resume needs --results FILE (the results of the run to resume)");
+  }
+  if (!options.results_path.empty()) {
+    if (options.results_path == "-") {
+      throw UsageError("--results must name a file (it is read back by --resume)");
+    }
+    const std::string results = Absolute(options.results_path);
+    for (const Job& j : jobs) {
+      for (const std::string* p : {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.output_path,
+                                   &j.edit.report_path, &j.edit.roles_path, &j.edit.limits_path}) {
+        if (!p->empty() && *p != "-" && Absolute(*p) == results) {
+          throw UsageError("--results " + options.results_path + " is a file of job '" + j.key +
+                           "'; choose another results file");
+        }
+      }
+    }
+  }
+  Plan plan;
+  plan.total = static_cast<int>(jobs.size());
+  for (int i = 0; i < plan.total; ++i) {
+    const Job& j = jobs[static_cast<std::size_t>(i)];
+    if (options.shard.count == 1 || ShardOf(j.key, options.shard.count) == options.shard.index) {
+      plan.indices.push_back(i);
+    }
+  }
+  plan.carried.resize(plan.indices.size());
+  if (options.resume) {
+    std::map<std::string, JobResult> last;  // key -> the file's last readable line for it
+    std::string text;
+    std::error_code ec;
+    if (fs::exists(options.results_path, ec)) text = io::ReadWholeFile(options.results_path);
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+      const std::size_t nl = text.find('\n', pos);
+      if (nl == std::string::npos) break;  // no newline: cut short by a kill
+      if (auto r = JobResult::FromJson(std::string_view(text).substr(pos, nl - pos))) {
+        std::string key = r->key;
+        last.insert_or_assign(std::move(key), std::move(*r));
+      }
+      pos = nl + 1;
+    }
+    for (std::size_t n = 0; n < plan.indices.size(); ++n) {
+      const int i = plan.indices[n];
+      const Job& j = jobs[static_cast<std::size_t>(i)];
+      const auto it = last.find(j.key);
+      if (it == last.end()) continue;
+      const JobResult& r = it->second;
+      if (r.status() == JobStatus::kFailed || r.output_sha256.empty()) continue;
+      const std::optional<InputHashes> inputs = HashInputs(j.edit);
+      if (!inputs || Fingerprint(j.edit, *inputs) != r.fingerprint) continue;
+      if (HashFile(j.edit.output_path) != r.output_sha256) continue;
+      if (!j.edit.report_path.empty() && HashFile(j.edit.report_path) != r.report_sha256) {
+        continue;
+      }
+      JobResult carried = r;
+      carried.index = i;
+      carried.of = plan.total;
+      carried.shard = options.shard;
+      carried.resumed = true;
+      plan.carried[n] = std::move(carried);
+    }
+  }
+  plan.jobs = std::move(jobs);
+  return plan;
+}
+
+std::vector<JobResult> RunPlan(
+    const Plan& plan, const BatchOptions& options,
+    const std::function<void(const JobResult*, const Progress&)>& on_done) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<JobResult> results(plan.indices.size());
+  std::vector<std::size_t> todo;
+  Progress progress;
+  progress.total = static_cast<int>(plan.indices.size());
+  for (std::size_t n = 0; n < plan.indices.size(); ++n) {
+    if (plan.carried[n]) {
+      results[n] = *plan.carried[n];
+      ++progress.done;
+      if (results[n].status() == JobStatus::kUnmet) ++progress.unmet;
+    } else {
+      todo.push_back(n);
+    }
+  }
+  std::optional<Appender> appender;
+  if (!options.results_path.empty()) appender.emplace(options.results_path, options.resume);
+  if (on_done) on_done(nullptr, progress);
+
+  std::mutex mutex;  // results, progress, appender, on_done
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr results_error;
+  auto work = [&] {
+    for (;;) {
+      const std::size_t t = next.fetch_add(1);
+      if (t >= todo.size()) return;
+      const std::size_t n = todo[t];
+      const int index = plan.indices[n];
+      JobResult r =
+          RunOne(plan.jobs[static_cast<std::size_t>(index)], index, plan.total, options.shard);
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (appender && !results_error) {
+        try {
+          appender->Write(r.ToJson() + "\n");
+        } catch (...) {
+          results_error = std::current_exception();
+        }
+      }
+      ++progress.done;
+      ++progress.ran;
+      if (r.status() == JobStatus::kFailed) ++progress.failed;
+      if (r.status() == JobStatus::kUnmet) ++progress.unmet;
+      progress.seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      results[n] = std::move(r);
+      if (on_done) on_done(&results[n], progress);
+    }
+  };
+  const int threads = std::max(
+      1, std::min(options.threads, static_cast<int>(std::max<std::size_t>(todo.size(), 1))));
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+  }
+  if (results_error) std::rethrow_exception(results_error);
+  if (appender) {
+    appender->Close();
+    io::AtomicOutputs out;
+    out.Add(options.results_path, ResultsText(results));
+    out.Commit();
+  }
+  return results;
+}
+
+Totals Count(const std::vector<JobResult>& results) {
+  Totals t;
+  for (const JobResult& r : results) {
+    ++t.jobs;
+    switch (r.status()) {
+      case JobStatus::kOk:
+        ++t.ok;
+        break;
+      case JobStatus::kUnmet:
+        ++t.unmet;
+        break;
+      case JobStatus::kFailed:
+        ++t.failed;
+        break;
+    }
+    if (r.resumed) ++t.resumed;
+    t.seconds += r.seconds;
+  }
+  return t;
+}
+
+ExitCode BatchExit(const Totals& t) {
+  if (t.failed > 0 || t.missing > 0) return ExitCode::kJobsFailed;
+  if (t.unmet > 0) return ExitCode::kUnreachable;
+  return ExitCode::kOk;
+}
+
+Merged MergeResults(const std::vector<std::string>& paths) {
+  Merged m;
+  std::map<std::string, std::string> owner;  // key -> file
+  std::map<int, JobResult> by_index;
+  int of = -1;
+  std::string of_file;
+  for (const std::string& path : paths) {
+    const std::string text = io::ReadWholeFile(path);
+    std::map<std::string, JobResult> last;
+    std::size_t pos = 0;
+    int line = 0;
+    while (pos < text.size()) {
+      std::size_t nl = text.find('\n', pos);
+      if (nl == std::string::npos) nl = text.size();
+      const std::string_view row = std::string_view(text).substr(pos, nl - pos);
+      pos = nl + 1;
+      ++line;
+      if (row.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+      std::optional<JobResult> r = JobResult::FromJson(row);
+      if (!r) {
+        throw InputError(path, line, 0,
+                         "not a line of a mwarp batch results file (--results); a shard killed "
+                         "before its end leaves one: finish it with --resume");
+      }
+      if (of >= 0 && r->of != of) {
+        throw InputError(path, line, 0,
+                         fmt::format("a batch of {} jobs, but {} holds a batch of {}: the files "
+                                     "come from different batches",
+                                     r->of, of_file, of));
+      }
+      of = r->of;
+      of_file = path;
+      std::string key = r->key;
+      last.insert_or_assign(std::move(key), std::move(*r));
+    }
+    for (auto& [key, r] : last) {
+      const auto [it, fresh] = owner.emplace(key, path);
+      if (!fresh) {
+        throw InputError(path, 0, 0,
+                         fmt::format("job '{}' is also in {}: merge each shard's results once", key,
+                                     it->second));
+      }
+      const int index = r.index;
+      if (!by_index.emplace(index, std::move(r)).second) {
+        throw InputError(path, 0, 0,
+                         fmt::format("two jobs with index {}: the files come from different "
+                                     "batches",
+                                     index));
+      }
+    }
+  }
+  m.total = std::max(of, 0);
+  for (int i = 0; i < m.total; ++i) {
+    auto it = by_index.find(i);
+    if (it == by_index.end()) {
+      m.missing.push_back(i);
+    } else {
+      m.results.push_back(std::move(it->second));
+    }
+  }
+  return m;
+}
+
+}  // namespace mwarp::batch

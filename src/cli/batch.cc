@@ -1,0 +1,174 @@
+// `mwarp batch`: many edits from a manifest or a folder (cli.h, RunBatch; batch.h).
+#include "batch/batch.h"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/cli.h"
+#include "io/io.h"
+
+namespace mwarp::cli {
+
+namespace {
+
+// "75 jobs: 70 ok, 3 unmet, 2 failed (12 resumed)".
+std::string Counts(const batch::Totals& t) {
+  std::string s = fmt::format("{} job{}: {} ok, {} unmet, {} failed", t.jobs + t.missing,
+                              t.jobs + t.missing == 1 ? "" : "s", t.ok, t.unmet, t.failed);
+  if (t.missing > 0) s += fmt::format(", {} missing", t.missing);
+  if (t.resumed > 0) s += fmt::format(" ({} resumed)", t.resumed);
+  return s;
+}
+
+// The progress bar on standard error: "[=====>    ] 120/1000 jobs, 2 failed, 35.2 jobs/s, 25 s
+// left", redrawn in place at most every 100 ms and cleared before any other line.
+class Bar {
+ public:
+  explicit Bar(bool on) : on_(on) {}
+  void Clear() {
+    if (on_ && drawn_) std::fputs("\r\033[K", stderr);
+    drawn_ = false;
+  }
+  void Draw(const batch::Progress& p, bool force) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && drawn_ && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    constexpr int kWidth = 30;
+    const int filled = p.total > 0 ? kWidth * p.done / p.total : kWidth;
+    std::string bar(static_cast<std::size_t>(filled), '=');
+    if (filled < kWidth)
+      bar += '>' + std::string(static_cast<std::size_t>(kWidth - filled - 1), ' ');
+    const double rate = p.seconds > 0 ? p.ran / p.seconds : 0.0;
+    std::string left = "";
+    if (rate > 0 && p.done < p.total)
+      left = fmt::format(", {:.0f} s left", (p.total - p.done) / rate);
+    std::fprintf(stderr, "\r\033[K[%s] %d/%d jobs, %d failed, %.1f jobs/s%s", bar.c_str(), p.done,
+                 p.total, p.failed, rate, left.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+
+ private:
+  bool on_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_;
+};
+
+void LogJob(const batch::JobResult& r) {
+  for (const std::string& w : r.warnings) spdlog::warn("{}", w);
+  switch (r.status()) {
+    case batch::JobStatus::kFailed:
+      spdlog::error("{}", r.error);
+      break;
+    case batch::JobStatus::kUnmet:
+      spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.output_path, r.summary,
+                   r.job.strict ? " (--strict: nothing written)" : "", r.seconds * 1e3);
+      for (const std::string& m : r.unmet_messages) {
+        spdlog::debug("{}: warning: {}", r.job.constraints_path, m);
+      }
+      break;
+    case batch::JobStatus::kOk:
+      spdlog::debug("{}: {}, {:.1f} ms", r.job.output_path, r.summary, r.seconds * 1e3);
+      break;
+  }
+}
+
+ExitCode Merge(const BatchOptions& o) {
+  if (!o.manifest.empty() || !o.clips_dir.empty() || o.resume || o.dry_run || !o.shard.empty()) {
+    throw UsageError(
+        "--merge takes results files only (with --results FILE for the merged file); no "
+        "manifest, --clips, --resume, --dry-run or --shard");
+  }
+  batch::Merged m = batch::MergeResults(o.merge);
+  batch::Totals t = batch::Count(m.results);
+  t.missing = static_cast<int>(m.missing.size());
+  for (std::size_t i = 0; i < m.missing.size() && i < 10; ++i) {
+    spdlog::error("batch: error: job {} of {} is in none of the results files", m.missing[i],
+                  m.total);
+  }
+  if (m.missing.size() > 10) spdlog::error("batch: error: ... {} more", m.missing.size() - 10);
+  if (!o.results_path.empty()) {
+    io::AtomicOutputs out;
+    out.Add(o.results_path, batch::ResultsText(m.results));
+    out.Commit();
+  }
+  spdlog::info("batch: merged {} file{}: {}", o.merge.size(), o.merge.size() == 1 ? "" : "s",
+               Counts(t));
+  return batch::BatchExit(t);
+}
+
+}  // namespace
+
+ExitCode RunBatch(const BatchOptions& o) {
+  if (!o.merge.empty()) return Merge(o);
+  const auto start = std::chrono::steady_clock::now();
+  const bool folder = !o.clips_dir.empty() || !o.out_dir.empty() || !o.constraints_path.empty() ||
+                      !o.reports_dir.empty();
+  if (o.manifest.empty() == !folder) {
+    throw UsageError(
+        "mwarp batch: give a manifest (mwarp batch MANIFEST) or the folder form (--clips DIR "
+        "--constraints FILE --out DIR [--reports DIR]), not both");
+  }
+  if (folder && (o.clips_dir.empty() || o.out_dir.empty() || o.constraints_path.empty())) {
+    throw UsageError(
+        "mwarp batch: the folder form needs --clips DIR, --constraints FILE and "
+        "--out DIR");
+  }
+  batch::BatchOptions options;
+  options.threads =
+      o.jobs.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  if (!o.shard.empty()) options.shard = batch::ParseShard(o.shard);
+  options.results_path = o.results_path;
+  options.resume = o.resume;
+  std::vector<batch::Job> jobs = folder ? batch::FolderJobs(o.clips_dir, o.constraints_path,
+                                                            o.out_dir, o.reports_dir, o.defaults)
+                                        : batch::ReadManifest(o.manifest, o.defaults);
+  const batch::Plan plan = batch::MakePlan(std::move(jobs), options);
+  const std::string scope = options.shard.count > 1
+                                ? fmt::format(" (shard {}/{}: {} of {} jobs)", options.shard.index,
+                                              options.shard.count, plan.indices.size(), plan.total)
+                                : "";
+
+  if (o.dry_run) {
+    std::string out;
+    for (std::size_t n = 0; n < plan.indices.size(); ++n) {
+      const batch::Job& j = plan.jobs[static_cast<std::size_t>(plan.indices[n])];
+      out += fmt::format("{}\t{}\t{}\t{}\t{}\n", plan.carried[n] ? "skip" : "run", j.key,
+                         j.edit.clip_path, j.edit.constraints_path, j.edit.output_path);
+    }
+    WriteStdout(out);
+    spdlog::info("batch{}: dry run: {} job{} would run, {} done and unchanged (skipped)", scope,
+                 plan.to_run(), plan.to_run() == 1 ? "" : "s",
+                 static_cast<int>(plan.indices.size()) - plan.to_run());
+    return ExitCode::kOk;
+  }
+
+  Bar bar(isatty(STDERR_FILENO) == 1 && spdlog::should_log(spdlog::level::info));
+  const std::vector<batch::JobResult> results =
+      batch::RunPlan(plan, options, [&](const batch::JobResult* r, const batch::Progress& p) {
+        if (r) {
+          bar.Clear();
+          LogJob(*r);
+        }
+        bar.Draw(p, r == nullptr || p.done == p.total);
+      });
+  bar.Clear();
+  const batch::Totals t = batch::Count(results);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const int ran = t.jobs - t.resumed;
+  spdlog::info("batch{}: {}; {:.1f} s, {:.1f} jobs/s", scope, Counts(t), seconds,
+               seconds > 0 ? ran / seconds : 0.0);
+  return batch::BatchExit(t);
+}
+
+}  // namespace mwarp::cli
