@@ -202,9 +202,12 @@ struct Plan {
   int to_run() const;
 };
 
-// Selects the shard and, with resume, reads the results file and checks each job (hashing its
-// inputs and recorded outputs). UsageError: resume without a results file, a results file that
-// is one of the jobs' files.
+// UsageError for options that do not go together: resume without a results file, "-" as the
+// results file, threads below 1.
+void CheckOptions(const BatchOptions& options);
+// CheckOptions, then selects the shard and, with resume, reads the results file and checks each job
+// (hashing its inputs and recorded outputs). UsageError: resume without a results file, a results
+// file that is one of the jobs' files.
 Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options);
 
 struct Progress {

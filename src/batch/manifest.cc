@@ -242,45 +242,46 @@ std::vector<Job> ParseCsv(std::string_view text, const std::string& source, cons
   return jobs;
 }
 
-// Keys, outputs and reports are unique; no output or report is another job's input.
+// Keys, outputs and reports are unique; no output or report is another job's input (a job's own
+// input is its own error when it runs: CheckPaths).
 void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
-  std::map<std::string, int> keys;
-  std::map<std::string, std::pair<int, std::string>> written;  // absolute path -> line, what
-  auto where = [](const Job& j) {
+  auto where = [&](std::size_t i) {
+    const Job& j = jobs[i];
     return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.clip_path;
   };
   auto absolute = [](const std::string& p) {
     std::error_code ec;
     return fs::absolute(p, ec).lexically_normal().generic_string();
   };
+  std::map<std::string, std::size_t> keys;
+  std::map<std::string, std::size_t> written;  // absolute path -> the job writing it
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const Job& j = jobs[i];
-    if (!keys.emplace(j.key, static_cast<int>(i)).second) {
-      throw InputError(source, j.line, 0,
-                       fmt::format("output '{}' is also the output of {}", j.key,
-                                   where(jobs[static_cast<std::size_t>(keys[j.key])])));
+    const auto [k, fresh_key] = keys.emplace(j.key, i);
+    if (!fresh_key) {
+      throw InputError(
+          source, j.line, 0,
+          fmt::format("output '{}' is also the output of {}", j.key, where(k->second)));
     }
     for (const std::string* p : {&j.edit.output_path, &j.edit.report_path}) {
       if (p->empty() || *p == "-") continue;
-      const auto [it, fresh] = written.emplace(absolute(*p), std::make_pair(j.line, *p));
-      if (!fresh) {
-        throw InputError(source, j.line, 0,
-                         fmt::format("'{}' is written by two jobs (also by {})", *p,
-                                     it->second.first > 0 ? fmt::format("line {}", it->second.first)
-                                                          : std::string("another job")));
+      const auto [it, fresh] = written.emplace(absolute(*p), i);
+      if (!fresh && it->second != i) {
+        throw InputError(
+            source, j.line, 0,
+            fmt::format("'{}' is written by two jobs (also by {})", *p, where(it->second)));
       }
     }
   }
-  for (const Job& j : jobs) {
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
     for (const std::string* in :
          {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.roles_path, &j.edit.limits_path}) {
       if (in->empty() || *in == "-") continue;
       const auto it = written.find(absolute(*in));
-      if (it != written.end()) {
+      if (it != written.end() && it->second != i) {
         throw InputError(source, j.line, 0,
-                         fmt::format("input '{}' is written by {}", *in,
-                                     it->second.first > 0 ? fmt::format("line {}", it->second.first)
-                                                          : std::string("another job")));
+                         fmt::format("input '{}' is written by {}", *in, where(it->second)));
       }
     }
   }

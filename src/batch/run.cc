@@ -157,6 +157,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard) {
 class Appender {
  public:
   Appender(const std::string& path, bool keep) : path_(path) {
+    MakeParent(path);
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (keep ? 0 : O_TRUNC),
                  0666);
     if (fd_ < 0) Fail();
@@ -316,14 +317,19 @@ int Plan::to_run() const {
       std::count_if(carried.begin(), carried.end(), [](const auto& c) { return !c.has_value(); }));
 }
 
-Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
+void CheckOptions(const BatchOptions& options) {
   if (options.resume && options.results_path.empty()) {
     throw UsageError("--resume needs --results FILE (the results of the run to resume)");
   }
+  if (options.results_path == "-") {
+    throw UsageError("--results must name a file (it is read back by --resume)");
+  }
+  if (options.threads < 1) throw UsageError("--jobs must be at least 1");
+}
+
+Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
+  CheckOptions(options);
   if (!options.results_path.empty()) {
-    if (options.results_path == "-") {
-      throw UsageError("--results must name a file (it is read back by --resume)");
-    }
     const std::string results = Absolute(options.results_path);
     for (const Job& j : jobs) {
       for (const std::string* p : {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.output_path,

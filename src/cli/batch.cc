@@ -129,6 +129,7 @@ ExitCode RunBatch(const BatchOptions& o) {
   if (!o.shard.empty()) options.shard = batch::ParseShard(o.shard);
   options.results_path = o.results_path;
   options.resume = o.resume;
+  batch::CheckOptions(options);
   std::vector<batch::Job> jobs = folder ? batch::FolderJobs(o.clips_dir, o.constraints_path,
                                                             o.out_dir, o.reports_dir, o.defaults)
                                         : batch::ReadManifest(o.manifest, o.defaults);

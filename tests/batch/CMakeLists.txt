@@ -1,0 +1,8 @@
+# End-to-end tests of `mwarp batch` through the binary (e2e_test.sh: one case each).
+foreach(case same_as_edit csv_and_folder bad_jobs manifest_errors shards dry_run_and_progress)
+  add_test(NAME batch.e2e.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh $<TARGET_FILE:mwarp>
+                   ${PROJECT_SOURCE_DIR} ${MWARP_SHARED_DIR}/mocap
+                   ${CMAKE_CURRENT_BINARY_DIR}/e2e_${case} ${case})
+  set_tests_properties(batch.e2e.${case} PROPERTIES TIMEOUT 300)
+endforeach()
