@@ -110,10 +110,7 @@ std::vector<Job> ParseJsonLines(std::string_view text, const std::string& source
     if (row.find_first_not_of(" \t\r") == std::string_view::npos) continue;
     try {
       const json_text::Document doc = json_text::ParseJsonText(row, source);
-      jobs.push_back(JobFromObject(
-          json_text::Value(doc).AsObject(kJobKeys, json_text::type::Object("a JSON object (one "
-                                                                           "job per line)")),
-          base, defaults, line));
+      jobs.push_back(JobFromObject(json_text::Value(doc).AsObject(kJobKeys), base, defaults, line));
     } catch (const InputError& e) {
       FailLine(e, source, line);
     }

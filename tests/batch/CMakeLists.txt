@@ -1,3 +1,5 @@
+mwarp_test(batch_test SOURCES batch_test.cc DEPS mwarp::batch)
+
 # End-to-end tests of `mwarp batch` through the binary (e2e_test.sh: one case each).
 foreach(case same_as_edit csv_and_folder bad_jobs manifest_errors shards dry_run_and_progress)
   add_test(NAME batch.e2e.${case}
@@ -6,3 +8,10 @@ foreach(case same_as_edit csv_and_folder bad_jobs manifest_errors shards dry_run
                    ${CMAKE_CURRENT_BINARY_DIR}/e2e_${case} ${case})
   set_tests_properties(batch.e2e.${case} PROPERTIES TIMEOUT 300)
 endforeach()
+# SIGKILL at random moments, then --resume: the outputs of an uninterrupted run, no temporary
+# file; resume reruns exactly what changed.
+add_test(NAME batch.kill_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume_test.sh $<TARGET_FILE:mwarp>
+                 ${PROJECT_SOURCE_DIR} ${MWARP_SHARED_DIR}/mocap
+                 ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
+set_tests_properties(batch.kill_resume PROPERTIES TIMEOUT 120)

@@ -1,0 +1,252 @@
+// Unit tests of src/batch (batch.h): manifests (JSON Lines, CSV), folder jobs, shards, results
+// lines and fingerprints. The binary's behaviour (bytes equal to `mwarp edit`, kills, resume,
+// shards, Slurm) is tested end to end by the scripts beside this file and in tests/infra.
+#include "batch/batch.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace mwarp::batch {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ErrorOf(const std::string& text, const std::string& source = "m.jsonl") {
+  try {
+    ParseManifest(text, source, "lib", EditJob{});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Manifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
+  EditJob defaults;
+  defaults.k = 12;
+  defaults.swivel = "table";
+  const std::vector<Job> jobs = ParseManifest(
+      "{\"clip\": \"a.bvh\", \"constraints\": \"/abs/c.json\", \"output\": \"out/./a.bvh\", "
+      "\"report\": \"out/a.report.json\"}\n"
+      "\n"
+      "{\"clip\": \"../b.bvh\", \"constraints\": \"c.json\", \"output\": \"out/b.bvh\", \"k\": 3, "
+      "\"swivel\": \"relative\", \"soft_reach\": 0.25, \"strict\": true, \"roles\": \"r.json\", "
+      "\"position_channels\": \"replace\"}\r\n",
+      "lib/m.jsonl", "lib", defaults);
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].line, 1);
+  EXPECT_EQ(jobs[0].key, "out/a.bvh");  // lexically normal, as the manifest writes it
+  EXPECT_EQ(jobs[0].edit.clip_path, "lib/a.bvh");
+  EXPECT_EQ(jobs[0].edit.constraints_path, "/abs/c.json");
+  EXPECT_EQ(jobs[0].edit.output_path, "lib/out/a.bvh");
+  EXPECT_EQ(jobs[0].edit.report_path, "lib/out/a.report.json");
+  EXPECT_EQ(jobs[0].edit.k, 12);  // the batch's defaults where the line says nothing
+  EXPECT_EQ(jobs[0].edit.swivel, "table");
+  EXPECT_EQ(jobs[1].line, 3);  // the blank line counts
+  EXPECT_EQ(jobs[1].edit.clip_path, "b.bvh");
+  EXPECT_EQ(jobs[1].edit.k, 3);
+  EXPECT_EQ(jobs[1].edit.swivel, "relative");
+  EXPECT_EQ(jobs[1].edit.soft_reach, 0.25);
+  EXPECT_TRUE(jobs[1].edit.strict);
+  EXPECT_EQ(jobs[1].edit.roles_path, "lib/r.json");
+  EXPECT_EQ(jobs[1].edit.position_channels, skeleton::PositionMode::kReplace);
+  EXPECT_TRUE(jobs[1].edit.report_path.empty());
+}
+
+TEST(Manifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
+  const std::vector<Job> jobs = ParseManifest(
+      "output,clip,constraints,k,strict\r\n"
+      "\"out/a, \"\"x\"\".bvh\",a.bvh,c.json,,\r\n"
+      "out/b.bvh,\"b\nb.bvh\",c.json,4,true\r\n",
+      "m.CSV", "", EditJob{});
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].key, "out/a, \"x\".bvh");
+  EXPECT_FALSE(jobs[0].edit.k.has_value());
+  EXPECT_FALSE(jobs[0].edit.strict);
+  EXPECT_EQ(jobs[1].line, 3);
+  EXPECT_EQ(jobs[1].edit.clip_path, "b\nb.bvh");
+  EXPECT_EQ(jobs[1].edit.k, 4);
+  EXPECT_TRUE(jobs[1].edit.strict);
+}
+
+TEST(Manifest, ErrorsNameTheLineAndWhatWasExpected) {
+  const std::string ok = R"("clip": "a.bvh", "constraints": "c.json")";
+  EXPECT_EQ(ErrorOf("[1]"),
+            "m.jsonl:1: error: expected a JSON object at the top level, found an array of 1");
+  EXPECT_EQ(ErrorOf("{" + ok + ", \"output\": \"\"}"),
+            "m.jsonl:1: error: output: expected a path, found an empty string");
+  EXPECT_EQ(ErrorOf("{" + ok + ", \"output\": \"o.bvh\", \"k\": 1.5}"),
+            "m.jsonl:1: error: k: expected an integer >= 0, found 1.5");
+  // One job's output and report in one place is that job's error when it runs (CheckPaths).
+  EXPECT_EQ(ErrorOf("{" + ok + ", \"output\": \"o.bvh\", \"report\": \"o.bvh\"}\n"), "(no error)");
+  EXPECT_EQ(ErrorOf("{" + ok + ", \"output\": \"o.bvh\"}\n{" + ok +
+                    ", \"output\": \"p.bvh\", "
+                    "\"report\": \"o.bvh\"}"),
+            "m.jsonl:2: error: 'lib/o.bvh' is written by two jobs (also by line 1)");
+  EXPECT_EQ(ErrorOf("clip,output,clip\n", "m.csv"),
+            "m.csv:1: error: column 3 'clip': the column appears twice");
+  EXPECT_EQ(ErrorOf("clip,constraints,output\n\"a.bvh,c,o\n", "m.csv"),
+            "m.csv:2: error: a quoted field is not closed");
+  EXPECT_EQ(ErrorOf("clip,constraints,output\na\"b,c,o\n", "m.csv"),
+            "m.csv:2:2: error: a quote inside an unquoted field (quote the whole field and write "
+            "\"\" for a quote)");
+  EXPECT_EQ(ErrorOf("clip,constraints\na.bvh,c.json\n", "m.csv"),
+            "m.csv:2: error: output: missing; expected a string");
+}
+
+TEST(Shard, IsSha256OfTheKeyModN) {
+  // Digests by sha256sum: "out/a.bvh" -> 8472d1c6bd94a6e4..., "cmu/walk.bvh" -> 114722de843f3feb...
+  EXPECT_EQ(ShardOf("out/a.bvh", 4), static_cast<int>(0x8472d1c6bd94a6e4ULL % 4));
+  EXPECT_EQ(ShardOf("out/a.bvh", 7), 2);
+  EXPECT_EQ(ShardOf("cmu/walk.bvh", 4), 3);
+  EXPECT_EQ(ShardOf("cmu/walk.bvh", 1000), 227);
+  EXPECT_EQ(ShardOf("anything", 1), 0);
+}
+
+TEST(Shard, ParsesZeroBasedIOfN) {
+  EXPECT_EQ(ParseShard("0/1").count, 1);
+  EXPECT_EQ(ParseShard("3/4").index, 3);
+  for (const char* bad : {"4/4", "1/0", "-1/4", "1", "a/4", "1/4x", "/4", "1/", " 1/4"}) {
+    EXPECT_THROW(ParseShard(bad), UsageError) << bad;
+  }
+}
+
+JobResult Sample() {
+  JobResult r;
+  r.index = 2;
+  r.of = 9;
+  r.key = "out/\"q\".bvh";
+  r.shard = {1, 3};
+  r.job.clip_path = "a.bvh";
+  r.job.constraints_path = "c.json";
+  r.job.output_path = "lib/out/\"q\".bvh";
+  r.job.report_path = "lib/out/q.report.csv";
+  r.job.k = 5;
+  r.job.swivel = "table";
+  r.job.soft_reach = 0.125;
+  r.job.position_channels = skeleton::PositionMode::kAdd;
+  r.inputs = {"aa", "bb", "", "cc"};
+  r.fingerprint = "ff";
+  r.exit = ExitCode::kUnreachable;
+  r.constraints = 3;
+  r.met = 2;
+  r.unmet = {1};
+  r.limited = 1;
+  r.worst_error = 0.1 + 0.2;  // not a short decimal: must round-trip exactly
+  r.frames = 100;
+  r.frames_changed = 41;
+  r.output_sha256 = "11";
+  r.report_sha256 = "22";
+  r.warnings = {"w"};
+  r.summary = "2 of 3";
+  r.unmet_messages = {"m"};
+  r.seconds = 0.5;
+  r.version = "9.9.9";
+  return r;
+}
+
+TEST(Results, LinesRoundTrip) {
+  const JobResult r = Sample();
+  const std::string line = r.ToJson();
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  const std::optional<JobResult> back = JobResult::FromJson(line);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->ToJson(), line);
+  EXPECT_EQ(back->worst_error, 0.1 + 0.2);
+  EXPECT_EQ(back->status(), JobStatus::kUnmet);
+  // A line cut short by a kill, or anything else, is not a result.
+  EXPECT_FALSE(JobResult::FromJson(line.substr(0, line.size() - 1)).has_value());
+  EXPECT_FALSE(JobResult::FromJson("{}").has_value());
+}
+
+TEST(Results, FingerprintChangesWithEveryInputAndOption) {
+  const EditJob base = Sample().job;
+  const InputHashes h = Sample().inputs;
+  const std::string f = Fingerprint(base, h);
+  EXPECT_EQ(f.size(), 64u);
+  EXPECT_EQ(Fingerprint(base, h), f);
+  std::vector<std::string> seen = {f};
+  auto differs = [&](const EditJob& j, const InputHashes& i) {
+    const std::string g = Fingerprint(j, i);
+    for (const std::string& s : seen) EXPECT_NE(g, s);
+    seen.push_back(g);
+  };
+  EditJob j = base;
+  j.k = 6;
+  differs(j, h);
+  j = base;
+  j.k.reset();
+  differs(j, h);
+  j = base;
+  j.swivel = "keep";
+  differs(j, h);
+  j = base;
+  j.soft_reach = 0.25;
+  differs(j, h);
+  j = base;
+  j.strict = true;
+  differs(j, h);
+  j = base;
+  j.position_channels.reset();
+  differs(j, h);
+  j = base;
+  j.output_path = "x.bvh";
+  differs(j, h);
+  j = base;
+  j.report_path = "";
+  differs(j, h);
+  InputHashes i = h;
+  i.clip = "ab";
+  differs(base, i);
+  i = h;
+  i.constraints = "bc";
+  differs(base, i);
+}
+
+TEST(Batch, ExitIsZeroFourOrEight) {
+  Totals t;
+  EXPECT_EQ(BatchExit(t), ExitCode::kOk);
+  t.unmet = 1;
+  EXPECT_EQ(BatchExit(t), ExitCode::kUnreachable);
+  t.failed = 1;
+  EXPECT_EQ(static_cast<int>(BatchExit(t)), 8);
+  t.failed = 0;
+  t.missing = 1;
+  EXPECT_EQ(BatchExit(t), ExitCode::kJobsFailed);
+}
+
+TEST(Folder, RecursesSortsAndKeepsRelativePaths) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("mwarp_batch_folder_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (const char* f : {"b/z.bvh", "a.BVH", "b/a/y.bvh", "notes.txt", "c.bvh.txt"}) {
+    fs::create_directories((dir / f).parent_path());
+    std::ofstream(dir / f) << "x";
+  }
+  const std::string clips = (dir).string();
+  const std::vector<Job> jobs = FolderJobs(clips, "c.json", "out", "rep", EditJob{});
+  ASSERT_EQ(jobs.size(), 3u);
+  EXPECT_EQ(jobs[0].key, "a.BVH");
+  EXPECT_EQ(jobs[1].key, "b/a/y.bvh");
+  EXPECT_EQ(jobs[2].key, "b/z.bvh");
+  EXPECT_EQ(jobs[1].edit.clip_path, clips + "/b/a/y.bvh");
+  EXPECT_EQ(jobs[1].edit.output_path, "out/b/a/y.bvh");
+  EXPECT_EQ(jobs[1].edit.report_path, "rep/b/a/y.report.json");
+  EXPECT_EQ(jobs[0].edit.report_path, "rep/a.report.json");
+  EXPECT_EQ(jobs[0].edit.constraints_path, "c.json");
+  EXPECT_TRUE(FolderJobs(clips, "c.json", "out", "", EditJob{})[0].edit.report_path.empty());
+  fs::remove_all(dir / "b");
+  fs::remove(dir / "a.BVH");
+  EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", EditJob{}), InputError);
+  EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", EditJob{}), IoError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mwarp::batch
