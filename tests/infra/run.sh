@@ -3,11 +3,13 @@
 # and prints each one's wall time: Slurm cluster + array job, GNU parallel shards, headless Chromium
 # page checker. Exit 1 if any failed. Each installs its Debian packages if missing (as root, or via
 # sudo); scripts/setup.sh installs them all at once beforehand when MWARP_INFRA_TESTS=1.
-# Usage: tests/infra/run.sh [slurm] [parallel] [browser]     (default: all three)
+# Usage: tests/infra/run.sh [slurm] [parallel] [browser] [slurm_batch] [parallel_batch]
+#   (default: all five; the two batch tests run the real mwarp binary, $MWARP_BIN or
+#   ${MWARP_BUILD_DIR:-build}/apps/mwarp/mwarp, through the Slurm and GNU parallel scripts)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 tests=("$@")
-((${#tests[@]})) || tests=(slurm parallel browser)
+((${#tests[@]})) || tests=(slurm parallel browser slurm_batch parallel_batch)
 failed=()
 summary=()
 for name in "${tests[@]}"; do

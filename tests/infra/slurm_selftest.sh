@@ -78,19 +78,7 @@ t=$(now_s)
 check "cluster stops" "$cluster" stop
 stopped=1
 echo "$infra_name: cluster stopped in $(since "$t") s"
-still=""
-while read -r name pid st; do
-  stat=$(cat "/proc/$pid/stat" 2>/dev/null || true)
-  rest=${stat##*) }
-  read -ra f <<<"$rest"
-  # A zombie (Z) has exited: the container's pid 1 may not reap orphans.
-  if [[ -n $stat && ${f[0]} != Z && ${f[19]} == "$st" ]]; then still+=" $name($pid)"; fi
-done <"$work/pids.started"
-check "no daemon it started is still running${still:+:$still}" test -z "$still"
-strays=$(grep -lzxF "MWARP_SLURM_DAEMON_OF=$MWARP_SLURM_DIR" /proc/[0-9]*/environ 2>/dev/null |
-         while read -r e; do p=${e#/proc/}; p=${p%/environ}
-           [[ $(awk '{print $3}' "/proc/$p/stat" 2>/dev/null) == Z ]] || echo "$p"; done || true)
-check "no process of the cluster left${strays:+: $strays}" test -z "$strays"
+check_cluster_gone "$work/pids.started"
 status_rc=0
 "$cluster" status >/dev/null || status_rc=$?
 check "status says not running after stop (exit 3)" test "$status_rc" -eq 3
