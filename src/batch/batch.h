@@ -44,7 +44,8 @@
 //   job (one write(2) each, after its outputs are committed); at the end the file is replaced
 //   atomically by one line per job of this shard, in job order. A job's "fingerprint" is
 //   SHA-256 over the mwarp version, the job's paths, the SHA-256 of each input file's bytes
-//   (clip, constraints, roles, limits) and its options.
+//   (clip, constraints, roles, limits) and its options. Without a results file nothing is hashed
+//   (JobResult's hashes and fingerprint stay empty).
 // - Resume: a job is skipped (its old line kept, with "resumed": true) when the last readable
 //   line for its key has the same fingerprint, exit 0 or 4, and output (and report) whose
 //   SHA-256 on disk equals the one recorded. Lines that do not parse (a kill during an append)

@@ -92,7 +92,9 @@ void MakeParent(const std::string& path) {
   if (ec) throw IoError(parent.string() + ": error: cannot create the folder: " + ec.message());
 }
 
-JobResult RunOne(const Job& job, int index, int of, const Shard& shard) {
+// Runs one job and commits its outputs. `record` (a results file is kept): hash the inputs and
+// what was written, for the fingerprint and for --resume.
+JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool record) {
   const auto start = std::chrono::steady_clock::now();
   JobResult r;
   r.index = index;
@@ -106,9 +108,9 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard) {
     r.error = std::move(message);
   };
   try {
-    EditRun run = RunEditJob(job.edit, /*hash_inputs=*/true);
+    EditRun run = RunEditJob(job.edit, /*hash_inputs=*/record);
     r.inputs = run.inputs;
-    r.fingerprint = Fingerprint(job.edit, run.inputs);
+    if (record) r.fingerprint = Fingerprint(job.edit, run.inputs);
     edit::Outcome& o = run.outcome;
     const report::Report& rep = o.record;
     r.exit = o.exit;
@@ -124,10 +126,14 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard) {
     r.summary = edit::Summary(o);
     r.unmet_messages = edit::UnmetMessages(o);
     if (HasOutputs(job.edit, o)) {
-      hash::Sha256 sha;
-      for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
-      r.output_sha256 = hash::Hex(sha.Finish());
-      if (!job.edit.report_path.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
+      if (record && rep.output) {
+        r.output_sha256 = rep.output->sha256;  // the report's hash of the BVH (edit.h)
+      } else if (record) {
+        hash::Sha256 sha;
+        for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
+        r.output_sha256 = hash::Hex(sha.Finish());
+      }
+      if (record && !job.edit.report_path.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
       MakeParent(job.edit.output_path);
       MakeParent(job.edit.report_path);
       CommitEditJob(job.edit, &o);
@@ -420,8 +426,8 @@ std::vector<JobResult> RunPlan(
       if (t >= todo.size()) return;
       const std::size_t n = todo[t];
       const int index = plan.indices[n];
-      JobResult r =
-          RunOne(plan.jobs[static_cast<std::size_t>(index)], index, plan.total, options.shard);
+      JobResult r = RunOne(plan.jobs[static_cast<std::size_t>(index)], index, plan.total,
+                           options.shard, appender.has_value());
       const std::lock_guard<std::mutex> lock(mutex);
       if (appender && !results_error) {
         try {
