@@ -27,7 +27,7 @@ std::string ErrorOf(const std::string& text, const std::string& source = "m.json
   return "(no error)";
 }
 
-TEST(Manifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
+TEST(BatchManifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
   EditJob defaults;
   defaults.k = 12;
   defaults.swivel = "table";
@@ -59,7 +59,7 @@ TEST(Manifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
   EXPECT_TRUE(jobs[1].edit.report_path.empty());
 }
 
-TEST(Manifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
+TEST(BatchManifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
   const std::vector<Job> jobs = ParseManifest(
       "output,clip,constraints,k,strict\r\n"
       "\"out/a, \"\"x\"\".bvh\",a.bvh,c.json,,\r\n"
@@ -75,7 +75,7 @@ TEST(Manifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
   EXPECT_TRUE(jobs[1].edit.strict);
 }
 
-TEST(Manifest, ErrorsNameTheLineAndWhatWasExpected) {
+TEST(BatchManifest, ErrorsNameTheLineAndWhatWasExpected) {
   const std::string ok = R"("clip": "a.bvh", "constraints": "c.json")";
   EXPECT_EQ(ErrorOf("[1]"),
             "m.jsonl:1: error: expected a JSON object at the top level, found an array of 1");
@@ -100,7 +100,7 @@ TEST(Manifest, ErrorsNameTheLineAndWhatWasExpected) {
             "m.csv:2: error: output: missing; expected a string");
 }
 
-TEST(Shard, IsSha256OfTheKeyModN) {
+TEST(BatchShard, IsSha256OfTheKeyModN) {
   // Digests by sha256sum: "out/a.bvh" -> 8472d1c6bd94a6e4..., "cmu/walk.bvh" -> 114722de843f3feb...
   EXPECT_EQ(ShardOf("out/a.bvh", 4), static_cast<int>(0x8472d1c6bd94a6e4ULL % 4));
   EXPECT_EQ(ShardOf("out/a.bvh", 7), 2);
@@ -109,7 +109,7 @@ TEST(Shard, IsSha256OfTheKeyModN) {
   EXPECT_EQ(ShardOf("anything", 1), 0);
 }
 
-TEST(Shard, ParsesZeroBasedIOfN) {
+TEST(BatchShard, ParsesZeroBasedIOfN) {
   EXPECT_EQ(ParseShard("0/1").count, 1);
   EXPECT_EQ(ParseShard("3/4").index, 3);
   for (const char* bad : {"4/4", "1/0", "-1/4", "1", "a/4", "1/4x", "/4", "1/", " 1/4"}) {
@@ -151,7 +151,7 @@ JobResult Sample() {
   return r;
 }
 
-TEST(Results, LinesRoundTrip) {
+TEST(BatchResults, LinesRoundTrip) {
   const JobResult r = Sample();
   const std::string line = r.ToJson();
   EXPECT_EQ(line.find('\n'), std::string::npos);
@@ -165,7 +165,7 @@ TEST(Results, LinesRoundTrip) {
   EXPECT_FALSE(JobResult::FromJson("{}").has_value());
 }
 
-TEST(Results, FingerprintChangesWithEveryInputAndOption) {
+TEST(BatchResults, FingerprintChangesWithEveryInputAndOption) {
   const EditJob base = Sample().job;
   const InputHashes h = Sample().inputs;
   const std::string f = Fingerprint(base, h);
@@ -209,7 +209,7 @@ TEST(Results, FingerprintChangesWithEveryInputAndOption) {
   differs(base, i);
 }
 
-TEST(Batch, ExitIsZeroFourOrEight) {
+TEST(BatchExit, IsZeroFourOrEight) {
   Totals t;
   EXPECT_EQ(BatchExit(t), ExitCode::kOk);
   t.unmet = 1;
@@ -221,7 +221,7 @@ TEST(Batch, ExitIsZeroFourOrEight) {
   EXPECT_EQ(BatchExit(t), ExitCode::kJobsFailed);
 }
 
-TEST(Folder, RecursesSortsAndKeepsRelativePaths) {
+TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
   const fs::path dir =
       fs::temp_directory_path() / ("mwarp_batch_folder_" + std::to_string(::getpid()));
   fs::remove_all(dir);
