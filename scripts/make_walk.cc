@@ -10,8 +10,14 @@
 // what a capture of such a motion would hold. Output is deterministic ("%.6f"), LF line endings.
 //
 // Usage: mwarp_make_walk > data/walk.bvh   (a test checks that data/walk.bvh is this output)
+//        mwarp_make_walk --metres --fps 120 > data/walk_m120.bvh
+// The variant is the same walk in metres (every length / 100, still "%.6f") sampled at 120 frames
+// per second (600 frames): a clip of another scale and frame rate for library-wide constraint
+// files (README "A constraint file for a whole library"; a test checks it too).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -27,12 +33,14 @@ using mwarp::Mat3;
 using mwarp::Vec3;
 
 constexpr int kX = 0, kY = 1, kZ = 2;
-constexpr int kFrames = 150;
-constexpr double kFrameTime = 1.0 / 30.0;
+constexpr double kSeconds = 5.0;
 constexpr double kStride = 1.1;  // seconds per gait cycle (two steps)
 constexpr double kSpeed = 120;   // cm per second
 
 Mat3 R(int axis, double deg) { return AxisRotation(axis, deg * kDegToRad); }
+
+// Lengths are written in centimetres x this (1, or 0.01 for metres).
+double g_scale = 1.0;
 
 struct Out {
   std::string text;
@@ -45,7 +53,7 @@ struct Out {
 
 std::string Offset(double x, double y, double z) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "OFFSET %.6f %.6f %.6f", x, y, z);
+  std::snprintf(buf, sizeof buf, "OFFSET %.6f %.6f %.6f", x * g_scale, y * g_scale, z * g_scale);
   return buf;
 }
 
@@ -75,7 +83,24 @@ void Push(std::vector<double>& v, const Mat3& local) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  int fps = 30;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--metres") == 0) {
+      g_scale = 0.01;
+    } else if (std::strcmp(argv[i], "--fps") == 0 && i + 1 < argc) {
+      fps = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: mwarp_make_walk [--metres] [--fps N]\n");
+      return 2;
+    }
+  }
+  if (fps < 1 || fps > 1000) {
+    std::fprintf(stderr, "mwarp_make_walk: --fps must be 1 to 1000\n");
+    return 2;
+  }
+  const int frames = static_cast<int>(std::lround(kSeconds * fps));
+  const double frame_time_s = 1.0 / fps;
   Out o;
   o.Line(0, "HIERARCHY");
   Joint(o, 0, "ROOT", "Hip", {0, 0, 0}, true);
@@ -110,17 +135,20 @@ int main() {
   }
   Close(o, 0);
   o.Line(0, "MOTION");
-  o.Line(0, "Frames: " + std::to_string(kFrames));
-  o.Line(0, "Frame Time: 0.033333");
+  o.Line(0, "Frames: " + std::to_string(frames));
+  char frame_time[32];
+  std::snprintf(frame_time, sizeof frame_time, "Frame Time: %.6f", frame_time_s);
+  o.Line(0, frame_time);
 
   std::vector<double> v;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < frames; ++f) {
     v.clear();
-    const double t = f * kFrameTime;
+    const double t = f * frame_time_s;
     const double ph = 2 * mwarp::kPi * t / kStride;  // gait phase; left foot forward at ph = pi/2
     const double sw = std::sin(ph);
     // Root: forward travel, double-frequency bob and a small sideways sway, a little hip yaw.
-    v.insert(v.end(), {2.0 * std::sin(ph), 93.0 + 2.0 * std::cos(2 * ph), kSpeed * t});
+    v.insert(v.end(), {2.0 * std::sin(ph) * g_scale, (93.0 + 2.0 * std::cos(2 * ph)) * g_scale,
+                       kSpeed * t * g_scale});
     Push(v, R(kY, 6 * sw) * R(kZ, 3 * std::cos(ph)));
     Push(v, R(kX, 4 + std::cos(2 * ph)) * R(kY, -3 * sw));  // Abdomen: lean forward
     Push(v, R(kY, -5 * sw) * R(kX, 3));                     // Chest: counter-rotation

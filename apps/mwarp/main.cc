@@ -142,6 +142,10 @@ void AddCheck(CLI::App& app, std::vector<Command>* commands) {
       ->required();
   cmd->add_option("--roles", options->roles_path,
                   "Role overrides, applied after the constraint file's skeleton.roles");
+  cmd->add_option("--k", options->k, "Radius of constraints without their own k, as edit takes it")
+      ->check(NonNegativeInteger());
+  cmd->add_flag("--json", options->json,
+                "Print the file as resolved on the clip (frames, file units), a file edit takes");
   AddPositionChannelsOption(cmd, &options->position_channels);
   commands->push_back({cmd, [options] { return mwarp::cli::RunCheck(*options); }});
 }

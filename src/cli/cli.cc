@@ -175,14 +175,55 @@ ExitCode RunInfo(const InfoOptions& options) {
   return ExitCode::kOk;
 }
 
+namespace {
+
+std::string VectorText(const Vec3& v) {
+  return fmt::format("{:.6g} {:.6g} {:.6g}", v.x(), v.y(), v.z());
+}
+
+// "constraints[0]: right_hand at frame 120 (1.5 s), k 24 (0.2 s), offset 17.1 0 0 from head,
+// orientation keep".
+std::string ResolvedLine(const constraints::Constraint& c) {
+  std::string s = fmt::format("constraints[{}]: {} at frame {}", c.index,
+                              constraints::EffectorName(c.effector), c.frame);
+  if (c.time) s += fmt::format(" ({:g} s)", *c.time);
+  s += fmt::format(", k {}", c.k);
+  if (c.k_seconds) s += fmt::format(" ({:g} s)", *c.k_seconds);
+  s += fmt::format(", {} {}", c.is_offset ? "offset" : "position", VectorText(c.target));
+  if (c.relative_to) s += " from " + c.relative_to->name;
+  if (c.orientation) {
+    const Quat& q = *c.orientation;
+    s += fmt::format(", orientation quaternion {:.6g} {:.6g} {:.6g} {:.6g}", q.w(), q.x(), q.y(),
+                     q.z());
+  } else if (c.relative) {
+    s += c.relative->rotation.isZero(0.0)
+             ? std::string(", orientation keep")
+             : fmt::format(", orientation turned {} deg ({})",
+                           VectorText(c.relative->rotation * kRadToDeg),
+                           c.relative->parent_frame ? "parent" : "world");
+  }
+  if (c.elbow) s += ", elbow " + VectorText(*c.elbow);
+  return s;
+}
+
+}  // namespace
+
 ExitCode RunCheck(const CheckOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
-  const constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
+  constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
+  const bool height_units = set.units == constraints::Units::kHeight;
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
   const roles::RoleMap map =
       MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
+  const constraints::ClipScale scale = edit::ScaleOf(clip, skel, map);
+  constraints::ResolveOnClip(scale, &set);
+  constraints::ApplyDefaultK(options.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+  if (options.json) {
+    WriteStdout(constraints::ToJson(set));
+    return ExitCode::kOk;
+  }
 
   std::map<constraints::Effector, int> per_effector;
   int first = 0, last = 0;
@@ -197,13 +238,19 @@ ExitCode RunCheck(const CheckOptions& options) {
     effectors +=
         fmt::format("{}{} {}", effectors.empty() ? "" : ", ", constraints::EffectorName(e), n);
   }
-  std::string line =
+  std::string out =
       fmt::format("{}: ok: {} constraint{} on {} ({} frames)", set.source, set.constraints.size(),
                   set.constraints.size() == 1 ? "" : "s", clip.source, clip.num_frames);
   if (!set.constraints.empty()) {
-    line += fmt::format(", frames {}..{}, effectors: {}", first, last, effectors);
+    out += fmt::format(", frames {}..{}, effectors: {}", first, last, effectors);
   }
-  WriteStdout(line + "\n");
+  out += fmt::format(
+      "\nresolved on {}: lengths {} (figure height {:.6g} file units), frame time {:g} s ({:.6g} "
+      "fps)\n",
+      clip.source, height_units ? "in heights, x the figure's height" : "in file units",
+      scale.height, clip.frame_time, 1.0 / clip.frame_time);
+  for (const constraints::Constraint& c : set.constraints) out += "  " + ResolvedLine(c) + "\n";
+  WriteStdout(out);
   return ExitCode::kOk;
 }
 

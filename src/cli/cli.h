@@ -37,6 +37,8 @@ struct CheckOptions {
   std::string constraints_path;  // constraint JSON (version 1). Required.
   std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+  std::optional<int> k;  // --k, as EditOptions
+  bool json = false;     // --json: print the resolved constraint file instead
 };
 
 struct EditOptions {
@@ -107,9 +109,11 @@ ExitCode RunSolve(const SolveOptions& options);
 // naming every role that could not be mapped.
 ExitCode RunInfo(const InfoOptions& options);
 
-// `mwarp check`: parses clip and constraints, applies skeleton.roles then --roles, runs
-// constraints::CheckAgainstClip and prints a one-line summary. kOk, or throws InputError
-// (kBadInput).
+// `mwarp check`: parses clip and constraints, applies skeleton.roles then --roles, resolves the
+// file on the clip as edit does (times, k_seconds, height units; then --k), runs
+// constraints::CheckAgainstClip and prints a summary line, the scale it resolved with and one line
+// per constraint as resolved (frame, k, target in file units); with --json the resolved file
+// (constraints::ToJson) instead. kOk, or throws InputError (kBadInput).
 ExitCode RunCheck(const CheckOptions& options);
 
 // `mwarp pose`: the world position and orientation (quaternion w x y z, and Euler angles in the

@@ -1,5 +1,8 @@
 #include "constraints/constraints.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <initializer_list>
@@ -69,24 +72,35 @@ constexpr double kMinQuaternionNorm = 1e-9;
 // a million kilometres in millimetres.
 constexpr json_text::Bound kMaxMagnitude{1e12, "1e12"};
 
+// Largest time or k_seconds: 1e9 s is 30 years of capture, and keeps time / frame time far inside
+// a double's exact integers for any frame time a clip can have.
+constexpr json_text::Bound kMaxSeconds{1e9, "1e9"};
+constexpr std::string_view kUnitNames[] = {"file", "height"};
+
 constexpr json_text::Type kNonNegativeInt =
     type::Integer(0, std::numeric_limits<int>::max(), "an integer >= 0");
 constexpr json_text::Type kVector = type::Numbers(3, kMaxMagnitude);
 
 // The file's schema (constraints.h). Order: as messages list the keys.
 constexpr Key kFileKeys[] = {
-    {"version", kRequired, type::Integer(1, 1, "1")},
-    {"skeleton", kOptional, type::Object()},
-    {"defaults", kOptional, type::Object()},
+    {"version", kRequired, type::Integer(1, 1, "1")}, {"units", kOptional, type::OneOf(kUnitNames)},
+    {"skeleton", kOptional, type::Object()},          {"defaults", kOptional, type::Object()},
     {"constraints", kRequired, type::Array()},
 };
 constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // roles::ReadOverrides
-constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt}};
+constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt},
+                                 {"k_seconds", kOptional, type::Number(kMaxSeconds)}};
 constexpr Key kConstraintKeys[] = {
-    {"frame", kRequired, kNonNegativeInt},   {"effector", kRequired, type::OneOf(kEffectorNames)},
-    {"position", kOptional, kVector},        {"offset", kOptional, kVector},
-    {"orientation", kOptional, type::Any()},  // an object, or "keep" (ReadOrientation)
-    {"elbow", kOptional, kVector},           {"k", kOptional, kNonNegativeInt},
+    {"frame", kOptional, kNonNegativeInt},
+    {"time", kOptional, type::Number(kMaxSeconds)},
+    {"effector", kRequired, type::OneOf(kEffectorNames)},
+    {"position", kOptional, kVector},
+    {"offset", kOptional, kVector},
+    {"relative_to", kOptional, type::String()},  // ReadReference
+    {"orientation", kOptional, type::Any()},     // an object, or "keep" (ReadOrientation)
+    {"elbow", kOptional, kVector},
+    {"k", kOptional, kNonNegativeInt},
+    {"k_seconds", kOptional, type::Number(kMaxSeconds)},
 };
 constexpr std::string_view kRotationFrames[] = {"world", "parent"};
 constexpr Key kOrientationKeys[] = {
@@ -98,6 +112,51 @@ constexpr Key kOrientationKeys[] = {
 };
 
 Vec3 ToVec3(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+
+// A number of seconds >= 0 at `key` of `o`.
+double Seconds(const json_text::Object& o, std::string_view key) {
+  const double s = o.Number(key);
+  if (s < 0) {
+    o.FailAt(key, "expected a number of seconds >= 0, found " + json_text::NumberText(s));
+  }
+  return s;
+}
+
+// What "relative_to" may name: the effectors' joints, then every role (roles.h) not already one.
+const std::vector<std::string_view>& ReferenceNames() {
+  static const std::vector<std::string_view> names = [] {
+    std::vector<std::string_view> n;
+    for (const EffectorInfo& e : kEffectors) n.push_back(e.name);
+    for (int i = 0; i < roles::kNumRoles; ++i) {
+      const std::string_view key = roles::RoleKey(static_cast<Role>(i));
+      if (std::find(n.begin(), n.end(), key) == n.end()) n.push_back(key);
+    }
+    return n;
+  }();
+  return names;
+}
+
+Reference ReadReference(const json_text::Value& v) {
+  const std::string name = v.AsString();
+  Reference r;
+  r.name = name;
+  for (const EffectorInfo& e : kEffectors) {
+    if (e.name == name) {
+      if (!e.roles.empty()) r.role = e.roles.back();
+      return r;
+    }
+  }
+  r.role = roles::RoleFromKey(name);
+  if (!r.role) {
+    std::string list;
+    const std::vector<std::string_view>& names = ReferenceNames();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+    }
+    v.FailExpected("an effector or a role: " + list);
+  }
+  return r;
+}
 
 Quat ReadAbsolute(const json_text::Object& o) {
   if (!o.Has("quaternion") && !o.Has("euler_deg")) {
@@ -155,7 +214,11 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   const json_text::Object c = v.AsObject(kConstraintKeys);
   Constraint out;
   out.index = index;
-  out.frame = static_cast<int>(c.Integer("frame"));
+  if (c.ExactlyOneOf("frame", "time") == 0) {
+    out.frame = static_cast<int>(c.Integer("frame"));
+  } else {
+    out.time = Seconds(c, "time");
+  }
   out.effector = static_cast<Effector>(c.OneOf("effector"));
   // An orientation-only goal keeps the effector where it is: an offset of zero.
   if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {  // absolute or relative
@@ -173,6 +236,13 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
     value.Fail("only allowed on " + EffectorNames(accepts) + ", found effector " +
                std::string(info.name));
   };
+  if (const auto reference = c.Find("relative_to")) {
+    if (!c.Has("position")) reference->Fail("only allowed with position");
+    if (info.chain == Chain::kRoot) {
+      only_on(*reference, [](const EffectorInfo& e) { return e.chain != Chain::kRoot; });
+    }
+    out.relative_to = ReadReference(*reference);
+  }
   if (const auto orientation = c.Find("orientation")) {
     if (!info.orientation)
       only_on(*orientation, [](const EffectorInfo& e) { return e.orientation; });
@@ -182,8 +252,15 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
     if (!info.elbow) only_on(*elbow, [](const EffectorInfo& e) { return e.elbow; });
     out.elbow = ToVec3(c.Numbers<3>("elbow"));
   }
-  out.k_given = c.Has("k");
-  out.k = out.k_given ? static_cast<int>(c.Integer("k")) : default_k;
+  out.k_given = c.Has("k") || c.Has("k_seconds");
+  out.k = default_k;
+  if (out.k_given) {
+    if (c.ExactlyOneOf("k", "k_seconds") == 0) {
+      out.k = static_cast<int>(c.Integer("k"));
+    } else {
+      out.k_seconds = Seconds(c, "k_seconds");
+    }
+  }
   return out;
 }
 
@@ -230,9 +307,16 @@ ConstraintSet Parse(std::string_view text, const std::string& source) {
     const json_text::Object sk = skeleton->AsObject(kSkeletonKeys);
     if (const auto r = sk.Find("roles")) set.role_overrides = roles::ReadOverrides(*r);
   }
+  if (file.Has("units")) set.units = file.OneOf("units") == 1 ? Units::kHeight : Units::kFile;
   if (const auto defaults = file.Find("defaults")) {
     const json_text::Object d = defaults->AsObject(kDefaultsKeys);
-    if (d.Has("k")) set.default_k = static_cast<int>(d.Integer("k"));
+    if (d.Has("k") || d.Has("k_seconds")) {
+      if (d.ExactlyOneOf("k", "k_seconds") == 0) {
+        set.default_k = static_cast<int>(d.Integer("k"));
+      } else {
+        set.default_k_seconds = Seconds(d, "k_seconds");
+      }
+    }
   }
   const json_text::Value::Elements list = file.Get("constraints").AsArray();
   set.constraints.reserve(list.size());
@@ -252,6 +336,100 @@ std::optional<roles::Role> EffectorRole(Effector e) {
   const std::span<const roles::Role> chain = Info(e).roles;
   if (chain.empty()) return std::nullopt;
   return chain.back();
+}
+
+void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
+  auto fail = [&](const std::string& msg) { throw InputError(set->source, 0, 0, msg); };
+  // Seconds to the nearest frame; a time beyond the last frame is left for the range check.
+  auto frames = [&](double seconds) {
+    MWARP_ASSERT(clip.frame_time > 0, "a clip's frame time is > 0");
+    return std::round(seconds / clip.frame_time);
+  };
+  auto seconds = [](double s) { return fmt::format("{:g} s", s); };
+  if (set->default_k_seconds) {
+    const double k = frames(*set->default_k_seconds);
+    if (k > std::numeric_limits<int>::max()) {
+      fail("defaults.k_seconds = " + seconds(*set->default_k_seconds) + " is more than " +
+           std::to_string(std::numeric_limits<int>::max()) + " frames");
+    }
+    set->default_k = static_cast<int>(k);
+    set->default_k_seconds.reset();
+    for (Constraint& c : set->constraints) {
+      if (!c.k_given) c.k = set->default_k;
+    }
+  }
+  const double scale = set->units == Units::kHeight ? clip.height : 1.0;
+  if (set->units == Units::kHeight && !(clip.height > 0)) {
+    fail("units: \"height\" needs the figure's height, and this clip has none (" +
+         (clip.num_frames == 0 ? std::string("no frames") : "every joint at one height") + ")");
+  }
+  for (Constraint& c : set->constraints) {
+    const std::string path = "constraints[" + std::to_string(c.index) + "]";
+    if (c.time) {
+      const double f = frames(*c.time);
+      if (f >= clip.num_frames) {
+        fail(path + ".time = " + seconds(*c.time) + " is frame " + fmt::format("{:.0f}", f) +
+             ", outside [0, " + std::to_string(clip.num_frames - 1) + "] (the clip has " +
+             std::to_string(clip.num_frames) + " frames, " +
+             fmt::format("{:.3f}", clip.num_frames * clip.frame_time) + " s)");
+      }
+      c.frame = static_cast<int>(f);
+    }
+    if (c.k_seconds) {
+      const double k = frames(*c.k_seconds);
+      if (k > std::numeric_limits<int>::max()) {
+        fail(path + ".k_seconds = " + seconds(*c.k_seconds) + " is more than " +
+             std::to_string(std::numeric_limits<int>::max()) + " frames");
+      }
+      c.k = static_cast<int>(k);
+    }
+    if (scale != 1.0) {
+      c.target *= scale;
+      if (c.elbow) *c.elbow *= scale;
+    }
+  }
+  set->units = Units::kFile;
+}
+
+std::string ToJson(const ConstraintSet& set) {
+  MWARP_ASSERT(set.units == Units::kFile && !set.default_k_seconds,
+               "constraints::ToJson writes a resolved set (ResolveOnClip)");
+  using nlohmann::ordered_json;
+  auto vec = [](const Vec3& v) { return ordered_json::array({v.x(), v.y(), v.z()}); };
+  auto dump = [](const ordered_json& j) {
+    return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
+  };
+  // One line per constraint, as the examples are written.
+  std::string out = "{\"version\": 1,\n";
+  if (!set.role_overrides.empty()) {
+    out += " \"skeleton\": {\"roles\": " + dump(ordered_json(set.role_overrides)) + "},\n";
+  }
+  out += " \"defaults\": {\"k\": " + std::to_string(set.default_k) + "},\n \"constraints\": [";
+  for (const Constraint& c : set.constraints) {
+    ordered_json o;
+    o["frame"] = c.frame;
+    o["effector"] = EffectorName(c.effector);
+    const bool orientation_only =
+        c.is_offset && c.target.isZero(0.0) && !c.relative_to && (c.orientation || c.relative);
+    if (!orientation_only) o[c.is_offset ? "offset" : "position"] = vec(c.target);
+    if (c.relative_to) o["relative_to"] = c.relative_to->name;
+    if (c.orientation) {
+      const Quat& q = *c.orientation;
+      o["orientation"] = {{"quaternion", {q.w(), q.x(), q.y(), q.z()}}};
+    } else if (c.relative) {
+      if (c.relative->rotation.isZero(0.0) && !c.relative->parent_frame) {
+        o["orientation"] = "keep";
+      } else {
+        o["orientation"] = {{"rotate_deg", vec(c.relative->rotation * kRadToDeg)},
+                            {"frame", c.relative->parent_frame ? "parent" : "world"}};
+      }
+    }
+    if (c.elbow) o["elbow"] = vec(*c.elbow);
+    if (c.k_given) o["k"] = c.k;
+    out += (c.index == 0 ? "\n  " : ",\n  ") + dump(o);
+  }
+  out += set.constraints.empty() ? "]}\n" : "\n ]}\n";
+  return out;
 }
 
 void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
@@ -276,6 +454,11 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
       fail(path + ".effector: " + std::string(EffectorName(c.effector)) +
            " needs roles that are not mapped in this clip: " + missing +
            " (map them in skeleton.roles or with --roles)");
+    }
+    if (c.relative_to && c.relative_to->role && map[*c.relative_to->role] < 0) {
+      fail(path + ".relative_to: " + c.relative_to->name + " needs the role " +
+           std::string(roles::RoleKey(*c.relative_to->role)) +
+           ", which is not mapped in this clip (map it in skeleton.roles or with --roles)");
     }
     if (Info(c.effector).chain == Chain::kRoot) {
       bool has_position = false;

@@ -1,32 +1,50 @@
-// Constraint files, version 1: parse, validate, and check against a clip.
+// Constraint files, version 1: parse, validate, resolve on a clip, and check against it.
 //
 //   { "version": 1,
+//     "units": "file" | "height",                                    optional, default "file"
 //     "skeleton": { "roles": { "right_wrist": "RightHand" } },      optional role overrides
-//     "defaults": { "k": 20 },                                        optional
+//     "defaults": { "k": 20 } | { "k_seconds": 0.5 },                 optional
 //     "constraints": [
-//       { "frame": 120, "effector": "right_hand", "position": [x, y, z], "k": 30,
+//       { "frame": 120 | "time": 1.5, "effector": "right_hand",
+//         "position": [x, y, z] | "offset": [x, y, z], "relative_to": "head",
 //         "orientation": { "quaternion": [w, x, y, z] } | { "euler_deg": [a, b, c], "order": "ZXY"
-//         }, "elbow": [x, y, z] } ] }
+//         } | { "rotate_deg": [x, y, z], "frame": "world" | "parent" } | "keep",
+//         "elbow": [x, y, z], "k": 30 | "k_seconds": 0.25 } ] }
 //
-// - frame: 0-based integer. effector: a name of the effector table below (Effectors()):
-//   left_hand | right_hand (wrist joint), left_foot | right_foot (ankle joint), head (head joint),
-//   root (every joint moves by one vector).
-// - Exactly one of position (absolute world position, file units) and offset (added to the
-//   effector's world position at that frame once the frame's root constraints moved the body);
-//   or neither, with an orientation: an orientation-only goal keeps the position (offset 0).
+// - frame: 0-based integer; or time: seconds from the first frame (>= 0), the nearest frame
+//   (time / frame time, halves away from zero). Exactly one of the two.
+// - effector: a name of the effector table below (Effectors()): left_hand | right_hand (wrist
+//   joint), left_foot | right_foot (ankle joint), head (head joint), root (every joint moves by one
+//   vector).
+// - Exactly one of position (absolute world position) and offset (added to the effector's world
+//   position at that frame once the frame's root constraints moved the body); or neither, with an
+//   orientation: an orientation-only goal keeps the position (offset 0).
+// - relative_to (with position, not on root): the position is relative to another joint's world
+//   position at the constraint's frame, on the captured pose once root constraints moved the body,
+//   in world axes. Names: an effector's joint (left_hand ... head; root: the first ROOT joint) or a
+//   role of roles.h ("chest", "left_knee", ...). Lets one file put a hand "10 cm in front of the
+//   head" on any clip.
+// - Lengths (position, offset, elbow) are in file units, or with "units": "height" in figure
+//   heights (roles::Measure at frame 0, what `mwarp info` prints): 0.05 is 5 % of the figure's
+//   height, whatever the clip's unit. A file with times, k_seconds and height units applies to
+//   clips of any scale and frame rate.
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
 //   z], non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h
-//   (intrinsic, listed order, degrees). Only on effectors that accept it (all but root).
+//   (intrinsic, listed order, degrees). Relative forms (RelativeOrientation) turn the captured
+//   orientation. Only on effectors that accept it (all but root).
 // - elbow: world position the elbow should swivel towards; only on effectors that accept it
 //   (the hands).
-// - k: influence radius in frames, integer >= 0; default: the command line's (ApplyDefaultK),
-//   else defaults.k, else 20.
+// - k: influence radius in frames, integer >= 0; or k_seconds: the radius in seconds (the nearest
+//   whole number of frames). Default: the command line's (ApplyDefaultK), else defaults.k or
+//   defaults.k_seconds, else 20 frames.
 // - Every number in position, offset, elbow, quaternion and euler_deg is finite and of magnitude
-//   at most 1e12 (beyond it squared lengths overflow a double).
+//   at most 1e12 (beyond it squared lengths overflow a double); time and k_seconds at most 1e9 s.
 // Unknown keys and duplicate keys are errors. JSON comments and trailing commas are rejected with
 // line:column (json/json.h). Every other error names the JSON path, e.g. "constraints[3].position:
 // expected 3 numbers, found 2"; in each object the checks run in the schema reader's order
 // (json/json.h): unknown keys, then each key in the order listed above, then rules between keys.
+// Parse keeps times, seconds and height units as written; ResolveOnClip turns them into frames
+// and file units for one clip (what edit solves and `mwarp check` prints).
 #pragma once
 
 #include <optional>
@@ -82,24 +100,37 @@ struct RelativeOrientation {
   bool parent_frame = false;
 };
 
+// The joint a position is relative to ("relative_to"): a role's joint, or the root joint.
+struct Reference {
+  std::optional<roles::Role> role;  // nullopt: the first ROOT joint (joint 0)
+  std::string name;                 // as written, for messages
+};
+
+enum class Units { kFile, kHeight };
+
 struct Constraint {
   int index = 0;  // position in the file's "constraints" array (solve order at one frame)
   int frame = 0;
+  std::optional<double> time;  // "time" (seconds) when given instead of frame; frame then resolved
   Effector effector = Effector::kRightHand;
   bool is_offset = false;           // true: `target` is an offset from the original position
   Vec3 target = Vec3::Zero();       // world frame, file units (position or offset)
   std::optional<Quat> orientation;  // world_R_effector, unit
   std::optional<RelativeOrientation> relative;  // instead of `orientation` until resolved
+  std::optional<Reference> relative_to;         // `target` is relative to this joint
   std::optional<Vec3> elbow;                    // world frame, file units; hands only
   int k = 20;                                   // influence radius in frames, >= 0
-  bool k_given = false;  // the constraint itself set k (else k came from the default)
+  std::optional<double> k_seconds;              // "k_seconds" when given instead of k
+  bool k_given = false;  // the constraint itself set k or k_seconds (else k came from the default)
 };
 
 struct ConstraintSet {
   std::string source;                   // file name as given, for messages
   roles::RoleOverrides role_overrides;  // skeleton.roles
+  Units units = Units::kFile;           // of target and elbow; kFile once resolved
   int default_k = 20;
-  std::vector<Constraint> constraints;  // file order
+  std::optional<double> default_k_seconds;  // defaults.k_seconds (until resolved)
+  std::vector<Constraint> constraints;      // file order
 };
 
 // Parses and validates the file's own rules (types, ranges, exactly-one-of, unknown keys). Throws
@@ -108,9 +139,32 @@ struct ConstraintSet {
 ConstraintSet Parse(std::string_view text, const std::string& source);
 ConstraintSet ReadFile(const std::string& path);  // "-" = standard input
 
+// What resolving a file on a clip needs of the clip.
+struct ClipScale {
+  int num_frames = 0;
+  double frame_time = 0.0;  // seconds, > 0
+  double height = 0.0;      // figure height in file units (roles::Measure at frame 0); 0: none
+};
+
+// Resolves times into frames, k_seconds and defaults.k_seconds into frames, and height units into
+// file units (set->units becomes kFile), for one clip; the written times stay in Constraint::time
+// and k_seconds for messages. Idempotent. Throws InputError(source, 0, 0, "<json path>: ...") for
+// a time beyond the clip ("constraints[2].time = 9 s is frame 270, outside [0, 149] (the clip has
+// 150 frames, 4.97 s)") and for height units on a clip without a height (no frames, or all joints
+// at one height).
+void ResolveOnClip(const ClipScale& clip, ConstraintSet* set);
+
+// A resolved set (ResolveOnClip) as a constraint file (version 1, file units, frames and k in
+// frames; pretty-printed JSON with a final newline): what `mwarp check --json` prints, so a
+// library-wide file becomes the file of one clip. Numbers are shortest round-trip; absolute
+// orientations are written as their unit quaternions [w, x, y, z]; relative ones, relative_to and
+// skeleton.roles as read.
+std::string ToJson(const ConstraintSet& set);
+
 // Checks against a clip: frame in [0, num_frames), the effector's roles mapped, and rejects two
 // constraints on the same effector at the same frame (they would conflict; the message names both
-// JSON paths). Throws InputError(source, 0, 0, "constraints[i].frame: ...").
+// JSON paths), and checks that a relative_to names a mapped role. Throws InputError(source, 0, 0,
+// "constraints[i].frame: ..."). Expects a resolved set (ResolveOnClip).
 void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
                       const skeleton::Skeleton& skeleton);
 

@@ -380,6 +380,10 @@ class Pipeline {
       }
       const Vec3 p = pose.p_world[static_cast<std::size_t>(roles_[TargetRole(c.effector)])];
       s.target = c.is_offset ? Vec3(p + c.target) : c.target;
+      if (c.relative_to) {
+        const int ref = c.relative_to->role ? roles_[*c.relative_to->role] : 0;
+        s.target = pose.p_world[static_cast<std::size_t>(ref)] + c.target;
+      }
       by_frame_[c.frame].push_back(&s);
     }
   }

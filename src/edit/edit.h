@@ -152,9 +152,15 @@ struct Outcome {
   int frames = 0;                     // the clip's frame count
 };
 
-// Runs one edit. Throws InputError (bad clip, constraints that do not fit it, a chain the rig
-// cannot be solved on: the message names the clip and the joint), IoError (the clip cannot be
-// read) and ResourceError, as the readers do; an unmet constraint is not an error (Outcome).
+// What constraints::ResolveOnClip needs of a clip: its frames, frame time and figure height
+// (roles::Measure at frame 0, as `mwarp info` prints it).
+constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
+                               const roles::RoleMap& roles);
+
+// Runs one edit: resolves the constraints on the clip (constraints::ResolveOnClip), then --k,
+// then checks them against it. Throws InputError (bad clip, constraints that do not fit it, a chain
+// the rig cannot be solved on: the message names the clip and the joint), IoError (the clip cannot
+// be read) and ResourceError, as the readers do; an unmet constraint is not an error (Outcome).
 Outcome RunJob(const Request& request);
 
 // "5 of 5 constraints met, 0 unreachable, worst error 5.73e-14, 83 of 150 frames changed" (with

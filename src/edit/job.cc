@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <utility>
+#include <vector>
 
 #include "edit/edit.h"
 #include "hash/sha256.h"
@@ -26,6 +27,17 @@ std::string_view SwivelName(ik::SwivelMode m) {
 
 }  // namespace
 
+constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
+                               const roles::RoleMap& roles) {
+  constraints::ClipScale scale{clip.num_frames, clip.frame_time, 0.0};
+  if (clip.num_frames > 0) {
+    std::vector<double> frame(static_cast<std::size_t>(clip.num_channels));
+    bvh::DecodeFrame(clip, 0, frame);
+    scale.height = roles::Measure(skeleton, roles, frame).height;
+  }
+  return scale;
+}
+
 Outcome RunJob(const Request& request) {
   // A clip RunJob reads is checked whole but decoded only where the edit reads it (bvh::Decode).
   std::shared_ptr<const bvh::Clip> read;
@@ -42,12 +54,13 @@ Outcome RunJob(const Request& request) {
     out.warnings.push_back(clip.source + ": warning: " + w);
   }
   constraints::ConstraintSet set = request.constraints;
-  constraints::ApplyDefaultK(request.k, &set);
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
   roles::RoleMap map = roles::DetectRoles(skel);
   roles::ApplyOverrides(skel, set.role_overrides, set.source, "skeleton.roles", &map);
   if (request.roles)
     roles::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
+  constraints::ResolveOnClip(ScaleOf(clip, skel, map), &set);
+  constraints::ApplyDefaultK(request.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
 
   EditOptions options;

@@ -158,7 +158,7 @@ mwarp_bad_json(position_1e308 3 "position_1e308.json: error: constraints[0].posi
 mwarp_bad_json(root_1e308 3 "root_1e308.json: error: constraints[0].offset[0]: expected a number of magnitude at most 1e12, found 1e+308")
 mwarp_bad_json(top_level_array 3 "top_level_array.json: error: expected a JSON object at the top level, found an array of 3")
 mwarp_bad_json(version_2 3 "version_2.json: error: version: expected 1, found 2")
-mwarp_bad_json(unknown_key 3 "unknown_key.json: error: constraints[0].weight: unknown key; expected one of frame, effector,")
+mwarp_bad_json(unknown_key 3 "unknown_key.json: error: constraints[0].weight: unknown key; expected one of frame, time, effector,")
 mwarp_bad_json(position_and_offset 3 "position_and_offset.json: error: constraints[0]: expected exactly one of position and offset, found both")
 mwarp_bad_json(frame_out_of_range 3 "frame_out_of_range.json: error: constraints[0].frame = 150 is outside [0, 149] (the clip has 150 frames)")
 mwarp_bad_json(frame_negative 3 "frame_negative.json: error: constraints[0].frame: expected an integer >= 0, found -1")
@@ -186,7 +186,7 @@ mwarp_bad(json.deep_nesting_100000 GENERATE deep_json RC 3
   EXPECT "generated.json:1:257: error: invalid JSON: nesting too deep: expected at most 256 levels of arrays and objects"
   ARGS edit ${WALK} @WORK@/generated.json -o @OUT@)
 mwarp_bad(json.empty_objects_400000 GENERATE empty_objects_json RC 3
-  EXPECT "generated.json: error: constraints[0].frame: missing"
+  EXPECT "generated.json: error: constraints[0].effector: missing"
   ARGS edit ${WALK} @WORK@/generated.json -o @OUT@)
 # Two constraints on one effector at one frame are rejected, identical or conflicting (no "last
 # one wins"): the message names both JSON paths.

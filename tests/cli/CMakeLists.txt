@@ -112,7 +112,23 @@ mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_che
 
 # --- check ---
 mwarp_cli_test(check_ok RC 0 ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_ok.json
-  STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\n$")
+  STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\nresolved on .*cmu_02_01_walk.bvh: lengths in file units \\(figure height [0-9.]+ file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 120, k 30, offset 0 1.5 0\n")
+# A library-wide file (height units, seconds) resolved on clips of other units and frame rates.
+set(LIBRARY ${PROJECT_SOURCE_DIR}/examples/constraints/library_reach.json)
+mwarp_cli_test(check_library_file_on_metres_at_120_fps RC 0
+  ARGS check ${PROJECT_SOURCE_DIR}/data/walk_m120.bvh ${LIBRARY}
+  STDOUT "library_reach.json: ok: 3 constraints on .*walk_m120.bvh \\(600 frames\\), frames 96..288, effectors: right_hand 1, left_foot 1, head 1\nresolved on .*walk_m120.bvh: lengths in heights, x the figure's height \\(figure height 1.71363 file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 96 \\(0.8 s\\), k 48, offset 0 0.13709 0, orientation keep\n  constraints\\[1\\]: head at frame 192 \\(1.6 s\\), k 72 \\(0.6 s\\), offset 0 0 0, orientation turned 0 25 0 deg \\(world\\)\n  constraints\\[2\\]: left_foot at frame 288 \\(2.4 s\\), k 48, offset 0 0.0342725 0\n$")
+mwarp_cli_test(check_json_prints_the_resolved_file RC 0
+  ARGS check ${PROJECT_SOURCE_DIR}/data/walk.bvh ${LIBRARY} --json --k 5
+  STDOUT "^{\"version\": 1,\n \"defaults\": {\"k\": 5},\n \"constraints\": \\[\n  {\"frame\":24,\"effector\":\"right_hand\",\"offset\":\\[0.0,13.709[0-9]+,0.0\\],\"orientation\":\"keep\"},\n  {\"frame\":48,\"effector\":\"head\",\"orientation\":{\"rotate_deg\":\\[0.0,25.0,0.0\\],\"frame\":\"world\"},\"k\":18},\n  {\"frame\":72,\"effector\":\"left_foot\",\"offset\":\\[0.0,3.427[0-9]+,0.0\\]}\n \\]}\n$")
+foreach(clip cmu_02_01_walk cmu_60_12_salsa_daz_meters bandai1_kick_normal_001)
+  mwarp_cli_test(edit_library_file_on_${clip} RC 0
+    ARGS edit ${MOCAP}/${clip}.bvh ${LIBRARY} -o ${CMAKE_CURRENT_BINARY_DIR}/library_${clip}.bvh
+    STDERR "library_${clip}.bvh: 3 of 3 constraints met, 0 unreachable, worst error [^,]+, [0-9]+ of [0-9]+ frames changed, [0-9.]+ ms\n$")
+endforeach()
+mwarp_cli_test(check_time_beyond_the_clip RC 3
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json
+  STDERR "time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\)\n$")
 mwarp_cli_test(check_frame_out_of_range RC 3
   ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_frame_out_of_range.json
   STDERR "cmu_02_01_frame_out_of_range.json: error: constraints\\[1\\].frame = 900 is outside \\[0, 342\\]"

@@ -164,7 +164,31 @@ const BadCase kBadCases[] = {
     {R"({"version": "1", "constraints": []})", "version: expected 1, found string \"1\""},
     {R"({"version": 1.0, "constraints": []})", "version: expected 1, found 1.0"},
     {R"({"version": 1, "constraints": [], "extra": 1})",
-     "extra: unknown key; expected one of version, skeleton, defaults, constraints"},
+     "extra: unknown key; expected one of version, units, skeleton, defaults, constraints"},
+    {R"({"version": 1, "units": "cm", "constraints": []})",
+     "units: expected one of file, height, found string \"cm\""},
+    {R"({"version": 1, "defaults": {"k": 2, "k_seconds": 1}, "constraints": []})",
+     "defaults: expected exactly one of k and k_seconds, found both"},
+    {R"({"version": 1, "defaults": {"k_seconds": -1}, "constraints": []})",
+     "defaults.k_seconds: expected a number of seconds >= 0, found -1.0"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "time": 1, "effector": "head", "offset": [0,0,0]}]})",
+     "constraints[0]: expected exactly one of frame and time, found both"},
+    {R"({"version": 1, "constraints": [{"time": -0.5, "effector": "head", "offset": [0,0,0]}]})",
+     "constraints[0].time: expected a number of seconds >= 0, found -0.5"},
+    {R"({"version": 1, "constraints": [{"time": 1e10, "effector": "head", "offset": [0,0,0]}]})",
+     "constraints[0].time: expected a number of magnitude at most 1e9, found 10000000000.0"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "k": 1, "k_seconds": 1}]})",
+     "constraints[0]: expected exactly one of k and k_seconds, found both"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "relative_to": "chest"}]})",
+     "constraints[0].relative_to: only allowed with position"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "root", "position": [0,0,0], "relative_to": "chest"}]})",
+     "constraints[0].relative_to: only allowed on left_hand, right_hand, left_foot, right_foot and "
+     "head, found effector root"},
+    {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "position": [0,0,0], "relative_to": "Hips"}]})",
+     "constraints[0].relative_to: expected an effector or a role: left_hand, right_hand, "
+     "left_foot, right_foot, head, root, hips, chest, neck, left_collar, left_shoulder, "
+     "left_elbow, left_wrist, right_collar, right_shoulder, right_elbow, right_wrist, left_hip, "
+     "left_knee, left_ankle, right_hip, right_knee or right_ankle, found string \"Hips\""},
     {R"({"version": 1})", "constraints: missing; expected an array"},
     {R"({"version": 1, "constraints": {}})", "constraints: expected an array, found an object"},
     {R"({"version": 1, "skeleton": [], "constraints": []})",
@@ -180,10 +204,10 @@ const BadCase kBadCases[] = {
     {R"({"version": 1, "defaults": {"k": 2.5}, "constraints": []})",
      "defaults.k: expected an integer >= 0, found 2.5"},
     {R"({"version": 1, "defaults": {"radius": 3}, "constraints": []})",
-     "defaults.radius: unknown key; expected one of k"},
+     "defaults.radius: unknown key; expected one of k, k_seconds"},
     {R"({"version": 1, "constraints": [3]})", "constraints[0]: expected an object, found 3"},
     {R"({"version": 1, "constraints": [{"effector": "head", "offset": [0,0,0]}]})",
-     "constraints[0].frame: missing; expected an integer >= 0"},
+     "constraints[0]: expected exactly one of frame and time, found neither"},
     {R"({"version": 1, "constraints": [{"frame": 1.5, "effector": "head", "offset": [0,0,0]}]})",
      "constraints[0].frame: expected an integer >= 0, found 1.5"},
     {R"({"version": 1, "constraints": [{"frame": -3, "effector": "head", "offset": [0,0,0]}]})",
@@ -220,8 +244,8 @@ const BadCase kBadCases[] = {
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [1, null, 2]}]})",
      "constraints[0].offset[1]: expected a number, found null"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "K": 3}]})",
-     "constraints[0].K: unknown key; expected one of frame, effector, position, offset, "
-     "orientation, elbow, k"},
+     "constraints[0].K: unknown key; expected one of frame, time, effector, position, offset, "
+     "relative_to, orientation, elbow, k, k_seconds"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "k": -2}]})",
      "constraints[0].k: expected an integer >= 0, found -2"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "k": 1.5}]})",
@@ -531,6 +555,14 @@ TEST(CheckAgainstClip, EffectorRolesMustBeMapped) {
                    "constraints[0].effector: right_foot needs roles that are not mapped in this "
                    "clip: right_hip, right_knee, right_ankle (map them in skeleton.roles or with "
                    "--roles)");
+}
+
+TEST(CheckAgainstClip, RelativeToNeedsItsRoleMapped) {
+  ExpectCheckError(R"({"version": 1, "constraints": [
+      {"frame": 2, "effector": "right_hand", "position": [0, 1, 0], "relative_to": "left_knee"}]})",
+                   SmallClip(true),
+                   "constraints[0].relative_to: left_knee needs the role left_knee, which is not "
+                   "mapped in this clip (map it in skeleton.roles or with --roles)");
 }
 
 TEST(CheckAgainstClip, RootNeedsPositionChannels) {

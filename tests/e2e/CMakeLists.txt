@@ -7,6 +7,13 @@ add_test(NAME data.walk_is_generated
                  -DEXPECTED=${PROJECT_SOURCE_DIR}/data/walk.bvh
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
 
+# data/walk_m120.bvh is the same walk in metres at 120 fps (scripts/make_walk.cc --metres --fps 120).
+add_test(NAME data.walk_m120_is_generated
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:mwarp_make_walk>" "-DARGS=--metres|--fps|120"
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/walk_m120.generated.bvh
+                 -DEXPECTED=${PROJECT_SOURCE_DIR}/data/walk_m120.bvh
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
+
 # Every example constraint file is a golden case on data/walk.bvh (tests/golden/<name>.*).
 # scripts/update-golden.sh rewrites the goldens after an intended change of behaviour.
 file(GLOB example_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/constraints/*.json)

@@ -1,6 +1,7 @@
 # Runs a command, writing its standard output to OUT, then compares OUT with EXPECTED byte for byte.
-# cmake -DCOMMAND="prog;arg;..." -DOUT=file -DEXPECTED=file -P run_and_compare.cmake
-execute_process(COMMAND ${COMMAND} OUTPUT_FILE ${OUT} RESULT_VARIABLE rc)
+# cmake -DCOMMAND="prog;arg;..." [-DARGS="arg|arg|..."] -DOUT=file -DEXPECTED=file -P run_and_compare.cmake
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND ${COMMAND} ${args} OUTPUT_FILE ${OUT} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "command failed (${rc}): ${COMMAND}")
 endif()
