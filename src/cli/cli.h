@@ -37,8 +37,8 @@ struct CheckOptions {
   std::string constraints_path;  // constraint JSON (version 1). Required.
   std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
-  std::optional<int> k;  // --k, as EditOptions
-  bool json = false;     // --json: print the resolved constraint file instead
+  std::optional<int> k;                                     // --k, as EditOptions
+  bool json = false;  // --json: print the resolved constraint file instead
 };
 
 struct EditOptions {

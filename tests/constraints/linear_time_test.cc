@@ -121,8 +121,10 @@ TEST_F(LinearTime, EmptyObjectsToTheFirstError) {
       constraints::ReadFile(path);
       ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
-      EXPECT_EQ(e.message(), "constraints[0].effector: missing; expected one of left_hand, right_hand, left_foot, "
-                "right_foot, head, root");
+      EXPECT_EQ(
+          e.message(),
+          "constraints[0].effector: missing; expected one of left_hand, right_hand, left_foot, "
+          "right_foot, head, root");
     }
   });
   ExpectLinear(read, validate, text.size());

@@ -38,9 +38,9 @@ inline std::string GenerateConstraintFile(int n) {
 }
 
 // `{"version": 1, "constraints": [{}, {}, ...]}` with `n` empty objects (3 bytes each):
-// syntactically valid, rejected by validation ("constraints[0].effector: missing; ..."). The issue's
-// worst case for the old parser, whose time grew with the square of the number of objects in one
-// array.
+// syntactically valid, rejected by validation ("constraints[0].effector: missing; ..."). The
+// issue's worst case for the old parser, whose time grew with the square of the number of objects
+// in one array.
 inline std::string GenerateEmptyObjects(int n) {
   std::string text = "{\"version\": 1, \"constraints\": [";
   text.reserve(static_cast<std::size_t>(n) * 3 + 40);
