@@ -1,6 +1,10 @@
 #include "report/report.h"
 
+#include <algorithm>
+#include <array>
 #include <charconv>
+#include <initializer_list>
+#include <iterator>
 
 namespace mwarp::report {
 
@@ -129,31 +133,110 @@ std::string ToJson(const Report& r) {
   return s;
 }
 
-std::string ToCsv(const Report& r) {
-  std::string s =
-      "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
-      "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
-      "clamped,phi_deg,beta_deg,warnings\n";
-  for (const ConstraintRecord& c : r.constraint_records) {
-    s += std::to_string(c.index) + ',' + std::to_string(c.frame) + ',' + std::to_string(c.k) + ',' +
-         std::to_string(c.window_first) + ',' + std::to_string(c.window_last) + ',' + c.effector +
-         ',' + Field(c.joint) + ',' + Num(c.target.x()) + ',' + Num(c.target.y()) + ',' +
-         Num(c.target.z()) + ',' + Num(c.achieved.x()) + ',' + Num(c.achieved.y()) + ',' +
-         Num(c.achieved.z()) + ',' + Num(c.error) + ',' + OptionalNum(c.orientation_error_deg) +
-         ',' + c.status + ',' + (c.met ? "1" : "0") + ',' + Join(c.adjustments) + ',' +
-         Field(Join(c.clamped)) + ',' + OptionalNum(c.phi_deg) + ',' + OptionalNum(c.beta_deg) +
-         ',' + Field(Join(c.warnings)) + '\n';
+namespace {
+
+// The CSV's one table: the record kind, then the constraints' columns, the frames' (after the
+// shared "frame") and the output's.
+constexpr std::string_view kCsvColumns[] = {"record",
+                                            "constraint",
+                                            "frame",
+                                            "k",
+                                            "window_first",
+                                            "window_last",
+                                            "effector",
+                                            "joint",
+                                            "target_x",
+                                            "target_y",
+                                            "target_z",
+                                            "achieved_x",
+                                            "achieved_y",
+                                            "achieved_z",
+                                            "error",
+                                            "orientation_error_deg",
+                                            "status",
+                                            "met",
+                                            "adjustments",
+                                            "clamped",
+                                            "phi_deg",
+                                            "beta_deg",
+                                            "warnings",
+                                            "changed",
+                                            "channels_changed",
+                                            "max_angle_change_deg",
+                                            "root_dx",
+                                            "root_dy",
+                                            "root_dz",
+                                            "limit_corrections",
+                                            "output_path",
+                                            "output_sha256"};
+using CsvRow = std::array<std::string, std::size(kCsvColumns)>;
+constexpr std::size_t kCsvFrame = 2;
+constexpr std::size_t kCsvFrameFirst = 23;   // "changed" ... "limit_corrections"
+constexpr std::size_t kCsvOutputFirst = 30;  // "output_path", "output_sha256"
+
+// `row` with `cells` from column `first` on.
+void Fill(CsvRow& row, std::size_t first, std::initializer_list<std::string> cells) {
+  for (const std::string& cell : cells) row[first++] = cell;
+}
+
+void Append(const CsvRow& row, std::string& out) {
+  for (std::size_t i = 0; i < row.size(); ++i) {
+    if (i > 0) out += ',';
+    out += row[i];
   }
-  s += "\nframe,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,"
-       "limit_corrections\n";
+  out += '\n';
+}
+
+}  // namespace
+
+std::string ToCsv(const Report& r) {
+  CsvRow header;
+  std::copy(std::begin(kCsvColumns), std::end(kCsvColumns), header.begin());
+  std::string s;
+  Append(header, s);
+  for (const ConstraintRecord& c : r.constraint_records) {
+    CsvRow row;
+    row[0] = "constraint";
+    Fill(row, 1,
+         {std::to_string(c.index),
+          std::to_string(c.frame),
+          std::to_string(c.k),
+          std::to_string(c.window_first),
+          std::to_string(c.window_last),
+          c.effector,
+          Field(c.joint),
+          Num(c.target.x()),
+          Num(c.target.y()),
+          Num(c.target.z()),
+          Num(c.achieved.x()),
+          Num(c.achieved.y()),
+          Num(c.achieved.z()),
+          Num(c.error),
+          OptionalNum(c.orientation_error_deg),
+          c.status,
+          c.met ? "1" : "0",
+          Join(c.adjustments),
+          Field(Join(c.clamped)),
+          OptionalNum(c.phi_deg),
+          OptionalNum(c.beta_deg),
+          Field(Join(c.warnings))});
+    Append(row, s);
+  }
   for (const FrameRecord& f : r.frame_records) {
-    s += std::to_string(f.frame) + ',' + (f.changed ? "1" : "0") + ',' +
-         std::to_string(f.channels_changed) + ',' + Num(f.max_angle_change_deg) + ',' +
-         Num(f.root_displacement.x()) + ',' + Num(f.root_displacement.y()) + ',' +
-         Num(f.root_displacement.z()) + ',' + Field(Join(f.limit_corrections)) + '\n';
+    CsvRow row;
+    row[0] = "frame";
+    row[kCsvFrame] = std::to_string(f.frame);
+    Fill(row, kCsvFrameFirst,
+         {f.changed ? "1" : "0", std::to_string(f.channels_changed), Num(f.max_angle_change_deg),
+          Num(f.root_displacement.x()), Num(f.root_displacement.y()), Num(f.root_displacement.z()),
+          Field(Join(f.limit_corrections))});
+    Append(row, s);
   }
   if (r.output) {
-    s += "\noutput_path,output_sha256\n" + Field(r.output->path) + ',' + r.output->sha256 + '\n';
+    CsvRow row;
+    row[0] = "output";
+    Fill(row, kCsvOutputFirst, {Field(r.output->path), r.output->sha256});
+    Append(row, s);
   }
   return s;
 }

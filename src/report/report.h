@@ -88,8 +88,8 @@ struct Options {
 struct Report {
   std::string clip;         // the clip's path as given
   std::string constraints;  // the constraint file's path as given
-  // The edited BVH (JSON: top-level "output" after "constraints_file"; CSV: a third table
-  // "output_path,output_sha256"). `mwarp edit` always sets it; unset, both forms leave it out.
+  // The edited BVH (JSON: top-level "output" after "constraints_file"; CSV: the row "output"
+  // with output_path and output_sha256). `mwarp edit` always sets it; unset, both forms leave it out.
   std::optional<OutputRecord> output;
   Options options;
   std::vector<ConstraintRecord> constraint_records;
@@ -111,9 +111,11 @@ struct Report {
 nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r);
 // The whole report as pretty JSON (2-space indent, trailing newline).
 std::string ToJson(const Report& r);
-// CSV tables separated by one empty line: the constraints (header "constraint,frame,effector,
-// ...") and the frames (header "frame,changed,..."), then, when `output` is set, the output
-// (header "output_path,output_sha256", one row). Lists are joined with ';'. LF line endings.
+// CSV, one table (a spreadsheet or pandas.read_csv loads it in one go): the header "record,
+// constraint,frame,k,...,warnings,changed,...,limit_corrections,output_path,output_sha256", then a
+// row per constraint (record "constraint"), a row per frame (record "frame": frame and the frame
+// columns), and, when `output` is set, one row "output"; a row leaves the other records' columns
+// empty. Lists are joined with ';'. LF line endings.
 std::string ToCsv(const Report& r);
 
 }  // namespace mwarp::report

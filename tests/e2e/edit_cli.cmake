@@ -86,18 +86,25 @@ elseif(CASE STREQUAL "csv_report")
   file(STRINGS ${WORK}/out.csv lines)
   list(GET lines 0 header)
   list(GET lines 1 first)
-  if(NOT header MATCHES "^constraint,frame,k,window_first,window_last,effector,joint,target_x" OR
-     NOT first MATCHES "^0,60,15,45,75,root,Hip,")
+  if(NOT header MATCHES "^record,constraint,frame,k,window_first,window_last,effector,joint,target_x" OR
+     NOT first MATCHES "^constraint,0,60,15,45,75,root,Hip,")
     message(FATAL_ERROR "CSV: ${header} / ${first}")
   endif()
-  list(FIND lines "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,limit_corrections" at)
-  if(at LESS 0)
-    message(FATAL_ERROR "CSV has no frames table")
+  # One table that a CSV reader loads in one go: Python's csv module (as pandas.read_csv parses)
+  # finds every row as long as the header: 3 constraints, 150 frames and the output.
+  execute_process(COMMAND python3 -c "import csv, sys, collections
+rows = list(csv.reader(open(sys.argv[1], newline='')))
+assert len(set(map(len, rows))) == 1, set(map(len, rows))
+kinds = collections.Counter(r[0] for r in rows[1:])
+print(len(rows[0]), kinds['constraint'], kinds['frame'], kinds['output'])" ${WORK}/out.csv
+    OUTPUT_VARIABLE counts RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR NOT counts STREQUAL "32 3 150 1\n")
+    message(FATAL_ERROR "CSV is not one table: ${rc} ${counts}")
   endif()
   # The suffix in any case: REPORT.CSV is CSV too.
   run(0 ARGS edit ${walk} ${examples}/several_effectors.json -o out2.bvh --report OUT.CSV -q)
   file(STRINGS ${WORK}/OUT.CSV upper_lines LIMIT_COUNT 1)
-  if(NOT upper_lines MATCHES "^constraint,frame,k,")
+  if(NOT upper_lines MATCHES "^record,constraint,frame,k,")
     message(FATAL_ERROR "OUT.CSV is not CSV: ${upper_lines}")
   endif()
 elseif(CASE STREQUAL "failed_run_keeps_previous_output")

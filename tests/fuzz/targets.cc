@@ -253,9 +253,10 @@ int FuzzEdit(const std::uint8_t* data, std::size_t size) {
   };
   static const Walk* walk = new Walk();  // read once; never freed (no leak report: reachable)
   try {
-    const constraints::ConstraintSet set = constraints::Parse(Text(data, size), "fuzz.json");
+    constraints::ConstraintSet set = constraints::Parse(Text(data, size), "fuzz.json");
     roles::RoleMap map = roles::DetectRoles(walk->skeleton);
     roles::ApplyOverrides(walk->skeleton, set.role_overrides, set.source, "skeleton.roles", &map);
+    constraints::ResolveOnClip(edit::ScaleOf(walk->clip, walk->skeleton, map), &set);
     constraints::CheckAgainstClip(set, walk->clip.num_frames, map, walk->skeleton);
     const edit::EditResult result =
         edit::Edit(walk->clip, walk->skeleton, map, set, edit::EditOptions{});

@@ -87,32 +87,46 @@ TEST(Report, JsonWithoutFramesIsValid) {
   EXPECT_TRUE(j["frames"].empty());
 }
 
-TEST(Report, CsvHasBothTablesAndQuotes) {
-  const std::string csv = ToCsv(Sample());
-  const std::size_t blank = csv.find("\n\n");
-  ASSERT_NE(blank, std::string::npos);
-  const std::string constraints = csv.substr(0, blank + 1);
-  const std::string frames = csv.substr(blank + 2);
-  EXPECT_EQ(constraints.substr(0, constraints.find('\n')),
-            "constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,target_z,"
-            "achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,adjustments,"
-            "clamped,phi_deg,beta_deg,warnings");
-  EXPECT_NE(constraints.find("\n0,7,5,2,12,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"),
-            std::string::npos)
-      << constraints;
-  EXPECT_NE(constraints.find(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,,\n"),
-            std::string::npos)
-      << constraints;
-  EXPECT_EQ(frames,
-            "frame,changed,channels_changed,max_angle_change_deg,root_dx,root_dy,root_dz,"
-            "limit_corrections\n"
-            "0,0,0,0,0,0,1e-300,\n"
-            "1,1,3,0.30000000000000004,0,-0,1e-300,\n"
-            "2,0,0,0,0,0,1e-300,\n");
+// Every line of the CSV has the header's number of fields (quoted commas not counted).
+std::size_t Fields(const std::string& line) {
+  std::size_t n = 1;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    if (c == ',' && !quoted) ++n;
+  }
+  return n;
 }
 
-// The report names its BVH: top-level "output" right after "constraints_file" in JSON, a third
-// table in CSV; left out of both when unset (Sample() leaves it unset, as above).
+TEST(Report, CsvIsOneTableWithQuotes) {
+  const std::string csv = ToCsv(Sample());
+  EXPECT_EQ(csv.find("\n\n"), std::string::npos);
+  std::vector<std::string> lines;
+  for (std::size_t at = 0; at < csv.size();) {
+    const std::size_t end = csv.find('\n', at);
+    lines.push_back(csv.substr(at, end - at));
+    at = end + 1;
+  }
+  ASSERT_EQ(lines.size(), 1u + 1u + 3u);  // header, one constraint, three frames
+  EXPECT_EQ(lines[0],
+            "record,constraint,frame,k,window_first,window_last,effector,joint,target_x,target_y,"
+            "target_z,achieved_x,achieved_y,achieved_z,error,orientation_error_deg,status,met,"
+            "adjustments,clamped,phi_deg,beta_deg,warnings,changed,channels_changed,"
+            "max_angle_change_deg,root_dx,root_dy,root_dz,limit_corrections,output_path,"
+            "output_sha256");
+  for (const std::string& line : lines) EXPECT_EQ(Fields(line), 32u) << line;
+  EXPECT_TRUE(lines[1].starts_with("constraint,0,7,5,2,12,right_hand,\"Right,Hand\",1,0.1,-2.5,1,"))
+      << lines[1];
+  EXPECT_TRUE(
+      lines[1].ends_with(",reached_with_collar,1,collar,\"Right,Hand;RightArm\",42,,,,,,,,,,,"))
+      << lines[1];
+  EXPECT_EQ(lines[2], "frame,,0,,,,,,,,,,,,,,,,,,,,,0,0,0,0,0,1e-300,,,");
+  EXPECT_EQ(lines[3], "frame,,1,,,,,,,,,,,,,,,,,,,,,1,3,0.30000000000000004,0,-0,1e-300,,,");
+  EXPECT_EQ(lines[4], "frame,,2,,,,,,,,,,,,,,,,,,,,,0,0,0,0,0,1e-300,,,");
+}
+
+// The report names its BVH: top-level "output" right after "constraints_file" in JSON, the
+// row "output" in CSV; left out of both when unset (Sample() leaves it unset, as above).
 TEST(Report, OutputNamesTheBvhByPathAndHash) {
   Report r = Sample();
   const std::string hash = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
@@ -125,7 +139,8 @@ TEST(Report, OutputNamesTheBvhByPathAndHash) {
   EXPECT_LT(json.find("\"constraints_file\""), json.find("\"output\""));
   EXPECT_LT(json.find("\"output\""), json.find("\"options\""));
   const std::string csv = ToCsv(r);
-  const std::string tail = "\n\noutput_path,output_sha256\n\"../out/walk,1.bvh\"," + hash + "\n";
+  const std::string tail =
+      "\noutput" + std::string(30, ',') + "\"../out/walk,1.bvh\"," + hash + "\n";
   ASSERT_GE(csv.size(), tail.size());
   EXPECT_EQ(csv.substr(csv.size() - tail.size()), tail);
 }
