@@ -27,7 +27,8 @@
 //   ..." and nothing runs. Errors found while running (a bad clip or constraint file, an output
 //   that names its own input, a full disk) cost that job only (JobResult::exit).
 // - Folder form: every regular file named *.bvh (any case) under `clips` (recursing, symbolic
-//   links to files followed, not to folders), sorted by relative path (bytes); the output is
+//   links to files followed, not to folders; not into the output and report folders), sorted by
+//   relative path (bytes); the output is
 //   out/<relative path>, the report (when `reports` is given) reports/<relative path without
 //   .bvh>.report.json; one constraint file for all.
 // - Output folders: a batch creates the folders of each job's output and report when missing
@@ -36,7 +37,8 @@
 //   (the first 8 bytes of SHA-256(key_j), big-endian) mod N. So a job's shard depends on its key
 //   and N alone: the same on every machine and run, whatever the job's line or the other jobs.
 //   Shards are disjoint and their union is the batch; their sizes are balanced only on average.
-// - Threads: `jobs` workers take the jobs in order; each worker holds one job's clip, outcome
+// - Threads: `jobs` workers take the jobs largest clip first (by file size; ties in batch order),
+//   so a batch does not end waiting on one long job; each worker holds one job's clip, outcome
 //   and report at a time (at most `jobs` clips in memory), and a job's memory is freed before its
 //   worker takes the next. A job throwing InputError, UsageError, IoError, ResourceError or
 //   std::bad_alloc fails alone; a MWARP_ASSERT still aborts the process (it is a bug).

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "batch/batch.h"
+#include "batch/text.h"
 #include "constraints/constraints.h"
 #include "hash/sha256.h"
 #include "ik/limits.h"
@@ -16,20 +17,12 @@ namespace mwarp::batch {
 
 namespace {
 
+using detail::EndsWithNoCase;
+
 ik::SwivelMode ParseSwivel(const std::string& s) {
   if (s == "table") return ik::SwivelMode::kTable;
   if (s == "relative") return ik::SwivelMode::kRelative;
   return ik::SwivelMode::kKeep;
-}
-
-// Whether `s` ends with `suffix` (lower case ASCII), in any case: REPORT.CSV is a CSV report.
-bool EndsWithNoCase(const std::string& s, std::string_view suffix) {
-  if (s.size() < suffix.size()) return false;
-  for (std::size_t i = 0; i < suffix.size(); ++i) {
-    const char c = s[s.size() - suffix.size() + i];
-    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != suffix[i]) return false;
-  }
-  return true;
 }
 
 // Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or

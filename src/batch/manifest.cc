@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "batch/batch.h"
+#include "batch/text.h"
 #include "hash/sha256.h"
 #include "io/io.h"
 #include "json/json.h"
@@ -22,14 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool EndsWithNoCase(std::string_view s, std::string_view suffix) {
-  if (s.size() < suffix.size()) return false;
-  for (std::size_t i = 0; i < suffix.size(); ++i) {
-    const char c = s[s.size() - suffix.size() + i];
-    if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != suffix[i]) return false;
-  }
-  return true;
-}
+using detail::EndsWithNoCase;
 
 // `path` as the job sees it: relative paths are taken from `base` (the manifest's folder).
 std::string Join(const std::string& base, const std::string& path) {
@@ -310,9 +304,23 @@ std::vector<Job> FolderJobs(const std::string& clips, const std::string& constra
   std::vector<std::string> relative;
   fs::recursive_directory_iterator it(clips, ec), end;
   if (ec) throw IoError(clips + ": error: cannot list the folder: " + ec.message());
+  // The output and report folders are not searched, also when they lie inside `clips`: a second
+  // run must not take the first one's outputs for clips.
+  auto absolute = [](const fs::path& p) {
+    std::error_code e;
+    return fs::weakly_canonical(fs::absolute(p, e), e);
+  };
+  const fs::path out_abs = absolute(out);
+  const fs::path reports_abs = reports.empty() ? fs::path() : absolute(reports);
   for (; it != end; it.increment(ec)) {
     if (ec) throw IoError(clips + ": error: cannot list the folder: " + ec.message());
     std::error_code fe;
+    if (it->is_directory(fe)) {
+      const fs::path a = absolute(it->path());
+      if (a == out_abs || (!reports_abs.empty() && a == reports_abs))
+        it.disable_recursion_pending();
+      continue;
+    }
     if (!it->is_regular_file(fe) || !EndsWithNoCase(it->path().filename().string(), ".bvh")) {
       continue;
     }

@@ -413,6 +413,22 @@ std::vector<JobResult> RunPlan(
       todo.push_back(n);
     }
   }
+  // Largest clips first, so that the batch does not end waiting on one long job (results and
+  // outputs do not depend on the order).
+  std::vector<std::uintmax_t> size(todo.size(), 0);
+  for (std::size_t t = 0; t < todo.size(); ++t) {
+    std::error_code ec;
+    const std::uintmax_t s = fs::file_size(
+        plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip_path, ec);
+    size[t] = ec ? 0 : s;
+  }
+  std::vector<std::size_t> order(todo.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return size[a] > size[b]; });
+  std::vector<std::size_t> sorted;
+  for (std::size_t t : order) sorted.push_back(todo[t]);
+  todo = std::move(sorted);
   std::optional<Appender> appender;
   if (!options.results_path.empty()) appender.emplace(options.results_path, options.resume);
   if (on_done) on_done(nullptr, progress);

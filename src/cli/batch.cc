@@ -66,8 +66,8 @@ class Bar {
 void LogJob(const batch::JobResult& r) {
   for (const std::string& w : r.warnings) spdlog::warn("{}", w);
   switch (r.status()) {
-    case batch::JobStatus::kFailed:
-      spdlog::error("{}", r.error);
+    case batch::JobStatus::kFailed:  // as mwarp edit prints it, and which job it was
+      spdlog::error("{} (job {})", r.error, r.key);
       break;
     case batch::JobStatus::kUnmet:
       spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.output_path, r.summary,

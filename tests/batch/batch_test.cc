@@ -241,6 +241,9 @@ TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
   EXPECT_EQ(jobs[0].edit.report_path, "rep/a.report.json");
   EXPECT_EQ(jobs[0].edit.constraints_path, "c.json");
   EXPECT_TRUE(FolderJobs(clips, "c.json", "out", "", EditJob{})[0].edit.report_path.empty());
+  // Outputs of an earlier run inside the clips' folder are not clips.
+  EXPECT_EQ(FolderJobs(clips, "c.json", (dir / "b").string(), "", EditJob{}).size(), 1u);
+  EXPECT_EQ(FolderJobs(clips, "c.json", "out", (dir / "b" / "a").string(), EditJob{}).size(), 2u);
   fs::remove_all(dir / "b");
   fs::remove(dir / "a.BVH");
   EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", EditJob{}), InputError);

@@ -153,11 +153,11 @@ EOF
     rc=$?
     ((rc == 8)) || fail "exit $rc, want 8 (some jobs failed)"
     for want in \
-      "$src/tests/bad/clips/missing_value.bvh:20:17: error: expected 9 channel values, found 8" \
-      "bad/missing.bvh: error: cannot open for reading: No such file or directory" \
-      "$src/tests/cli/data/cmu_02_01_frame_out_of_range.json: error: constraints[1].frame = 900 is outside [0, 342] (the clip has 343 frames)" \
-      "error: -o would overwrite the input 'bad/self.bvh' (bad/self.bvh); choose another output path" \
-      "/dev/full: error: cannot write: No space left on device"; do
+      "$src/tests/bad/clips/missing_value.bvh:20:17: error: expected 9 channel values, found 8 (job out/malformed.bvh)" \
+      "bad/missing.bvh: error: cannot open for reading: No such file or directory (job out/missing.bvh)" \
+      "$src/tests/cli/data/cmu_02_01_frame_out_of_range.json: error: constraints[1].frame = 900 is outside [0, 342] (the clip has 343 frames) (job out/range.bvh)" \
+      "error: -o would overwrite the input 'bad/self.bvh' (bad/self.bvh); choose another output path (job self.bvh)" \
+      "/dev/full: error: cannot write: No space left on device (job /dev/full)"; do
       grep -qxF -- "$want" bad/stderr || { cat bad/stderr >&2; fail "no error line: $want"; }
     done
     python3 - bad/results.jsonl <<'EOF' || fail "results of the bad jobs"
