@@ -179,6 +179,10 @@ void AddEdit(CLI::App& app, std::vector<Command>* commands) {
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--strict", options->strict,
                 "Treat an unmet constraint as an error: exit 4 and write nothing");
+  cmd->add_option("--numbers", options->numbers,
+                  "Changed numbers: input (default: with the decimals of their line, more at a key "
+                  "that needs them) or shortest (every digit of the exact value)")
+      ->check(CLI::IsMember({"input", "shortest"}));
   AddPositionChannelsOption(cmd, &options->position_channels);
   commands->push_back({cmd, [options] { return mwarp::cli::RunEdit(*options); }});
 }

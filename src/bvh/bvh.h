@@ -125,6 +125,25 @@ std::vector<double> ChannelValues(const Clip& clip, int channel);
 // writer).
 std::string Write(const Clip& clip, std::span<const double> values);
 
+// How a changed number is written. Shortest: the shortest decimal that reads back as the value
+// (std::to_chars; up to 17 significant digits). Decimals d >= 0: fixed notation with d digits after
+// the point ("%.{d}f"), for values already rounded to d decimals (RoundToDecimals), so the text
+// reads back as the very value. Unchanged numbers keep their own text either way.
+inline constexpr int kShortest = -1;
+
+// The style of frame f's line: the most digits after a decimal point of any number on it written
+// without an exponent ("12.345678 0.5 1e-07" -> 6), or kShortest when none has a decimal point
+// (a line of integers says nothing of its precision). What `mwarp edit` writes changed numbers
+// of that line with by default (edit.h, NumberFormat::kInput).
+// At most 17.
+int LineDecimals(const Clip& clip, int f);
+
+// `v` rounded to d in [0, 17] decimals: the double the fixed text of `v` with d decimals reads
+// back as. Idempotent, and writing the result with d decimals gives that text again. Values of
+// magnitude 1e15 and more (no digits after the point to round) are returned, and written, as
+// they are (shortest).
+double RoundToDecimals(double v, int d);
+
 // Some frames' new values: frames[i] (ascending, distinct) gets
 // rows[i * num_channels, (i + 1) * num_channels). Frames not listed keep their values.
 struct FrameRows {
@@ -133,6 +152,9 @@ struct FrameRows {
   // Optional: the same frames' original values (the writer compares each number with its own
   // value to keep unchanged text); empty = decoded from the clip.
   std::vector<double> original;
+  // Optional: how frames[i]'s changed numbers are written (decimals, or kShortest); empty = all
+  // shortest.
+  std::vector<int> decimals;
 };
 
 // An edited file as pieces in order: the clip's own bytes wherever they are unchanged, the

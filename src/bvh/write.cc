@@ -17,8 +17,19 @@ using internal::IsSpace;
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// Fixed notation is used below kFixedLimit in magnitude (beyond it a double has no digits after
+// the point to keep, and "%f" of 1e300 would be 300 digits long); larger values are written
+// shortest. Room for any number the writer writes: the shortest round-trip double is at most 24
+// characters, fixed notation below 1e15 with at most kMaxDecimals decimals 1 + 15 + 1 + 17.
+constexpr int kMaxDecimals = 17;
+constexpr double kFixedLimit = 1e15;
+constexpr std::size_t kFixedBuffer = 64;
+
+bool Fixed(double v, int decimals) { return decimals != kShortest && std::abs(v) < kFixedLimit; }
+
 // Appends the line [begin, end) of `text` with the numbers whose values changed rewritten as the
-// shortest round-trip decimal (std::to_chars); separators and unchanged numbers are kept.
+// shortest round-trip decimal (std::to_chars), or with `decimals` decimals (FrameRows::decimals);
+// separators and unchanged numbers are kept.
 // out.append(first, last) with pointers goes through the iterator overload (a replace()); the
 // (pointer, length) overload is a plain append and several times faster on short pieces.
 void Append(std::string& out, const char* first, const char* last) {
@@ -26,7 +37,7 @@ void Append(std::string& out, const char* first, const char* last) {
 }
 
 void RewriteLine(const char* begin, const char* end, std::span<const double> original,
-                 std::span<const double> values, std::string& out) {
+                 std::span<const double> values, int decimals, std::string& out) {
   const char* p = begin;
   for (std::size_t i = 0; i < values.size(); ++i) {
     const char* token = p;
@@ -39,8 +50,11 @@ void RewriteLine(const char* begin, const char* end, std::span<const double> ori
       Append(out, token, token_end);
     } else {
       MWARP_ASSERT(std::isfinite(values[i]), "bvh::Write was given a NaN or Inf channel value");
-      char buffer[32];  // shortest round-trip double is at most 24 characters
-      const auto r = std::to_chars(buffer, buffer + sizeof buffer, values[i]);
+      char buffer[kFixedBuffer];
+      const auto r = Fixed(values[i], decimals)
+                         ? std::to_chars(buffer, buffer + sizeof buffer, values[i],
+                                         std::chars_format::fixed, decimals)
+                         : std::to_chars(buffer, buffer + sizeof buffer, values[i]);
       MWARP_ASSERT(r.ec == std::errc(), "std::to_chars failed");
       Append(out, buffer, r.ptr);
     }
@@ -54,6 +68,37 @@ void RewriteLine(const char* begin, const char* end, std::span<const double> ori
 constexpr std::uint64_t kJoinGap = 64;
 
 }  // namespace
+
+int LineDecimals(const Clip& clip, int f) {
+  const LineSpan line = clip.frame_lines[static_cast<std::size_t>(f)];
+  const char* p = clip.text.data() + line.begin;
+  const char* const end = clip.text.data() + line.end;
+  int most = kShortest;
+  while (p < end) {
+    while (p < end && IsSpace(*p)) ++p;
+    const char* token = p;
+    while (p < end && !IsSpace(*p)) ++p;
+    const char* dot = std::find(token, p, '.');
+    if (dot == p || std::find_if(token, p, [](char c) { return c == 'e' || c == 'E'; }) != p) {
+      continue;
+    }
+    most = std::max(most, static_cast<int>(p - dot - 1));
+  }
+  return std::min(most, kMaxDecimals);
+}
+
+double RoundToDecimals(double v, int d) {
+  MWARP_ASSERT(d >= 0 && d <= kMaxDecimals && std::isfinite(v),
+               "RoundToDecimals: 0 to 17 decimals of a finite value");
+  if (!Fixed(v, d)) return v;
+  char buffer[kFixedBuffer];
+  const auto w = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, d);
+  MWARP_ASSERT(w.ec == std::errc(), "std::to_chars failed");
+  double out = 0;
+  const auto r = std::from_chars(buffer, w.ptr, out);
+  MWARP_ASSERT(r.ec == std::errc(), "std::from_chars failed");
+  return out;
+}
 
 std::vector<std::string_view> Output::Views() const {
   std::vector<std::string_view> out;
@@ -75,8 +120,10 @@ std::string Output::str() const {
 Output WriteRows(const Clip& clip, const FrameRows& changes) {
   const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
   MWARP_ASSERT(changes.rows.size() == changes.frames.size() * nc &&
-                   (changes.original.empty() || changes.original.size() == changes.rows.size()),
-               "bvh::WriteRows: rows (and original) must have num_channels entries per frame");
+                   (changes.original.empty() || changes.original.size() == changes.rows.size()) &&
+                   (changes.decimals.empty() || changes.decimals.size() == changes.frames.size()),
+               "bvh::WriteRows: rows (and original) must have num_channels entries per frame, "
+               "decimals one per frame");
   Output out;
   out.text_ = &clip.text;
   auto from_text = [&](std::uint64_t begin, std::uint64_t end) {
@@ -118,7 +165,7 @@ Output WriteRows(const Clip& clip, const FrameRows& changes) {
       open_own();
     }
     RewriteLine(clip.text.data() + line.begin, clip.text.data() + line.end, original, now,
-                out.lines_);
+                changes.decimals.empty() ? kShortest : changes.decimals[i], out.lines_);
     out.pieces_.back().end = out.lines_.size();
     copied = line.end;
   }
@@ -141,7 +188,7 @@ std::string Write(const Clip& clip, std::span<const double> values) {
     if (nc == 0 || std::memcmp(now.data(), was.data(), nc * sizeof(double)) == 0) continue;
     const LineSpan line = clip.frame_lines[f];
     Append(out, text + copied, text + line.begin);
-    RewriteLine(text + line.begin, text + line.end, was, now, out);
+    RewriteLine(text + line.begin, text + line.end, was, now, kShortest, out);
     copied = line.end;
   }
   Append(out, text + copied, text + clip.text.size());

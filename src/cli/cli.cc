@@ -364,6 +364,8 @@ ExitCode RunEdit(const EditOptions& options) {
   request.constraints = constraints::ReadFile(options.constraints_path);
   request.k = options.k;
   request.strict = options.strict;
+  request.numbers =
+      options.numbers == "shortest" ? edit::NumberFormat::kShortest : edit::NumberFormat::kInput;
   if (!options.report_path.empty()) {
     request.report = EndsWithNoCase(options.report_path, ".csv") ? edit::ReportFormat::kCsv
                                                                  : edit::ReportFormat::kJson;

@@ -53,6 +53,7 @@ struct EditOptions {
   double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
   bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+  std::string numbers = "input";  // --numbers input|shortest (edit::NumberFormat)
 };
 
 struct PoseOptions {

@@ -171,6 +171,7 @@ class Pipeline {
     SolveChains();
     SolveOnTop();
     HoldLimits();
+    RoundToInput();
     Measure();
     Results();
     return std::move(result_);
@@ -203,8 +204,14 @@ class Pipeline {
     result_.changes.frames.reserve(changed.size());
     result_.changes.rows.reserve(changed.size() * nc_);
     result_.changes.original.reserve(changed.size() * nc_);
+    if (!decimals_.empty()) result_.changes.decimals.reserve(changed.size());
     for (const std::int64_t f : changed) {
       result_.changes.frames.push_back(static_cast<int>(f));
+      if (const auto d = decimals_.find(f); d != decimals_.end()) {
+        result_.changes.decimals.push_back(d->second);
+      } else if (!decimals_.empty()) {
+        result_.changes.decimals.push_back(bvh::kShortest);
+      }
       const std::span<double> row = Current(f);
       result_.changes.rows.insert(result_.changes.rows.end(), row.begin(), row.end());
       const std::span<const double> was = Original(f);
@@ -789,6 +796,85 @@ class Pipeline {
     }
   }
 
+  // Where constraint c's effector is in `frame` (FK) against its target and tolerances.
+  struct Evaluation {
+    Vec3 achieved = Vec3::Zero();
+    Vec3 target = Vec3::Zero();
+    double error = 0.0;
+    std::optional<double> orientation_error_deg;
+    double position_tolerance = 0.0;
+    bool met = false;
+  };
+  Evaluation Evaluate(const Constraint& c, std::span<const double> frame, skeleton::Pose* pose,
+                      const roles::BodyMeasures& body) {
+    Evaluation e;
+    skeleton::ComputePose(skeleton_, frame, pose);
+    double scale = body.height;
+    double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
+    if (ChainOf(c.effector) == Chain::kRoot) {
+      e.achieved = skeleton_.LocalTranslation(0, frame);
+      e.target = Record(c).target;  // WarpRoot's
+    } else {
+      const Solved& s = solved_[static_cast<std::size_t>(c.index)];
+      e.achieved = pose->p_world[static_cast<std::size_t>(roles_[TargetRole(c.effector)])];
+      e.target = s.target;
+      if (std::find(s.result.warnings.begin(), s.result.warnings.end(),
+                    ik::SolveWarning::kSoftReach) != s.result.warnings.end()) {
+        allowance = s.result.soft_shortfall;
+      }
+      scale = s.result.chain_length;
+    }
+    e.error = (e.achieved - e.target).norm();
+    bool met = true;
+    if (c.orientation) {
+      const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
+      e.orientation_error_deg =
+          AngleBetweenDeg(c.orientation->toRotationMatrix(), pose->world_R_joint[j]);
+      met = *e.orientation_error_deg <= kOrientationToleranceDeg;
+    }
+    if (scale <= 0.0) scale = 1.0;
+    e.position_tolerance = allowance + kPositionTolerance * scale;
+    e.met = met && e.error <= e.position_tolerance;
+    return e;
+  }
+
+  // The written numbers (EditOptions::numbers). kInput: every changed value of a frame is rounded
+  // to the decimals of its line (bvh::LineDecimals), so the report measures what the file will
+  // hold; a constrained frame where that rounding would make a met constraint unmet takes one
+  // more decimal at a time (up to 17, then shortest, the exact value). The decimals are kept for
+  // the writer (decimals_).
+  void RoundToInput() {
+    if (options_.numbers != NumberFormat::kInput) return;
+    std::map<std::int64_t, std::vector<const Constraint*>> keys;
+    for (const Constraint& c : set_.constraints) keys[c.frame].push_back(&c);
+    skeleton::Pose pose;
+    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
+    std::vector<double> exact(nc_);
+    for (const std::int64_t f : ChangedFrames()) {
+      int d = bvh::LineDecimals(clip_, static_cast<int>(f));
+      const std::span<double> now = Current(f);
+      const std::span<const double> was = Original(f);
+      std::copy(now.begin(), now.end(), exact.begin());
+      const auto it = keys.find(f);
+      std::vector<bool> met;  // the frame's constraints, met by the exact values
+      if (it != keys.end()) {
+        for (const Constraint* c : it->second) met.push_back(Evaluate(*c, exact, &pose, body).met);
+      }
+      for (; d != bvh::kShortest; d = d < 17 ? d + 1 : bvh::kShortest) {
+        for (std::size_t c = 0; c < nc_; ++c) {
+          now[c] = SameBits(exact[c], was[c]) ? was[c] : bvh::RoundToDecimals(exact[c], d);
+        }
+        bool kept = true;
+        for (std::size_t i = 0; kept && i < met.size(); ++i) {
+          kept = !met[i] || Evaluate(*it->second[i], now, &pose, body).met;
+        }
+        if (kept) break;
+      }
+      if (d == bvh::kShortest) std::copy(exact.begin(), exact.end(), now.begin());
+      decimals_[f] = d;
+    }
+  }
+
   // The report: FK of the edited values at every constrained frame, warnings, per-frame changes.
   void Measure() {
     report::Report& rep = result_.report;
@@ -796,19 +882,19 @@ class Pipeline {
     const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
-      const std::span<double> frame = Current(c.frame);
-      skeleton::ComputePose(skeleton_, frame, &pose);
-      double scale = body.height;
-      double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
+      const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
+      r.achieved = e.achieved;
+      r.target = e.target;
+      r.error = e.error;
+      r.orientation_error_deg = e.orientation_error_deg;
+      r.position_tolerance = e.position_tolerance;
+      r.met = e.met;
       if (ChainOf(c.effector) == Chain::kRoot) {
-        r.achieved = skeleton_.LocalTranslation(0, frame);
+        r.status = e.met ? "reached" : "unreachable";
       } else {
         const Solved& s = solved_[static_cast<std::size_t>(c.index)];
         const ik::ChainResult& res = s.result;
-        const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
-        r.achieved = pose.p_world[j];
-        r.target = s.target;
-        r.joint = skeleton_.joint(static_cast<int>(j)).name;
+        r.joint = skeleton_.joint(roles_[TargetRole(c.effector)]).name;
         r.status = std::string(ik::StatusName(res.status));
         r.adjustments.clear();
         if (res.collar_moved) r.adjustments.push_back("collar");
@@ -821,31 +907,15 @@ class Pipeline {
           r.beta_deg = res.beta_deg;
         }
         for (ik::SolveWarning w : res.warnings) {
-          std::string text(ik::WarningText(w));
-          if (w == ik::SolveWarning::kSoftReach) {
-            text = fmt::format("soft reach: the joint stops {:.6g} short of the target",
-                               res.soft_shortfall);
-            allowance = res.soft_shortfall;
-          }
-          r.warnings.push_back(text);
+          r.warnings.push_back(
+              w == ik::SolveWarning::kSoftReach
+                  ? fmt::format("soft reach: the joint stops {:.6g} short of the target",
+                                res.soft_shortfall)
+                  : std::string(ik::WarningText(w)));
         }
         r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
-        scale = res.chain_length;
       }
-      r.error = (r.achieved - r.target).norm();
-      bool met = true;
-      if (c.orientation) {
-        const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
-        r.orientation_error_deg =
-            AngleBetweenDeg(c.orientation->toRotationMatrix(), pose.world_R_joint[j]);
-        met = *r.orientation_error_deg <= kOrientationToleranceDeg;
-      }
-      if (scale <= 0.0) scale = 1.0;
-      r.position_tolerance = allowance + kPositionTolerance * scale;
-      met = met && r.error <= r.position_tolerance;
-      r.met = met;
-      if (ChainOf(c.effector) == Chain::kRoot) r.status = met ? "reached" : "unreachable";
-      if (met) {
+      if (e.met) {
         ++rep.met;
       } else {
         ++(r.status == "unreachable" || r.status == "degenerate" ? rep.unreachable : rep.limited);
@@ -985,6 +1055,7 @@ class Pipeline {
   std::vector<double> reference_;                 // Fit's scratch frame
   std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
   std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
+  std::map<std::int64_t, int> decimals_;  // frame -> how its changed numbers are written
   EditResult result_;
 };
 

@@ -33,6 +33,8 @@
 //     kLimitToleranceDeg gets, at its run's worst frame, a point holding the joint at the limit,
 //     and the joint's channels are fitted again (four rounds); what then remains is held frame by
 //     frame. The report lists the frames that needed it (FrameRecord::limit_corrections).
+//  6. Numbers (EditOptions::numbers, below): changed values rounded to the decimals their lines
+//     are written with, before anything is measured.
 // Met: a constraint is met when FK of the edited frame puts the effector within
 // kPositionTolerance x its chain's length (root: x figure height) of its target and, with an
 // orientation, within kOrientationToleranceDeg of it (with soft reach: within that tolerance plus
@@ -61,6 +63,15 @@ inline constexpr double kOrientationToleranceDeg = ik::kOrientationToleranceDeg;
 // it is corrected; below it the excess is rounding of the curves, not a pose.
 inline constexpr double kLimitToleranceDeg = 0.5;
 
+// How changed numbers are written. kInput: in the style of their frame line, with its decimals
+// (bvh::LineDecimals: "%.6f" lines keep 6 decimals), the values rounded to them before the report
+// measures them, so every error the report states is that of the written text; a constrained
+// frame takes more decimals where the line's would make a met constraint unmet (kPositionTolerance
+// is 1e-6 of a chain, a 4-decimal CMU line rounds by up to 5e-5 degrees a joint); a line of
+// integers only, or a value of magnitude 1e15 or more, is written shortest. kShortest: the
+// shortest decimal that reads back as the exact double (up to 17 significant digits).
+enum class NumberFormat { kInput, kShortest };
+
 struct EditOptions {
   ik::SwivelMode swivel = ik::SwivelMode::kKeep;
   ik::JointLimits limits = ik::DefaultJointLimits();
@@ -72,6 +83,7 @@ struct EditOptions {
   // record for every frame in the report (else none; the summary's counts are kept either way).
   bool full_values = true;
   bool frame_records = true;
+  NumberFormat numbers = NumberFormat::kInput;
 };
 
 struct EditResult {
@@ -116,6 +128,7 @@ struct Request {
   // that does not set its own (constraints::ApplyDefaultK).
   constraints::ConstraintSet constraints;
   std::optional<int> k;
+  NumberFormat numbers = NumberFormat::kInput;  // --numbers
   // Role overrides of a --roles file, applied after the constraint file's skeleton.roles (JSON
   // path "roles" in `roles_source`); nullopt = none.
   std::optional<roles::RoleOverrides> roles;

@@ -67,6 +67,7 @@ Outcome RunJob(const Request& request) {
   options.swivel = request.swivel;
   options.soft_reach = request.soft_reach;
   if (request.limits) options.limits = *request.limits;
+  options.numbers = request.numbers;
   options.full_values = request.keep_values;
   options.frame_records = request.report != ReportFormat::kNone;
   EditResult result = Edit(clip, skel, map, set, options);
@@ -83,6 +84,7 @@ Outcome RunJob(const Request& request) {
   o.strict = request.strict;
   o.position_root = skeleton::PositionModeName(skel.policy().root);
   o.position_others = skeleton::PositionModeName(skel.policy().others);
+  o.numbers = request.numbers == NumberFormat::kInput ? "input" : "shortest";
   for (const report::ConstraintRecord& r : rep.constraint_records) {
     if (!r.met) out.unmet.push_back(r.index);
   }

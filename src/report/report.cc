@@ -85,14 +85,14 @@ std::string ToJson(const Report& r) {
   j["constraints_file"] = r.constraints;
   if (r.output) j["output"] = {{"path", r.output->path}, {"sha256", r.output->sha256}};
   const Options& o = r.options;
-  j["options"] = {
-      {"swivel", o.swivel},
-      {"soft_reach", o.soft_reach},
-      {"limits", o.limits},
-      {"roles", Optional(o.roles)},
-      {"k", Optional(o.k)},
-      {"strict", o.strict},
-      {"position_channels", {{"root", o.position_root}, {"others", o.position_others}}}};
+  j["options"] = {{"swivel", o.swivel},
+                  {"soft_reach", o.soft_reach},
+                  {"limits", o.limits},
+                  {"roles", Optional(o.roles)},
+                  {"k", Optional(o.k)},
+                  {"strict", o.strict},
+                  {"position_channels", {{"root", o.position_root}, {"others", o.position_others}}},
+                  {"numbers", o.numbers}};
   j["summary"] = {{"constraints", r.constraint_records.size()},
                   {"met", r.met},
                   {"limited", r.limited},

@@ -83,13 +83,15 @@ struct Options {
   // The position-channel reading (skeleton.h): "add" or "replace", root and other joints.
   std::string position_root = "add";
   std::string position_others = "add";
+  std::string numbers = "input";  // --numbers: input, shortest
 };
 
 struct Report {
   std::string clip;         // the clip's path as given
   std::string constraints;  // the constraint file's path as given
   // The edited BVH (JSON: top-level "output" after "constraints_file"; CSV: the row "output"
-  // with output_path and output_sha256). `mwarp edit` always sets it; unset, both forms leave it out.
+  // with output_path and output_sha256). `mwarp edit` always sets it; unset, both forms leave it
+  // out.
   std::optional<OutputRecord> output;
   Options options;
   std::vector<ConstraintRecord> constraint_records;

@@ -78,7 +78,7 @@ TEST(Lazy, WriteRowsPiecesAndLineEndings) {
       "  OFFSET 0 1 0\r\n }\r\n}\r\nMOTION\r\nFrames: 5\r\nFrame Time: "
       "0.1\r\n1\r\n2\r\n3\r\n4\r\n5";
   const Clip clip = Parse(text, "t.bvh", Decode::kLazy);
-  const Output out = WriteRows(clip, FrameRows{{1, 2, 4}, {20, 30, 50}, {}});
+  const Output out = WriteRows(clip, FrameRows{{1, 2, 4}, {20, 30, 50}, {}, {}});
   EXPECT_EQ(out.str(), text.substr(0, text.size() - 13) + "1\r\n20\r\n30\r\n4\r\n50");
   // The header and "1\r\n" from the text; "20\r\n30\r\n4\r\n50" from the rewritten lines.
   const std::vector<std::string_view> views = out.Views();

@@ -113,6 +113,19 @@ mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_che
 # --- check ---
 mwarp_cli_test(check_ok RC 0 ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_ok.json
   STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\nresolved on .*cmu_02_01_walk.bvh: lengths in file units \\(figure height [0-9.]+ file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 120, k 30, offset 0 1.5 0\n")
+# --numbers: input (default, the line's decimals) or shortest (the exact doubles).
+mwarp_cli_test(edit_numbers_must_be_input_or_shortest RC 2
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o ${CMAKE_CURRENT_BINARY_DIR}/numbers_bad.bvh --numbers exact
+  STDERR "--numbers: exact not in {input,shortest}")
+mwarp_cli_test(edit_numbers_shortest_writes_the_exact_doubles RC 0
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o - --numbers shortest -q
+  STDOUT " -8.7215982090318[0-9]* ")
+mwarp_cli_test(edit_numbers_input_by_default RC 0
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o - -q
+  STDOUT " 1.832906 -8.721598 ")
 # A library-wide file (height units, seconds) resolved on clips of other units and frame rates.
 set(LIBRARY ${PROJECT_SOURCE_DIR}/examples/constraints/library_reach.json)
 mwarp_cli_test(check_library_file_on_metres_at_120_fps RC 0

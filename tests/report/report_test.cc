@@ -75,9 +75,10 @@ TEST(Report, OptionsAreWrittenInOrder) {
   const std::size_t at = json.find("\"options\"");
   ASSERT_NE(at, std::string::npos);
   const nlohmann::ordered_json j = nlohmann::ordered_json::parse(json)["options"];
-  EXPECT_EQ(j.dump(),
-            R"({"swivel":"keep","soft_reach":0.0,"limits":"built-in","roles":null,"k":12,)"
-            R"("strict":false,"position_channels":{"root":"add","others":"replace"}})");
+  EXPECT_EQ(
+      j.dump(),
+      R"({"swivel":"keep","soft_reach":0.0,"limits":"built-in","roles":null,"k":12,)"
+      R"("strict":false,"position_channels":{"root":"add","others":"replace"},"numbers":"input"})");
 }
 
 TEST(Report, JsonWithoutFramesIsValid) {
