@@ -175,8 +175,30 @@ void AddEdit(CLI::App& app, std::vector<Command>* commands) {
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_flag("--strict", options->strict,
                 "Treat an unmet constraint as an error: exit 4 and write nothing");
+  cmd->add_option("--plot", options->plot_path,
+                  "Also write the edit's page: one self-contained HTML file (as mwarp plot)");
   AddPositionChannelsOption(cmd, &options->position_channels);
   commands->push_back({cmd, [options] { return mwarp::cli::RunEdit(*options); }});
+}
+
+void AddPlot(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::PlotOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "plot", "Draw an edit (trajectories, curves, poses, speeds) as one self-contained HTML page");
+  cmd->add_option("original", options->original_path, "Original BVH clip ('-' = standard input)");
+  cmd->add_option("edited", options->edited_path, "Edited BVH clip");
+  cmd->add_option("--constraints", options->constraints_path,
+                  "Constraint file of the edit: rows, windows, targets");
+  cmd->add_option("--report", options->report_path,
+                  "JSON report of the edit (mwarp edit --report): rows with their status");
+  cmd->add_option("--roles", options->roles_path, "Role overrides file");
+  cmd->add_option("--limits", options->limits_path, "Joint limits file (the limits drawn)");
+  cmd->add_option("--batch", options->batch_path,
+                  "A batch's results file: draw the overview page of the batch instead");
+  cmd->add_option("-o,--output", options->output_path, "The page, HTML ('-' = standard output)")
+      ->required();
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunPlot(*options); }});
 }
 
 void AddSolve(CLI::App& app, std::vector<Command>* commands) {
@@ -267,6 +289,7 @@ int main(int argc, char** argv) {
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);
+  AddPlot(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).

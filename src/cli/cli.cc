@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/plot_page.h"
 #include "constraints/constraints.h"
 #include "edit/edit.h"
 #include "io/io.h"
@@ -63,6 +64,18 @@ roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides&
                           roles_path, "roles", &map);
   }
   return map;
+}
+
+bool SamePath(const std::string& a, const std::string& b) {
+  if (a == "-" || b == "-") return a == b;
+  if (a == b || io::SameFile(a, b)) return true;
+  std::error_code ea, eb;
+  // absolute() first: weakly_canonical leaves a relative path with no existing prefix relative.
+  const std::filesystem::path ca =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(a), ea);
+  const std::filesystem::path cb =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(b), eb);
+  return !ea && !eb && ca == cb;
 }
 
 void LogClipWarnings(const bvh::Clip& clip) {
@@ -225,25 +238,11 @@ bool EndsWithNoCase(const std::string& s, std::string_view suffix) {
   return true;
 }
 
-// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
-// the same normalised path (for files that do not exist yet). "-" is standard input or output.
-bool SamePath(const std::string& a, const std::string& b) {
-  if (a == "-" || b == "-") return a == b;
-  if (a == b || io::SameFile(a, b)) return true;
-  std::error_code ea, eb;
-  // absolute() first: weakly_canonical leaves a relative path with no existing prefix relative.
-  const std::filesystem::path ca =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(a), ea);
-  const std::filesystem::path cb =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(b), eb);
-  return !ea && !eb && ca == cb;
-}
-
 // No output may be one of the inputs, and the two outputs must be two places (standard output
 // carries at most one of them).
 void CheckOutputs(const EditOptions& o) {
-  const std::pair<const std::string*, const char*> outputs[] = {{&o.output_path, "-o"},
-                                                                {&o.report_path, "--report"}};
+  const std::pair<const std::string*, const char*> outputs[] = {
+      {&o.output_path, "-o"}, {&o.report_path, "--report"}, {&o.plot_path, "--plot"}};
   for (const auto& [output, what] : outputs) {
     if (output->empty() || *output == "-") continue;
     for (const std::string* in :
@@ -259,6 +258,13 @@ void CheckOutputs(const EditOptions& o) {
     throw UsageError(o.output_path == "-"
                          ? "-o - and --report - cannot both write to standard output"
                          : "-o and --report name the same file '" + o.report_path + "'");
+  }
+  for (const std::string* other : {&o.output_path, &o.report_path}) {
+    if (!o.plot_path.empty() && !other->empty() && SamePath(o.plot_path, *other)) {
+      throw UsageError(o.plot_path == "-"
+                           ? "--plot - and another output cannot both write to standard output"
+                           : "--plot and another output name the same file '" + o.plot_path + "'");
+    }
   }
 }
 
@@ -322,6 +328,14 @@ ExitCode RunEdit(const EditOptions& options) {
                                                                  : edit::ReportFormat::kJson;
   }
   request.output_name = OutputPathInReport(options.output_path, options.report_path);
+  // The page needs every frame of both clips: the clip is read here, decoded, and the job keeps
+  // the edited values.
+  std::optional<bvh::Clip> decoded;
+  if (!options.plot_path.empty()) {
+    decoded = bvh::ReadFile(options.clip_path);
+    request.clip = &*decoded;
+    request.keep_values = true;
+  }
   edit::Outcome outcome = edit::RunJob(request);
   LogWarnings(outcome);
 
@@ -339,6 +353,7 @@ ExitCode RunEdit(const EditOptions& options) {
   io::AtomicOutputs out;
   out.Add(options.output_path, outcome.bvh.Views());
   if (!options.report_path.empty()) out.Add(options.report_path, std::move(outcome.report));
+  if (decoded) out.Add(options.plot_path, EditPage(options, request, outcome));
   out.Commit();
   spdlog::info("{}", summary);
   // Every unmet constraint named (unless -q), every constraint with -v.

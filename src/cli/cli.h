@@ -51,6 +51,7 @@ struct EditOptions {
   double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
   bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+  std::string plot_path;  // --plot PAGE.html: the edit's page (plot/plot.h); empty = none
 };
 
 struct PoseOptions {
@@ -71,6 +72,17 @@ struct DiffOptions {
   std::string a_path, b_path;       // the two clips. Required.
   std::optional<double> tolerance;  // --tolerance T (file units); default 1e-9 x figure height
   bool json = false;                // --json
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
+};
+
+struct PlotOptions {
+  std::string original_path, edited_path;  // the two clips (same skeleton and frame count)
+  std::string constraints_path;            // --constraints: rows, windows and targets; empty = none
+  std::string report_path;  // --report: rows with the edit's status (wins over --constraints)
+  std::string roles_path;   // --roles FILE, applied after the constraint file's skeleton.roles
+  std::string limits_path;  // --limits FILE: the limits drawn; empty = built-in
+  std::string batch_path;   // --batch results.jsonl: the batch overview instead of one edit
+  std::string output_path;  // -o: the page, "-" = standard output. Required.
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
 };
 
@@ -125,7 +137,19 @@ ExitCode RunPose(const PoseOptions& options);
 // the tolerance on any frame, kDifferent (1) otherwise.
 ExitCode RunDiff(const DiffOptions& options);
 
+// `mwarp plot`: the page of one edit (plot/plot.h) from the original and the edited clip, with the
+// rows of --report or --constraints, written atomically to -o. Refuses (UsageError) an output that
+// names an input; InputError when the clips' structures differ or a report or constraint file does
+// not fit the clip. With --batch: the overview of a batch's results (RunPlotBatch). kOk.
+ExitCode RunPlot(const PlotOptions& options);
+
 // Shared by the commands.
+// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
+// the same normalised path (for files that do not exist yet). "-" is standard input or output.
+bool SamePath(const std::string& a, const std::string& b);
+// Differences of structure between two clips (joints, parents, channels, frame count and time),
+// in words; empty when the two can be compared frame by frame.
+std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b);
 // Writes `text` to standard output; IoError if it cannot.
 void WriteStdout(const std::string& text);
 // Detected roles, then overrides from a constraint file (`file_overrides`, JSON path

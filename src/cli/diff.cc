@@ -22,32 +22,6 @@ std::string Channels(const bvh::Joint& j) {
   return out;
 }
 
-// Differences of structure, in words; empty when the two clips can be compared frame by frame.
-std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b) {
-  std::vector<std::string> out;
-  if (a.joints.size() != b.joints.size()) {
-    out.push_back(fmt::format("joints: {} against {}", a.joints.size(), b.joints.size()));
-  }
-  for (std::size_t i = 0; i < std::min(a.joints.size(), b.joints.size()); ++i) {
-    const bvh::Joint& x = a.joints[i];
-    const bvh::Joint& y = b.joints[i];
-    if (x.name != y.name)
-      out.push_back(fmt::format("joint {}: '{}' against '{}'", i, x.name, y.name));
-    if (x.parent != y.parent) out.push_back(fmt::format("joint '{}': another parent", x.name));
-    if (x.channels != y.channels) {
-      out.push_back(
-          fmt::format("joint '{}': channels {} against {}", x.name, Channels(x), Channels(y)));
-    }
-  }
-  if (a.num_frames != b.num_frames) {
-    out.push_back(fmt::format("frames: {} against {}", a.num_frames, b.num_frames));
-  }
-  if (a.frame_time != b.frame_time) {
-    out.push_back(fmt::format("frame time: {} s against {} s", a.frame_time, b.frame_time));
-  }
-  return out;
-}
-
 // The figure's height where its roles map, else the extent of its frame-0 pose (a size to state
 // differences against; 1 for a clip without extent).
 double Height(const bvh::Clip& clip, const skeleton::Skeleton& skel) {
@@ -75,6 +49,31 @@ struct FrameWorst {
 };
 
 }  // namespace
+
+std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b) {
+  std::vector<std::string> out;
+  if (a.joints.size() != b.joints.size()) {
+    out.push_back(fmt::format("joints: {} against {}", a.joints.size(), b.joints.size()));
+  }
+  for (std::size_t i = 0; i < std::min(a.joints.size(), b.joints.size()); ++i) {
+    const bvh::Joint& x = a.joints[i];
+    const bvh::Joint& y = b.joints[i];
+    if (x.name != y.name)
+      out.push_back(fmt::format("joint {}: '{}' against '{}'", i, x.name, y.name));
+    if (x.parent != y.parent) out.push_back(fmt::format("joint '{}': another parent", x.name));
+    if (x.channels != y.channels) {
+      out.push_back(
+          fmt::format("joint '{}': channels {} against {}", x.name, Channels(x), Channels(y)));
+    }
+  }
+  if (a.num_frames != b.num_frames) {
+    out.push_back(fmt::format("frames: {} against {}", a.num_frames, b.num_frames));
+  }
+  if (a.frame_time != b.frame_time) {
+    out.push_back(fmt::format("frame time: {} s against {} s", a.frame_time, b.frame_time));
+  }
+  return out;
+}
 
 ExitCode RunDiff(const DiffOptions& options) {
   const bvh::Clip a = bvh::ReadFile(options.a_path);

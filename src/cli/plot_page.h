@@ -1,0 +1,16 @@
+// Internal to src/cli: the page `mwarp edit --plot` writes (plot.cc), from the edit's own request
+// and outcome.
+#pragma once
+
+#include <string>
+
+#include "cli/cli.h"
+#include "edit/edit.h"
+
+namespace mwarp::cli {
+
+// The page of an edit that RunJob ran with request.clip set (a decoded clip) and keep_values.
+std::string EditPage(const EditOptions& options, const edit::Request& request,
+                     const edit::Outcome& outcome);
+
+}  // namespace mwarp::cli

@@ -1,0 +1,950 @@
+// The edit's page (plot.h): FK of both clips, then the five sections as HTML and inline SVG.
+#include "plot/plot.h"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ik/anatomy.h"
+#include "plot/svg.h"
+
+namespace mwarp::plot {
+
+namespace {
+
+using svg::Chart;
+using svg::Escape;
+using svg::Num;
+using svg::Point;
+using svg::Px;
+
+std::size_t U(int i) { return static_cast<std::size_t>(i); }
+
+constexpr std::string_view kStyle = R"(<style>
+body{font:13px/1.45 "DejaVu Sans",Verdana,sans-serif;color:#111;background:#fff;margin:16px auto;max-width:1200px;padding:0 14px}
+h1{font-size:20px;margin:0 0 6px}h2{font-size:16px;border-bottom:1px solid #888;margin:26px 0 8px;padding-bottom:2px}
+h3{font-size:13px;margin:12px 0 4px}p{margin:4px 0}.note{color:#444;font-size:12px}
+table{border-collapse:collapse;font-size:12px;margin:6px 0}td,th{border:1px solid #bbb;padding:2px 6px;text-align:left;vertical-align:top}
+th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+tr.unmet td{font-weight:bold}td.w{font-size:11px;max-width:420px}
+.figs{display:flex;flex-wrap:wrap;gap:10px 14px;align-items:flex-start}
+figure{margin:0;break-inside:avoid;page-break-inside:avoid}figcaption{font-size:12px;font-weight:bold;margin:2px 0}
+.pose-card{border:1px solid #ccc;padding:4px 6px}.pose-card .figs{gap:4px}
+svg{max-width:100%;height:auto;background:#fff;overflow:visible}
+svg text{font-size:10px;fill:#222}svg .title{font-weight:bold;font-size:11px}svg .label{fill:#444}
+.frame{fill:none;stroke:#666;stroke-width:.8}.grid{stroke:#e2e2e2;stroke-width:.6}
+.orig{fill:none;stroke:#8f8f8f;stroke-width:1.7;stroke-dasharray:5 3;stroke-linejoin:round}
+.edit{fill:none;stroke:#0b2e6b;stroke-width:1.5;stroke-linejoin:round}
+.window{fill:#000;fill-opacity:.07}.winpath{fill:none;stroke:#000;stroke-opacity:.13;stroke-width:10;stroke-linecap:round;stroke-linejoin:round}
+.key{stroke:#333;stroke-width:.9;stroke-dasharray:1.5 2}.keylabel{font-size:9px;fill:#333}
+line.limit{stroke:#a50f15;stroke-width:1.3;stroke-dasharray:8 3 2 3;fill:none}
+.target{stroke:#d95f02;stroke-width:2;fill:none}.mark-orig{fill:#fff;stroke:#666;stroke-width:1.3}.mark-edit{fill:#0b2e6b;stroke:#fff;stroke-width:.6}
+.stick-figure.original line{stroke:#b4b4b4;stroke-width:2.6;stroke-linecap:round}
+.stick-figure.edited line{stroke:#0b2e6b;stroke-width:1.3;stroke-linecap:round}
+.ground{stroke:#999;stroke-width:.8}
+@media print{body{max-width:none;margin:0;padding:0;font-size:11px}h2{break-after:avoid;page-break-after:avoid}a{color:inherit;text-decoration:none}}
+</style>
+)";
+
+// ---- Geometry of the views ----
+
+// Name of a signed world axis: "+X", "-Z".
+std::string AxisName(const Vec3& a) {
+  int i = 0;
+  a.cwiseAbs().maxCoeff(&i);
+  return std::string(a[i] < 0 ? "-" : "+") + "XYZ"[i];
+}
+
+// A signed world axis (unit) nearest to v.
+Vec3 NearestAxis(const Vec3& v) {
+  int i = 0;
+  v.cwiseAbs().maxCoeff(&i);
+  Vec3 a = Vec3::Zero();
+  a[i] = v[i] < 0 ? -1.0 : 1.0;
+  return a;
+}
+
+// A 2-D view: screen right = `right`, screen up = `up` (both unit, world frame).
+struct View {
+  Vec3 right, up;
+  std::string right_name, up_name;
+  Point Of(const Vec3& p) const { return {p.dot(right), p.dot(up)}; }
+};
+
+// Bounds of 2-D data points.
+struct Box {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  void Add(const Point& p) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  bool empty() const { return !(x1 >= x0); }
+};
+
+// Sets `c`'s data ranges to show `b` at one scale on both axes (equal aspect), centred, with a
+// 6 % margin; the plot area's height is chosen within [min_h, max_h] for the box's shape.
+void FitEqual(const Box& b, double min_h, double max_h, Chart* c) {
+  const double pw = c->plot_right() - c->plot_left();
+  double rx = std::max(b.x1 - b.x0, 1e-9), ry = std::max(b.y1 - b.y0, 1e-9);
+  rx *= 1.12;
+  ry *= 1.12;
+  const double ph = std::clamp(pw * ry / rx, min_h, max_h);
+  c->height = ph + c->top + c->bottom;
+  const double scale = std::min(pw / rx, ph / ry);
+  const double cx = 0.5 * (b.x0 + b.x1), cy = 0.5 * (b.y0 + b.y1);
+  c->x0 = cx - 0.5 * pw / scale;
+  c->x1 = cx + 0.5 * pw / scale;
+  c->y0 = cy - 0.5 * ph / scale;
+  c->y1 = cy + 0.5 * ph / scale;
+}
+
+double AngleDeg(const Mat3& a, const Mat3& b) {
+  const double c = std::clamp(0.5 * ((a.transpose() * b).trace() - 1.0), -1.0, 1.0);
+  return std::acos(c) * kRadToDeg;
+}
+
+// ---- The motion, measured once ----
+
+struct LimitDef {
+  std::string name;                                      // "right elbow (interior angle)"
+  std::string unit;                                      // "deg" or "share of the limit"
+  double lo = std::numeric_limits<double>::quiet_NaN();  // limits, NaN = none on that side
+  double hi = std::numeric_limits<double>::quiet_NaN();
+  std::function<std::optional<double>(const ik::LimitAngles&)> get;
+};
+
+std::vector<LimitDef> LimitDefs(const ik::JointLimits& l) {
+  constexpr double d = kRadToDeg;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<LimitDef> out;
+  using A = ik::LimitAngles;
+  out.push_back({"spine swing", "share of the limit ellipse", nan, 1.0,
+                 [&l](const A& a) -> std::optional<double> {
+                   if (!a.spine.present) return std::nullopt;
+                   return ik::SpineSwingRatio(l, a.spine.flexion, a.spine.lateral);
+                 }});
+  out.push_back({"spine twist", "deg", -l.spine_twist_max * d, l.spine_twist_max * d,
+                 [](const A& a) -> std::optional<double> {
+                   if (!a.spine.present) return std::nullopt;
+                   return a.spine.twist * kRadToDeg;
+                 }});
+  const auto head = [&](std::string name, double lo, double hi, double ik::HeadAngles::*m) {
+    out.push_back({std::move(name), "deg", lo, hi, [m](const A& a) -> std::optional<double> {
+                     if (!a.head.present) return std::nullopt;
+                     return a.head.*m * kRadToDeg;
+                   }});
+  };
+  head("neck bend", nan, l.neck_bend_max * d, &ik::HeadAngles::neck_bend);
+  head("head swing", nan, l.head_swing_max * d, &ik::HeadAngles::head_swing);
+  head("head twist", l.head_twist_min * d, l.head_twist_max * d, &ik::HeadAngles::head_twist);
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "left " : "right ";
+    const auto arm = [&](std::string name, double lo, double hi, double ik::ArmAngles::*m) {
+      out.push_back({side + name, "deg", lo, hi, [m, s](const A& a) -> std::optional<double> {
+                       if (!a.arm[s].present) return std::nullopt;
+                       return a.arm[s].*m * kRadToDeg;
+                     }});
+    };
+    arm("collar swing", nan, l.collar.swing_max * d, &ik::ArmAngles::collar_swing);
+    arm("shoulder swing", nan, l.shoulder.swing_max * d, &ik::ArmAngles::shoulder_swing);
+    arm("upper-arm twist", l.humeral_twist_min * d, l.humeral_twist_max * d,
+        &ik::ArmAngles::humeral_twist);
+    arm("elbow (interior angle)", l.elbow_interior_min * d, nan, &ik::ArmAngles::elbow_interior);
+    arm("forearm twist", l.forearm_twist_min * d, l.forearm_twist_max * d,
+        &ik::ArmAngles::forearm_twist);
+    arm("wrist swing", nan, l.wrist_swing_max * d, &ik::ArmAngles::wrist_swing);
+  }
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = s == 0 ? "left " : "right ";
+    const auto leg = [&](std::string name, double lo, double hi, double ik::LegAngles::*m) {
+      out.push_back({side + name, "deg", lo, hi, [m, s](const A& a) -> std::optional<double> {
+                       if (!a.leg[s].present) return std::nullopt;
+                       return a.leg[s].*m * kRadToDeg;
+                     }});
+    };
+    leg("hip swing", nan, l.hip.swing_max * d, &ik::LegAngles::hip_swing);
+    leg("hip twist", l.hip_twist_min * d, l.hip_twist_max * d, &ik::LegAngles::hip_twist);
+    leg("knee (interior angle)", l.knee_interior_min * d, nan, &ik::LegAngles::knee_interior);
+    leg("ankle dorsiflexion", -l.ankle_plantarflexion_max * d, l.ankle_dorsiflexion_max * d,
+        &ik::LegAngles::ankle_dorsiflexion);
+  }
+  return out;
+}
+
+struct Measured {
+  int frames = 0, joints = 0, channels = 0;
+  std::vector<Vec3> p_orig, p_edit;  // [frame * joints + joint], world, file units
+  std::vector<ik::LimitAngles> a_orig, a_edit;
+  Vec3 up = Vec3::UnitY();
+  double height = 1.0;
+  std::unique_ptr<ik::Anatomy> anatomy;
+  const Vec3& P(bool edited, int f, int j) const {
+    return (edited ? p_edit : p_orig)[U(f) * U(joints) + U(j)];
+  }
+};
+
+Measured Measure(const Input& in) {
+  Measured m;
+  const skeleton::Skeleton& sk = *in.skeleton;
+  m.joints = sk.size();
+  m.channels = sk.num_channels();
+  m.frames = m.channels > 0 ? static_cast<int>(in.original.size() / U(m.channels)) : 0;
+  const auto frame = [&](std::span<const double> v, int f) {
+    return v.subspan(U(f) * U(m.channels), U(m.channels));
+  };
+  if (m.frames == 0) return m;
+  const roles::BodyMeasures body = roles::Measure(sk, *in.roles, frame(in.original, 0));
+  m.up = body.up;
+  m.height = body.height > 0 ? body.height : 1.0;
+  m.anatomy = std::make_unique<ik::Anatomy>(sk, *in.roles, frame(in.original, 0), in.original);
+  m.p_orig.resize(U(m.frames) * U(m.joints));
+  m.p_edit.resize(m.p_orig.size());
+  skeleton::Pose pose;
+  for (int e = 0; e < 2; ++e) {
+    const std::span<const double> values = e == 0 ? in.original : in.edited;
+    std::vector<Vec3>& p = e == 0 ? m.p_orig : m.p_edit;
+    std::vector<ik::LimitAngles>& a = e == 0 ? m.a_orig : m.a_edit;
+    for (int f = 0; f < m.frames; ++f) {
+      skeleton::ComputePose(sk, frame(values, f), &pose);
+      std::copy(pose.p_world.begin(), pose.p_world.end(),
+                p.begin() + static_cast<std::ptrdiff_t>(U(f) * U(m.joints)));
+      a.push_back(m.anatomy->Measure(pose, in.limits));
+    }
+  }
+  return m;
+}
+
+// ---- Marks shared by the frame-axis charts ----
+
+// Window bands and key lines of `keys` inside the chart's frame range.
+std::string FrameMarks(const Chart& c, const std::vector<Key>& keys) {
+  std::string s = "<g class=\"marks\">";
+  std::set<std::pair<int, int>> windows;
+  std::set<int> frames;
+  for (const Key& k : keys) {
+    windows.insert({k.record.window_first, k.record.window_last});
+    frames.insert(k.record.frame);
+  }
+  for (const auto& [a, b] : windows) {
+    const double x0 = std::max(c.x0, a - 0.5), x1 = std::min(c.x1, b + 0.5);
+    if (x1 <= x0) continue;
+    s += fmt::format("<rect class=\"window\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>",
+                     Px(c.X(x0)), Px(c.plot_top()), Px(c.X(x1) - c.X(x0)),
+                     Px(c.plot_bottom() - c.plot_top()));
+  }
+  for (const int f : frames) {
+    if (f < c.x0 || f > c.x1) continue;
+    s += fmt::format("<line class=\"key\" x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>",
+                     Px(c.X(f)), Px(c.plot_top()), Px(c.plot_bottom()));
+  }
+  return s + "</g>\n";
+}
+
+std::string Polyline(std::string_view css_class, const std::vector<Point>& px) {
+  if (px.empty()) return "";
+  return fmt::format("<polyline class=\"{}\" points=\"{}\"/>\n", css_class,
+                     svg::PolylinePoints(px));
+}
+
+// A curve over frames [a, b] of the chart.
+std::string FrameCurve(const Chart& c, std::string_view css_class, int a, int b,
+                       const std::function<double(int)>& y) {
+  std::vector<Point> px;
+  for (int f = a; f <= b; ++f) px.push_back({c.X(f), c.Y(y(f))});
+  return Polyline(css_class, px);
+}
+
+std::string Cross(const Point& p, double r) {
+  return fmt::format("<path class=\"target\" d=\"M{} {}L{} {}M{} {}L{} {}\"/>", Px(p.x - r),
+                     Px(p.y - r), Px(p.x + r), Px(p.y + r), Px(p.x - r), Px(p.y + r), Px(p.x + r),
+                     Px(p.y - r));
+}
+
+std::string Circle(std::string_view css_class, const Point& p, double r) {
+  return fmt::format("<circle class=\"{}\" cx=\"{}\" cy=\"{}\" r=\"{}\"/>", css_class, Px(p.x),
+                     Px(p.y), Px(r));
+}
+
+// Frames [a, b] around the frames where `changed(f)` holds, padded; nullopt when none.
+std::optional<std::pair<int, int>> FocusRange(int frames, const std::function<bool(int)>& changed) {
+  int first = -1, last = -1;
+  for (int f = 0; f < frames; ++f) {
+    if (!changed(f)) continue;
+    if (first < 0) first = f;
+    last = f;
+  }
+  if (first < 0) return std::nullopt;
+  const int pad = std::max(3, (last - first) / 8);
+  return std::pair{std::max(0, first - pad), std::min(frames - 1, last + pad)};
+}
+
+// Frame range of a chart: [a, b], at least one frame wide.
+void SetFrames(int a, int b, Chart* c) {
+  c->x0 = a;
+  c->x1 = b > a ? b : a + 1;
+}
+
+// ---- The page ----
+
+class Page {
+ public:
+  explicit Page(const Input& in) : in_(in), m_(Measure(in)) {
+    for (const Key& k : in.keys) key_frames_.insert(k.record.frame);
+    ChooseViews();
+  }
+
+  std::string Html() {
+    std::string s = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+    s += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+    s += fmt::format("<title>mwarp plot: {}</title>\n", Escape(Title()));
+    s += kStyle;
+    s += "</head>\n<body>\n";
+    s += Header();
+    s += Trajectories();
+    s += Channels();
+    s += Limits();
+    s += Poses();
+    s += Speeds();
+    s += "</body>\n</html>\n";
+    return s;
+  }
+
+ private:
+  const Input& in_;
+  Measured m_;
+  std::set<int> key_frames_;
+  View top_, side_;
+
+  const skeleton::Skeleton& sk() const { return *in_.skeleton; }
+  double Orig(int f, int c) const { return in_.original[U(f) * U(m_.channels) + U(c)]; }
+  double Edit(int f, int c) const { return in_.edited[U(f) * U(m_.channels) + U(c)]; }
+  bool Changed(int f, int c) const { return std::abs(Edit(f, c) - Orig(f, c)) > kChangeThreshold; }
+  std::string Title() const {
+    return in_.edited_name.empty() ? in_.original_name : in_.edited_name;
+  }
+  // The joint a key's target is on (the first ROOT for root or an unknown name).
+  int KeyJoint(const Key& k) const {
+    const int j = k.record.joint.empty() ? 0 : sk().Find(k.record.joint);
+    return j < 0 ? 0 : j;
+  }
+
+  void ChooseViews() {
+    const Vec3 up = m_.up;
+    // h1: the horizontal axis along which the original root travels furthest.
+    Vec3 lo = Vec3::Constant(0), hi = Vec3::Constant(0);
+    for (int f = 0; f < m_.frames; ++f) {
+      const Vec3& p = m_.P(false, f, 0);
+      lo = f == 0 ? p : Vec3(lo.cwiseMin(p));
+      hi = f == 0 ? p : Vec3(hi.cwiseMax(p));
+    }
+    Vec3 extent = hi - lo;
+    extent = extent - up.cwiseAbs().cwiseProduct(extent);  // drop the up axis
+    Vec3 h1 = Vec3::Zero();
+    int axis = 0;
+    Vec3 candidates = extent;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(up[i]) > 0.5) candidates[i] = -1.0;
+    }
+    candidates.maxCoeff(&axis);
+    h1[axis] = 1.0;
+    const Vec3 h2 = NearestAxis(h1.cross(up));
+    top_ = {h1, -h2, AxisName(h1), AxisName(-h2)};
+    side_ = {h1, up, AxisName(h1), AxisName(up)};
+  }
+
+  // ---- 1. Header ----
+  std::string Header() const {
+    std::string s = fmt::format("<h1>mwarp plot: {}</h1>\n", Escape(Title()));
+    s += "<table class=\"inputs\">";
+    const auto row = [&](std::string_view what, const std::string& v) {
+      if (!v.empty()) s += fmt::format("<tr><th>{}</th><td>{}</td></tr>", what, Escape(v));
+    };
+    row("original", in_.original_name);
+    row("edited", in_.edited_name);
+    row("constraints", in_.constraints_name);
+    row("report", in_.report_name);
+    s += fmt::format(
+        "<tr><th>clip</th><td>{} frames, frame time {} s ({} fps), {} joints, {} channels; "
+        "up axis {}, figure height {} (file units)</td></tr>",
+        m_.frames, Num(in_.clip->frame_time, 6), Num(1.0 / in_.clip->frame_time, 4), m_.joints,
+        m_.channels, AxisName(m_.up), Num(m_.height, 4));
+    s += "</table>\n";
+
+    int frames_changed = 0;
+    for (int f = 0; f < m_.frames; ++f) {
+      bool any = false;
+      for (int c = 0; c < m_.channels && !any; ++c) any = Changed(f, c);
+      frames_changed += any ? 1 : 0;
+    }
+    const std::size_t n = in_.keys.size();
+    std::string summary;
+    if (in_.report) {
+      const report::Report& r = *in_.report;
+      summary = fmt::format(
+          "{} constraint{}: <b>{} met</b>, {} limited, {} unreachable; worst error {} (file "
+          "units); {} of {} frames changed",
+          n, n == 1 ? "" : "s", r.met, r.limited, r.unreachable, Num(r.worst_error, 3),
+          r.frames_changed, m_.frames);
+    } else {
+      double worst = 0;
+      for (const Key& k : in_.keys) worst = std::max(worst, k.record.error);
+      summary = fmt::format(
+          "{} constraint{} (no report: targets resolved from the constraint file, achieved "
+          "positions by FK of the edited clip); worst distance to a target {} (file units); {} "
+          "of {} frames changed",
+          n, n == 1 ? "" : "s", Num(worst, 3), frames_changed, m_.frames);
+    }
+    s += "<p class=\"summary\">" + summary + "</p>\n";
+    s += Legend();
+    if (!in_.keys.empty()) s += ConstraintTable();
+    return s;
+  }
+
+  static std::string Legend() {
+    std::string s =
+        "<svg class=\"legend\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 760 22\" "
+        "width=\"760\" height=\"22\" role=\"img\" aria-label=\"legend\">";
+    s += "<line class=\"orig\" x1=\"4\" y1=\"11\" x2=\"34\" y2=\"11\"/><text x=\"40\" y=\"15\">"
+         "original</text>";
+    s += "<line class=\"edit\" x1=\"96\" y1=\"11\" x2=\"126\" y2=\"11\"/><text x=\"132\" "
+         "y=\"15\">edited</text>";
+    s += Cross({190, 11}, 4) + "<text x=\"199\" y=\"15\">target</text>";
+    s += Circle("mark-orig", {250, 11}, 3.5) + Circle("mark-edit", {262, 11}, 3.5) +
+         "<text x=\"270\" y=\"15\">joint at a key, original / edited</text>";
+    s += "<rect class=\"window\" x=\"440\" y=\"3\" width=\"26\" height=\"16\"/><text x=\"472\" "
+         "y=\"15\">window (k)</text>";
+    s += "<line class=\"key\" x1=\"548\" y1=\"2\" x2=\"548\" y2=\"20\"/><text x=\"554\" "
+         "y=\"15\">key frame</text>";
+    s += "<line class=\"limit\" x1=\"624\" y1=\"11\" x2=\"654\" y2=\"11\"/><text x=\"660\" "
+         "y=\"15\">joint limit</text>";
+    return s + "</svg>\n";
+  }
+
+  std::string ConstraintTable() const {
+    std::string s =
+        "<table class=\"constraints\"><tr><th>#</th><th>frame</th><th>effector</th><th>joint</th>"
+        "<th>k</th><th>window</th><th>status</th><th>met</th><th>error</th><th>orientation "
+        "error, deg</th><th>adjustments</th><th>clamped</th><th>warnings</th></tr>\n";
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string out;
+      for (const std::string& x : v) out += (out.empty() ? "" : ", ") + Escape(x);
+      return out;
+    };
+    for (const Key& k : in_.keys) {
+      const report::ConstraintRecord& r = k.record;
+      const bool unmet = k.reported && !r.met;
+      s += fmt::format(
+          "<tr{}><td class=\"n\">{}</td><td class=\"n\"><a href=\"#pose-{}\">{}</a></td><td>{}"
+          "</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}..{}</td><td>{}</td><td>{}"
+          "</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td><td>{}</td><td "
+          "class=\"w\">{}</td></tr>\n",
+          unmet ? " class=\"unmet\"" : "", r.index, r.frame, r.frame, Escape(r.effector),
+          Escape(r.joint.empty() ? sk().joint(0).name : r.joint), r.k, r.window_first,
+          r.window_last, k.reported ? Escape(r.status) : "-",
+          k.reported ? (r.met ? "yes" : "NO") : "-", Num(r.error, 3),
+          r.orientation_error_deg ? Num(*r.orientation_error_deg, 3) : "-", list(r.adjustments),
+          list(r.clamped), list(r.warnings));
+    }
+    return s + "</table>\n";
+  }
+
+  // ---- 2. Trajectories ----
+  std::string Trajectories() const {
+    std::vector<int> joints;  // effector joints, first appearance
+    std::map<int, std::string> effector;
+    for (const Key& k : in_.keys) {
+      const int j = KeyJoint(k);
+      if (!effector.count(j)) {
+        joints.push_back(j);
+        effector[j] = k.record.effector;
+      }
+    }
+    if (joints.empty()) return "";
+    std::string s = fmt::format(
+        "<h2>Trajectories</h2>\n<p class=\"note\">World paths of the constrained joints over all "
+        "{} frames, file units. Top view: {} to the right, {} up (seen from above); side view: "
+        "{} to the right, {} up. Bands: the constraints' windows along the edited path.</p>\n"
+        "<div class=\"figs\">\n",
+        m_.frames, top_.right_name, top_.up_name, side_.right_name, side_.up_name);
+    for (const int j : joints) {
+      for (const View* v : {&top_, &side_}) {
+        s += "<figure>" + Trajectory(j, effector[j], *v, v == &top_) + "</figure>\n";
+      }
+    }
+    return s + "</div>\n";
+  }
+
+  std::string Trajectory(int j, const std::string& effector, const View& v, bool top) const {
+    std::vector<const Key*> keys;
+    for (const Key& k : in_.keys) {
+      if (KeyJoint(k) == j) keys.push_back(&k);
+    }
+    Box box;
+    for (int f = 0; f < m_.frames; ++f) {
+      box.Add(v.Of(m_.P(false, f, j)));
+      box.Add(v.Of(m_.P(true, f, j)));
+    }
+    for (const Key* k : keys) box.Add(v.Of(k->record.target));
+    Chart c;
+    c.width = 580;
+    FitEqual(box, 150, 360, &c);
+    const std::string title =
+        fmt::format("{} ({}), {} view", effector, sk().joint(j).name, top ? "top" : "side");
+    std::string s = c.Open("trajectory", title);
+    s += c.Axes(v.right_name + ", file units", v.up_name + ", file units", title);
+    s += fmt::format("<g clip-path=\"none\">");
+    std::set<std::pair<int, int>> windows;
+    for (const Key* k : keys) windows.insert({k->record.window_first, k->record.window_last});
+    const auto path = [&](bool edited, int a, int b) {
+      std::vector<Point> px;
+      for (int f = a; f <= b; ++f) {
+        const Point p = v.Of(m_.P(edited, f, j));
+        px.push_back({c.X(p.x), c.Y(p.y)});
+      }
+      return px;
+    };
+    for (const auto& [a, b] : windows) s += Polyline("winpath", path(true, a, b));
+    s += Polyline("orig", path(false, 0, m_.frames - 1));
+    s += Polyline("edit", path(true, 0, m_.frames - 1));
+    for (const Key* k : keys) {
+      const int f = k->record.frame;
+      const Point po = v.Of(m_.P(false, f, j)), pe = v.Of(m_.P(true, f, j));
+      const Point pt = v.Of(k->record.target);
+      s += Circle("mark-orig", {c.X(po.x), c.Y(po.y)}, 3.2);
+      s += Circle("mark-edit", {c.X(pe.x), c.Y(pe.y)}, 3.2);
+      s += Cross({c.X(pt.x), c.Y(pt.y)}, 4.5);
+      s += fmt::format("<text class=\"keylabel\" x=\"{}\" y=\"{}\">{}</text>", Px(c.X(pt.x) + 6),
+                       Px(c.Y(pt.y) - 5), f);
+    }
+    return s + "</g></svg>";
+  }
+
+  // ---- 3. Displacement curves ----
+  std::string Channels() const {
+    std::string s;
+    int shown = 0;
+    for (int j = 0; j < m_.joints; ++j) {
+      const bvh::Joint& bj = in_.clip->joints[U(j)];
+      std::string figs;
+      for (std::size_t i = 0; i < bj.channels.size(); ++i) {
+        const int ch = bj.first_channel + static_cast<int>(i);
+        const auto range = FocusRange(m_.frames, [&](int f) { return Changed(f, ch); });
+        if (!range) continue;
+        figs += "<figure>" + ChannelFigure(bj, bj.channels[i], ch, *range) + "</figure>\n";
+        ++shown;
+      }
+      if (!figs.empty()) {
+        s += fmt::format("<h3>{}</h3>\n<div class=\"figs\">\n{}</div>\n", Escape(bj.name), figs);
+      }
+    }
+    const std::string head = fmt::format(
+        "<h2>Displacement curves</h2>\n<p class=\"note\">{} channel{} changed (by more than {} "
+        "degrees or file units on some frame), by joint in file order: the original and the "
+        "edited value over the frames around the change.</p>\n",
+        shown, shown == 1 ? "" : "s", Num(kChangeThreshold, 2));
+    return head + s;
+  }
+
+  std::string ChannelFigure(const bvh::Joint& bj, bvh::Channel channel, int ch,
+                            std::pair<int, int> range) const {
+    const auto [a, b] = range;
+    Chart c;
+    c.width = 380;
+    c.height = 160;
+    SetFrames(a, b, &c);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo, worst = 0;
+    for (int f = a; f <= b; ++f) {
+      lo = std::min({lo, Orig(f, ch), Edit(f, ch)});
+      hi = std::max({hi, Orig(f, ch), Edit(f, ch)});
+      worst = std::max(worst, std::abs(Edit(f, ch) - Orig(f, ch)));
+    }
+    c.y0 = lo;
+    c.y1 = hi;
+    c.PadY(0.08, 1e-6);
+    const bool rotation = bvh::IsRotation(channel);
+    const std::string unit = rotation ? "deg" : "file units";
+    const std::string title = fmt::format("{} {}: largest change {} {}", bj.name,
+                                          bvh::ChannelName(channel), Num(worst, 3), unit);
+    std::string s = c.Open("channel", title);
+    s += FrameMarks(c, in_.keys);
+    s += c.Axes("frame", unit, title);
+    s += FrameCurve(c, "orig", a, b, [&](int f) { return Orig(f, ch); });
+    s += FrameCurve(c, "edit", a, b, [&](int f) { return Edit(f, ch); });
+    return s + "</svg>";
+  }
+
+  // ---- 3b. Joint limits ----
+  std::string Limits() const {
+    std::string figs;
+    int shown = 0;
+    for (const LimitDef& d : LimitDefs(in_.limits)) {
+      const auto value = [&](bool edited, int f) {
+        return d.get((edited ? m_.a_edit : m_.a_orig)[U(f)]);
+      };
+      if (m_.frames == 0 || !value(false, 0)) continue;
+      const double threshold = d.unit == "deg" ? kLimitChangeDeg : kLimitChangeDeg / 90.0;
+      const auto range = FocusRange(m_.frames, [&](int f) {
+        return std::abs(*value(true, f) - *value(false, f)) > threshold;
+      });
+      if (!range) continue;
+      ++shown;
+      const auto [a, b] = *range;
+      Chart c;
+      c.width = 380;
+      c.height = 160;
+      SetFrames(a, b, &c);
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (int f = a; f <= b; ++f) {
+        lo = std::min({lo, *value(false, f), *value(true, f)});
+        hi = std::max({hi, *value(false, f), *value(true, f)});
+      }
+      // A limit is drawn inside the chart when it lies near the curves; else the title says it.
+      const double near = std::max(hi - lo, d.unit == "deg" ? 20.0 : 0.2);
+      std::vector<double> drawn;
+      std::string off;
+      for (const double l : {d.lo, d.hi}) {
+        if (std::isnan(l)) continue;
+        if (l >= lo - near && l <= hi + near) {
+          drawn.push_back(l);
+          lo = std::min(lo, l);
+          hi = std::max(hi, l);
+        } else {
+          off += fmt::format("{}limit {}", off.empty() ? "" : ", ", Num(l, 4));
+        }
+      }
+      c.y0 = lo;
+      c.y1 = hi;
+      c.PadY(0.08, 1e-6);
+      const std::string title =
+          fmt::format("{}{}", d.name, off.empty() ? "" : " (" + off + ", off the chart)");
+      std::string s = c.Open("limit", title);
+      s += FrameMarks(c, in_.keys);
+      s += c.Axes("frame", d.unit, title);
+      for (const double l : drawn) {
+        s += fmt::format("<line class=\"limit\" x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n",
+                         Px(c.plot_left()), Px(c.Y(l)), Px(c.plot_right()));
+      }
+      s += FrameCurve(c, "orig", a, b, [&](int f) { return *value(false, f); });
+      s += FrameCurve(c, "edit", a, b, [&](int f) { return *value(true, f); });
+      figs += "<figure>" + s + "</svg></figure>\n";
+    }
+    std::string s = fmt::format(
+        "<h3>Joint limits</h3>\n<p class=\"note\">{} limited angle{} changed (by more than {} "
+        "deg), measured in the anatomical frames of the joint-limit definitions; the dash-dotted "
+        "line is the limit (a captured pose beyond it widens it for that frame).</p>\n",
+        shown, shown == 1 ? "" : "s", Num(kLimitChangeDeg, 2));
+    if (!figs.empty()) s += "<div class=\"figs\">\n" + figs + "</div>\n";
+    return s;
+  }
+
+  // ---- 4. Poses ----
+  std::string Poses() const {
+    if (key_frames_.empty()) return "";
+    // The views of each key frame, then one scale for all panels.
+    struct Panel {
+      int frame;
+      View view;
+      Box box;
+      skeleton::Pose orig, edit;
+    };
+    std::vector<Panel> panels;
+    const auto n = U(m_.channels);
+    for (const int f : key_frames_) {
+      skeleton::Pose po, pe;
+      skeleton::ComputePose(sk(), in_.original.subspan(U(f) * n, n), &po);
+      skeleton::ComputePose(sk(), in_.edited.subspan(U(f) * n, n), &pe);
+      const int hips = m_.anatomy->hips_joint();
+      Vec3 fwd = po.world_R_joint[U(hips)] * m_.anatomy->pelvis_forward();
+      fwd -= fwd.dot(m_.up) * m_.up;
+      fwd = fwd.norm() > 1e-9 ? Vec3(fwd.normalized()) : top_.up;
+      const Vec3 left = m_.up.cross(fwd);
+      for (const View& v : {View{left, m_.up, "figure's left", AxisName(m_.up)},
+                            View{fwd, m_.up, "figure's forward", AxisName(m_.up)}}) {
+        Panel p{f, v, {}, po, pe};
+        for (const skeleton::Pose* pose : {&po, &pe}) {
+          for (int j = 0; j < m_.joints; ++j) {
+            p.box.Add(v.Of(pose->p_world[U(j)]));
+            if (sk().joint(j).has_end_site) p.box.Add(v.Of(pose->EndSite(sk(), j)));
+          }
+        }
+        for (const Key& k : in_.keys) {
+          if (k.record.frame == f) p.box.Add(v.Of(k.record.target));
+        }
+        panels.push_back(std::move(p));
+      }
+    }
+    constexpr double kW = 176, kH = 224, kMargin = 10;
+    double scale = std::numeric_limits<double>::infinity();
+    for (const Panel& p : panels) {
+      scale = std::min({scale, (kW - 2 * kMargin) / std::max(p.box.x1 - p.box.x0, 1e-9),
+                        (kH - 2 * kMargin - 14) / std::max(p.box.y1 - p.box.y0, 1e-9)});
+    }
+    std::string s = fmt::format(
+        "<h2>Poses at the keys</h2>\n<p class=\"note\">Stick figures of the original (grey) and "
+        "edited (dark) skeleton at each of the {} key frame{}, one scale for all; front: seen "
+        "from in front of the original hips (the figure's left to the right), side: seen from "
+        "its right; {} up. Circles: the constrained joints; crosses: their targets.</p>\n"
+        "<div class=\"figs\">\n",
+        key_frames_.size(), key_frames_.size() == 1 ? "" : "s", AxisName(m_.up));
+    for (std::size_t i = 0; i < panels.size(); i += 2) {
+      const int f = panels[i].frame;
+      std::string who;
+      for (const Key& k : in_.keys) {
+        if (k.record.frame == f) {
+          who +=
+              fmt::format("{}{} (#{})", who.empty() ? "" : ", ", k.record.effector, k.record.index);
+        }
+      }
+      s += fmt::format(
+          "<figure class=\"pose-card\" id=\"pose-{}\"><figcaption>frame {} ({} s): {}"
+          "</figcaption><div class=\"figs\">",
+          f, f, Num(f * in_.clip->frame_time, 4), Escape(who));
+      for (std::size_t v = 0; v < 2; ++v) s += PosePanel(panels[i + v], v == 0, scale, kW, kH);
+      s += "</div></figure>\n";
+    }
+    return s + "</div>\n";
+  }
+
+  template <typename Panel>
+  std::string PosePanel(const Panel& p, bool front, double scale, double w, double h) const {
+    const double cx = 0.5 * (p.box.x0 + p.box.x1), cy = 0.5 * (p.box.y0 + p.box.y1);
+    const auto px = [&](const Vec3& q) {
+      const Point d = p.view.Of(q);
+      return Point{0.5 * w + (d.x - cx) * scale, 0.5 * (h + 14) - (d.y - cy) * scale};
+    };
+    const std::string title = fmt::format("frame {}, {} view", p.frame, front ? "front" : "side");
+    std::string s = fmt::format(
+        "<svg class=\"pose\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {0} {1}\" "
+        "width=\"{0}\" height=\"{1}\" role=\"img\" aria-label=\"{2}\"><title>{2}</title>"
+        "<rect class=\"frame\" x=\"0.5\" y=\"0.5\" width=\"{3}\" height=\"{4}\"/>"
+        "<text class=\"title\" x=\"6\" y=\"13\">{5}</text>\n",
+        Px(w), Px(h), Escape(title), Px(w - 1), Px(h - 1), front ? "front" : "side");
+    // The ground: the lowest joint of the original, along up.
+    double ground = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < m_.joints; ++j) ground = std::min(ground, p.orig.p_world[U(j)].dot(m_.up));
+    const Point g = px(m_.up * ground);
+    s += fmt::format("<line class=\"ground\" x1=\"4\" y1=\"{0}\" x2=\"{1}\" y2=\"{0}\"/>\n",
+                     Px(g.y), Px(w - 4));
+    for (int e = 0; e < 2; ++e) {
+      const skeleton::Pose& pose = e == 0 ? p.orig : p.edit;
+      s += e == 0 ? "<g class=\"stick-figure original\">" : "<g class=\"stick-figure edited\">";
+      const auto line = [&](const Vec3& a, const Vec3& b) {
+        const Point pa = px(a), pb = px(b);
+        s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\"/>", Px(pa.x), Px(pa.y),
+                         Px(pb.x), Px(pb.y));
+      };
+      for (int j = 0; j < m_.joints; ++j) {
+        const int parent = sk().joint(j).parent;
+        if (parent != kNoParent) line(pose.p_world[U(parent)], pose.p_world[U(j)]);
+        if (sk().joint(j).has_end_site) line(pose.p_world[U(j)], pose.EndSite(sk(), j));
+      }
+      s += "</g>\n";
+    }
+    for (const Key& k : in_.keys) {
+      if (k.record.frame != p.frame) continue;
+      const int j = KeyJoint(k);
+      s += Circle("mark-orig", px(p.orig.p_world[U(j)]), 3.5);
+      s += Circle("mark-edit", px(p.edit.p_world[U(j)]), 3.5);
+      s += Cross(px(k.record.target), 5);
+    }
+    return s + "</svg>";
+  }
+
+  // ---- 5. Speed ----
+  struct Chain {
+    std::string name;
+    std::vector<int> joints;  // empty: the root's linear speed
+  };
+
+  // The joints from role `top` down to role `end` (inclusive), by parents; empty if unmapped or
+  // `top` is not an ancestor of `end`.
+  std::vector<int> Path(roles::Role top, roles::Role end) const {
+    const int a = (*in_.roles)[top], b = (*in_.roles)[end];
+    std::vector<int> out;
+    if (a < 0 || b < 0) return out;
+    for (int j = b; j != kNoParent; j = sk().joint(j).parent) {
+      out.push_back(j);
+      if (j == a) {
+        std::reverse(out.begin(), out.end());
+        return out;
+      }
+    }
+    return {};
+  }
+
+  std::string Speeds() const {
+    using R = roles::Role;
+    const std::vector<Chain> chains = {
+        {"left arm", Path(R::kLeftCollar, R::kLeftWrist)},
+        {"right arm", Path(R::kRightCollar, R::kRightWrist)},
+        {"left leg", Path(R::kLeftHip, R::kLeftAnkle)},
+        {"right leg", Path(R::kRightHip, R::kRightAnkle)},
+        {"spine and head", Path(R::kHips, R::kHead)},
+        {"root", {}},
+    };
+    std::set<int> changed_joints;
+    for (int j = 0; j < m_.joints; ++j) {
+      const bvh::Joint& bj = in_.clip->joints[U(j)];
+      for (int f = 0; f < m_.frames && !changed_joints.count(j); ++f) {
+        for (std::size_t i = 0; i < bj.channels.size(); ++i) {
+          if (bvh::IsRotation(bj.channels[i]) &&
+              Changed(f, bj.first_channel + static_cast<int>(i))) {
+            changed_joints.insert(j);
+            break;
+          }
+        }
+      }
+    }
+    std::string figs;
+    int shown = 0;
+    for (const Chain& chain : chains) {
+      std::vector<double> so, se;  // per frame; frame 0: 0
+      if (chain.joints.empty()) {
+        if (chain.name != "root") continue;
+        bool moved = false;
+        for (int f = 0; f < m_.frames && !moved; ++f) {
+          moved = (m_.P(true, f, 0) - m_.P(false, f, 0)).norm() > kChangeThreshold;
+        }
+        if (!moved) continue;
+        for (int f = 0; f < m_.frames; ++f) {
+          for (int e = 0; e < 2; ++e) {
+            (e ? se : so)
+                .push_back(f == 0
+                               ? 0.0
+                               : (m_.P(e, f, 0) - m_.P(e, f - 1, 0)).norm() / in_.clip->frame_time);
+          }
+        }
+      } else {
+        const bool any = std::any_of(chain.joints.begin(), chain.joints.end(),
+                                     [&](int j) { return changed_joints.count(j) > 0; });
+        if (!any) continue;
+        const auto n = U(m_.channels);
+        std::vector<Mat3> prev_o(chain.joints.size()), prev_e(chain.joints.size());
+        for (int f = 0; f < m_.frames; ++f) {
+          double vo = 0, ve = 0;
+          for (std::size_t i = 0; i < chain.joints.size(); ++i) {
+            const int j = chain.joints[i];
+            const Mat3 ro = sk().LocalRotation(j, in_.original.subspan(U(f) * n, n));
+            const Mat3 re = sk().LocalRotation(j, in_.edited.subspan(U(f) * n, n));
+            if (f > 0) {
+              vo = std::max(vo, AngleDeg(prev_o[i], ro));
+              ve = std::max(ve, AngleDeg(prev_e[i], re));
+            }
+            prev_o[i] = ro;
+            prev_e[i] = re;
+          }
+          so.push_back(vo / in_.clip->frame_time);
+          se.push_back(ve / in_.clip->frame_time);
+        }
+      }
+      ++shown;
+      figs += "<figure>" + SpeedFigure(chain, so, se) + "</figure>\n";
+    }
+    std::string s = fmt::format(
+        "<h2>Speed</h2>\n<p class=\"note\">Per chain the edit changed ({}): the largest angular "
+        "speed of its joints' local rotations between consecutive frames, deg/s (root: the "
+        "root joint's linear speed, file units/s), original and edited, over all frames.</p>\n",
+        shown);
+    if (!figs.empty()) s += "<div class=\"figs\">\n" + figs + "</div>\n";
+    return s;
+  }
+
+  std::string SpeedFigure(const Chain& chain, const std::vector<double>& so,
+                          const std::vector<double>& se) const {
+    Chart c;
+    c.width = 580;
+    c.height = 180;
+    SetFrames(0, m_.frames - 1, &c);
+    double hi = 0, max_o = 0, max_e = 0;
+    for (std::size_t f = 0; f < so.size(); ++f) {
+      max_o = std::max(max_o, so[f]);
+      max_e = std::max(max_e, se[f]);
+    }
+    hi = std::max(max_o, max_e);
+    c.y0 = 0;
+    c.y1 = hi > 0 ? hi * 1.05 : 1.0;
+    std::string joints;
+    for (const int j : chain.joints) joints += (joints.empty() ? "" : ", ") + sk().joint(j).name;
+    const std::string unit = chain.joints.empty() ? "file units/s" : "deg/s";
+    const std::string title = fmt::format("{}: peak {} original, {} edited ({})", chain.name,
+                                          Num(max_o, 4), Num(max_e, 4), unit);
+    std::string s = c.Open("speed", title + (joints.empty() ? "" : "; joints " + joints));
+    s += FrameMarks(c, in_.keys);
+    s += c.Axes("frame", unit, title);
+    const int last = m_.frames - 1;
+    s += FrameCurve(c, "orig", 0, last, [&](int f) { return so[U(f)]; });
+    s += FrameCurve(c, "edit", 0, last, [&](int f) { return se[U(f)]; });
+    return s + "</svg>";
+  }
+};
+
+}  // namespace
+
+std::string RenderHtml(const Input& input) {
+  MWARP_ASSERT(input.clip && input.skeleton && input.roles, "plot::Input without a clip");
+  MWARP_ASSERT(input.original.size() == input.edited.size(),
+               "plot::Input: original and edited values differ in size");
+  Page page(input);
+  return page.Html();
+}
+
+std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows) {
+  std::string s = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  s += fmt::format("<title>mwarp plot: {}</title>\n", Escape(title));
+  s += kStyle;
+  s += "</head>\n<body>\n";
+  s += fmt::format("<h1>mwarp plot: {}</h1>\n", Escape(title));
+  std::map<std::string, int> counts;
+  for (const OverviewRow& r : rows) ++counts[r.status];
+  std::string summary;
+  for (const auto& [status, n] : counts) {
+    summary += fmt::format("{}{} {}", summary.empty() ? "" : ", ", n, Escape(status));
+  }
+  s += fmt::format("<p class=\"summary\">{} job{}: {}</p>\n", rows.size(),
+                   rows.size() == 1 ? "" : "s", summary);
+  s += "<table class=\"jobs\"><tr><th>job</th><th>status</th><th>path (top view)</th>"
+       "<th>detail</th></tr>\n";
+  for (const OverviewRow& r : rows) {
+    std::string thumb;
+    if (!r.original_path.empty()) {
+      const Vec3 up = NearestAxis(r.up);
+      const Vec3 h1 = NearestAxis(up.cross(Vec3(up.y() == 0 ? 0 : 1, 0, up.y() == 0 ? 1 : 0)));
+      const View v{h1, -NearestAxis(h1.cross(up)), "", ""};
+      Box box;
+      for (const Vec3& p : r.original_path) box.Add(v.Of(p));
+      for (const Vec3& p : r.edited_path) box.Add(v.Of(p));
+      Chart c;
+      c.width = 140;
+      c.left = c.right = c.top = c.bottom = 4;
+      FitEqual(box, 40, 60, &c);
+      thumb = c.Open("thumbnail", r.job + ": path, top view");
+      for (int e = 0; e < 2; ++e) {
+        std::vector<Point> px;
+        for (const Vec3& p : e ? r.edited_path : r.original_path) {
+          const Point d = v.Of(p);
+          px.push_back({c.X(d.x), c.Y(d.y)});
+        }
+        thumb += Polyline(e ? "edit" : "orig", px);
+      }
+      thumb += "</svg>";
+    }
+    const std::string name =
+        r.link.empty() ? Escape(r.job)
+                       : fmt::format("<a href=\"{}\">{}</a>", Escape(r.link), Escape(r.job));
+    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"w\">{}</td></tr>\n", name,
+                     Escape(r.status), thumb, Escape(r.detail));
+  }
+  s += "</table>\n</body>\n</html>\n";
+  return s;
+}
+
+}  // namespace mwarp::plot

@@ -1,0 +1,136 @@
+// Pictures of an edit: one self-contained HTML page with inline SVG (`mwarp plot`, `mwarp edit
+// --plot`), drawn here from the original and the edited motion, without any script, font or
+// request: it opens in any browser, offline, and prints (A4 or Letter, portrait).
+//
+// What the page holds, in this order (each figure an <svg> with a class the browser tests count):
+//  1. Header: the inputs as given, the summary (constraints met / limited / unreachable, worst
+//     error, frames changed) and one row per constraint: frame, effector, joint, k and window,
+//     status, error, orientation error, adjustments, clamps, warnings.
+//  2. Trajectories (svg.trajectory): per constrained effector (first appearance order), its
+//     joint's world path over every frame, original and edited, in a top view and a side view;
+//     windows shaded along the path, each key's original and edited position and its target marked.
+//  3. Displacement curves (svg.channel): one per channel that changed (|edited - original| >
+//     kChangeThreshold on some frame), grouped by joint in file order: the original and the edited
+//     value over the frames around the change, keys and windows drawn. Joint limits
+//     (svg.limit): every limited angle of ik/limits.h that the edit changed by more than
+//     kLimitChangeDeg on some frame, original and edited, with the limit (not widened) drawn.
+//  4. Poses (svg.pose): for each key frame (distinct constrained frames, ascending), a front and a
+//     side view, each with two stick figures (g.stick-figure.original, g.stick-figure.edited:
+//     a line per bone, End Sites included), the constrained joints circled and their targets
+//     crossed. So there are 2 x keys pose figures and 4 x keys stick figures.
+//  5. Speed (svg.speed): per chain the edit changed (left/right arm: collar to wrist; left/right
+//     leg: hip to ankle; spine and head: hips to head; root: the root joint's position), the
+//     largest angular speed of the chain's joints' local rotations (deg/s, between consecutive
+//     frames; root: linear speed in file units/s), original and edited, over every frame.
+//
+// Axes and units: positions in the clip's file units, world frame; angles in degrees; frames
+// 0-based, time = frame x frame time. Views: `up` is the clip's up axis (roles::Measure, e.g.
+// +Y); h1 is the horizontal world axis along which the original root travels furthest, h2 = h1 x
+// up. Top view: h1 to the right, h2 down (seen from above). Side view: h1 to the right, up up.
+// Poses: f = the original hips' forward (ik::Anatomy pelvis frame) at that frame, made horizontal;
+// front view: up x f (the figure's left) to the right, up up (seen from in front); side view: f to
+// the right, up up (seen from the figure's right). Original and edited share each view.
+// Colours survive grey-scale printing: the original is a light grey dashed line, the edited one a
+// dark solid line, targets are crosses, limits dash-dotted, windows light grey bands.
+//
+// Determinism: the page is a function of the inputs only (no time, no host, no absolute path):
+// the same inputs give the same bytes. Numbers are printed with fixed decimals (fmt); polylines
+// are simplified in pixel space (Ramer-Douglas-Peucker, 0.3 px), so a 2,000-frame clip with 50
+// constraints stays a few MB and renders fast.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "constraints/constraints.h"
+#include "ik/limits.h"
+#include "report/report.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::plot {
+
+// A channel counts as changed where |edited - original| exceeds this (degrees or file units): the
+// threshold of `mwarp solve`, above the last-digit noise of a re-written number.
+inline constexpr double kChangeThreshold = 1e-9;
+// A limited angle counts as changed where it moves by more than this (degrees).
+inline constexpr double kLimitChangeDeg = 0.01;
+
+// One constraint row of the page.
+struct Key {
+  // The report's record, or one made from the constraint file (KeysFromConstraints).
+  report::ConstraintRecord record;
+  // True when the record comes from a report (status, met and errors as the edit measured them);
+  // false: target resolved from the constraint file here, achieved = FK of the edited clip, no
+  // status.
+  bool reported = false;
+};
+
+// Everything a page is drawn from. Views (spans, pointers) must outlive RenderHtml.
+struct Input {
+  // The inputs' names as given by the user, for the header ("" = not given).
+  std::string original_name;
+  std::string edited_name;
+  std::string constraints_name;
+  std::string report_name;
+  const bvh::Clip* clip = nullptr;  // the original clip: joints, channels, frame time (no values)
+  const skeleton::Skeleton* skeleton = nullptr;  // of `clip`, with the policy the edit used
+  const roles::RoleMap* roles = nullptr;
+  // Every frame's values, Clip::values layout (frames x channels), original and edited; the same
+  // size.
+  std::span<const double> original;
+  std::span<const double> edited;
+  ik::JointLimits limits = ik::DefaultJointLimits();  // drawn on the joint-limit figures
+  std::vector<Key> keys;                              // constraint (file) order
+  // The report's summary (met, limited, unreachable, worst error) when there is a report.
+  std::optional<report::Report> report;
+};
+
+// The page (UTF-8 HTML5, LF line endings, ending with a newline).
+std::string RenderHtml(const Input& input);
+
+// The parts of a report (report.h's JSON form, as `mwarp edit --report` writes it) that a page
+// shows: constraints[] (index, frame, k, window, effector, joint, target, achieved, error,
+// orientation_error_deg, status, met, adjustments, clamped, warnings) and summary (met, limited,
+// unreachable, worst_error, frames_changed). Other keys are ignored (a report of a newer mwarp
+// still reads). Broken JSON throws InputError(source, line, column, ...); a missing or mistyped
+// field throws InputError(source, 0, 0, "<json path>: expected ..., found ...").
+report::Report ParseReport(std::string_view text, const std::string& source);
+
+// Rows from a report's constraint records (reported = true), checked against the clip: every
+// frame and window inside [0, frames), every joint named by the skeleton ("" = the first ROOT);
+// else InputError(source, 0, 0, "constraints[i].<field>: ...").
+std::vector<Key> KeysFromReport(const report::Report& report, const skeleton::Skeleton& skeleton,
+                                int frames, const std::string& source);
+
+// Rows from a constraint file, for a page without a report. Target: `position`, or the effector
+// joint's original world position at that frame plus the frame's root move (the sum of the root
+// constraints' moves at that frame, as edit.h resolves offsets) plus `offset` (an orientation
+// alone: plus nothing). Achieved and error: FK of the edited frame. Window: [frame - k, frame + k]
+// within the clip. `set` must have passed constraints::CheckAgainstClip.
+std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
+                                     const skeleton::Skeleton& skeleton,
+                                     const roles::RoleMap& roles, int frames,
+                                     std::span<const double> original,
+                                     std::span<const double> edited);
+
+// The batch overview (`mwarp plot --batch`): one row per job with its status, a small thumbnail
+// (svg.thumbnail: the first constrained effector's path, top view) when its clips can be drawn,
+// and a link to its own page.
+struct OverviewRow {
+  std::string job;     // the job's name as the results file gives it
+  std::string status;  // the results file's status word
+  std::string detail;  // one line: summary or error message ("" = none)
+  std::string link;    // the job's page, relative to the overview ("" = no page)
+  // Thumbnail path (world positions, file units), original and edited; empty = no thumbnail.
+  std::vector<Vec3> original_path;
+  std::vector<Vec3> edited_path;
+  Vec3 up = Vec3::UnitY();  // the clip's up axis (unit, +-X/Y/Z)
+};
+std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows);
+
+}  // namespace mwarp::plot
