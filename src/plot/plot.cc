@@ -43,11 +43,11 @@ svg text{font-size:10px;fill:#222}svg .title{font-weight:bold;font-size:11px}svg
 .orig{fill:none;stroke:#8f8f8f;stroke-width:1.7;stroke-dasharray:5 3;stroke-linejoin:round}
 .edit{fill:none;stroke:#0b2e6b;stroke-width:1.5;stroke-linejoin:round}
 .window{fill:#000;fill-opacity:.07}.winpath{fill:none;stroke:#000;stroke-opacity:.13;stroke-width:10;stroke-linecap:round;stroke-linejoin:round}
-.key{stroke:#333;stroke-width:.9;stroke-dasharray:1.5 2}.keylabel{font-size:9px;fill:#333}
+.key{fill:none;stroke:#333;stroke-width:.9;stroke-dasharray:1.5 2}.keylabel{font-size:9px;fill:#333}
 line.limit{stroke:#a50f15;stroke-width:1.3;stroke-dasharray:8 3 2 3;fill:none}
 .target{stroke:#d95f02;stroke-width:2;fill:none}.mark-orig{fill:#fff;stroke:#666;stroke-width:1.3}.mark-edit{fill:#0b2e6b;stroke:#fff;stroke-width:.6}
-.stick-figure.original line{stroke:#b4b4b4;stroke-width:2.6;stroke-linecap:round}
-.stick-figure.edited line{stroke:#0b2e6b;stroke-width:1.3;stroke-linecap:round}
+.stick-figure.original path{fill:none;stroke:#b4b4b4;stroke-width:2.6;stroke-linecap:round;stroke-linejoin:round}
+.stick-figure.edited path{fill:none;stroke:#0b2e6b;stroke-width:1.3;stroke-linecap:round;stroke-linejoin:round}
 .ground{stroke:#999;stroke-width:.8}
 @media print{body{max-width:none;margin:0;padding:0;font-size:11px}h2{break-after:avoid;page-break-after:avoid}a{color:inherit;text-decoration:none}}
 </style>
@@ -225,28 +225,30 @@ Measured Measure(const Input& in) {
 
 // ---- Marks shared by the frame-axis charts ----
 
-// Window bands and key lines of `keys` inside the chart's frame range.
+// Window bands (their union, one path) and key lines (one path) of `keys` inside the chart's
+// frame range.
 std::string FrameMarks(const Chart& c, const std::vector<Key>& keys) {
-  std::string s = "<g class=\"marks\">";
   std::set<std::pair<int, int>> windows;
   std::set<int> frames;
   for (const Key& k : keys) {
     windows.insert({k.record.window_first, k.record.window_last});
     frames.insert(k.record.frame);
   }
+  std::string bands, lines;
   for (const auto& [a, b] : windows) {
     const double x0 = std::max(c.x0, a - 0.5), x1 = std::min(c.x1, b + 0.5);
     if (x1 <= x0) continue;
-    s += fmt::format("<rect class=\"window\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>",
-                     Px(c.X(x0)), Px(c.plot_top()), Px(c.X(x1) - c.X(x0)),
-                     Px(c.plot_bottom() - c.plot_top()));
+    bands += fmt::format("M{} {}h{}V{}H{}Z", Px(c.X(x0)), Px(c.plot_top()), Px(c.X(x1) - c.X(x0)),
+                         Px(c.plot_bottom()), Px(c.X(x0)));
   }
   for (const int f : frames) {
     if (f < c.x0 || f > c.x1) continue;
-    s += fmt::format("<line class=\"key\" x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>",
-                     Px(c.X(f)), Px(c.plot_top()), Px(c.plot_bottom()));
+    lines += fmt::format("M{} {}V{}", Px(c.X(f)), Px(c.plot_top()), Px(c.plot_bottom()));
   }
-  return s + "</g>\n";
+  std::string s;
+  if (!bands.empty()) s += "<path class=\"window\" d=\"" + bands + "\"/>";
+  if (!lines.empty()) s += "<path class=\"key\" d=\"" + lines + "\"/>";
+  return s.empty() ? s : s + "\n";
 }
 
 std::string Polyline(std::string_view css_class, const std::vector<Point>& px) {
@@ -255,11 +257,32 @@ std::string Polyline(std::string_view css_class, const std::vector<Point>& px) {
                      svg::PolylinePoints(px));
 }
 
-// A curve over frames [a, b] of the chart.
+// A curve over frames [a, b] of the chart. Where frames are denser than one per pixel column,
+// each column keeps its first, lowest, highest and last point (in frame order), so peaks survive
+// and the polyline stays a few points per pixel.
 std::string FrameCurve(const Chart& c, std::string_view css_class, int a, int b,
                        const std::function<double(int)>& y) {
   std::vector<Point> px;
-  for (int f = a; f <= b; ++f) px.push_back({c.X(f), c.Y(y(f))});
+  const bool dense = (b - a) > 2 * (c.plot_right() - c.plot_left());
+  std::vector<Point> column;
+  const auto flush = [&] {
+    if (column.empty()) return;
+    std::size_t lo = 0, hi = 0;
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      if (column[i].y > column[lo].y) lo = i;  // pixel y grows downwards
+      if (column[i].y < column[hi].y) hi = i;
+    }
+    std::set<std::size_t> keep{0, lo, hi, column.size() - 1};
+    for (const std::size_t i : keep) px.push_back(column[i]);
+    column.clear();
+  };
+  for (int f = a; f <= b; ++f) {
+    const Point p{c.X(f), c.Y(y(f))};
+    if (dense && !column.empty() && std::floor(p.x) != std::floor(column.front().x)) flush();
+    column.push_back(p);
+    if (!dense) flush();
+  }
+  flush();
   return Polyline(css_class, px);
 }
 
@@ -736,18 +759,19 @@ class Page {
                      Px(g.y), Px(w - 4));
     for (int e = 0; e < 2; ++e) {
       const skeleton::Pose& pose = e == 0 ? p.orig : p.edit;
-      s += e == 0 ? "<g class=\"stick-figure original\">" : "<g class=\"stick-figure edited\">";
+      // One path per figure, a segment per bone (a parent to its child, a joint to its End Site).
+      s += e == 0 ? "<g class=\"stick-figure original\"><path d=\""
+                  : "<g class=\"stick-figure edited\"><path d=\"";
       const auto line = [&](const Vec3& a, const Vec3& b) {
         const Point pa = px(a), pb = px(b);
-        s += fmt::format("<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\"/>", Px(pa.x), Px(pa.y),
-                         Px(pb.x), Px(pb.y));
+        s += fmt::format("M{} {}L{} {}", Px(pa.x), Px(pa.y), Px(pb.x), Px(pb.y));
       };
       for (int j = 0; j < m_.joints; ++j) {
         const int parent = sk().joint(j).parent;
         if (parent != kNoParent) line(pose.p_world[U(parent)], pose.p_world[U(j)]);
         if (sk().joint(j).has_end_site) line(pose.p_world[U(j)], pose.EndSite(sk(), j));
       }
-      s += "</g>\n";
+      s += "\"/></g>\n";
     }
     for (const Key& k : in_.keys) {
       if (k.record.frame != p.frame) continue;
