@@ -181,7 +181,7 @@ std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
     rec.window_first = std::max(0, c.frame - c.k);
     rec.window_last = static_cast<int>(std::min<long long>(frames - 1, 1LL * c.frame + c.k));
     rec.effector = std::string(constraints::EffectorName(c.effector));
-    rec.joint = c.effector == constraints::Effector::kRoot ? "" : skeleton.joint(j).name;
+    rec.joint = skeleton.joint(j).name;  // root: the first ROOT joint, as the report names it
     if (c.effector == constraints::Effector::kRoot) {
       rec.target = pose_o.p_world[0] + root_move;
     } else if (c.is_offset) {
