@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Runs the test-infrastructure self-tests one after the other (all of them, even after a failure)
 # and prints each one's wall time: Slurm cluster + array job, GNU parallel shards, headless Chromium
-# page checker. Exit 1 if any failed. Each installs its Debian packages if missing (as root, or via
+# page checker, and mwarp plot's pages in that browser (plot; needs the built mwarp binary). Exit 1
+# if any failed. Each installs its Debian packages if missing (as root, or via
 # sudo); scripts/setup.sh installs them all at once beforehand when MWARP_INFRA_TESTS=1.
-# Usage: tests/infra/run.sh [slurm] [parallel] [browser]     (default: all three)
+# Usage: tests/infra/run.sh [slurm] [parallel] [browser] [plot]     (default: all four)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 tests=("$@")
-((${#tests[@]})) || tests=(slurm parallel browser)
+((${#tests[@]})) || tests=(slurm parallel browser plot)
 failed=()
 summary=()
 for name in "${tests[@]}"; do

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The pages of `mwarp plot` / `mwarp edit --plot` in headless Chromium (scripts/browser/check_page.py):
+#  - every example of examples/constraints/ on data/walk.bvh (edit --plot), and an edit of a shared
+#    human clip of 2,752 frames with 50 constraints (cmu_01_01_jumps, the largest example);
+#  - each page: no console error, exception or network request, a screenshot that is not blank,
+#    and the layout that the edit's own files predict (tests/infra/plot_expect.py: one svg.channel
+#    per changed channel, 2 svg.pose and 4 stick figures per key frame, 2 trajectories per
+#    effector, one table row per constraint);
+#  - the largest page renders (navigation to two animation frames after load) in under 1000 ms:
+#    the best of three loads, since the machine is shared and one load may wait for other work.
+# Prints each page's size and times. Needs the mwarp binary: $MWARP_BIN, else
+# ${MWARP_BUILD_DIR:-build}/apps/mwarp/mwarp (scripts/test.sh builds it before the infra tests).
+# Usage: tests/infra/plot_selftest.sh   (installs Debian's chromium and python3 if missing)
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+infra_name=plot_selftest
+# shellcheck source=tests/infra/lib.sh
+source "$root/tests/infra/lib.sh"
+t_all=$(now_s)
+"$root/scripts/ensure-packages.sh" chromium python3 fonts-dejavu-core
+py=/usr/bin/python3
+mwarp=${MWARP_BIN:-$root/${MWARP_BUILD_DIR:-build}/apps/mwarp/mwarp}
+[[ -x $mwarp ]] || { echo "$infra_name: no mwarp binary at $mwarp (build it first)" >&2; exit 1; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/mwarp-plot-test.XXXXXX")
+trap 'if ((infra_failed == 0)); then rm -rf "$work"; else echo "$infra_name: work directory kept: $work"; fi' EXIT
+shared=${MWARP_SHARED_DIR:-$root/../shared}/mocap
+
+# page NAME CLIP CONSTRAINTS [edit exit status]: edit --plot, then check the page; sets $report.
+page() {
+  local name=$1 clip=$2 constraints=$3 want=${4:-0} rc=0
+  "$mwarp" edit "$clip" "$constraints" -o "$work/$name.bvh" --report "$work/$name.report.json" \
+    --plot "$work/$name.html" -q || rc=$?
+  check "$name: edit --plot exits $want (got $rc)" test "$rc" -eq "$want"
+  mapfile -t expects < <("$py" "$root/tests/infra/plot_expect.py" "$clip" "$work/$name.bvh" \
+    "$work/$name.report.json")
+  rc=0
+  timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/$name.html" --json "$work/$name.json" \
+    --screenshot "$work/$name.png" --width 1280 --height 900 "${expects[@]}" 2>"$work/$name.stderr" || rc=$?
+  check "$name: page passes (no console error, not blank, ${expects[*]//--expect=/})" test "$rc" -eq 0
+  if ((rc != 0)); then "$py" -c 'import json,sys; print(json.load(open(sys.argv[1])).get("failures"))' "$work/$name.json" || true; fi
+  report=$work/$name.json
+  echo "$infra_name: $name: $(stat -c %s "$work/$name.html") bytes, $("$py" -c 'import json,sys; t=json.load(open(sys.argv[1]))["timing"]; print("rendered %s ms, load event %s ms" % (t["rendered"], t["load_event"]))' "$report")"
+}
+
+for example in "$root"/examples/constraints/*.json; do
+  page "walk_$(basename "$example" .json)" "$root/data/walk.bvh" "$example"
+done
+
+page jumps_50 "$shared/cmu_01_01_jumps.bvh" "$root/tests/plot/data/cmu_01_01_jumps_50.json" 4
+best=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["rendered"])' "$report")
+for i in 2 3; do
+  timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/jumps_50.html" --json "$work/again.json" \
+    --width 1280 --height 900 >/dev/null 2>&1 || true
+  t=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["rendered"])' "$work/again.json")
+  best=$("$py" -c "print(min($best, $t))")
+  echo "$infra_name: jumps_50: load $i: rendered $t ms"
+done
+check "jumps_50 (2,752 frames, 50 constraints): renders in under 1000 ms (best of 3: $best ms)" \
+  "$py" -c "import sys; sys.exit(0 if $best < 1000 else 1)"
+
+echo "$infra_name: $((infra_checks - infra_failed)) of $infra_checks checks ok in $(since "$t_all") s"
+((infra_failed == 0))
