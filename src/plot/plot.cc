@@ -48,7 +48,7 @@ line.limit{stroke:#a50f15;stroke-width:1.3;stroke-dasharray:8 3 2 3;fill:none}
 .target{stroke:#d95f02;stroke-width:2;fill:none}.mark-orig{fill:#fff;stroke:#666;stroke-width:1.3}.mark-edit{fill:#0b2e6b;stroke:#fff;stroke-width:.6}
 .stick-figure.original path{fill:none;stroke:#b4b4b4;stroke-width:2.6;stroke-linecap:round;stroke-linejoin:round}
 .stick-figure.edited path{fill:none;stroke:#0b2e6b;stroke-width:1.3;stroke-linecap:round;stroke-linejoin:round}
-.ground{stroke:#999;stroke-width:.8}
+.ground{stroke:#999;stroke-width:.8}.zero{stroke:#777;stroke-width:.8}
 @media print{body{max-width:none;margin:0;padding:0;font-size:11px}h2{break-after:avoid;page-break-after:avoid}a{color:inherit;text-decoration:none}}
 </style>
 )";
@@ -538,15 +538,17 @@ class Page {
     for (const auto& [a, b] : windows) s += Polyline("winpath", path(true, a, b));
     s += Polyline("orig", path(false, 0, m_.frames - 1));
     s += Polyline("edit", path(true, 0, m_.frames - 1));
-    for (const Key* k : keys) {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const Key* k = keys[i];
       const int f = k->record.frame;
       const Point po = v.Of(m_.P(false, f, j)), pe = v.Of(m_.P(true, f, j));
       const Point pt = v.Of(k->record.target);
       s += Circle("mark-orig", {c.X(po.x), c.Y(po.y)}, 3.2);
       s += Circle("mark-edit", {c.X(pe.x), c.Y(pe.y)}, 3.2);
       s += Cross({c.X(pt.x), c.Y(pt.y)}, 4.5);
-      s += fmt::format("<text class=\"keylabel\" x=\"{}\" y=\"{}\">{}</text>", Px(c.X(pt.x) + 6),
-                       Px(c.Y(pt.y) - 5), f);
+      // Frame labels of neighbouring keys alternate above and below their targets.
+      s += fmt::format("<text class=\"keylabel\" x=\"{}\" y=\"{}\">{}</text>", Px(c.X(pt.x) + 5),
+                       Px(c.Y(pt.y) + (i % 2 == 0 ? -6.0 : 13.0)), f);
     }
     return s + "</g></svg>";
   }
@@ -577,31 +579,47 @@ class Page {
     return head + s;
   }
 
+  // The values (original and edited) above, the displacement (edited - original) below, on one
+  // frame axis.
   std::string ChannelFigure(const bvh::Joint& bj, bvh::Channel channel, int ch,
                             std::pair<int, int> range) const {
     const auto [a, b] = range;
     Chart c;
     c.width = 380;
-    c.height = 160;
+    c.height = 224;
+    c.bottom = c.height - (c.top + 104);
     SetFrames(a, b, &c);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo, worst = 0;
+    Chart d = c;
+    d.top = c.height - c.bottom + 18;
+    d.bottom = 34;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo, dlo = 0, dhi = 0;
     for (int f = a; f <= b; ++f) {
       lo = std::min({lo, Orig(f, ch), Edit(f, ch)});
       hi = std::max({hi, Orig(f, ch), Edit(f, ch)});
-      worst = std::max(worst, std::abs(Edit(f, ch) - Orig(f, ch)));
+      dlo = std::min(dlo, Edit(f, ch) - Orig(f, ch));
+      dhi = std::max(dhi, Edit(f, ch) - Orig(f, ch));
     }
     c.y0 = lo;
     c.y1 = hi;
     c.PadY(0.08, 1e-6);
+    d.y0 = dlo;
+    d.y1 = dhi;
+    d.PadY(0.08, 1e-6);
     const bool rotation = bvh::IsRotation(channel);
     const std::string unit = rotation ? "deg" : "file units";
+    const double worst = std::max(-dlo, dhi);
     const std::string title = fmt::format("{} {}: largest change {} {}", bj.name,
                                           bvh::ChannelName(channel), Num(worst, 3), unit);
     std::string s = c.Open("channel", title);
     s += FrameMarks(c, in_.keys);
-    s += c.Axes("frame", unit, title);
+    s += FrameMarks(d, in_.keys);
+    s += c.Axes("", unit, title, false);
+    s += d.Axes("frame", "", "edited \u2212 original, " + unit);
     s += FrameCurve(c, "orig", a, b, [&](int f) { return Orig(f, ch); });
     s += FrameCurve(c, "edit", a, b, [&](int f) { return Edit(f, ch); });
+    s += fmt::format("<line class=\"zero\" x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n",
+                     Px(d.plot_left()), Px(d.Y(0)), Px(d.plot_right()));
+    s += FrameCurve(d, "edit", a, b, [&](int f) { return Edit(f, ch) - Orig(f, ch); });
     return s + "</svg>";
   }
 

@@ -197,21 +197,26 @@ std::string Chart::Open(std::string_view css_class, std::string_view title) cons
       css_class, Px(width), Px(height), Px(width), Px(height), Escape(title), Escape(title));
 }
 
-std::string Chart::Axes(std::string_view x_label, std::string_view y_label,
-                        std::string_view title) const {
+std::string Chart::Axes(std::string_view x_label, std::string_view y_label, std::string_view title,
+                        bool x_tick_labels) const {
   std::string s;
   s += fmt::format("<rect class=\"frame\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/>\n",
                    Px(plot_left()), Px(plot_top()), Px(plot_right() - plot_left()),
                    Px(plot_bottom() - plot_top()));
   const int nx = std::max(2, static_cast<int>((plot_right() - plot_left()) / 90.0));
-  const int ny = std::max(2, static_cast<int>((plot_bottom() - plot_top()) / 40.0));
+  // About one labelled value per 30 px on the value axis, at least three where the plot area is
+  // 80 px high or more (a thin strip gets two, so its labels do not overlap).
+  const double h = plot_bottom() - plot_top();
+  const int ny = h >= 80 ? std::max(3, static_cast<int>(h / 30.0)) : 2;
   s += "<g class=\"ticks\">";
   for (const double t : Ticks(x0, x1, nx)) {
     const double px = X(t);
-    s += fmt::format(
-        "<line class=\"grid\" x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>"
-        "<text x=\"{0}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>",
-        Px(px), Px(plot_top()), Px(plot_bottom()), Px(plot_bottom() + 13), Escape(Num(t, 6)));
+    s += fmt::format("<line class=\"grid\" x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px),
+                     Px(plot_top()), Px(plot_bottom()));
+    if (x_tick_labels) {
+      s += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>", Px(px),
+                       Px(plot_bottom() + 13), Escape(Num(t, 6)));
+    }
   }
   for (const double t : Ticks(y0, y1, ny)) {
     const double py = Y(t);
@@ -222,8 +227,11 @@ std::string Chart::Axes(std::string_view x_label, std::string_view y_label,
         Escape(Num(t, 6)));
   }
   s += "</g>\n";
-  s += fmt::format("<text class=\"label\" x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
-                   Px(0.5 * (plot_left() + plot_right())), Px(height - 4), Escape(x_label));
+  if (!x_label.empty()) {
+    s += fmt::format("<text class=\"label\" x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+                     Px(0.5 * (plot_left() + plot_right())), Px(plot_bottom() + 27),
+                     Escape(x_label));
+  }
   s += fmt::format(
       "<text class=\"label\" x=\"{0}\" y=\"{1}\" text-anchor=\"middle\" "
       "transform=\"rotate(-90 {0} {1})\">{2}</text>\n",

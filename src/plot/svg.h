@@ -43,8 +43,9 @@ struct Chart {
   // "<svg class=... viewBox=... width=... height=... role=img aria-label=...>" plus <title>.
   std::string Open(std::string_view css_class, std::string_view title) const;
   // Both axes with ticks, grid lines and labels ("frame", "deg" ...), and the title on top.
-  std::string Axes(std::string_view x_label, std::string_view y_label,
-                   std::string_view title) const;
+  // Without `x_tick_labels` the frame axis has grid lines only (a chart stacked above another).
+  std::string Axes(std::string_view x_label, std::string_view y_label, std::string_view title,
+                   bool x_tick_labels = true) const;
   // Widens the y range by `margin` of its size (at least `min_span` in all), so flat lines show.
   void PadY(double margin, double min_span);
 };
