@@ -140,7 +140,10 @@ ExitCode RunDiff(const DiffOptions& options);
 // `mwarp plot`: the page of one edit (plot/plot.h) from the original and the edited clip, with the
 // rows of --report or --constraints, written atomically to -o. Refuses (UsageError) an output that
 // names an input; InputError when the clips' structures differ or a report or constraint file does
-// not fit the clip. With --batch: the overview of a batch's results (RunPlotBatch). kOk.
+// not fit the clip. With --batch (no clips): the overview of a batch's results file (the JSON
+// Lines of `mwarp batch --results`, src/batch/batch.h) at -o, and each drawable job's page in
+// <-o's stem>_jobs/ beside it, all in one atomic commit; a job whose files cannot be drawn is
+// listed with the reason (a warning), not drawn. kOk.
 ExitCode RunPlot(const PlotOptions& options);
 
 // Shared by the commands.

@@ -953,14 +953,28 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
   }
   s += fmt::format("<p class=\"summary\">{} job{}: {}</p>\n", rows.size(),
                    rows.size() == 1 ? "" : "s", summary);
-  s += "<table class=\"jobs\"><tr><th>job</th><th>status</th><th>path (top view)</th>"
+  s += "<table class=\"jobs\"><tr><th>job</th><th>status</th><th>path (side view)</th>"
        "<th>detail</th></tr>\n";
   for (const OverviewRow& r : rows) {
     std::string thumb;
     if (!r.original_path.empty()) {
+      // The page's side view: h1 (the horizontal axis of the original path's largest extent) to
+      // the right, up up; most edits move a joint up or down.
       const Vec3 up = NearestAxis(r.up);
-      const Vec3 h1 = NearestAxis(up.cross(Vec3(up.y() == 0 ? 0 : 1, 0, up.y() == 0 ? 1 : 0)));
-      const View v{h1, -NearestAxis(h1.cross(up)), "", ""};
+      Vec3 lo = r.original_path.front(), hi = lo;
+      for (const Vec3& p : r.original_path) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      Vec3 extent = hi - lo;
+      int axis = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs(up[i]) > 0.5) extent[i] = -1.0;
+      }
+      extent.maxCoeff(&axis);
+      Vec3 h1 = Vec3::Zero();
+      h1[axis] = 1.0;
+      const View v{h1, up, "", ""};
       Box box;
       for (const Vec3& p : r.original_path) box.Add(v.Of(p));
       for (const Vec3& p : r.edited_path) box.Add(v.Of(p));
@@ -968,7 +982,7 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
       c.width = 140;
       c.left = c.right = c.top = c.bottom = 4;
       FitEqual(box, 40, 60, &c);
-      thumb = c.Open("thumbnail", r.job + ": path, top view");
+      thumb = c.Open("thumbnail", r.job + ": path, side view");
       for (int e = 0; e < 2; ++e) {
         std::vector<Point> px;
         for (const Vec3& p : e ? r.edited_path : r.original_path) {
@@ -982,11 +996,31 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
     const std::string name =
         r.link.empty() ? Escape(r.job)
                        : fmt::format("<a href=\"{}\">{}</a>", Escape(r.link), Escape(r.job));
-    s += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"w\">{}</td></tr>\n", name,
-                     Escape(r.status), thumb, Escape(r.detail));
+    s += fmt::format(
+        "<tr class=\"job{}\"><td>{}</td><td>{}</td><td>{}</td><td class=\"w\">{}</td></tr>\n",
+        r.status == "ok" ? "" : " unmet", name, Escape(r.status), thumb, Escape(r.detail));
   }
   s += "</table>\n</body>\n</html>\n";
   return s;
+}
+
+void SetThumbnail(const Input& input, OverviewRow* row) {
+  const skeleton::Skeleton& sk = *input.skeleton;
+  const auto n = U(sk.num_channels());
+  if (n == 0 || input.original.empty()) return;
+  int j = 0;
+  if (!input.keys.empty() && !input.keys.front().record.joint.empty()) {
+    j = std::max(0, sk.Find(input.keys.front().record.joint));
+  }
+  const int frames = static_cast<int>(input.original.size() / n);
+  row->up = roles::Measure(sk, *input.roles, input.original.subspan(0, n)).up;
+  skeleton::Pose pose;
+  for (int f = 0; f < frames; ++f) {
+    skeleton::ComputePose(sk, input.original.subspan(U(f) * n, n), &pose);
+    row->original_path.push_back(pose.p_world[U(j)]);
+    skeleton::ComputePose(sk, input.edited.subspan(U(f) * n, n), &pose);
+    row->edited_path.push_back(pose.p_world[U(j)]);
+  }
 }
 
 }  // namespace mwarp::plot

@@ -118,9 +118,10 @@ std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
                                      std::span<const double> original,
                                      std::span<const double> edited);
 
-// The batch overview (`mwarp plot --batch`): one row per job with its status, a small thumbnail
-// (svg.thumbnail: the first constrained effector's path, top view) when its clips can be drawn,
-// and a link to its own page.
+// The batch overview (`mwarp plot --batch`): the jobs' counts by status, then one row per job
+// (tr.job; bold unless its status is "ok") with its status, a small thumbnail (svg.thumbnail: the
+// first constrained joint's world path, original and edited, in the side view of the page) when
+// its clips can be drawn, its summary or error, and a link to its own page.
 struct OverviewRow {
   std::string job;     // the job's name as the results file gives it
   std::string status;  // the results file's status word
@@ -132,5 +133,8 @@ struct OverviewRow {
   Vec3 up = Vec3::UnitY();  // the clip's up axis (unit, +-X/Y/Z)
 };
 std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows);
+// Fills row->original_path, edited_path and up from an edit's input: the world path of the first
+// key's joint (the first ROOT when there is no key) over every frame, and the clip's up axis.
+void SetThumbnail(const Input& input, OverviewRow* row);
 
 }  // namespace mwarp::plot

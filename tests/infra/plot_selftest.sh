@@ -6,6 +6,7 @@
 #    and the layout that the edit's own files predict (tests/infra/plot_expect.py: one svg.channel
 #    per changed channel, 2 svg.pose and 4 stick figures per key frame, 2 trajectories per
 #    effector, one table row per constraint);
+#  - the overview of a batch's results (mwarp plot --batch) and the job pages it links to;
 #  - the largest page renders (navigation to two animation frames after load) in under 1000 ms:
 #    the best of three loads, since the machine is shared and one load may wait for other work.
 # Prints each page's size and times. Needs the mwarp binary: $MWARP_BIN, else
@@ -57,6 +58,22 @@ for i in 2 3; do
 done
 check "jumps_50 (2,752 frames, 50 constraints): renders in under 1000 ms (best of 3: $best ms)" \
   "$py" -c "import sys; sys.exit(0 if $best < 1000 else 1)"
+
+# The overview of a batch's results (tests/plot/data/batch_results.jsonl: two golden edits and a
+# failed job): three rows, two thumbnails, two links, and the pages it links to pass too.
+rc=0
+(cd "$root" && "$mwarp" plot --batch tests/plot/data/batch_results.jsonl -o "$work/site/index.html" 2>/dev/null) || rc=$?
+check "batch overview: written (exit $rc)" test "$rc" -eq 0
+rc=0
+timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/site/index.html" --json "$work/index.json" \
+  --expect 'tr.job=3' --expect 'svg.thumbnail=2' --expect 'a[href]=2' >/dev/null 2>&1 || rc=$?
+check "batch overview: page passes (3 jobs, 2 thumbnails, 2 links)" test "$rc" -eq 0
+for p in "$work"/site/index_jobs/*.html; do
+  rc=0
+  timeout 60 "$py" "$root/scripts/browser/check_page.py" "$p" --json "$work/job.json" \
+    --expect 'svg.pose>=2' >/dev/null 2>&1 || rc=$?
+  check "batch overview: linked page ${p##*/} passes" test "$rc" -eq 0
+done
 
 echo "$infra_name: $((infra_checks - infra_failed)) of $infra_checks checks ok in $(since "$t_all") s"
 ((infra_failed == 0))

@@ -18,6 +18,7 @@ foreach(example ${example_files})
 endforeach()
 plot_cli(edit_plot_is_plot_of_its_outputs edit_plot_is_plot_of_its_outputs)
 plot_cli(constraints_without_report constraints_without_report)
+plot_cli(batch_overview batch_overview)
 plot_cli(unmet_rows_and_strict unmet_rows_and_strict -DCLIP=${shared}/cmu_01_01_jumps.bvh)
 plot_cli(bad_inputs bad_inputs -DCLIP=${shared}/cmu_02_01_walk.bvh)
 # Rigs of several conventions: CMU (Y up), Bandai Namco, MakeHuman (Z up), Mixamo, Daz in metres.

@@ -92,6 +92,27 @@ elseif(CASE STREQUAL "shared_clip")
   if(NOT poses EQUAL 4 OR NOT traj EQUAL 4)
     message(FATAL_ERROR "expected 4 poses and 4 trajectories, found ${poses} and ${traj}")
   endif()
+elseif(CASE STREQUAL "batch_overview")
+  # A results file of `mwarp batch` (src/batch/batch.h "Results"; made by that command, its paths
+  # pointed at the golden edits): two jobs drawn, one failed, a line cut by a kill skipped.
+  run(0 ${SOURCE_DIR} plot --batch tests/plot/data/batch_results.jsonl -o ${WORK}/site/index.html)
+  if(NOT stderr MATCHES "batch_results.jsonl:4: warning: not a result line, skipped")
+    message(FATAL_ERROR "the cut line is not named: ${stderr}")
+  endif()
+  set(index ${WORK}/site/index.html)
+  count(jobs ${index} "<tr class=\"job")
+  count(failed ${index} "<tr class=\"job unmet\">")
+  count(thumbs ${index} "<svg class=\"thumbnail\"")
+  count(links ${index} "<a href=\"index_jobs/")
+  if(NOT jobs EQUAL 3 OR NOT failed EQUAL 1 OR NOT thumbs EQUAL 2 OR NOT links EQUAL 2)
+    message(FATAL_ERROR "expected 3 jobs (1 failed), 2 thumbnails, 2 links; found ${jobs} "
+                        "(${failed}), ${thumbs}, ${links}")
+  endif()
+  # Each job's page is the page of its edit: the golden page of that example.
+  foreach(name kick_higher reach_and_wave)
+    file(GLOB page ${WORK}/site/index_jobs/*_tests_golden_walk_${name}.bvh.html)
+    expect_same(${page} ${golden}/plot/walk_${name}.html)
+  endforeach()
 elseif(CASE STREQUAL "bad_inputs")
   # Clips of two skeletons: exit 3, named, nothing written.
   run(3 ${SOURCE_DIR} plot data/walk.bvh ${CLIP} -o ${WORK}/x.html)
