@@ -90,7 +90,12 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
     input.limits =
         ik::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
   }
-  if (set) constraints::CheckAgainstClip(*set, original.num_frames, roles, *skeleton);
+  if (set) {
+    // Times, seconds and height units become frames and file units on this clip, as the edit
+    // resolved them.
+    constraints::ResolveOnClip(edit::ScaleOf(original, *skeleton, roles), &*set);
+    constraints::CheckAgainstClip(*set, original.num_frames, roles, *skeleton);
+  }
   if (!options.report_path.empty()) {
     input.report = plot::ParseReport(io::ReadWholeFile(options.report_path), options.report_path);
     input.keys =

@@ -186,6 +186,11 @@ std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
       rec.target = pose_o.p_world[0] + root_move;
     } else if (c.is_offset) {
       rec.target = pose_o.p_world[uj] + root_move + c.target;
+    } else if (c.relative_to) {
+      // Relative to another joint of the captured pose, once the frame's root move is applied.
+      const int ref = c.relative_to->role ? roles[*c.relative_to->role] : 0;
+      rec.target =
+          pose_o.p_world[static_cast<std::size_t>(std::max(ref, 0))] + root_move + c.target;
     } else {
       rec.target = c.target;
     }

@@ -107,11 +107,13 @@ report::Report ParseReport(std::string_view text, const std::string& source);
 std::vector<Key> KeysFromReport(const report::Report& report, const skeleton::Skeleton& skeleton,
                                 int frames, const std::string& source);
 
-// Rows from a constraint file, for a page without a report. Target: `position`, or the effector
-// joint's original world position at that frame plus the frame's root move (the sum of the root
-// constraints' moves at that frame, as edit.h resolves offsets) plus `offset` (an orientation
-// alone: plus nothing). Achieved and error: FK of the edited frame. Window: [frame - k, frame + k]
-// within the clip. `set` must have passed constraints::CheckAgainstClip.
+// Rows from a constraint file, for a page without a report. Target: `position`; with
+// `relative_to`, plus that joint's original world position at the frame plus the frame's root move
+// (the sum of the root constraints' moves at that frame, as edit.h resolves offsets); with
+// `offset`, the effector joint's original world position plus the root move plus the offset (an
+// orientation alone: offset 0). Achieved and error: FK of the edited frame. Window: [frame - k,
+// frame + k] within the clip. `set` must be resolved on the clip (constraints::ResolveOnClip:
+// frames, k and lengths in frames and file units) and have passed constraints::CheckAgainstClip.
 std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
                                      const skeleton::Skeleton& skeleton,
                                      const roles::RoleMap& roles, int frames,

@@ -15,6 +15,7 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "edit/edit.h"
 #include "io/io.h"
 #include "plot/svg.h"
 #include "roles/roles.h"
@@ -64,6 +65,7 @@ struct Golden {
         SourcePath("tests/golden/walk_" + name + ".report.json").string();
     report = ParseReport(io::ReadWholeFile(report_path), report_path);
     height = roles::Measure(*skeleton, roles, original.Frame(0)).height;
+    constraints::ResolveOnClip({original.num_frames, original.frame_time, height}, &set);
   }
   Input MakeInput() const {
     Input in;
@@ -107,6 +109,38 @@ TEST(Plot, RowsFromConstraintFilesMatchTheEditsReports) {
           << "constraint " << i << ": " << a.achieved.transpose() << " vs "
           << b.achieved.transpose();
     }
+  }
+}
+
+// A target relative to another joint, at a frame whose root also moves: the page resolves it as
+// the edit does (RunJob's report), from the constraint file alone.
+TEST(Plot, RelativeTargetsResolveAsTheEditResolvesThem) {
+  const Golden g("kick_higher");
+  constraints::ConstraintSet set = constraints::Parse(
+      R"({"version": 1, "constraints": [
+           {"frame": 30, "effector": "right_hand", "position": [0, 10, 25], "relative_to": "head",
+            "k": 10},
+           {"frame": 30, "effector": "root", "offset": [0, 5, 0], "k": 10},
+           {"time": 2, "effector": "left_foot", "offset": [0, 4, 0], "k_seconds": 0.2}]})",
+      "relative.json");
+  edit::Request request;
+  request.clip_path = "data/walk.bvh";
+  request.clip = &g.original;
+  request.constraints = set;
+  request.keep_values = true;
+  const edit::Outcome outcome = edit::RunJob(request);
+  constraints::ResolveOnClip({g.original.num_frames, g.original.frame_time, g.height}, &set);
+  const std::vector<Key> keys = KeysFromConstraints(
+      set, *g.skeleton, g.roles, g.original.num_frames, g.original.values, outcome.values);
+  ASSERT_EQ(keys.size(), 3u);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const report::ConstraintRecord& a = keys[i].record;
+    const report::ConstraintRecord& b = outcome.record.constraint_records[i];
+    EXPECT_EQ(a.frame, b.frame);
+    EXPECT_EQ(a.k, b.k);
+    EXPECT_LE((a.target - b.target).norm(), 1e-9 * g.height)
+        << "constraint " << i << ": " << a.target.transpose() << " vs " << b.target.transpose();
+    EXPECT_LE((a.achieved - b.achieved).norm(), 1e-9 * g.height) << "constraint " << i;
   }
 }
 
