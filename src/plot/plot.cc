@@ -524,7 +524,7 @@ class Page {
         fmt::format("{} ({}), {} view", effector, sk().joint(j).name, top ? "top" : "side");
     std::string s = c.Open("trajectory", title);
     s += c.Axes(v.right_name + ", file units", v.up_name + ", file units", title);
-    s += fmt::format("<g clip-path=\"none\">");
+    s += "<g class=\"paths\">";
     std::set<std::pair<int, int>> windows;
     for (const Key* k : keys) windows.insert({k->record.window_first, k->record.window_last});
     const auto path = [&](bool edited, int a, int b) {
