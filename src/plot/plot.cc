@@ -71,6 +71,28 @@ Vec3 NearestAxis(const Vec3& v) {
   return a;
 }
 
+// h1 of the views (plot.h): the horizontal world axis (+X, +Y or +Z, not along `up`) along which
+// `path` extends furthest; the first such axis when it has no extent.
+Vec3 TravelAxis(const std::vector<Vec3>& path, const Vec3& up) {
+  Vec3 extent = Vec3::Zero();
+  if (!path.empty()) {
+    Vec3 lo = path.front(), hi = lo;
+    for (const Vec3& p : path) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    extent = hi - lo;
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(up[i]) > 0.5) extent[i] = -1.0;
+  }
+  int axis = 0;
+  extent.maxCoeff(&axis);
+  Vec3 h1 = Vec3::Zero();
+  h1[axis] = 1.0;
+  return h1;
+}
+
 // A 2-D view: screen right = `right`, screen up = `up` (both unit, world frame).
 struct View {
   Vec3 right, up;
@@ -361,27 +383,12 @@ class Page {
   }
 
   void ChooseViews() {
-    const Vec3 up = m_.up;
-    // h1: the horizontal axis along which the original root travels furthest.
-    Vec3 lo = Vec3::Constant(0), hi = Vec3::Constant(0);
-    for (int f = 0; f < m_.frames; ++f) {
-      const Vec3& p = m_.P(false, f, 0);
-      lo = f == 0 ? p : Vec3(lo.cwiseMin(p));
-      hi = f == 0 ? p : Vec3(hi.cwiseMax(p));
-    }
-    Vec3 extent = hi - lo;
-    extent = extent - up.cwiseAbs().cwiseProduct(extent);  // drop the up axis
-    Vec3 h1 = Vec3::Zero();
-    int axis = 0;
-    Vec3 candidates = extent;
-    for (int i = 0; i < 3; ++i) {
-      if (std::abs(up[i]) > 0.5) candidates[i] = -1.0;
-    }
-    candidates.maxCoeff(&axis);
-    h1[axis] = 1.0;
-    const Vec3 h2 = NearestAxis(h1.cross(up));
+    std::vector<Vec3> root(U(m_.frames));
+    for (int f = 0; f < m_.frames; ++f) root[U(f)] = m_.P(false, f, 0);
+    const Vec3 h1 = TravelAxis(root, m_.up);
+    const Vec3 h2 = NearestAxis(h1.cross(m_.up));
     top_ = {h1, -h2, AxisName(h1), AxisName(-h2)};
-    side_ = {h1, up, AxisName(h1), AxisName(up)};
+    side_ = {h1, m_.up, AxisName(h1), AxisName(m_.up)};
   }
 
   // ---- 1. Header ----
@@ -958,22 +965,9 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
   for (const OverviewRow& r : rows) {
     std::string thumb;
     if (!r.original_path.empty()) {
-      // The page's side view: h1 (the horizontal axis of the original path's largest extent) to
-      // the right, up up; most edits move a joint up or down.
+      // The page's side view: most edits move a joint up or down.
       const Vec3 up = NearestAxis(r.up);
-      Vec3 lo = r.original_path.front(), hi = lo;
-      for (const Vec3& p : r.original_path) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-      Vec3 extent = hi - lo;
-      int axis = 0;
-      for (int i = 0; i < 3; ++i) {
-        if (std::abs(up[i]) > 0.5) extent[i] = -1.0;
-      }
-      extent.maxCoeff(&axis);
-      Vec3 h1 = Vec3::Zero();
-      h1[axis] = 1.0;
+      const Vec3 h1 = TravelAxis(r.original_path, up);
       const View v{h1, up, "", ""};
       Box box;
       for (const Vec3& p : r.original_path) box.Add(v.Of(p));
