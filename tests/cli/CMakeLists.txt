@@ -139,6 +139,13 @@ foreach(clip cmu_02_01_walk cmu_60_12_salsa_daz_meters bandai1_kick_normal_001)
     ARGS edit ${MOCAP}/${clip}.bvh ${LIBRARY} -o ${CMAKE_CURRENT_BINARY_DIR}/library_${clip}.bvh
     STDERR "library_${clip}.bvh: 3 of 3 constraints met, 0 unreachable, worst error [^,]+, [0-9]+ of [0-9]+ frames changed, [0-9.]+ ms\n$")
 endforeach()
+# Positions relative to another joint, in height units.
+mwarp_cli_test(check_relative_to_another_joint RC 0
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/relative_to_head.json
+  STDOUT "\n  constraints\\[0\\]: right_hand at frame 100, k 20, position 1.25635 2.5127 2.5127 from head\n  constraints\\[1\\]: left_hand at frame 200, k 20, position 0 0 2.5127 from chest, orientation keep\n$")
+mwarp_cli_test(edit_relative_to_another_joint RC 0
+  ARGS edit ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/relative_to_head.json -o ${CMAKE_CURRENT_BINARY_DIR}/relative_to_head.bvh
+  STDERR "relative_to_head.bvh: 2 of 2 constraints met")
 mwarp_cli_test(check_time_beyond_the_clip RC 3
   ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json
   STDERR "time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\)\n$")
