@@ -17,7 +17,8 @@
 //   "constraints", "output" (strings, required), "report" (string: ".csv" gives CSV, else JSON),
 //   "roles", "limits" (paths), "k" (integer >= 0), "swivel" ("keep" | "relative" | "table"),
 //   "soft_reach" (number in [0, 0.5]), "strict" (true | false), "position_channels" ("add" |
-//   "replace"). A key a line does not set takes the batch's value (the command line's --k,
+//   "replace"), "numbers" ("input" | "shortest"). A key a line does not set takes the batch's value
+//   (the command line's --k,
 //   --swivel, ...). Unknown keys are errors.
 // - Manifest, CSV (a name ending ".csv", any case): RFC 4180 (commas, double quotes, "" inside
 //   quotes; LF or CRLF), a header row naming columns from the keys above (any order; "clip",
@@ -70,6 +71,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bvh/bvh.h"
@@ -94,6 +96,7 @@ struct EditJob {
   bool strict = false;           // an unmet constraint: exit 4, nothing written
   // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
   std::optional<skeleton::PositionMode> position_channels;
+  std::string numbers = "input";  // input | shortest (edit::NumberFormat)
 };
 
 // SHA-256 (64 hex digits) of each input file's bytes; empty for a path not given.
@@ -102,6 +105,7 @@ struct InputHashes {
 };
 
 struct EditRun {
+  edit::Request request;  // what RunJob was given (its clip is `clip`)
   edit::Outcome outcome;
   std::shared_ptr<const bvh::Clip> clip;  // the clip read; outcome.bvh views its bytes
   InputHashes inputs;                     // filled when RunEditJob was asked to hash
@@ -111,15 +115,24 @@ struct EditRun {
 // position channels of `job`, with its --roles and --limits files read and parsed (the library
 // opens no option files). When `hashes` is given, the SHA-256 of those files go there.
 edit::Request BaseRequest(const EditJob& job, InputHashes* hashes = nullptr);
-// UsageError when an output names an input (also through a symlink or another spelling) or both
-// outputs name one place; when clip and constraints both come from standard input.
-void CheckPaths(const EditJob& job);
-// CheckPaths, reads the files, runs edit::RunJob. Writes nothing. Throws what the readers and
-// RunJob throw.
-EditRun RunEditJob(const EditJob& job, bool hash_inputs);
-// Commits the outcome's BVH and report (when report_path is set) atomically, unless it holds
-// nothing to write (strict and unmet). Throws IoError / ResourceError / UsageError (io.h).
-void CommitEditJob(const EditJob& job, edit::Outcome* outcome);
+// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
+// the same normalised path (for files that do not exist yet). "-" is standard input or output.
+bool SamePath(const std::string& a, const std::string& b);
+// UsageError when an output (the BVH, the report, and each of `extra`: {flag, path}, empty paths
+// ignored) names an input (also through a symlink or another spelling), or two outputs name one
+// place; when clip and constraints both come from standard input.
+void CheckPaths(const EditJob& job,
+                const std::vector<std::pair<std::string, std::string>>& extra = {});
+// Reads the files and runs edit::RunJob (call CheckPaths first). Writes nothing. With
+// `full_values` the clip is decoded whole and the outcome keeps every edited value (for a page
+// of the edit); otherwise only what the edit reads is decoded. Throws what the readers and RunJob
+// throw.
+EditRun RunEditJob(const EditJob& job, bool hash_inputs, bool full_values = false);
+// Commits the outcome's BVH and report (when report_path is set), with `extra` outputs ({path,
+// bytes}), atomically, unless it holds nothing to write (strict and unmet). Throws IoError /
+// ResourceError / UsageError (io.h).
+void CommitEditJob(const EditJob& job, edit::Outcome* outcome,
+                   std::vector<std::pair<std::string, std::string>> extra = {});
 // Whether CommitEditJob writes anything for this outcome.
 bool HasOutputs(const EditJob& job, const edit::Outcome& outcome);
 

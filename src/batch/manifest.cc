@@ -33,6 +33,7 @@ std::string Join(const std::string& base, const std::string& path) {
 
 constexpr std::string_view kSwivels[] = {"keep", "relative", "table"};
 constexpr std::string_view kPositionModes[] = {"add", "replace"};
+constexpr std::string_view kNumbers[] = {"input", "shortest"};
 
 // The keys of a manifest job, in the order they are checked.
 constexpr json_text::Key kJobKeys[] = {
@@ -47,6 +48,7 @@ constexpr json_text::Key kJobKeys[] = {
     {"soft_reach", json_text::kOptional, json_text::type::Number()},
     {"strict", json_text::kOptional, json_text::type::Any()},
     {"position_channels", json_text::kOptional, json_text::type::OneOf(kPositionModes)},
+    {"numbers", json_text::kOptional, json_text::type::OneOf(kNumbers)},
 };
 
 // The job from a checked JSON object.
@@ -83,6 +85,7 @@ Job JobFromObject(const json_text::Object& o, const std::string& base, const Edi
                                      ? skeleton::PositionMode::kAdd
                                      : skeleton::PositionMode::kReplace;
   }
+  if (o.Has("numbers")) job.edit.numbers = std::string(kNumbers[o.OneOf("numbers")]);
   return job;
 }
 

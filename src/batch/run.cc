@@ -45,6 +45,7 @@ ordered_json Options(const EditJob& j) {
   o["roles"] = j.roles_path;
   o["limits"] = j.limits_path;
   o["position_channels"] = PositionName(j.position_channels);
+  o["numbers"] = j.numbers;
   return o;
 }
 
@@ -108,6 +109,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
     r.error = std::move(message);
   };
   try {
+    CheckPaths(job.edit);
     EditRun run = RunEditJob(job.edit, /*hash_inputs=*/record);
     r.inputs = run.inputs;
     if (record) r.fingerprint = Fingerprint(job.edit, run.inputs);
@@ -283,6 +285,7 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
     const std::string pc = o.at("position_channels").get<std::string>();
     if (pc == "add") r.job.position_channels = skeleton::PositionMode::kAdd;
     if (pc == "replace") r.job.position_channels = skeleton::PositionMode::kReplace;
+    r.job.numbers = o.value("numbers", std::string("input"));
     r.exit = static_cast<ExitCode>(j.at("exit").get<int>());
     r.error = text("error");
     r.constraints = j.at("constraints_total").get<int>();

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/plot_page.h"
 #include "constraints/constraints.h"
 #include "edit/edit.h"
 #include "io/io.h"
@@ -263,7 +264,11 @@ void LogWarnings(const edit::Outcome& o) {
 
 ExitCode RunEdit(const EditOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  batch::EditRun run = batch::RunEditJob(options, /*hash_inputs=*/false);
+  batch::CheckPaths(options, {{"--plot", options.plot_path}});
+  // The page needs every frame of both clips: the clip is decoded whole and the job keeps the
+  // edited values.
+  const bool plot = !options.plot_path.empty();
+  batch::EditRun run = batch::RunEditJob(options, /*hash_inputs=*/false, /*full_values=*/plot);
   edit::Outcome& outcome = run.outcome;
   LogWarnings(outcome);
 
@@ -278,7 +283,9 @@ ExitCode RunEdit(const EditOptions& options) {
     spdlog::error("{} (--strict: nothing written)", summary);
     return outcome.exit;
   }
-  batch::CommitEditJob(options, &outcome);
+  std::vector<std::pair<std::string, std::string>> page;
+  if (plot) page.emplace_back(options.plot_path, EditPage(options, run.request, outcome));
+  batch::CommitEditJob(options, &outcome, std::move(page));
   spdlog::info("{}", summary);
   // Every unmet constraint named (unless -q), every constraint with -v.
   for (const std::string& m : edit::ConstraintMessages(outcome)) spdlog::debug("{}", m);

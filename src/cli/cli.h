@@ -42,8 +42,11 @@ struct CheckOptions {
   bool json = false;  // --json: print the resolved constraint file instead
 };
 
-// `mwarp edit`'s options are one edit from files (batch.h), so a batch job is the same edit.
-using EditOptions = batch::EditJob;
+// `mwarp edit`'s options: one edit from files (batch.h, so a batch job is the same edit), and the
+// page of the edit.
+struct EditOptions : batch::EditJob {
+  std::string plot_path;  // --plot PAGE.html: the edit's page (plot/plot.h); empty = none
+};
 
 struct PoseOptions {
   std::string clip_path;  // BVH clip, "-" = standard input. Required.
@@ -63,6 +66,17 @@ struct DiffOptions {
   std::string a_path, b_path;       // the two clips. Required.
   std::optional<double> tolerance;  // --tolerance T (file units); default 1e-9 x figure height
   bool json = false;                // --json
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
+};
+
+struct PlotOptions {
+  std::string original_path, edited_path;  // the two clips (same skeleton and frame count)
+  std::string constraints_path;            // --constraints: rows, windows and targets; empty = none
+  std::string report_path;  // --report: rows with the edit's status (wins over --constraints)
+  std::string roles_path;   // --roles FILE, applied after the constraint file's skeleton.roles
+  std::string limits_path;  // --limits FILE: the limits drawn; empty = built-in
+  std::string batch_path;   // --batch results.jsonl: the batch overview instead of one edit
+  std::string output_path;  // -o: the page, "-" = standard output. Required.
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
 };
 
@@ -139,7 +153,21 @@ ExitCode RunPose(const PoseOptions& options);
 // the tolerance on any frame, kDifferent (1) otherwise.
 ExitCode RunDiff(const DiffOptions& options);
 
+// `mwarp plot`: the page of one edit (plot/plot.h) from the original and the edited clip, with the
+// rows of --report or --constraints, written atomically to -o. Refuses (UsageError) an output that
+// names an input; InputError when the clips' structures differ or a report or constraint file does
+// not fit the clip. With --batch (no clips): the overview of a batch's results file (the JSON
+// Lines of `mwarp batch --results`, src/batch/batch.h) at -o, and each drawable job's page in
+// <-o's stem>_jobs/ beside it, all in one atomic commit; a job whose files cannot be drawn is
+// listed with the reason (a warning), not drawn. kOk.
+ExitCode RunPlot(const PlotOptions& options);
+
 // Shared by the commands.
+// Two paths name one file (batch.h).
+using batch::SamePath;
+// Differences of structure between two clips (joints, parents, channels, frame count and time),
+// in words; empty when the two can be compared frame by frame.
+std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b);
 // Writes `text` to standard output; IoError if it cannot.
 void WriteStdout(const std::string& text);
 // Detected roles, then overrides from a constraint file (`file_overrides`, JSON path
