@@ -5,9 +5,10 @@
 //   edit_bench --benchmark_min_time=1
 //
 // BM_ParseWrite:  bvh::Parse + bvh::Write of the unchanged values.
-// BM_Edit/N:      Parse, skeleton + roles, constraints::CheckAgainstClip, edit::Edit with N hand
-// and
-//                 root constraints (k = 30), bvh::Write of the edited values and the JSON report.
+// BM_Edit/N/S:    Parse, skeleton + roles, constraints::CheckAgainstClip, edit::Edit with N hand
+//                 and root constraints (k = 30), bvh::WriteRows of the changes and the JSON report;
+//                 S = 0: numbers in the input's style (the default), 1: shortest (edit.h
+//                 NumberFormat), so their ratio is the cost of rounding to the lines' decimals.
 //                 Hand goals are the same hand's position 5 frames later (reachable), so the run
 //                 measures the normal path, not the unreachable one.
 #include <benchmark/benchmark.h>
@@ -82,8 +83,12 @@ void BM_Edit(benchmark::State& state) {
     const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
     const roles::RoleMap map = roles::DetectRoles(skel);
     constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
-    const edit::EditResult result = edit::Edit(clip, skel, map, set, {});
-    std::string out = bvh::Write(clip, result.values);
+    edit::EditOptions options;
+    options.numbers =
+        state.range(1) == 0 ? edit::NumberFormat::kInput : edit::NumberFormat::kShortest;
+    options.full_values = false;
+    const edit::EditResult result = edit::Edit(clip, skel, map, set, options);
+    std::string out = bvh::WriteRows(clip, result.changes).str();
     std::string report = report::ToJson(result.report);
     benchmark::DoNotOptimize(out.data());
     benchmark::DoNotOptimize(report.data());
@@ -91,7 +96,8 @@ void BM_Edit(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
                           static_cast<int64_t>(Text().size()));
 }
-BENCHMARK(BM_Edit)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Edit)->Args({10, 0})->Args({10, 1})->Args({100, 0})->Args({100, 1})->Unit(
+    benchmark::kMillisecond);
 
 }  // namespace
 

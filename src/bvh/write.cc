@@ -1,7 +1,9 @@
 // BVH writer: the clip's bytes, with only the changed numbers of changed frame lines rewritten.
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -70,20 +72,43 @@ constexpr std::uint64_t kJoinGap = 64;
 }  // namespace
 
 int LineDecimals(const Clip& clip, int f) {
+  // One pass, one table lookup per character: digits and signs (the bulk) fall through.
+  enum : std::uint8_t { kOther, kSeparator, kPoint, kExponent };
+  static constexpr auto kClass = [] {
+    std::array<std::uint8_t, 256> c{};
+    for (const char s : {' ', '\t', '\r', '\v', '\f'})
+      c[static_cast<unsigned char>(s)] = kSeparator;
+    c['.'] = kPoint;
+    c['e'] = c['E'] = kExponent;
+    return c;
+  }();
   const LineSpan line = clip.frame_lines[static_cast<std::size_t>(f)];
-  const char* p = clip.text.data() + line.begin;
+  const char* const begin = clip.text.data() + line.begin;
   const char* const end = clip.text.data() + line.end;
   int most = kShortest;
-  while (p < end) {
-    while (p < end && IsSpace(*p)) ++p;
-    const char* token = p;
-    while (p < end && !IsSpace(*p)) ++p;
-    const char* dot = std::find(token, p, '.');
-    if (dot == p || std::find_if(token, p, [](char c) { return c == 'e' || c == 'E'; }) != p) {
-      continue;
+  const char* dot = nullptr;  // the current token's point
+  bool exponent = false;
+  auto token_ends = [&](const char* at) {
+    if (dot && !exponent) most = std::max(most, static_cast<int>(at - dot - 1));
+    dot = nullptr;
+    exponent = false;
+  };
+  for (const char* p = begin; p < end; ++p) {
+    switch (kClass[static_cast<unsigned char>(*p)]) {
+      case kOther:
+        break;
+      case kSeparator:
+        token_ends(p);
+        break;
+      case kPoint:
+        dot = p;
+        break;
+      case kExponent:
+        exponent = true;
+        break;
     }
-    most = std::max(most, static_cast<int>(p - dot - 1));
   }
+  token_ends(end);
   return std::min(most, kMaxDecimals);
 }
 
@@ -91,6 +116,17 @@ double RoundToDecimals(double v, int d) {
   MWARP_ASSERT(d >= 0 && d <= kMaxDecimals && std::isfinite(v),
                "RoundToDecimals: 0 to 17 decimals of a finite value");
   if (!Fixed(v, d)) return v;
+  // Fast path: n = round(v x 10^d) and n / 10^d, when n is exact (below 2^53) and v x 10^d is not
+  // so near a half that its own rounding (at most |t| x 2^-53) could change which integer is
+  // nearest; n / 10^d is then the double nearest the decimal, which is what from_chars gives.
+  static constexpr double kPow10[] = {1e0, 1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,
+                                      1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17};
+  const double scale = kPow10[d];
+  const double t = v * scale;
+  if (std::abs(t) < 0x1p52) {
+    const double n = std::round(t);
+    if (std::abs(std::abs(t - n) - 0.5) > std::abs(t) * 0x1p-50 + 0x1p-60) return n / scale;
+  }
   char buffer[kFixedBuffer];
   const auto w = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, d);
   MWARP_ASSERT(w.ec == std::errc(), "std::to_chars failed");

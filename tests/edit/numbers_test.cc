@@ -65,17 +65,25 @@ TEST(Numbers, LineDecimalsByHand) {
   EXPECT_EQ(bvh::LineDecimals(c, 3), 7);
 }
 
-// Rounding is the writer's own: the text of the rounded value with d decimals reads back as it,
-// and rounding again changes nothing (2,000 random values, 0 to 17 decimals).
+// Rounding is the writer's own: the value is the decimal text of v with d decimals read back
+// (also on the fast path's near-halves: 0.5 + k x 10^-d values are among the cases), the text of
+// the rounded value reads back as it, and rounding again changes nothing (20,000 random values, 0
+// to 17 decimals).
 TEST(Numbers, RoundToDecimalsIsWhatTheWriterWrites) {
   std::mt19937_64 g(7);
   std::uniform_real_distribution<double> mantissa(-1, 1);
-  for (int i = 0; i < 2000; ++i) {
-    const double v = mantissa(g) * std::pow(10.0, static_cast<double>(g() % 16) - 4);
+  for (int i = 0; i < 20000; ++i) {
+    double v = mantissa(g) * std::pow(10.0, static_cast<double>(g() % 16) - 4);
+    if (i % 4 == 0) v = (std::round(v * 1e3) + 0.5) / 1e3;  // a half at 3 decimals
     const int d = static_cast<int>(g() % 18);
     const double r = bvh::RoundToDecimals(v, d);
     EXPECT_EQ(bvh::RoundToDecimals(r, d), r) << v << " " << d;
     char text[64];
+    // The decimal text of v itself, read back: what the rounding must give.
+    const auto t = std::to_chars(text, text + sizeof text, v, std::chars_format::fixed, d);
+    double want = 0;
+    std::from_chars(text, t.ptr, want);
+    EXPECT_EQ(r, want) << v << " " << d;
     const auto w = std::to_chars(text, text + sizeof text, r, std::chars_format::fixed, d);
     double back = 0;
     std::from_chars(text, w.ptr, back);
