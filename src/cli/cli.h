@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "batch/batch.h"
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "roles/roles.h"
@@ -41,19 +42,9 @@ struct CheckOptions {
   bool json = false;  // --json: print the resolved constraint file instead
 };
 
-struct EditOptions {
-  std::string clip_path;         // BVH clip, "-" = standard input. Required.
-  std::string constraints_path;  // constraint JSON, "-" = standard input (not both). Required.
-  std::string output_path;       // -o: edited BVH, "-" = standard output. Required.
-  std::string report_path;       // --report: ".csv" gives CSV, anything else JSON; empty = none
-  std::string roles_path;        // --roles FILE, applied after the file's skeleton.roles
-  std::string limits_path;       // --limits FILE (data/joint_limits.json format); empty = built-in
-  std::optional<int> k;          // --k N: radius of constraints that do not set their own k
-  std::string swivel = "keep";   // --swivel keep|relative|table
-  double soft_reach = 0.0;       // --soft-reach S: share of a limb, [0, 0.5]; 0 = off
-  bool strict = false;           // --strict: an unmet constraint is an error and nothing is written
-  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
-  std::string numbers = "input";  // --numbers input|shortest (edit::NumberFormat)
+// `mwarp edit`'s options: one edit from files (batch.h, so a batch job is the same edit), and the
+// page of the edit.
+struct EditOptions : batch::EditJob {
   std::string plot_path;  // --plot PAGE.html: the edit's page (plot/plot.h); empty = none
 };
 
@@ -106,6 +97,26 @@ struct SolveOptions {
   std::optional<skeleton::PositionMode> position_channels;
 };
 
+struct BatchOptions {
+  // The jobs: a manifest (JSON Lines, or CSV when it ends ".csv"; batch.h), or the folder form
+  // --clips DIR --constraints FILE --out DIR [--reports DIR]; exactly one of the two.
+  std::string manifest;
+  std::string clips_dir, constraints_path, out_dir, reports_dir;
+  batch::EditJob defaults;         // --k, --swivel, --soft-reach, --strict, --roles, --limits, ...
+  std::optional<int> jobs;         // --jobs N; default: the cores
+  std::string shard;               // --shard I/N; empty = the whole batch
+  std::string results_path;        // --results FILE
+  bool resume = false;             // --resume
+  bool dry_run = false;            // --dry-run: list what would run on standard output, run nothing
+  std::vector<std::string> merge;  // --merge FILES: merge shards' results instead of running
+};
+
+// `mwarp batch`: runs the jobs (batch.h), prints one summary line on standard error (and a
+// progress bar when it is a terminal and -q is not given), writes the results file. 0 / 4 / 8
+// (batch::BatchExit); with --merge, the merged batch's. Errors of the batch itself throw as the
+// other commands do.
+ExitCode RunBatch(const BatchOptions& options);
+
 // `mwarp edit`: solves every constraint, warps the clip and writes the edited BVH (and the report)
 // atomically. kOk when every constraint is met, kUnreachable when the output was written but some
 // were not (with --strict: nothing is written, kUnreachable). Refuses (InputError) an output
@@ -152,9 +163,8 @@ ExitCode RunDiff(const DiffOptions& options);
 ExitCode RunPlot(const PlotOptions& options);
 
 // Shared by the commands.
-// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
-// the same normalised path (for files that do not exist yet). "-" is standard input or output.
-bool SamePath(const std::string& a, const std::string& b);
+// Two paths name one file (batch.h).
+using batch::SamePath;
 // Differences of structure between two clips (joints, parents, channels, frame count and time),
 // in words; empty when the two can be compared frame by frame.
 std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b);

@@ -4,11 +4,14 @@
 # page checker, and mwarp plot's pages in that browser (plot; needs the built mwarp binary). Exit 1
 # if any failed. Each installs its Debian packages if missing (as root, or via
 # sudo); scripts/setup.sh installs them all at once beforehand when MWARP_INFRA_TESTS=1.
-# Usage: tests/infra/run.sh [slurm] [parallel] [browser] [plot]     (default: all four)
+# Usage: tests/infra/run.sh [slurm] [parallel] [browser] [plot] [slurm_batch] [parallel_batch]
+#   (default: all six; plot and the two batch tests run the real mwarp binary, the batch ones
+#   $MWARP_BIN or ${MWARP_BUILD_DIR:-build}/apps/mwarp/mwarp, through the Slurm and GNU parallel
+#   scripts)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 tests=("$@")
-((${#tests[@]})) || tests=(slurm parallel browser plot)
+((${#tests[@]})) || tests=(slurm parallel browser plot slurm_batch parallel_batch)
 failed=()
 summary=()
 for name in "${tests[@]}"; do
