@@ -5,8 +5,8 @@
 #  2. the same suite built with clang++ (Debian 12's clang 14, so both compilers build every file
 #     warning-free) and AddressSanitizer + UndefinedBehaviorSanitizer (-DMWARP_SANITIZE=ON,
 #     RelWithDebInfo; without the header check, which stage 1 compiles) in build-asan/, under CTest;
-#  3. the io, hash and edit-job tests (threads, signals, processes; 8 edits at once in one
-#     process) built with ThreadSanitizer
+#  3. the io, hash, edit-job and batch tests (threads, signals, processes; 8 edits at once in one
+#     process, a batch on 8 threads) built with ThreadSanitizer
 #     (-DMWARP_TSAN=ON, only those targets) in build-tsan/, run with TSAN_OPTIONS=halt_on_error=1;
 #  4. each libFuzzer harness for MWARP_FUZZ_SECONDS seconds (default 60) via scripts/fuzz.sh.
 # Any failure, sanitizer report, leak, data race or fuzzing finding fails the script. Each stage
@@ -58,7 +58,8 @@ fi
 
 if [[ ${MWARP_TSAN_SUITE:-1} != 0 ]]; then
   tsan_dir=${MWARP_TSAN_BUILD_DIR:-build-tsan}
-  tsan_tests=(tests/io/io_test tests/io/io_kill_test tests/hash/hash_test tests/edit/job_test)
+  tsan_tests=(tests/io/io_test tests/io/io_kill_test tests/hash/hash_test tests/edit/job_test
+    tests/batch/batch_test)
   cmake -S . -B "$tsan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMWARP_TSAN=ON \
     -DMWARP_BUILD_BENCH=OFF >/dev/null
   cmake --build "$tsan_dir" -j "$(nproc)" --target "${tsan_tests[@]##*/}"

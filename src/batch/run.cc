@@ -409,6 +409,22 @@ std::vector<JobResult> RunPlan(
   progress.total = static_cast<int>(plan.indices.size());
   for (std::size_t n = 0; n < plan.indices.size(); ++n) {
     if (plan.carried[n]) {
+      // A carried job's outputs are complete, but a later run of the same job may have been killed
+      // inside its own commit (after an output was deleted, say), leaving a commit record and
+      // temporaries: finish or remove them as the job's own commit would (the bytes are the same,
+      // the job being deterministic). A job whose targets cannot be recovered runs again.
+      const EditJob& e = plan.jobs[static_cast<std::size_t>(plan.indices[n])].edit;
+      try {
+        std::vector<std::string> targets{e.output_path};
+        if (!e.report_path.empty()) targets.push_back(e.report_path);
+        io::Recover(targets);
+      } catch (const IoError&) {
+        todo.push_back(n);
+        continue;
+      } catch (const UsageError&) {
+        todo.push_back(n);
+        continue;
+      }
       results[n] = *plan.carried[n];
       ++progress.done;
       if (results[n].status() == JobStatus::kUnmet) ++progress.unmet;

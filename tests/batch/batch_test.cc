@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -248,6 +251,50 @@ TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
   fs::remove(dir / "a.BVH");
   EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", EditJob{}), InputError);
   EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", EditJob{}), IoError);
+  fs::remove_all(dir);
+}
+
+
+// The runner in one process with 8 threads (also under ThreadSanitizer, scripts/test.sh): every
+// example edit of data/walk.bvh, each job twice under two outputs, gives the golden bytes
+// (written by `mwarp edit`, scripts/update-golden.sh), and a resumed run carries every job.
+TEST(BatchRun, EightThreadsGiveTheBytesOfSingleEdits) {
+  const fs::path dir = fs::temp_directory_path() / ("mwarp_batch_run_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path source = MWARP_SOURCE_DIR;
+  std::vector<Job> jobs;
+  std::map<std::string, fs::path> golden;  // key -> the single edit's bytes
+  for (const auto& entry : fs::directory_iterator(source / "examples/constraints")) {
+    const std::string name = entry.path().stem().string();
+    for (int copy = 0; copy < 2; ++copy) {
+      Job j;
+      j.key = name + "." + std::to_string(copy);
+      j.edit.clip_path = (source / "data/walk.bvh").string();
+      j.edit.constraints_path = entry.path().string();
+      j.edit.output_path = (dir / (j.key + ".bvh")).string();
+      j.edit.report_path = (dir / (j.key + ".report.json")).string();
+      golden[j.key] = source / "tests/golden" / ("walk_" + name + ".bvh");
+      jobs.push_back(j);
+    }
+  }
+  std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) { return a.key < b.key; });
+  ASSERT_GE(jobs.size(), 16u);
+  BatchOptions options;
+  options.threads = 8;
+  options.results_path = (dir / "results.jsonl").string();
+  const std::vector<JobResult> results = RunPlan(MakePlan(jobs, options), options, nullptr);
+  ASSERT_EQ(results.size(), jobs.size());
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    EXPECT_NE(results[i].status(), JobStatus::kFailed) << jobs[i].key << results[i].error;
+    EXPECT_EQ(bytes(jobs[i].edit.output_path), bytes(golden[jobs[i].key])) << jobs[i].key;
+  }
+  options.resume = true;
+  EXPECT_EQ(MakePlan(jobs, options).to_run(), 0);
   fs::remove_all(dir);
 }
 

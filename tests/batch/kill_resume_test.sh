@@ -5,8 +5,9 @@
 # Usage: kill_resume_test.sh MWARP SOURCE_DIR MOCAP_DIR WORK [KILLS=16] [BUDGET_SECONDS=50]
 # The batch: the shared human clips x 3 constraint sets (75 jobs, make_library.py), --jobs 2.
 # Half of the kills land at a uniformly random moment of a run (0 to 1.2 x an uninterrupted run);
-# the other half once a temporary output file exists (plus 0-9 ms), so commits are hit. Every run
-# after a kill resumes the one before. Stops killing early (still checking) at the time budget.
+# the other half once a temporary output file exists (at once, or 0-9 ms later), so commits are
+# hit. Every run after a kill resumes the one before; when a run finished before its kill, a third
+# of the outputs are deleted so that the next one has work to be killed in. Stops killing early (still checking) at the time budget.
 set -uo pipefail
 mwarp=$1 src=$2 mocap=$3 work=$4 kills=${5:-16} budget=${6:-50}
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -35,14 +36,20 @@ for ((i = 1; i <= kills; ++i)); do
       [[ -n $(find k -name '.*.mwarp-*' -print -quit 2>/dev/null) ]] && break
       sleep 0.002
     done
-    sleep "0.00$((RANDOM % 10))"
+    ((i % 4 == 0)) || sleep "0.00$((RANDOM % 10))"  # every other one at once: inside the commit
   else
     delay=$((RANDOM % (duration + duration / 5 + 1)))
     sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
   fi
   kill -KILL "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
+  status=$?
   [[ -n $(find k -name '.*.mwarp-*' -print -quit) ]] && landed=$((landed + 1))
+  # A run that finished before its kill left nothing to do: delete a third of the outputs (resume
+  # runs their jobs again), so every later kill still lands in a running batch.
+  if ((status != 137)); then
+    find k/out -name '*.bvh' | sort | awk -v r=$((i % 3)) 'NR % 3 == r' | xargs -r rm -f
+  fi
   done_kills=$i
 done
 ((done_kills >= 6)) || fail "only $done_kills kills within the budget"
@@ -51,7 +58,7 @@ done
 run 2>k/final.err
 rc=$?
 ((rc == want)) || fail "the resumed run exited $rc, want $want: $(cat k/final.err)"
-diff -r ref/out k/out >/dev/null || { diff -rq ref/out k/out | head >&2; fail "outputs differ from the uninterrupted run"; }
+diff -r ref/out k/out >/dev/null || { diff -rq ref/out k/out | head >&2; ls -la k/out | head -5 >&2; fail "outputs differ from the uninterrupted run"; }
 left=$(find k -name '.*.mwarp-*')
 [[ -z $left ]] || fail "temporary files left: $left"
 python3 - k/results.jsonl ref/results.jsonl <<'EOF' || fail "the results file after resuming"
