@@ -96,6 +96,28 @@ void AddInfo(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunInfo(*options); }});
 }
 
+void AddContacts(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::ContactsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "contacts", "Foot and toe contacts of a clip (spans, planted poses) and its ground");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_flag_callback(
+      "--json", [options] { options->format = "json"; }, "Print JSON");
+  cmd->add_flag_callback(
+      "--csv", [options] { options->format = "csv"; }, "Print one CSV row per contact");
+  cmd->add_option("--height-share", options->height_share,
+                  "Height above the resting level, share of the figure's height (default 0.03)");
+  cmd->add_option("--speed-share", options->speed_share,
+                  "Speed, figure heights per second (default 0.3)");
+  cmd->add_option("--min-duration", options->min_duration,
+                  "Shortest contact, seconds (default 0.05)");
+  cmd->add_option("--max-gap", options->max_gap,
+                  "Longest gap joined into one contact, seconds (default 0.04)");
+  cmd->add_option("--roles", options->roles_path, "Role overrides {\"roles\": {...}}");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunContacts(*options); }});
+}
+
 void AddPose(CLI::App& app, std::vector<Command>* commands) {
   auto options = std::make_shared<mwarp::cli::PoseOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -267,6 +289,7 @@ int main(int argc, char** argv) {
   AddCheck(app, &commands);
   AddSolve(app, &commands);
   AddEdit(app, &commands);
+  AddContacts(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).

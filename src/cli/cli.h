@@ -74,6 +74,15 @@ struct DiffOptions {
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
 };
 
+struct ContactsOptions {
+  std::string clip_path;        // BVH clip, "-" = standard input. Required.
+  std::string format = "text";  // --json, --csv: "json" | "csv" | "text"
+  // --height-share, --speed-share, --min-duration, --max-gap (contacts.h Options; defaults there).
+  std::optional<double> height_share, speed_share, min_duration, max_gap;
+  std::string roles_path;                                   // --roles FILE
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+};
+
 struct SolveOptions {
   std::string clip_path;                          // BVH clip. Required.
   int frame = 0;                                  // --frame F, 0-based
@@ -117,6 +126,10 @@ ExitCode RunCheck(const CheckOptions& options);
 // the chosen frames, by the FK the report uses (skeleton.h), in file units. Text, JSON or one CSV
 // table on standard output. kOk; a frame outside the clip or an unknown joint is a UsageError.
 ExitCode RunPose(const PoseOptions& options);
+
+// `mwarp contacts`: the foot (and toe) contacts of a clip and its ground (contacts.h), as text,
+// JSON or CSV on standard output. kOk; unmapped ankles or bad thresholds: InputError.
+ExitCode RunContacts(const ContactsOptions& options);
 
 // `mwarp diff`: compares two clips by structure (joints, parents, channels, frame count and time)
 // and by the world position of every joint on every frame, both read with A's position-channel

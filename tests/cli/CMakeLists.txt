@@ -34,7 +34,7 @@ mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
-  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit \\(mwarp --help\\)\n$")
+  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, contacts \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
@@ -177,3 +177,15 @@ mwarp_cli_test(solve_zero_offset_changes_nothing RC 0
 mwarp_cli_test(solve_lists_changed_channels RC 0
   ARGS solve -q ${MOCAP}/cmu_02_01_walk.bvh --frame 120 --effector right_hand --offset 0,3,0
   STDOUT "\"changed_channels\": {\n    \"RightArm\": {")
+
+# --- contacts (src/contacts; the detection itself: tests/contacts) ---
+mwarp_cli_test(contacts_json RC 0 ARGS contacts --json ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh
+  STDOUT "\"ground\": \\{.*\"model\": \"plane\",.*\"up_axis\": \"\\+Y\".*\"contacts\": \\[.*\"effector\": \"left_foot\",.*\"start\": 0,.*\"end\": 20,")
+mwarp_cli_test(contacts_csv RC 0 ARGS contacts --csv ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh
+  STDOUT "^effector,joint,start,end,calm_frame,x,y,z,qw,qx,qy,qz,ground_height,height_above_ground\nleft_foot,\"lAnkle\",0,20,")
+mwarp_cli_test(contacts_text_toes RC 0 ARGS contacts ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "contacts; ground: plane at .* along \\+Y.*left_toe")
+mwarp_cli_test(contacts_bad_threshold_is_usage_error RC 2
+  ARGS contacts --speed-share 0 ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh STDERR "speed threshold 0 is not a number > 0")
+mwarp_cli_test(contacts_unmapped_ankles_is_bad_input RC 3
+  ARGS contacts ${MOCAP}/pybvh_full_precision_frame_time.bvh STDERR "the ankles are not mapped")

@@ -6,6 +6,17 @@ add_test(NAME data.walk_is_generated
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/walk.generated.bvh
                  -DEXPECTED=${PROJECT_SOURCE_DIR}/data/walk.bvh
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
+# data/walk_planted.bvh and its contacts (the ground truth of tests/contacts) likewise.
+add_test(NAME data.walk_planted_is_generated
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:mwarp_make_walk>;--planted"
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/walk_planted.generated.bvh
+                 -DEXPECTED=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
+add_test(NAME data.walk_planted_contacts_are_generated
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:mwarp_make_walk>;--planted;--contacts"
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/walk_planted.contacts.generated.json
+                 -DEXPECTED=${PROJECT_SOURCE_DIR}/data/walk_planted.contacts.json
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
 
 # Every example constraint file is a golden case on data/walk.bvh (tests/golden/<name>.*).
 # scripts/update-golden.sh rewrites the goldens after an intended change of behaviour.

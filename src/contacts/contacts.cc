@@ -1,0 +1,272 @@
+#include "contacts/contacts.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace mwarp::contacts {
+
+namespace {
+
+using roles::Role;
+
+constexpr std::string_view kPartNames[kNumParts] = {"left_foot", "right_foot", "left_toe",
+                                                    "right_toe"};
+
+std::size_t U(int i) { return static_cast<std::size_t>(i); }
+
+// The p-th percentile (0..100) of `v` by the nearest rank on the sorted values; v non-empty.
+double Percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  return v[static_cast<std::size_t>(std::lround(rank))];
+}
+
+// Per i, the p-th percentile (0..100, nearest rank) of v over [i - w, i + w] (clamped to the
+// ends).
+std::vector<double> WindowPercentile(const std::vector<double>& v, int w, double p) {
+  const int n = static_cast<int>(v.size());
+  std::vector<double> out(v.size()), window;
+  for (int i = 0; i < n; ++i) {
+    window.assign(v.begin() + std::max(0, i - w), v.begin() + std::min(n - 1, i + w) + 1);
+    const auto k = static_cast<std::ptrdiff_t>(
+        std::lround(p / 100.0 * static_cast<double>(window.size() - 1)));
+    std::nth_element(window.begin(), window.begin() + k, window.end());
+    out[U(i)] = window[static_cast<std::size_t>(k)];
+  }
+  return out;
+}
+
+// The ankle `j` and every joint below it.
+std::vector<int> FootJoints(const skeleton::Skeleton& s, int ankle) {
+  std::vector<int> out = {ankle};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (int c : s.joint(out[i]).children) out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view PartName(Part p) { return kPartNames[static_cast<std::size_t>(p)]; }
+
+std::string Options::Validate() const {
+  if (!(height_share > 0) || !std::isfinite(height_share)) {
+    return fmt::format("height threshold {} is not a number > 0", height_share);
+  }
+  if (!(speed_share > 0) || !std::isfinite(speed_share)) {
+    return fmt::format("speed threshold {} is not a number > 0", speed_share);
+  }
+  if (!(min_duration >= 0) || !std::isfinite(min_duration)) {
+    return fmt::format("minimum duration {} is not a number >= 0", min_duration);
+  }
+  if (!(max_gap >= 0) || !std::isfinite(max_gap)) {
+    return fmt::format("maximum gap {} is not a number >= 0", max_gap);
+  }
+  return "";
+}
+
+int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p) {
+  const bool left = p == Part::kLeftFoot || p == Part::kLeftToe;
+  const int ankle = map[left ? Role::kLeftAnkle : Role::kRightAnkle];
+  if (p == Part::kLeftFoot || p == Part::kRightFoot || ankle < 0) return ankle;
+  const std::vector<int>& children = s.joint(ankle).children;
+  return children.empty() ? -1 : children.front();
+}
+
+Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
+            const Options& options) {
+  if (const std::string m = options.Validate(); !m.empty()) {
+    throw InputError(clip.source, 0, 0, "contacts: " + m);
+  }
+  if (map[Role::kLeftAnkle] < 0 || map[Role::kRightAnkle] < 0) {
+    throw InputError(clip.source, 0, 0,
+                     "contacts: the ankles are not mapped (roles left_ankle and right_ankle; map "
+                     "them with --roles FILE)");
+  }
+  const int n = clip.num_frames;
+  if (n == 0) throw InputError(clip.source, 0, 0, "contacts: the clip has no frames");
+
+  Result r;
+  r.options = options;
+  r.frame_time = clip.frame_time;
+  const roles::BodyMeasures m = roles::Measure(s, map, clip.Frame(0));
+  r.figure_height = m.height;
+  r.ground.up = m.up;
+  r.ground.up_label = m.up_label;
+  r.height_threshold = options.height_share * m.height;
+  r.speed_threshold = options.speed_share * m.height;
+
+  int joint[kNumParts];
+  for (int p = 0; p < kNumParts; ++p) {
+    joint[p] = PartJoint(s, map, static_cast<Part>(p));
+    if (joint[p] >= 0) r.parts.push_back(static_cast<Part>(p));
+  }
+  const std::vector<int> feet[2] = {FootJoints(s, map[Role::kLeftAnkle]),
+                                    FootJoints(s, map[Role::kRightAnkle])};
+
+  // FK of every frame: the parts' positions and orientations, each foot's lowest point.
+  std::vector<Vec3> position[kNumParts];
+  std::vector<Mat3> rotation[kNumParts];
+  std::vector<double> lowest[2];
+  skeleton::Pose pose;
+  for (int f = 0; f < n; ++f) {
+    skeleton::ComputePose(s, clip.Frame(f), &pose);
+    for (int p = 0; p < kNumParts; ++p) {
+      if (joint[p] < 0) continue;
+      position[p].push_back(pose.p_world[U(joint[p])]);
+      rotation[p].push_back(pose.world_R_joint[U(joint[p])]);
+    }
+    for (int side = 0; side < 2; ++side) {
+      double low = std::numeric_limits<double>::infinity();
+      for (int j : feet[side]) {
+        low = std::min(low, m.up.dot(pose.p_world[U(j)]));
+        if (s.joint(j).has_end_site) low = std::min(low, m.up.dot(pose.EndSite(s, j)));
+      }
+      lowest[side].push_back(low);
+    }
+  }
+
+  // Resting levels per frame: the part's low percentile of heights within kRestWindow seconds, so
+  // that a floor that is not level (capture floors tilt by a few cm over a walk) is followed, and
+  // each side keeps its own level (markers sit differently on the two feet).
+  const int window = std::max(1, static_cast<int>(std::lround(kRestWindow / clip.frame_time)));
+  std::vector<double>* rest = r.rest;
+  for (const Part part : r.parts) {
+    const int p = static_cast<int>(part);
+    std::vector<double> h(U(n));
+    for (int f = 0; f < n; ++f) h[U(f)] = m.up.dot(position[p][U(f)]);
+    rest[p] = WindowPercentile(h, window, kRestPercentile);
+  }
+
+  const int w = std::max(1, static_cast<int>(std::lround(kSpeedWindow / clip.frame_time)));
+  const int max_gap = static_cast<int>(std::floor(options.max_gap / clip.frame_time + 1e-9));
+  const int min_frames =
+      std::max(1, static_cast<int>(std::ceil(options.min_duration / clip.frame_time - 1e-9)));
+  for (const Part part : r.parts) {
+    const int p = static_cast<int>(part);
+    const std::vector<Vec3>& x = position[p];
+    std::vector<double> speed(U(n));
+    std::vector<bool> on(U(n));
+    for (int f = 0; f < n; ++f) {
+      const int a = std::max(0, f - w), b = std::min(n - 1, f + w);
+      speed[U(f)] = b > a ? (x[U(b)] - x[U(a)]).norm() / ((b - a) * clip.frame_time) : 0.0;
+      on[U(f)] = m.up.dot(x[U(f)]) - rest[p][U(f)] <= r.height_threshold &&
+                 speed[U(f)] <= r.speed_threshold;
+    }
+    // Runs of contact frames, gaps of at most max_gap frames joined.
+    std::vector<std::pair<int, int>> runs;
+    for (int f = 0; f < n; ++f) {
+      if (!on[U(f)]) continue;
+      if (!runs.empty() && f - runs.back().second - 1 <= max_gap) {
+        runs.back().second = f;
+      } else {
+        runs.push_back({f, f});
+      }
+    }
+    const int side = p % 2;
+    for (const auto& [start, end] : runs) {
+      if (end - start + 1 < min_frames) continue;
+      Contact c;
+      c.part = part;
+      c.joint = joint[p];
+      c.start = start;
+      c.end = end;
+      c.calm_frame = start;
+      c.ground_height = std::numeric_limits<double>::infinity();
+      for (int f = start; f <= end; ++f) {
+        if (speed[U(f)] < speed[U(c.calm_frame)]) c.calm_frame = f;
+        c.ground_height = std::min(c.ground_height, lowest[side][U(f)]);
+      }
+      c.position = x[U(c.calm_frame)];
+      c.orientation = Quat(rotation[p][U(c.calm_frame)]).normalized();
+      if (c.orientation.w() < 0) c.orientation.coeffs() = -c.orientation.coeffs();
+      c.height_above_ground = m.up.dot(c.position) - c.ground_height;
+      r.contacts.push_back(c);
+    }
+  }
+  std::stable_sort(r.contacts.begin(), r.contacts.end(), [](const Contact& a, const Contact& b) {
+    return a.start != b.start ? a.start < b.start : a.part < b.part;
+  });
+
+  if (r.contacts.empty()) {
+    std::vector<double> low = lowest[0];
+    low.insert(low.end(), lowest[1].begin(), lowest[1].end());
+    r.ground.height = Percentile(std::move(low), kRestPercentile);
+  } else {
+    std::vector<double> g;
+    for (const Contact& c : r.contacts) g.push_back(c.ground_height);
+    const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
+    r.ground.spread = *hi - *lo;
+    r.ground.height = Percentile(std::move(g), 50.0);
+  }
+  return r;
+}
+
+std::vector<std::uint8_t> Mask(const Result& r, Part part, int num_frames) {
+  std::vector<std::uint8_t> mask(U(num_frames), 0);
+  for (const Contact& c : r.contacts) {
+    if (c.part != part) continue;
+    for (int f = std::max(0, c.start); f <= std::min(num_frames - 1, c.end); ++f) mask[U(f)] = 1;
+  }
+  return mask;
+}
+
+std::string ToJson(const Result& r, const skeleton::Skeleton& s, const std::string& clip_name) {
+  using J = nlohmann::ordered_json;
+  J out;
+  out["clip"] = clip_name;
+  out["units"] = "file";
+  out["frame_time"] = r.frame_time;
+  out["figure_height"] = r.figure_height;
+  out["thresholds"] = {{"height_share", r.options.height_share}, {"height", r.height_threshold},
+                       {"speed_share", r.options.speed_share},   {"speed", r.speed_threshold},
+                       {"min_duration", r.options.min_duration}, {"max_gap", r.options.max_gap}};
+  out["ground"] = {{"model", "plane"},
+                   {"up_axis", r.ground.up_label},
+                   {"up", {r.ground.up.x(), r.ground.up.y(), r.ground.up.z()}},
+                   {"height", r.ground.height},
+                   {"spread", r.ground.spread}};
+  J parts = J::array();
+  for (const Part p : r.parts) parts.push_back(PartName(p));
+  out["parts"] = parts;
+  J list = J::array();
+  for (const Contact& c : r.contacts) {
+    J e;
+    e["effector"] = PartName(c.part);
+    e["joint"] = s.joint(c.joint).name;
+    e["start"] = c.start;
+    e["end"] = c.end;
+    e["calm_frame"] = c.calm_frame;
+    e["position"] = {c.position.x(), c.position.y(), c.position.z()};
+    e["quaternion"] = {c.orientation.w(), c.orientation.x(), c.orientation.y(), c.orientation.z()};
+    e["ground_height"] = c.ground_height;
+    e["height_above_ground"] = c.height_above_ground;
+    list.push_back(std::move(e));
+  }
+  out["contacts"] = std::move(list);
+  return out.dump(2, ' ', false, J::error_handler_t::replace) + "\n";
+}
+
+std::string ToCsv(const Result& r, const skeleton::Skeleton& s) {
+  std::string out =
+      "effector,joint,start,end,calm_frame,x,y,z,qw,qx,qy,qz,ground_height,height_above_ground\n";
+  for (const Contact& c : r.contacts) {
+    std::string name = "\"";
+    for (const char ch : s.joint(c.joint).name)
+      name += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    name += '"';
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", PartName(c.part), name,
+                       c.start, c.end, c.calm_frame, c.position.x(), c.position.y(), c.position.z(),
+                       c.orientation.w(), c.orientation.x(), c.orientation.y(), c.orientation.z(),
+                       c.ground_height, c.height_above_ground);
+  }
+  return out;
+}
+
+}  // namespace mwarp::contacts

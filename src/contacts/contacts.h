@@ -1,0 +1,132 @@
+// Foot contacts found in a clip: when each foot (and each toe, where the rig has toe joints) rests
+// on the ground, where, and on what ground.
+//
+// Parts: left_foot / right_foot are the ankle joints (roles left_ankle / right_ankle, the joints
+// constraints.h's left_foot / right_foot effectors move); left_toe / right_toe are each ankle's
+// first child joint (ToeBase, Toes_L, ...), present only where the ankle has a child joint (an
+// ankle that ends in an End Site has no toe part).
+//
+// Frames: world frame of the clip, file units, by the FK of skeleton.h. The up axis is
+// roles::Measure's (the world axis, with sign, nearest head - feet at frame 0); "height" is the
+// coordinate along it (p . up).
+//
+// Detection, per part p and frame f:
+//  - h_p(f) = p's height; v_p(f) = |p(f + w) - p(f - w)| / (2 w frame_time), the central
+//    difference over w = max(1, round(kSpeedWindow / frame_time)) frames (clamped at the clip's
+//    ends), in file units per second.
+//  - rest_p(f): the kRestPercentile-th percentile of p's heights within kRestWindow seconds of
+//    f (robust to a stray frame, e.g. a T-pose first frame): the part's level on the floor near f,
+//    following a floor that is not level (capture floors tilt by a few cm over a walk), each side
+//    its own (markers sit differently on the two feet). A foot held still in the air for most of a
+//    window would be taken for resting: such clips need a lower height_share.
+//  - f is a contact frame of p when h_p(f) - rest_p(f) <= height_threshold and v_p(f) <=
+//    speed_threshold, with height_threshold = height_share x figure height and speed_threshold =
+//    speed_share x figure height per second (figure height: roles::Measure at frame 0), so the
+//    same defaults work in CMU units, cm, inches or metres and at any frame rate.
+//  - Runs of contact frames separated by gaps of at most max_gap seconds are joined; runs shorter
+//    than min_duration seconds are dropped.
+// Each span records its first and last frame (inclusive), its calmest frame (least speed; the
+// earliest of equals) and the part's world position and orientation there (the planted pose), and
+// the ground it found: the lowest height over the span of the foot's lowest point (the ankle, its
+// descendants and their End Sites).
+// Ground: a plane perpendicular to up at height `ground.height` = the median of the contacts'
+// ground heights (0 contacts: the kRestPercentile-th percentile of the feet's lowest points), and
+// the spread of the per-contact heights (max - min), which says how far from flat it is.
+//
+// Deterministic: the same clip and options give the same result bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "core/types.h"
+#include "roles/roles.h"
+#include "skeleton/skeleton.h"
+
+namespace mwarp::contacts {
+
+enum class Part : int { kLeftFoot, kRightFoot, kLeftToe, kRightToe };
+inline constexpr int kNumParts = 4;
+// "left_foot", "right_foot", "left_toe", "right_toe".
+std::string_view PartName(Part p);
+
+// Half-width of the speed's central difference, seconds (one frame at 30 fps, two at 120 fps).
+inline constexpr double kSpeedWindow = 1.0 / 30.0;
+// Half-width of the window the resting level is the least height in, seconds.
+inline constexpr double kRestWindow = 1.5;
+// Percentile of heights taken as a resting level (and as the ground of a clip without contacts).
+inline constexpr double kRestPercentile = 10.0;
+
+struct Options {
+  // Height above the part's resting level, share of the figure's height. Default 0.03 (5 cm on a
+  // 170 cm figure). > 0.
+  double height_share = 0.03;
+  // Speed, share of the figure's height per second. Default 0.3 (51 cm/s on a 170 cm figure; a
+  // planted ankle moves a few cm/s, a swinging one about 2-4 m/s). > 0.
+  double speed_share = 0.5;
+  // Shortest contact kept, seconds. Default 0.05. >= 0.
+  double min_duration = 0.05;
+  // Longest gap inside one contact, seconds. Default 0.04. >= 0.
+  double max_gap = 0.04;
+  // The failure message, or "" when valid: 1. height_share > 0 and finite; 2. speed_share > 0 and
+  // finite; 3. min_duration >= 0 and finite; 4. max_gap >= 0 and finite.
+  std::string Validate() const;
+};
+
+struct Contact {
+  Part part = Part::kLeftFoot;
+  int joint = 0;                   // the part's joint
+  int start = 0, end = 0;          // first and last frame, inclusive
+  int calm_frame = 0;              // the span's least-speed frame
+  Vec3 position = Vec3::Zero();    // world, file units: the joint at calm_frame
+  Quat orientation;                // world_R_joint at calm_frame, unit, w >= 0
+  double ground_height = 0;        // lowest foot point over the span, along up
+  double height_above_ground = 0;  // position . up - ground_height
+};
+
+struct Ground {
+  Vec3 up = Vec3::UnitY();  // unit world axis
+  std::string up_label = "+Y";
+  double height = 0;  // the plane, along up, file units
+  double spread = 0;  // max - min of the contacts' ground heights (0 without contacts)
+};
+
+struct Result {
+  Options options;
+  double figure_height = 0;     // file units (roles::Measure at frame 0)
+  double frame_time = 0;        // seconds
+  double height_threshold = 0;  // file units
+  double speed_threshold = 0;   // file units per second
+  Ground ground;
+  std::vector<Part> parts;        // the parts the rig has, in Part order
+  std::vector<Contact> contacts;  // ordered by start frame, then Part
+  // Per part (index = Part), the resting level rest_p(f) of every frame (empty for parts the rig
+  // lacks).
+  std::vector<double> rest[kNumParts];
+};
+
+// The part's joint, or -1 (unmapped ankle; no toe joint).
+int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p);
+
+// Finds the contacts of a decoded clip. Throws InputError(clip.source, 0, 0, ...) when the ankles
+// are not mapped or the clip has no frames, and for options that fail Validate().
+Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
+            const Options& options);
+
+// Per frame, whether `part` is in contact (1) or not (0), from the result's spans.
+std::vector<std::uint8_t> Mask(const Result& r, Part part, int num_frames);
+
+// `mwarp contacts --json`: {"clip", "frame_time", "figure_height", "thresholds": {...},
+// "ground": {"model": "plane", "up_axis", "up", "height", "spread"}, "contacts": [{"effector",
+// "joint", "start", "end", "calm_frame", "position", "quaternion" [w, x, y, z],
+// "ground_height", "height_above_ground"}, ...]}. Numbers in shortest round-trip form.
+std::string ToJson(const Result& r, const skeleton::Skeleton& s, const std::string& clip_name);
+// `--csv`: one row per contact with a header line (effector,joint,start,end,calm_frame,x,y,z,
+// qw,qx,qy,qz,ground_height,height_above_ground).
+std::string ToCsv(const Result& r, const skeleton::Skeleton& s);
+
+}  // namespace mwarp::contacts
