@@ -1,0 +1,269 @@
+#include "terrain/terrain.h"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace mwarp::terrain {
+namespace {
+
+// Sampling is a few multiplications and additions of values below 1e4: rounding ~1e-12.
+constexpr double kTol = 1e-12;
+
+// A reader over an in-memory table of files; a name it lacks is an IoError, like the disk's.
+FileReader Files(std::map<std::string, std::string> files) {
+  return [files](const std::string& path) {
+    const auto it = files.find(path);
+    if (it == files.end()) throw IoError(path + ": error: cannot open: No such file");
+    return it->second;
+  };
+}
+
+std::string Pgm8(int w, int h, const std::vector<int>& v, const std::string& header_extra = "") {
+  std::string s = "P5\n# made by terrain_test\n" + std::to_string(w) + " " + std::to_string(h) +
+                  header_extra + "\n255\n";
+  for (int x : v) s += static_cast<char>(x);
+  return s;
+}
+
+void Be32(std::string* s, std::uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) *s += static_cast<char>((v >> shift) & 0xFF);
+}
+
+void Chunk(std::string* png, const std::string& type, const std::string& data) {
+  Be32(png, static_cast<std::uint32_t>(data.size()));
+  const std::string body = type + data;
+  *png += body;
+  Be32(png, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
+                                             static_cast<uInt>(body.size()))));
+}
+
+// A grayscale PNG from already-filtered scanlines (each row: filter byte + data).
+std::string Png(int w, int h, int depth, const std::string& scanlines, int colour = 0) {
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  Be32(&ihdr, static_cast<std::uint32_t>(w));
+  Be32(&ihdr, static_cast<std::uint32_t>(h));
+  ihdr += static_cast<char>(depth);
+  ihdr += static_cast<char>(colour);
+  ihdr += std::string(3, '\0');
+  Chunk(&png, "IHDR", ihdr);
+  uLongf size = compressBound(static_cast<uLong>(scanlines.size()));
+  std::string z(size, '\0');
+  compress(reinterpret_cast<Bytef*>(z.data()), &size,
+           reinterpret_cast<const Bytef*>(scanlines.data()), static_cast<uLong>(scanlines.size()));
+  z.resize(size);
+  Chunk(&png, "IDAT", z.substr(0, z.size() / 2));  // split over two IDAT chunks
+  Chunk(&png, "IDAT", z.substr(z.size() / 2));
+  Chunk(&png, "IEND", "");
+  return png;
+}
+
+std::string Bytes(std::initializer_list<int> v) {
+  std::string s;
+  for (int x : v) s += static_cast<char>(x);
+  return s;
+}
+
+TEST(TerrainMap, Pgm8BitSamplesAtTheirPositions) {
+  // 3 x 2 samples: row 0 = 10 20 40, row 1 = 30 50 80.
+  const HeightMap m = DecodePgm(Pgm8(3, 2, {10, 20, 40, 30, 50, 80}), "m.pgm");
+  ASSERT_EQ(m.width, 3);
+  ASSERT_EQ(m.height, 2);
+  EXPECT_EQ(m.values, (std::vector<double>{10, 20, 40, 30, 50, 80}));
+  const Terrain t = Parse(
+      R"({"version": 1, "height_map": "m.pgm", "origin": [100, -50], "cell_size": 2,
+          "height_scale": 0.5, "height_offset": -3})",
+      "dir/t.json", Files({{"dir/m.pgm", Pgm8(3, 2, {10, 20, 40, 30, 50, 80})}}));
+  EXPECT_EQ(t.map_path, "dir/m.pgm");
+  // Sample (i, j) at origin + (i, j) x 2: -3 + 0.5 x value.
+  EXPECT_NEAR(t.Height(100, -50), -3 + 5, kTol);
+  EXPECT_NEAR(t.Height(104, -50), -3 + 20, kTol);
+  EXPECT_NEAR(t.Height(102, -48), -3 + 25, kTol);
+  // Bilinear: the centre of cell (0, 0) is the mean of 10 20 30 50 = 27.5 -> 10.75.
+  EXPECT_NEAR(t.Height(101, -49), -3 + 0.5 * 27.5, kTol);
+  // A quarter into cell (1, 0) along u, half along v: row 0 at 25, row 1 at 57.5, mean 41.25.
+  EXPECT_NEAR(t.Height(102.5, -49), -3 + 0.5 * 41.25, kTol);
+  // Beyond the map: the edge value (clamped position).
+  EXPECT_NEAR(t.Height(0, -1000), -3 + 5, kTol);
+  EXPECT_NEAR(t.Height(1000, 1000), -3 + 40, kTol);
+  EXPECT_NEAR(t.Height(1000, -49), -3 + 0.5 * 60, kTol);
+  // Gradient in cell (0, 0) at its centre: du = ((20-10) + (50-30)) / 2 = 15 per sample,
+  // x 0.5 / 2 = 3.75; dv = ((30-10) + (50-20)) / 2 = 25 -> 6.25.
+  const auto g = t.Gradient(101, -49);
+  EXPECT_NEAR(g[0], 3.75, kTol);
+  EXPECT_NEAR(g[1], 6.25, kTol);
+  // Beyond the edge along u: no slope along u; along v the edge column's own.
+  const auto e = t.Gradient(1000, -49);
+  EXPECT_EQ(e[0], 0.0);
+  EXPECT_NEAR(e[1], 0.5 * (80 - 40) / 2, kTol);
+}
+
+TEST(TerrainMap, Pgm16BitIsBigEndian) {
+  std::string s = "P5 2 1 65535\n";
+  s += Bytes({0x01, 0x02, 0xFF, 0xFE});
+  const HeightMap m = DecodePgm(s, "m.pgm");
+  EXPECT_EQ(m.values, (std::vector<double>{258, 65534}));
+  EXPECT_EQ(m.max_value, 65535);
+}
+
+TEST(TerrainMap, PngGrayscale8And16BitWithEveryFilter) {
+  // 3 x 5, 8-bit: the same values 10 20 40 / 30 50 80 / ... written with filters 0, 1, 2, 3, 4.
+  // Row values: r0 = 10 20 40; r1 = 30 50 80; r2 = 31 52 90; r3 = 0 255 7; r4 = 100 90 80.
+  std::string lines;
+  lines += Bytes({0, 10, 20, 40});                                     // None
+  lines += Bytes({1, 30, 20, 30});                                     // Sub: 30, 30+20, 50+30
+  lines += Bytes({2, 1, 2, 10});                                       // Up: 30+1, 50+2, 80+10
+  lines += Bytes({3, (0 - 15) & 0xFF, 255 - 26, 7 - (255 + 90) / 2});  // Average: a=left, b=up
+  // Paeth: predictor per byte from left a, up b, upper-left c.
+  //  x0: a=0 b=0 c=0 -> 0: 100; x1: a=100 b=255 c=0, p=355, pa=255 pb=100 pc=355 -> b=255:
+  //  90-255; x2: a=90 b=7 c=255, p=-158, pa=248 pb=165 pc=413 -> b=7: 80-7.
+  lines += Bytes({4, 100, (90 - 255) & 0xFF, 80 - 7});
+  const HeightMap m = DecodePng(Png(3, 5, 8, lines), "m.png");
+  EXPECT_EQ(m.values,
+            (std::vector<double>{10, 20, 40, 30, 50, 80, 31, 52, 90, 0, 255, 7, 100, 90, 80}));
+  // 16-bit, 2 x 2, Sub filter on row 1 works bytewise with 2 bytes per pixel.
+  std::string l16 = Bytes({0, 0x12, 0x34, 0xAB, 0xCD});
+  l16 += Bytes({1, 0x00, 0x01, 0x00, 0x02});  // 0x0001, then 0x0001 + 0x0002 (bytes: 00+00, 02+01)
+  const HeightMap m16 = DecodePng(Png(2, 2, 16, l16), "m16.png");
+  EXPECT_EQ(m16.values, (std::vector<double>{0x1234, 0xABCD, 0x0001, 0x0003}));
+  EXPECT_EQ(DecodeImage(Png(2, 2, 16, l16), "x").values, m16.values);
+}
+
+TEST(TerrainMap, ImageErrorsNameTheFileAndTheProblem) {
+  auto message = [](const std::string& bytes) {
+    try {
+      DecodeImage(bytes, "bad.img");
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "bad.img");
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("P2 1 1 255 7").find("binary PGM (P5) or PNG"), std::string::npos);
+  EXPECT_NE(message("P5 2 2 255\n" + Bytes({1, 2, 3})).find("expected 4 bytes"), std::string::npos);
+  EXPECT_NE(message("P5 1 1 100\n" + Bytes({101})).find("exceeds the maximum value 100"),
+            std::string::npos);
+  EXPECT_NE(message("P5 0 1 255\n").find("image size 0 x 1"), std::string::npos);
+  EXPECT_NE(message("P5 x").find("expected the width"), std::string::npos);
+  EXPECT_NE(message(Png(1, 1, 8, Bytes({0, 7}), 2)).find("colour type 2"), std::string::npos);
+  EXPECT_NE(message(Png(1, 1, 4, Bytes({0, 7}))).find("bit depth 4"), std::string::npos);
+  std::string crc = Png(1, 1, 8, Bytes({0, 7}));
+  crc[20] ^= 1;  // inside IHDR's data
+  EXPECT_NE(message(crc).find("CRC mismatch"), std::string::npos);
+  EXPECT_NE(message(Png(2, 1, 8, Bytes({0, 7}))).find("expected 3 bytes after inflating"),
+            std::string::npos);
+  EXPECT_NE(message(Png(1, 1, 8, Bytes({9, 7}))).find("unknown filter type 9"), std::string::npos);
+  const std::string good = Png(1, 1, 8, Bytes({0, 7}));
+  EXPECT_NE(message(good.substr(0, good.size() - 5)).find("PNG: truncated"), std::string::npos);
+}
+
+TEST(TerrainForms, SlopeStepsAndBox) {
+  const FileReader none = Files({});
+  const Terrain slope = Parse(
+      R"({"version": 1, "slope": {"origin": [1, 2], "direction": [0, 2], "angle_deg": 10,
+          "height": 5}})",
+      "s.json", none);
+  // 3 units along +v from the origin: 5 + 3 tan 10 deg.
+  EXPECT_NEAR(slope.Height(7, 5), 5 + 3 * std::tan(10 * kDegToRad), kTol);
+  EXPECT_NEAR(slope.Height(-100, 2), 5, kTol);  // across the slope: level
+  const Axes y_up = AxesFor(Vec3::UnitY());
+  EXPECT_EQ(y_up.u, 0);
+  EXPECT_EQ(y_up.v, 2);
+  // Normal of a 10-degree slope rising along +Z: (0, cos 10, -sin 10).
+  const Vec3 n = NormalUnder(slope, y_up, Vec3(0, 0, 0));
+  EXPECT_NEAR(n.y(), std::cos(10 * kDegToRad), kTol);
+  EXPECT_NEAR(n.z(), -std::sin(10 * kDegToRad), kTol);
+  EXPECT_NEAR(n.x(), 0, kTol);
+  // A Z-up clip: u, v = X, Y and the height is z.
+  const Axes z_up = AxesFor(Vec3::UnitZ());
+  EXPECT_EQ(z_up.u, 0);
+  EXPECT_EQ(z_up.v, 1);
+  EXPECT_NEAR(HeightUnder(slope, z_up, Vec3(0, 5, -40)), 5 + 3 * std::tan(10 * kDegToRad), kTol);
+
+  const Terrain steps = Parse(
+      R"({"version": 1, "steps": {"origin": [0, 10], "direction": [0, 1], "rise": 15,
+          "run": 30, "count": 3}})",
+      "st.json", none);
+  EXPECT_EQ(steps.Height(0, 9.99), 0);
+  EXPECT_EQ(steps.Height(0, 10), 15);
+  EXPECT_EQ(steps.Height(0, 39.9), 15);
+  EXPECT_EQ(steps.Height(0, 40), 30);
+  EXPECT_EQ(steps.Height(0, 75), 45);
+  EXPECT_EQ(steps.Height(0, 1000), 45);  // count 3: the top stays
+  EXPECT_EQ(NormalUnder(steps, y_up, Vec3(0, 0, 20)), Vec3::UnitY());
+
+  const Terrain box = Parse(
+      R"({"version": 1, "box": {"min": [-1, -1], "max": [1, 2], "top": 7, "height": -2},
+          "note": "a crate"})",
+      "b.json", none);
+  EXPECT_EQ(box.Height(0, 0), 7);
+  EXPECT_EQ(box.Height(1, 2), 7);
+  EXPECT_EQ(box.Height(1.01, 0), -2);
+}
+
+TEST(TerrainJson, ErrorsNameTheJsonPath) {
+  auto message = [](const std::string& text) {
+    try {
+      Parse(text, "t.json", Files({}));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"({"version": 1})")
+                .find("expected exactly one of height_map, slope, steps "
+                      "and box, found none"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "box": {"min": [0, 0], "max": [1, 1], "top": 1},
+                        "slope": {"origin": [0, 0], "direction": [1, 0], "angle_deg": 1}})")
+                .find("found 2"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 2, "box": {}})").find("version"), std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "height_map": "m.pgm", "origin": [0, 0], "cell_size": 0})")
+                .find("cell_size: expected a number > 0, found 0"),
+            std::string::npos);
+  EXPECT_NE(
+      message(R"({"version": 1, "height_map": "m.pgm", "cell_size": 1})").find("origin: missing"),
+      std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "slope": {"origin": [0, 0], "direction": [0, 0],
+                        "angle_deg": 5}})")
+                .find("slope.direction: expected a non-zero direction"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "slope": {"origin": [0, 0], "direction": [1, 0],
+                        "angle_deg": 90}})")
+                .find("slope.angle_deg: expected an angle in (-90, 90) degrees"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "steps": {"origin": [0, 0], "direction": [1, 0],
+                        "rise": 1, "run": 1, "count": 0}})")
+                .find("steps.count"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "box": {"min": [0, 0], "max": [1, 1], "top": 1},
+                        "cell_size": 3})")
+                .find("cell_size: only allowed with height_map"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"version": 1, "box": {"min": [0, 0], "max": [1, 1], "tops": 1}})")
+                .find("box.tops: unknown key"),
+            std::string::npos);
+  // The height map's file: unreadable is an IoError; malformed names the image file.
+  EXPECT_THROW(Parse(R"({"version": 1, "height_map": "gone.pgm", "origin": [0, 0],
+                         "cell_size": 1})",
+                     "t.json", Files({})),
+               IoError);
+  try {
+    Parse(R"({"version": 1, "height_map": "m.pgm", "origin": [0, 0], "cell_size": 1})",
+          "maps/t.json", Files({{"maps/m.pgm", "P6 1 1 255\n\x07"}}));
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "maps/m.pgm");
+  }
+}
+
+}  // namespace
+}  // namespace mwarp::terrain
