@@ -1,0 +1,2 @@
+mwarp_module(retarget SOURCES retarget.cc DEPS
+                 mwarp::contacts mwarp::terrain mwarp::roles mwarp::skeleton mwarp::bvh)
