@@ -10,6 +10,10 @@
 // what a capture of such a motion would hold. Output is deterministic ("%.6f"), LF line endings.
 //
 // Usage: mwarp_make_walk > data/walk.bvh   (a test checks that data/walk.bvh is this output)
+//        mwarp_make_walk --metres --fps 120 > data/walk_m120.bvh
+// The variant is the same walk in metres (every length / 100, still "%.6f") sampled at 120 frames
+// per second (600 frames): a clip of another scale and frame rate for library-wide constraint
+// files (README "A constraint file for a whole library"; a test checks it too).
 //        mwarp_make_walk --planted > data/walk_planted.bvh
 //        mwarp_make_walk --planted --contacts > data/walk_planted.contacts.json
 // The classic walk's feet slide (its legs swing by formula); the planted walk (below) puts each
@@ -19,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -34,12 +39,17 @@ using mwarp::Mat3;
 using mwarp::Vec3;
 
 constexpr int kX = 0, kY = 1, kZ = 2;
-constexpr int kFrames = 150;
-constexpr double kFrameTime = 1.0 / 30.0;
+constexpr double kSeconds = 5.0;
 constexpr double kStride = 1.1;  // seconds per gait cycle (two steps)
 constexpr double kSpeed = 120;   // cm per second
 
 Mat3 R(int axis, double deg) { return AxisRotation(axis, deg * kDegToRad); }
+
+// Lengths are written in centimetres x this (1, or 0.01 for metres).
+double g_scale = 1.0;
+// Frames and their time (--fps; 150 at 1/30 s by default).
+int g_frames = 150;
+double g_frame_time = 1.0 / 30.0;
 
 struct Out {
   std::string text;
@@ -52,7 +62,7 @@ struct Out {
 
 std::string Offset(double x, double y, double z) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "OFFSET %.6f %.6f %.6f", x, y, z);
+  std::snprintf(buf, sizeof buf, "OFFSET %.6f %.6f %.6f", x * g_scale, y * g_scale, z * g_scale);
   return buf;
 }
 
@@ -152,19 +162,22 @@ void Header(Out& o) {
   }
   Close(o, 0);
   o.Line(0, "MOTION");
-  o.Line(0, "Frames: " + std::to_string(kFrames));
-  o.Line(0, "Frame Time: 0.033333");
+  o.Line(0, "Frames: " + std::to_string(g_frames));
+  char frame_time[32];
+  std::snprintf(frame_time, sizeof frame_time, "Frame Time: %.6f", g_frame_time);
+  o.Line(0, frame_time);
 }
 
 void ClassicWalk(Out& o) {
   std::vector<double> v;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < g_frames; ++f) {
     v.clear();
-    const double t = f * kFrameTime;
+    const double t = f * g_frame_time;
     const double ph = 2 * mwarp::kPi * t / kStride;  // gait phase; left foot forward at ph = pi/2
     const double sw = std::sin(ph);
     // Root: forward travel, double-frequency bob and a small sideways sway, a little hip yaw.
-    v.insert(v.end(), {2.0 * std::sin(ph), 93.0 + 2.0 * std::cos(2 * ph), kSpeed * t});
+    v.insert(v.end(), {2.0 * std::sin(ph) * g_scale, (93.0 + 2.0 * std::cos(2 * ph)) * g_scale,
+                       kSpeed * t * g_scale});
     UpperBody(v, ph);
     for (int s = 0; s < 2; ++s) {
       const double leg = s == 0 ? sw : -sw;  // > 0: this leg swings forward
@@ -242,12 +255,12 @@ Mat3 BoneFrame(const Vec3& dir, const Vec3& p) {
 
 void PlantedWalk(Out& o) {
   std::vector<double> v;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < g_frames; ++f) {
     v.clear();
-    const double t = f * kFrameTime;
+    const double t = f * g_frame_time;
     const double ph = 2 * mwarp::kPi * t / kStride;
     const Vec3 root = RootAt(t);
-    v.insert(v.end(), {root.x(), root.y(), root.z()});
+    v.insert(v.end(), {root.x() * g_scale, root.y() * g_scale, root.z() * g_scale});
     UpperBody(v, ph);
     const Mat3 world_R_root = RootRotation(ph);
     for (int s = 0; s < 2; ++s) {
@@ -286,13 +299,13 @@ void PlantedContacts(Out& o) {
   std::vector<std::string> rows;
   for (int s = 0; s < 2; ++s) {
     int start = -1;
-    for (int f = 0; f <= kFrames; ++f) {
-      const bool on = f < kFrames && InStance(s, f * kFrameTime);
+    for (int f = 0; f <= g_frames; ++f) {
+      const bool on = f < g_frames && InStance(s, f * g_frame_time);
       if (on && start < 0) start = f;
       if (!on && start >= 0) {
         int k = 0;
-        FootPhase(s, start * kFrameTime, &k);
-        const Vec3 p = Plant(s, k);
+        FootPhase(s, start * g_frame_time, &k);
+        const Vec3 p = Plant(s, k) * g_scale;
         char buf[256];
         std::snprintf(buf, sizeof buf,
                       "{\"effector\": \"%s\", \"start\": %d, \"end\": %d, \"position\": [%.6f, "
@@ -311,20 +324,43 @@ void PlantedContacts(Out& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string mode = argc > 1 ? std::string(argv[1]) : "";
-  const std::string what = argc > 2 ? std::string(argv[2]) : "";
+  int fps = 30;
+  bool planted = false, contacts = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--metres") == 0) {
+      g_scale = 0.01;
+    } else if (std::strcmp(argv[i], "--fps") == 0 && i + 1 < argc) {
+      fps = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--planted") == 0) {
+      planted = true;
+    } else if (std::strcmp(argv[i], "--contacts") == 0) {
+      contacts = true;
+    } else {
+      std::fprintf(stderr,
+                   "usage: mwarp_make_walk [--metres] [--fps N] [--planted [--contacts]]\n");
+      return 2;
+    }
+  }
+  if (fps < 1 || fps > 1000) {
+    std::fprintf(stderr, "mwarp_make_walk: --fps must be 1 to 1000\n");
+    return 2;
+  }
+  if (contacts && !planted) {
+    std::fprintf(stderr, "mwarp_make_walk: --contacts needs --planted\n");
+    return 2;
+  }
+  g_frames = static_cast<int>(std::lround(kSeconds * fps));
+  g_frame_time = 1.0 / fps;
   Out o;
-  if (mode.empty()) {
-    Header(o);
-    ClassicWalk(o);
-  } else if (mode == "--planted" && what.empty()) {
-    Header(o);
-    PlantedWalk(o);
-  } else if (mode == "--planted" && what == "--contacts") {
+  if (contacts) {
     PlantedContacts(o);
   } else {
-    std::fprintf(stderr, "usage: mwarp_make_walk [--planted [--contacts]]\n");
-    return 2;
+    Header(o);
+    if (planted) {
+      PlantedWalk(o);
+    } else {
+      ClassicWalk(o);
+    }
   }
   std::fwrite(o.text.data(), 1, o.text.size(), stdout);
   return 0;
