@@ -96,12 +96,23 @@ constexpr Key kConstraintKeys[] = {
     {"effector", kRequired, type::OneOf(kEffectorNames)},
     {"position", kOptional, kVector},
     {"offset", kOptional, kVector},
+    {"hold", kOptional, type::Any()},            // true (ReadHold)
     {"relative_to", kOptional, type::String()},  // ReadReference
     {"orientation", kOptional, type::Any()},     // an object, or "keep" (ReadOrientation)
     {"elbow", kOptional, kVector},
     {"k", kOptional, kNonNegativeInt},
     {"k_seconds", kOptional, type::Number(kMaxSeconds)},
 };
+constexpr Key kTrackKeys[] = {
+    {"frames", kRequired, type::Array("an array of two frames [a, b]")},
+    {"effector", kRequired, type::OneOf(kEffectorNames)},
+    {"positions", kOptional, type::Array("an array of positions [[x, y, z], ...]")},
+    {"hold", kOptional, type::Any()},
+    {"k", kOptional, kNonNegativeInt},
+    {"k_seconds", kOptional, type::Number(kMaxSeconds)},
+};
+// Longest track: a day at 120 fps, far beyond any clip, against a hostile "frames" range.
+constexpr std::int64_t kMaxTrackFrames = 10368000;
 constexpr std::string_view kRotationFrames[] = {"world", "parent"};
 constexpr Key kOrientationKeys[] = {
     {"quaternion", kOptional, type::Numbers(4, kMaxMagnitude)},
@@ -210,6 +221,83 @@ void ReadOrientation(const json_text::Value& v, Constraint* c) {
   c->orientation = ReadAbsolute(o);
 }
 
+// "hold": only true.
+void ReadHold(const json_text::Value& v) {
+  if (!v.is_boolean() || !v.ToNlohmann().get<bool>()) v.FailExpected("true");
+}
+
+// k or k_seconds of a constraint or track object into out (else the default).
+void ReadK(const json_text::Object& c, int default_k, Constraint* out) {
+  out->k_given = c.Has("k") || c.Has("k_seconds");
+  out->k = default_k;
+  if (out->k_given) {
+    if (c.ExactlyOneOf("k", "k_seconds") == 0) {
+      out->k = static_cast<int>(c.Integer("k"));
+    } else {
+      out->k_seconds = Seconds(c, "k_seconds");
+    }
+  }
+}
+
+// Whether an entry of "constraints" is a track (has a "frames" key).
+bool IsTrack(const json_text::Value& v) {
+  if (!v.is_object()) return false;
+  for (const auto& [key, value] : v.AsMap(type::Object())) {
+    if (key == "frames") return true;
+  }
+  return false;
+}
+
+// A track entry, expanded into one constraint per frame appended to `out`.
+void ReadTrack(const json_text::Value& v, int entry, int default_k, std::vector<Constraint>* out) {
+  const json_text::Object t = v.AsObject(kTrackKeys);
+  const json_text::Value frames = t.Get("frames");
+  if (frames.size() != 2) frames.FailExpected("an array of two frames [a, b]");
+  std::int64_t range[2] = {0, 0};
+  int i = 0;
+  for (const json_text::Value f : frames.AsArray()) range[i++] = f.AsInteger(kNonNegativeInt);
+  if (range[1] < range[0]) {
+    frames.Fail("expected [a, b] with a <= b, found [" + std::to_string(range[0]) + ", " +
+                std::to_string(range[1]) + "]");
+  }
+  const std::int64_t count = range[1] - range[0] + 1;
+  if (count > kMaxTrackFrames) {
+    frames.Fail("a track of " + std::to_string(count) + " frames; expected at most " +
+                std::to_string(kMaxTrackFrames));
+  }
+  Constraint key;
+  key.effector = static_cast<Effector>(t.OneOf("effector"));
+  const bool hold = t.ExactlyOneOf("positions", "hold") == 1;
+  std::vector<Vec3> positions;
+  if (hold) {
+    ReadHold(t.Get("hold"));
+    if (Info(key.effector).chain == Chain::kRoot) {
+      t.Get("hold").Fail("not allowed on root (it moves the body)");
+    }
+  } else {
+    const json_text::Value list = t.Get("positions");
+    if (static_cast<std::int64_t>(list.size()) != count) {
+      list.Fail("expected " + std::to_string(count) + " positions (frames " +
+                std::to_string(range[0]) + " to " + std::to_string(range[1]) + "), found " +
+                std::to_string(list.size()));
+    }
+    positions.reserve(static_cast<std::size_t>(count));
+    for (const json_text::Value p : list.AsArray())
+      positions.push_back(ToVec3(p.AsNumbers<3>(kVector)));
+  }
+  ReadK(t, default_k, &key);
+  key.hold = hold;
+  for (std::int64_t f = range[0]; f <= range[1]; ++f) {
+    Constraint c = key;
+    c.index = static_cast<int>(out->size());
+    c.frame = static_cast<int>(f);
+    c.entry = entry;
+    c.track_offset = static_cast<int>(f - range[0]);
+    if (!hold) c.target = positions[static_cast<std::size_t>(f - range[0])];
+    out->push_back(c);
+  }
+}
+
 Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   const json_text::Object c = v.AsObject(kConstraintKeys);
   Constraint out;
@@ -221,12 +309,20 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
   }
   out.effector = static_cast<Effector>(c.OneOf("effector"));
   // An orientation-only goal keeps the effector where it is: an offset of zero.
-  if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {  // absolute or relative
+  if (const auto hold = c.Find("hold")) {
+    for (const char* other : {"position", "offset"}) {
+      if (const auto x = c.Find(other)) x->Fail("not allowed with hold");
+    }
+    ReadHold(*hold);
+    if (Info(out.effector).chain == Chain::kRoot)
+      hold->Fail("not allowed on root (it moves the body)");
+    out.hold = true;
+  } else if (!c.Has("position") && !c.Has("offset") && c.Has("orientation")) {  // abs. or rel.
     out.is_offset = true;
     out.target = Vec3::Zero();
   } else {
     if (!c.Has("position") && !c.Has("offset")) {
-      c.Fail("expected one of position and offset (or an orientation alone), found neither");
+      c.Fail("expected one of position, offset and hold (or an orientation alone), found none");
     }
     out.is_offset = c.ExactlyOneOf("position", "offset") == 1;
     out.target = ToVec3(c.Numbers<3>(out.is_offset ? "offset" : "position"));
@@ -252,21 +348,20 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
     if (!info.elbow) only_on(*elbow, [](const EffectorInfo& e) { return e.elbow; });
     out.elbow = ToVec3(c.Numbers<3>("elbow"));
   }
-  out.k_given = c.Has("k") || c.Has("k_seconds");
-  out.k = default_k;
-  if (out.k_given) {
-    if (c.ExactlyOneOf("k", "k_seconds") == 0) {
-      out.k = static_cast<int>(c.Integer("k"));
-    } else {
-      out.k_seconds = Seconds(c, "k_seconds");
-    }
-  }
+  ReadK(c, default_k, &out);
   return out;
 }
 
 }  // namespace
 
 std::span<const EffectorInfo> Effectors() { return kEffectors; }
+
+std::string PathOf(const Constraint& c, std::string_view key) {
+  std::string p = "constraints[" + std::to_string(c.entry) + "]";
+  if (!key.empty()) p += "." + std::string(c.track_offset && key == "frame" ? "frames" : key);
+  if (c.track_offset) p += " (frame " + std::to_string(c.frame) + ")";
+  return p;
+}
 
 const EffectorInfo& Info(Effector e) {
   const EffectorInfo& info = kEffectors[static_cast<std::size_t>(e)];
@@ -320,9 +415,16 @@ ConstraintSet Parse(std::string_view text, const std::string& source) {
   }
   const json_text::Value::Elements list = file.Get("constraints").AsArray();
   set.constraints.reserve(list.size());
+  int entry = 0;
   for (const json_text::Value c : list) {
     const int index = static_cast<int>(set.constraints.size());
-    set.constraints.push_back(ReadConstraint(c, index, set.default_k));
+    if (IsTrack(c)) {
+      ReadTrack(c, entry, set.default_k, &set.constraints);
+    } else {
+      set.constraints.push_back(ReadConstraint(c, index, set.default_k));
+      set.constraints.back().entry = entry;
+    }
+    ++entry;
   }
   return set;
 }
@@ -364,13 +466,13 @@ void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
          (clip.num_frames == 0 ? std::string("no frames") : "every joint at one height") + ")");
   }
   for (Constraint& c : set->constraints) {
-    const std::string path = "constraints[" + std::to_string(c.index) + "]";
+    const std::string path = PathOf(c);
     if (c.time) {
       const double f = frames(*c.time);
       if (f >= clip.num_frames) {
-        fail(path + ".time = " + seconds(*c.time) + " is frame " + fmt::format("{:.0f}", f) +
-             ", outside [0, " + std::to_string(clip.num_frames - 1) + "] (the clip has " +
-             std::to_string(clip.num_frames) + " frames, " +
+        fail(PathOf(c, "time") + " = " + seconds(*c.time) + " is frame " +
+             fmt::format("{:.0f}", f) + ", outside [0, " + std::to_string(clip.num_frames - 1) +
+             "] (the clip has " + std::to_string(clip.num_frames) + " frames, " +
              fmt::format("{:.3f}", clip.num_frames * clip.frame_time) + " s)");
       }
       c.frame = static_cast<int>(f);
@@ -378,7 +480,7 @@ void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
     if (c.k_seconds) {
       const double k = frames(*c.k_seconds);
       if (k > std::numeric_limits<int>::max()) {
-        fail(path + ".k_seconds = " + seconds(*c.k_seconds) + " is more than " +
+        fail(PathOf(c, "k_seconds") + " = " + seconds(*c.k_seconds) + " is more than " +
              std::to_string(std::numeric_limits<int>::max()) + " frames");
       }
       c.k = static_cast<int>(k);
@@ -411,7 +513,11 @@ std::string ToJson(const ConstraintSet& set) {
     o["effector"] = EffectorName(c.effector);
     const bool orientation_only =
         c.is_offset && c.target.isZero(0.0) && !c.relative_to && (c.orientation || c.relative);
-    if (!orientation_only) o[c.is_offset ? "offset" : "position"] = vec(c.target);
+    if (c.hold) {
+      o["hold"] = true;
+    } else if (!orientation_only) {
+      o[c.is_offset ? "offset" : "position"] = vec(c.target);
+    }
     if (c.relative_to) o["relative_to"] = c.relative_to->name;
     if (c.orientation) {
       const Quat& q = *c.orientation;
@@ -437,9 +543,9 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
   auto fail = [&](const std::string& msg) { throw InputError(set.source, 0, 0, msg); };
   std::map<std::pair<int, Effector>, int> seen;  // (frame, effector) -> constraint index
   for (const Constraint& c : set.constraints) {
-    const std::string path = "constraints[" + std::to_string(c.index) + "]";
+    const std::string path = PathOf(c);
     if (c.frame < 0 || c.frame >= num_frames) {
-      fail(path + ".frame = " + std::to_string(c.frame) + " is outside [0, " +
+      fail(PathOf(c, "frame") + " = " + std::to_string(c.frame) + " is outside [0, " +
            std::to_string(num_frames - 1) + "] (the clip has " + std::to_string(num_frames) +
            " frames)");
     }
@@ -451,12 +557,12 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
       }
     }
     if (!missing.empty()) {
-      fail(path + ".effector: " + std::string(EffectorName(c.effector)) +
+      fail(PathOf(c, "effector") + ": " + std::string(EffectorName(c.effector)) +
            " needs roles that are not mapped in this clip: " + missing +
            " (map them in skeleton.roles or with --roles)");
     }
     if (c.relative_to && c.relative_to->role && map[*c.relative_to->role] < 0) {
-      fail(path + ".relative_to: " + c.relative_to->name + " needs the role " +
+      fail(PathOf(c, "relative_to") + ": " + c.relative_to->name + " needs the role " +
            std::string(roles::RoleKey(*c.relative_to->role)) +
            ", which is not mapped in this clip (map it in skeleton.roles or with --roles)");
     }
@@ -464,7 +570,7 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
       bool has_position = false;
       for (int a : skeleton.joint(0).position_channel) has_position = has_position || a >= 0;
       if (!has_position) {
-        fail(path + ".effector: root needs position channels on the root joint " +
+        fail(PathOf(c, "effector") + ": root needs position channels on the root joint " +
              nlohmann::json(skeleton.joint(0).name)
                  .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
              ", which has none");
@@ -472,7 +578,8 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
     }
     auto [it, inserted] = seen.emplace(std::make_pair(c.frame, c.effector), c.index);
     if (!inserted) {
-      fail(path + ".frame: constraints[" + std::to_string(it->second) + "] and " + path +
+      fail(PathOf(c, "frame") + ": " +
+           PathOf(set.constraints[static_cast<std::size_t>(it->second)]) + " and " + path +
            " both constrain " + std::string(EffectorName(c.effector)) + " at frame " +
            std::to_string(c.frame));
     }

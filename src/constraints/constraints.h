@@ -9,16 +9,28 @@
 //         "position": [x, y, z] | "offset": [x, y, z], "relative_to": "head",
 //         "orientation": { "quaternion": [w, x, y, z] } | { "euler_deg": [a, b, c], "order": "ZXY"
 //         } | { "rotate_deg": [x, y, z], "frame": "world" | "parent" } | "keep",
-//         "elbow": [x, y, z], "k": 30 | "k_seconds": 0.25 } ] }
+//         "elbow": [x, y, z], "k": 30 | "k_seconds": 0.25 },
+//       { "frames": [a, b], "effector": "left_foot",                    a track
+//         "positions": [[x, y, z], ...] | "hold": true, "k": 10 | "k_seconds": 0.1 } ] }
 //
 // - frame: 0-based integer; or time: seconds from the first frame (>= 0), the nearest frame
 //   (time / frame time, halves away from zero). Exactly one of the two.
 // - effector: a name of the effector table below (Effectors()): left_hand | right_hand (wrist
 //   joint), left_foot | right_foot (ankle joint), head (head joint), root (every joint moves by one
 //   vector).
-// - Exactly one of position (absolute world position) and offset (added to the effector's world
-//   position at that frame once the frame's root constraints moved the body); or neither, with an
-//   orientation: an orientation-only goal keeps the position (offset 0).
+// - Exactly one of position (absolute world position), offset (added to the effector's world
+//   position at that frame once the frame's root constraints moved the body) and hold (true: the
+//   effector's captured world position at that frame: it stays where it is in world space while
+//   root goals move the body; resolved by edit; with no orientation given the solvers keep a
+//   foot's captured world orientation, within the ankle's limits); or none, with an orientation: an
+//   orientation-only goal keeps the position (offset 0).
+// - Tracks, for dense goals without one entry per frame: an entry with "frames": [a, b] (0-based,
+//   a <= b, inclusive) instead of frame/time holds a goal at every frame of the range: either
+//   "positions", b - a + 1 absolute positions (the first for frame a), or "hold": true. A track
+//   takes effector, k / k_seconds (the radius over which it fades in before a and out after b;
+//   inside it every frame is a key, as exact as any) and nothing else. Parse expands it into one
+//   Constraint per frame, numbered in file order after the entries before it (Constraint::index
+//   counts expanded constraints; Constraint::entry and track_offset say where a key came from).
 // - relative_to (with position, not on root): the position is relative to another joint's world
 //   position at the constraint's frame, on the captured pose once root constraints moved the body,
 //   in world axes. Names: an effector's joint (left_hand ... head; root: the first ROOT joint) or a
@@ -109,7 +121,13 @@ struct Reference {
 enum class Units { kFile, kHeight };
 
 struct Constraint {
-  int index = 0;  // position in the file's "constraints" array (solve order at one frame)
+  // Position in the file's "constraints" array (solve order at one frame), with every track
+  // counted as its frames (see `track`).
+  int index = 0;
+  int entry = 0;  // index into the file's "constraints" array (messages name it)
+  // On the keys a track expanded into: frame - a, the key's place in the track's range.
+  std::optional<int> track_offset;
+  bool hold = false;  // "hold": the target is the captured position (edit resolves it)
   int frame = 0;
   std::optional<double> time;  // "time" (seconds) when given instead of frame; frame then resolved
   Effector effector = Effector::kRightHand;
@@ -132,6 +150,11 @@ struct ConstraintSet {
   std::optional<double> default_k_seconds;  // defaults.k_seconds (until resolved)
   std::vector<Constraint> constraints;      // file order
 };
+
+// How messages name a key of a constraint: "constraints[3].frame"; for a track's key the track's
+// own key, with the frame: "constraints[3].frames (frame 12)", "constraints[3].effector (frame
+// 12)"; an empty key names the entry ("constraints[3]", "constraints[3] (frame 12)").
+std::string PathOf(const Constraint& c, std::string_view key = "");
 
 // Parses and validates the file's own rules (types, ranges, exactly-one-of, unknown keys). Throws
 // InputError(source, line, column, msg) for broken JSON and InputError(source, 0, 0,

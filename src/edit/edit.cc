@@ -1020,7 +1020,7 @@ void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
 // The set with every relative orientation (constraints.h RelativeOrientation) made absolute on
 // the captured pose of its frame: R x captured (world), or the rotation taken in the joint's
 // parent's coordinates (parent). Root moves translate the body only, so the captured orientation
-// is the one the goal is relative to.
+// is the one the goal is relative to. Holds become the captured position (absolute).
 constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
                                            const skeleton::Skeleton& skeleton,
                                            const roles::RoleMap& roles,
@@ -1028,12 +1028,22 @@ constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
   constraints::ConstraintSet out = set;
   skeleton::Pose pose;
   std::vector<double> values(static_cast<std::size_t>(clip.num_channels));
+  int posed = -1;
   for (Constraint& c : out.constraints) {
-    if (!c.relative) continue;
-    bvh::DecodeFrame(clip, c.frame, values);
-    skeleton::ComputePose(skeleton, values, &pose);
+    if (!c.relative && !c.hold) continue;
+    if (posed != c.frame) {
+      bvh::DecodeFrame(clip, c.frame, values);
+      skeleton::ComputePose(skeleton, values, &pose);
+      posed = c.frame;
+    }
     const int j = roles[TargetRole(c.effector)];
     const Mat3& captured = pose.world_R_joint[static_cast<std::size_t>(j)];
+    if (c.hold) {  // where it is in world space: the captured position
+      c.hold = false;
+      c.is_offset = false;
+      c.target = pose.p_world[static_cast<std::size_t>(j)];
+      if (!c.relative) continue;
+    }
     Mat3 turn = Exp(c.relative->rotation);
     const int parent = skeleton.joint(j).parent;
     if (c.relative->parent_frame && parent >= 0) {
@@ -1052,9 +1062,11 @@ EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
                 const roles::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
   CheckMagnitudes(clip, skeleton, set);
-  // A copy of the set only when some orientation is relative (a file may hold 500 k constraints).
-  const bool relative = std::any_of(set.constraints.begin(), set.constraints.end(),
-                                    [](const Constraint& c) { return c.relative.has_value(); });
+  // A copy of the set only when some orientation is relative or some goal a hold (a file may
+  // hold 500 k constraints).
+  const bool relative =
+      std::any_of(set.constraints.begin(), set.constraints.end(),
+                  [](const Constraint& c) { return c.relative.has_value() || c.hold; });
   const constraints::ConstraintSet resolved =
       relative ? ResolveRelative(clip, skeleton, roles, set) : constraints::ConstraintSet{};
   try {

@@ -7,3 +7,5 @@ target_link_libraries(constraints_linear_time_test PRIVATE mwarp::constraints mw
                       mwarp::roles mwarp_test_support GTest::gtest_main mwarp_warnings)
 gtest_discover_tests(constraints_linear_time_test DISCOVERY_TIMEOUT 60
                      PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+mwarp_test(constraints_track_test SOURCES track_test.cc
+           DEPS mwarp::constraints mwarp::roles mwarp::bvh mwarp::skeleton)

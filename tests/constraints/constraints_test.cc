@@ -232,8 +232,8 @@ const BadCase kBadCases[] = {
         "orientation": {"euler_deg": [0, 1, 0], "order": "ZXY", "frame": "world"}}]})",
      "constraints[0].orientation.frame: only allowed with rotate_deg"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head"}]})",
-     "constraints[0]: expected one of position and offset (or an orientation alone), found "
-     "neither"},
+     "constraints[0]: expected one of position, offset and hold (or an orientation alone), "
+     "found none"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "position": [0,0,0],
         "offset": [0,0,0]}]})",
      "constraints[0]: expected exactly one of position and offset, found both"},
@@ -245,7 +245,7 @@ const BadCase kBadCases[] = {
      "constraints[0].offset[1]: expected a number, found null"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "K": 3}]})",
      "constraints[0].K: unknown key; expected one of frame, time, effector, position, offset, "
-     "relative_to, orientation, elbow, k, k_seconds"},
+     "hold, relative_to, orientation, elbow, k, k_seconds"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "k": -2}]})",
      "constraints[0].k: expected an integer >= 0, found -2"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0], "k": 1.5}]})",

@@ -3,3 +3,4 @@ mwarp_test(whole_body_test SOURCES whole_body_test.cc DEPS mwarp::edit mwarp::io
 mwarp_test(motion_test SOURCES motion_test.cc DEPS mwarp::edit mwarp::io)
 mwarp_test(job_test SOURCES job_test.cc DEPS mwarp::edit mwarp::io mwarp::hash)
 mwarp_test(scale_free_test SOURCES scale_free_test.cc DEPS mwarp::edit mwarp::io)
+mwarp_test(track_test SOURCES track_test.cc DEPS mwarp::edit mwarp::io)
