@@ -1,6 +1,6 @@
 # One library per module, in dependency order. Which headers of a module are public and which are
 # internal to it: cmake/MwarpHeaders.cmake.
-foreach(module core hash io json terrain bvh skeleton roles contacts retarget constraints ik warp report edit cli)
+foreach(module core hash io json terrain bvh skeleton roles contacts constraints ik warp report edit retarget cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -118,6 +118,25 @@ void AddContacts(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunContacts(*options); }});
 }
 
+void AddTerrain(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::TerrainOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "terrain", "Walk a clip over a terrain: planted feet on the new ground, hips following");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_option("--terrain", options->terrain_path,
+                  "Terrain JSON: a height map (PGM/PNG) or a slope, steps or box")
+      ->required();
+  cmd->add_option("-o,--output", options->output_path, "Edited BVH ('-' = standard output)")
+      ->required();
+  cmd->add_option("--report", options->report_path, "Per-contact report (JSON)");
+  cmd->add_flag("--align-feet", options->align_feet,
+                "Turn planted feet to the terrain's normal (default: as captured)");
+  cmd->add_option("--roles", options->roles_path, "Role overrides {\"roles\": {...}}");
+  cmd->add_option("--limits", options->limits_path, "Joint limits (data/joint_limits.json form)");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunTerrain(*options); }});
+}
+
 void AddPose(CLI::App& app, std::vector<Command>* commands) {
   auto options = std::make_shared<mwarp::cli::PoseOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -294,6 +313,7 @@ int main(int argc, char** argv) {
   AddSolve(app, &commands);
   AddEdit(app, &commands);
   AddContacts(app, &commands);
+  AddTerrain(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).

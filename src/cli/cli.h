@@ -85,6 +85,17 @@ struct ContactsOptions {
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
 };
 
+struct TerrainOptions {
+  std::string clip_path;     // BVH clip, "-" = standard input. Required.
+  std::string terrain_path;  // --terrain FILE: terrain JSON (terrain.h). Required.
+  std::string output_path;   // -o: BVH, "-" = standard output. Required.
+  std::string report_path;   // --report FILE: JSON per contact (retarget.h); empty = none
+  bool align_feet = false;   // --align-feet: planted feet take the terrain's normal
+  std::string roles_path;    // --roles FILE
+  std::string limits_path;   // --limits FILE
+  std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions
+};
+
 struct SolveOptions {
   std::string clip_path;                          // BVH clip. Required.
   int frame = 0;                                  // --frame F, 0-based
@@ -134,6 +145,13 @@ ExitCode RunPose(const PoseOptions& options);
 // `mwarp contacts`: the foot (and toe) contacts of a clip and its ground (contacts.h), as text,
 // JSON or CSV on standard output. kOk; unmapped ankles or bad thresholds: InputError.
 ExitCode RunContacts(const ContactsOptions& options);
+
+// `mwarp terrain`: walks the clip over a terrain (retarget.h): feet planted on the new ground at
+// every contact, hips following, swing feet clearing it, the upper body as captured; writes the
+// BVH (and the report) atomically. A terrain at the clip's own ground writes the input unchanged.
+// kOk, or kUnreachable when some key was not met (output written anyway). Refuses outputs that
+// name an input (UsageError).
+ExitCode RunTerrain(const TerrainOptions& options);
 
 // `mwarp diff`: compares two clips by structure (joints, parents, channels, frame count and time)
 // and by the world position of every joint on every frame, both read with A's position-channel

@@ -59,7 +59,37 @@ std::vector<double> Spread(const std::vector<double>& s, int w) {
 
 double Smoothstep(double x) { return x * x * (3 - 2 * x); }
 
+// The least rise of a foot whose ankle stands (horizontally) at `ankle`, turned by `turn`, with
+// its points at `r` from the ankle (captured), such that every point is at least its captured
+// height above the old ground above the new ground under it; the ankle's own requirement
+// (r = 0) included.
+double Rise(const terrain::Terrain& ground, const terrain::Axes& axes, double old_ground,
+            const Vec3& ankle, const Quat& turn, const std::vector<Vec3>& r) {
+  double rise = terrain::HeightUnder(ground, axes, ankle) - old_ground;
+  for (const Vec3& q : r) {
+    const Vec3 turned = turn * q;
+    rise = std::max(rise, terrain::HeightUnder(ground, axes, ankle + turned) - old_ground +
+                              axes.up.dot(q) - axes.up.dot(turned));
+  }
+  return rise;
+}
+
 }  // namespace
+
+std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose) {
+  std::vector<int> joints = {ankle};
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    for (int c : s.joint(joints[i]).children) joints.push_back(c);
+  }
+  std::vector<Vec3> out;
+  for (int j : joints) {
+    out.push_back(pose.p_world[U(j)]);
+    if (s.joint(j).has_end_site) out.push_back(pose.EndSite(s, j));
+  }
+  return out;
+}
+
+namespace {}  // namespace
 
 Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
               const contacts::Result& found, const terrain::Terrain& ground,
@@ -80,16 +110,21 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
   const Vec3 up = found.ground.up;
   const roles::BodyMeasures measures = roles::Measure(s, map, clip.Frame(0));
 
-  // Captured ankles and hip joints.
+  // Captured ankles, hip joints and the feet's points (FootPoints) relative to the ankle.
   std::vector<Vec3> ankle[2], hip[2];
   std::vector<Mat3> ankle_R[2];
+  std::vector<std::vector<Vec3>> points[2];
   skeleton::Pose pose;
   for (int f = 0; f < n; ++f) {
     skeleton::ComputePose(s, clip.Frame(f), &pose);
     for (int side = 0; side < 2; ++side) {
-      ankle[side].push_back(pose.p_world[U(map[ankle_role[side]])]);
+      const Vec3 a = pose.p_world[U(map[ankle_role[side]])];
+      ankle[side].push_back(a);
       ankle_R[side].push_back(pose.world_R_joint[U(map[ankle_role[side]])]);
       hip[side].push_back(pose.p_world[U(map[hip_role[side]])]);
+      std::vector<Vec3> r = FootPoints(s, map[ankle_role[side]], pose);
+      for (Vec3& q : r) q -= a;
+      points[side].push_back(std::move(r));
     }
   }
 
@@ -101,10 +136,15 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
     ContactGoal g;
     g.contact = static_cast<int>(i);
     g.side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.new_ground = terrain::HeightUnder(ground, plan.axes, c.position);
-    g.rise = g.new_ground - plan.old_ground;
-    g.target = c.position + g.rise * up;
     g.normal = terrain::NormalUnder(ground, plan.axes, c.position);
+    g.turn = options.align_feet ? Quat::FromTwoVectors(up, g.normal) : Quat::Identity();
+    // The foot stands on the new ground as it stood on the old: the least rise that keeps every
+    // point of the (turned) foot at least its captured height above the ground under it.
+    g.new_ground = terrain::HeightUnder(ground, plan.axes, c.position);
+    const int side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
+    g.rise =
+        Rise(ground, plan.axes, plan.old_ground, c.position, g.turn, points[side][U(c.calm_frame)]);
+    g.target = c.position + g.rise * up;
     by_side[g.side].push_back(static_cast<int>(plan.contacts.size()));
     plan.contacts.push_back(g);
   }
@@ -113,34 +153,52 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
   bool moved = false;
   for (const ContactGoal& g : plan.contacts) moved = moved || g.rise != 0;
   std::vector<Vec3> d[2];
+  std::vector<Quat> turn[2];  // the foot's turn (align_feet), blended like d
   std::vector<int> in_contact[2];
   const int w = std::max(1, static_cast<int>(std::lround(kLiftWindow / clip.frame_time)));
   for (int side = 0; side < 2; ++side) {
     d[side].assign(U(n), Vec3::Zero());
+    turn[side].assign(U(n), Quat::Identity());
     in_contact[side].assign(U(n), -1);
     const std::vector<int>& list = by_side[side];
     for (int k : list) {
       const contacts::Contact& c = found.contacts[U(plan.contacts[U(k)].contact)];
       for (int f = c.start; f <= c.end; ++f) {
-        d[side][U(f)] = plan.contacts[U(k)].target - ankle[side][U(f)];
+        // Horizontally at the plant; vertically as captured, raised by this frame's rise.
+        const ContactGoal& g = plan.contacts[U(k)];
+        const Vec3 to_plant = g.target - ankle[side][U(f)];
+        const Vec3 at = ankle[side][U(f)] + to_plant - up.dot(to_plant) * up;
+        d[side][U(f)] =
+            to_plant - up.dot(to_plant) * up +
+            Rise(ground, plan.axes, plan.old_ground, at, g.turn, points[side][U(f)]) * up;
+        turn[side][U(f)] = plan.contacts[U(k)].turn;
         in_contact[side][U(f)] = k;
       }
     }
     for (std::size_t i = 0; i < list.size(); ++i) {
       const contacts::Contact& a = found.contacts[U(plan.contacts[U(list[i])].contact)];
       const Vec3 da = d[side][U(a.end)];
+      const Quat ta = turn[side][U(a.end)];
       if (i == 0) {
-        for (int f = 0; f < a.start; ++f) d[side][U(f)] = d[side][U(a.start)];
+        for (int f = 0; f < a.start; ++f) {
+          d[side][U(f)] = d[side][U(a.start)];
+          turn[side][U(f)] = turn[side][U(a.start)];
+        }
       }
       if (i + 1 == list.size()) {
-        for (int f = a.end + 1; f < n; ++f) d[side][U(f)] = da;
+        for (int f = a.end + 1; f < n; ++f) {
+          d[side][U(f)] = da;
+          turn[side][U(f)] = ta;
+        }
         continue;
       }
       const contacts::Contact& b = found.contacts[U(plan.contacts[U(list[i + 1])].contact)];
       const Vec3 db = d[side][U(b.start)];
+      const Quat tb = turn[side][U(b.start)];
       for (int f = a.end + 1; f < b.start; ++f) {
         const double x = Smoothstep(static_cast<double>(f - a.end) / (b.start - a.end));
         d[side][U(f)] = (1 - x) * da + x * db;
+        turn[side][U(f)] = ta.slerp(x, tb);
       }
     }
   }
@@ -175,10 +233,14 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
       // Clearance lost to the terrain: the ground's rise under the target beyond the foot's
       // own rise v, less what the blend itself lowers the foot (so a terrain at the old ground
       // asks for nothing).
+      // Per point q of the (turned) foot: v is q's own vertical move.
       const Vec3 t = ankle[side][U(f)] + d[side][U(f)];
-      const double v = up.dot(d[side][U(f)]);
-      const double rise = terrain::HeightUnder(ground, plan.axes, t) - plan.old_ground;
-      shortfall[U(f)] = std::max(0.0, rise - v) - std::max(0.0, -v);
+      const Quat& q = turn[side][U(f)];
+      for (const Vec3& r : points[side][U(f)]) {
+        const double v = up.dot(d[side][U(f)] + q * r - r);
+        const double rise = terrain::HeightUnder(ground, plan.axes, t + q * r) - plan.old_ground;
+        shortfall[U(f)] = std::max(shortfall[U(f)], std::max(0.0, rise - v) - std::max(0.0, -v));
+      }
     }
     std::vector<double> lift = Spread(shortfall, w);
     for (int f = 0; f < n; ++f) {
@@ -224,12 +286,9 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
     for (int f = 0; f < n; ++f) {
       FootGoal& g = plan.feet[side][U(f)];
       g.contact = in_contact[side][U(f)];
-      // A contact frame's target is the plant itself, bit for bit (c + (T - c) need not be T).
-      g.position =
-          g.contact >= 0 ? plan.contacts[U(g.contact)].target : ankle[side][U(f)] + d[side][U(f)];
-      if (options.align_feet && g.contact >= 0) {
-        const Quat turn = Quat::FromTwoVectors(up, plan.contacts[U(g.contact)].normal);
-        g.orientation = (turn * Quat(ankle_R[side][U(f)])).normalized();
+      g.position = ankle[side][U(f)] + d[side][U(f)];
+      if (options.align_feet) {
+        g.orientation = (turn[side][U(f)] * Quat(ankle_R[side][U(f)])).normalized();
       }
     }
   }

@@ -1,27 +1,34 @@
-// Terrain retargeting plan: where a clip's feet and hips go on a new ground, frame by frame,
-// from its foot contacts (contacts.h) and a terrain (terrain.h). Pure geometry on the captured
-// motion: no solving, no files; `mwarp terrain` turns the plan into constraints and edits.
+// Terrain retargeting (`mwarp terrain`): a plan of where a clip's feet and hips go on a new
+// ground, frame by frame, from its foot contacts (contacts.h) and a terrain (terrain.h) (MakePlan:
+// pure geometry on the captured motion), and the job that turns the plan into constraints, edits
+// the clip with them (edit::RunJob) and reports per contact (RunTerrain). Neither opens files.
 //
 // Frames and units: world frame of the clip, file units; heights along the contacts' up axis
 // (terrain.h's axes for it). "Old ground": the contacts' ground plane (Ground::height).
 //
 // Per foot (left_foot, right_foot contacts; toes ride on their foot), with c(f) the captured
 // ankle position and up the up vector:
-//  1. Contacts: a contact k planted at P_k (its calm-frame position) gets the new ground's
-//     height there, H_k = terrain(P_k), and its rise D_k = H_k - old ground. Over its span the
-//     ankle is held at T_k = P_k + D_k up (captured position plus captured height above the old
-//     ground, now above the new one): no sliding. With `align_feet` the foot also turns by the
-//     least rotation taking up to the terrain's normal at P_k (applied to the captured
-//     orientation of each frame); without it the foot keeps its captured world orientation.
+//  1. Contacts: a contact k planted at P_k (its calm-frame position) rises by D_k, the least
+//     rise that keeps every point of the foot (FootPoints at the calm frame, turned as below) at
+//     least its captured height above the old ground above the new ground under it: on even
+//     ground D_k = terrain(P_k) - old ground (the ankle at its captured height above the new
+//     ground); a foot across a step's edge stands on the higher step. Over its span the ankle is
+//     held horizontally at T_k = P_k + D_k up (no sliding) and vertically at its captured height
+//     raised by that frame's rise (the same rule on that frame's foot): the foot rests on the new
+//     ground at every frame as it rested on the old one, and a heel that lifts before toe-off
+//     lifts as captured, so the toes stay on the ground. With
+//     `align_feet` the foot also turns by the least rotation taking up to the terrain's normal at
+//     P_k (applied to the captured orientation of each frame, and blended from one contact's to the
+//     next's over a swing as d is); without it the foot keeps its captured world orientation.
 //  2. Swings: between two contacts the displacement d(f) = target(f) - c(f) blends from the one
 //     at the end of the first to the one at the start of the next with the smoothstep
 //     3x^2 - 2x^3; before the first and after the last contact it stays at their value (a foot
-//     without contacts moves with the hips). Clearance: where the ground under the blended ankle
-//     rose by more than the ankle did (r - v with r the terrain's rise under the target, v the
-//     vertical part of d), the ankle is lifted by that shortfall (less what the blend itself
-//     lowers it, max(0, -v), so that a terrain at the old ground asks for nothing), spread smoothly
-//     (a running maximum over kLiftWindow seconds, then a Gaussian of half that width, and never
-//     less than the shortfall itself).
+//     without contacts moves with the hips). Clearance: where the ground under a point of the
+//     blended foot (FootPoints) rose by more than the point did (r - v with r the terrain's rise
+//     under it, v its vertical move), the foot is lifted by the largest shortfall (less what the
+//     blend itself lowers it, max(0, -v), so that a terrain at the old ground asks for nothing),
+//     spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of half that
+//     width, and never less than the shortfall itself).
 //  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
 //     smoothed by a Gaussian of hips_sigma seconds, then lowered where a leg would otherwise
 //     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
@@ -33,12 +40,16 @@
 // planting its feet.
 #pragma once
 
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "bvh/bvh.h"
 #include "contacts/contacts.h"
+#include "core/error.h"
 #include "core/types.h"
+#include "edit/edit.h"
 #include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "terrain/terrain.h"
@@ -57,17 +68,21 @@ struct Options {
 };
 
 struct ContactGoal {
-  int contact = 0;        // index into contacts::Result::contacts
-  int side = 0;           // 0 left, 1 right
-  Vec3 target;            // T_k, world
-  double new_ground = 0;  // H_k
-  double rise = 0;        // D_k
-  Vec3 normal;            // terrain normal at P_k (world, unit)
+  int contact = 0;               // index into contacts::Result::contacts
+  int side = 0;                  // 0 left, 1 right
+  Vec3 target;                   // T_k, world
+  double new_ground = 0;         // H_k
+  double rise = 0;               // D_k
+  Vec3 normal;                   // terrain normal at P_k (world, unit)
+  Quat turn = Quat::Identity();  // align_feet: the least rotation taking up to `normal`
 };
+
+// The world positions of a foot's points: the ankle, every joint below it and their End Sites.
+std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose);
 
 struct FootGoal {
   Vec3 position = Vec3::Zero();     // ankle target, world
-  std::optional<Quat> orientation;  // world_R_ankle goal (align_feet, during contacts)
+  std::optional<Quat> orientation;  // world_R_ankle goal (align_feet: every frame)
   int contact = -1;                 // index into Plan::contacts during a contact, else -1
 };
 
@@ -85,5 +100,53 @@ struct Plan {
 Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
               const contacts::Result& found, const terrain::Terrain& ground,
               const Options& options);
+
+// ---- The job ----
+// Constraints from a plan (one constraint set, file order): a root key (offset o(f) x up) at every
+// frame where o(f) != 0, then per foot a key at every frame where its target or the hips move
+// (absolute position; with align_feet an orientation during contacts); every key with radius
+// kKeySeconds (so the edit fades in and out over it at the ends of a moved stretch and is exact at
+// every key). An identity plan gives none.
+inline constexpr double kKeySeconds = 0.2;
+
+struct TerrainRequest {
+  const bvh::Clip* clip = nullptr;  // decoded; not owned. Required.
+  terrain::Terrain ground;
+  std::string terrain_source;  // the terrain file, for the report
+  Options plan;
+  contacts::Options contacts;
+  std::optional<roles::RoleOverrides> roles;  // --roles
+  std::string roles_source;
+  std::optional<ik::JointLimits> limits;  // --limits; nullopt = built-in
+  std::string limits_source;
+  std::optional<skeleton::PositionMode> position_channels;
+  std::string output_name;  // how the report names the output
+};
+
+// Per contact, measured by FK of the written values.
+struct ContactReport {
+  ContactGoal goal;
+  contacts::Contact contact;
+  double max_error = 0;  // max over the span of |ankle - target|, file units
+  double max_slide = 0;  // max over the span of the ankle's move from one frame to the next
+  bool met = true;       // every key of the span met (edit.h tolerances)
+  std::vector<std::string> limited;  // joints a limit held in the span's keys ("clamped")
+};
+
+struct TerrainOutcome {
+  ExitCode exit = ExitCode::kOk;  // kUnreachable when some key was not met (output written)
+  bvh::Output bvh;                // the written clip (the input's bytes for an identity plan)
+  std::string report;             // JSON (ToJson below)
+  Plan plan;
+  contacts::Result found;
+  std::vector<ContactReport> contacts;
+  edit::Outcome edit;  // the edit's own outcome (empty for an identity plan)
+  std::vector<std::string> warnings;
+  std::string summary;  // "24 contacts planted, worst error 3.1e-14, 0 limited, 150 frames changed"
+};
+
+// Finds the contacts, plans, edits. Throws InputError for unmapped legs, as contacts::Find and
+// MakePlan do, and as edit::RunJob does.
+TerrainOutcome RunTerrain(const TerrainRequest& request);
 
 }  // namespace mwarp::retarget

@@ -34,7 +34,7 @@ mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
-  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, contacts \\(mwarp --help\\)\n$")
+  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, contacts, terrain \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")

@@ -68,13 +68,24 @@ TEST(Retarget, SlopeRaisesEachPlantByTheGroundUnderIt) {
   for (const ContactGoal& goal : p.contacts) {
     const contacts::Contact& k = c.found.contacts[static_cast<std::size_t>(goal.contact)];
     // Hand-worked: the slope rises tan(10 deg) per unit of z from z = 0 at the old ground.
-    EXPECT_NEAR(goal.rise, tan10 * k.position.z(), 1e-9);
+    // The level foot's toe, 15 cm ahead of the ankle, sets the rise on a slope up along +Z.
+    EXPECT_GE(goal.rise, tan10 * k.position.z() - 1e-9);
+    EXPECT_NEAR(goal.rise, tan10 * (k.position.z() + 15), 1e-3);
     EXPECT_NEAR((goal.target - (k.position + goal.rise * Vec3::UnitY())).norm(), 0, 1e-12);
     EXPECT_NEAR(goal.normal.dot(Vec3(0, std::cos(10 * kDegToRad), -std::sin(10 * kDegToRad))), 1,
                 1e-12);
     for (int f = k.start; f <= k.end; ++f) {
       const FootGoal& fg = p.feet[goal.side][static_cast<std::size_t>(f)];
-      EXPECT_EQ(fg.position, goal.target) << "frame " << f;  // planted: no sliding
+      // Planted: horizontally at the plant (no sliding), vertically the captured height plus
+      // the rise.
+      skeleton::ComputePose(c.clip.skeleton, c.clip.clip.Frame(f), &pose);
+      const Vec3 captured = pose.p_world[static_cast<std::size_t>(
+          c.clip.roles[goal.side == 0 ? roles::Role::kLeftAnkle : roles::Role::kRightAnkle])];
+      EXPECT_NEAR(fg.position.x(), goal.target.x(), 1e-12) << "frame " << f;
+      EXPECT_NEAR(fg.position.z(), goal.target.z(), 1e-12) << "frame " << f;
+      // (Each frame's rise is its own foot's; this walk's feet are level to the rounding of the
+      // file's six decimals, so it is the calm frame's within 1e-6.)
+      EXPECT_NEAR(fg.position.y(), captured.y() + goal.rise, 1e-6) << "frame " << f;
       EXPECT_FALSE(fg.orientation.has_value());
     }
   }

@@ -1,0 +1,193 @@
+// RunTerrain (retarget.h): plan -> constraints -> edit::RunJob -> per-contact report.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "retarget/retarget.h"
+
+namespace mwarp::retarget {
+
+namespace {
+
+using constraints::Constraint;
+using constraints::Effector;
+
+std::size_t U(int i) { return static_cast<std::size_t>(i); }
+
+constraints::ConstraintSet ToConstraints(const Plan& plan, const Vec3& up, int k,
+                                         const std::vector<Vec3> captured[2]) {
+  constraints::ConstraintSet set;
+  set.source = "mwarp terrain";
+  set.default_k = k;
+  const int n = static_cast<int>(plan.root_offset.size());
+  auto add = [&](Constraint c) {
+    c.index = c.entry = static_cast<int>(set.constraints.size());
+    c.k = k;
+    c.k_given = true;
+    set.constraints.push_back(c);
+  };
+  for (int f = 0; f < n; ++f) {
+    if (plan.root_offset[U(f)] == 0) continue;
+    Constraint c;
+    c.frame = f;
+    c.effector = Effector::kRoot;
+    c.is_offset = true;
+    c.target = plan.root_offset[U(f)] * up;
+    add(c);
+  }
+  for (int side = 0; side < 2; ++side) {
+    for (int f = 0; f < n; ++f) {
+      const FootGoal& g = plan.feet[side][U(f)];
+      if (g.position == captured[side][U(f)] && plan.root_offset[U(f)] == 0 && !g.orientation) {
+        continue;
+      }
+      Constraint c;
+      c.frame = f;
+      c.effector = side == 0 ? Effector::kLeftFoot : Effector::kRightFoot;
+      c.target = g.position;
+      c.orientation = g.orientation;
+      add(c);
+    }
+  }
+  return set;
+}
+
+std::vector<double> Vector(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+TerrainOutcome RunTerrain(const TerrainRequest& request) {
+  MWARP_ASSERT(request.clip && request.clip->decoded, "RunTerrain needs a decoded clip");
+  const bvh::Clip& clip = *request.clip;
+  TerrainOutcome out;
+  for (const std::string& w : clip.warnings)
+    out.warnings.push_back(clip.source + ": warning: " + w);
+  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
+  roles::RoleMap map = roles::DetectRoles(skel);
+  if (request.roles) {
+    roles::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
+  }
+  out.found = contacts::Find(clip, skel, map, request.contacts);
+  out.plan = MakePlan(clip, skel, map, out.found, request.ground, request.plan);
+  const Vec3 up = out.found.ground.up;
+  const int n = clip.num_frames;
+
+  // Captured ankles (the plan's reference) and the edit.
+  const roles::Role ankle_role[2] = {roles::Role::kLeftAnkle, roles::Role::kRightAnkle};
+  std::vector<Vec3> captured[2];
+  skeleton::Pose pose;
+  for (int f = 0; f < n; ++f) {
+    skeleton::ComputePose(skel, clip.Frame(f), &pose);
+    for (int s = 0; s < 2; ++s) captured[s].push_back(pose.p_world[U(map[ankle_role[s]])]);
+  }
+  std::vector<Vec3> written[2] = {captured[0], captured[1]};
+  if (out.plan.identity) {
+    bvh::FrameRows none;
+    out.bvh = bvh::WriteRows(clip, none);
+  } else {
+    const int k = std::max(1, static_cast<int>(std::lround(kKeySeconds / clip.frame_time)));
+    edit::Request r;
+    r.clip_path = clip.source;
+    r.clip = &clip;
+    r.constraints = ToConstraints(out.plan, up, k, captured);
+    r.roles = request.roles;
+    r.roles_source = request.roles_source;
+    r.limits = request.limits;
+    r.limits_source = request.limits_source;
+    r.position_channels = request.position_channels;
+    r.keep_values = true;
+    r.report = edit::ReportFormat::kNone;
+    out.edit = edit::RunJob(r);
+    out.bvh = std::move(out.edit.bvh);
+    out.exit = out.edit.exit;
+    const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
+    for (int f = 0; f < n; ++f) {
+      skeleton::ComputePose(skel, std::span<const double>(out.edit.values.data() + U(f) * nc, nc),
+                            &pose);
+      for (int s = 0; s < 2; ++s) written[s][U(f)] = pose.p_world[U(map[ankle_role[s]])];
+    }
+  }
+
+  // Per contact: error and slide by FK of the written values; the keys' verdicts.
+  std::vector<const report::ConstraintRecord*> by_frame[2];
+  by_frame[0].assign(U(n), nullptr);
+  by_frame[1].assign(U(n), nullptr);
+  for (const report::ConstraintRecord& rec : out.edit.record.constraint_records) {
+    if (rec.effector == "left_foot") by_frame[0][U(rec.frame)] = &rec;
+    if (rec.effector == "right_foot") by_frame[1][U(rec.frame)] = &rec;
+  }
+  double worst = 0;
+  int limited = 0;
+  for (const ContactGoal& g : out.plan.contacts) {
+    ContactReport cr;
+    cr.goal = g;
+    cr.contact = out.found.contacts[U(g.contact)];
+    for (int f = cr.contact.start; f <= cr.contact.end; ++f) {
+      cr.max_error = std::max(
+          cr.max_error, (written[g.side][U(f)] - out.plan.feet[g.side][U(f)].position).norm());
+      if (f > cr.contact.start) {
+        const Vec3 step = written[g.side][U(f)] - written[g.side][U(f - 1)];
+        cr.max_slide = std::max(cr.max_slide, (step - up.dot(step) * up).norm());
+      }
+      if (const report::ConstraintRecord* rec = by_frame[g.side][U(f)]) {
+        cr.met = cr.met && rec->met;
+        for (const std::string& j : rec->clamped) {
+          if (std::find(cr.limited.begin(), cr.limited.end(), j) == cr.limited.end()) {
+            cr.limited.push_back(j);
+          }
+        }
+      }
+    }
+    worst = std::max(worst, cr.max_error);
+    limited += cr.limited.empty() ? 0 : 1;
+    out.contacts.push_back(std::move(cr));
+  }
+  const int changed = out.plan.identity ? 0 : out.edit.record.frames_changed;
+  out.summary =
+      out.plan.identity
+          ? fmt::format("terrain at the clip's own ground: {} contacts, clip written unchanged",
+                        out.contacts.size())
+          : fmt::format(
+                "{} contacts planted, worst error {:.3g}, {} limited, {} of {} frames changed",
+                out.contacts.size(), worst, limited, changed, n);
+
+  using J = nlohmann::ordered_json;
+  J rep;
+  rep["clip"] = clip.source;
+  rep["terrain"] = request.terrain_source;
+  rep["output"] = request.output_name;
+  rep["units"] = "file";
+  rep["up_axis"] = out.found.ground.up_label;
+  rep["old_ground"] = out.plan.old_ground;
+  rep["identity"] = out.plan.identity;
+  rep["summary"] = {{"contacts", out.contacts.size()}, {"worst_error", worst},
+                    {"limited_contacts", limited},     {"unmet_keys", out.edit.unmet.size()},
+                    {"frames_changed", changed},       {"frames", n}};
+  J list = J::array();
+  for (const ContactReport& cr : out.contacts) {
+    J e;
+    e["effector"] = contacts::PartName(cr.contact.part);
+    e["start"] = cr.contact.start;
+    e["end"] = cr.contact.end;
+    e["captured"] = Vector(cr.contact.position);
+    e["target"] = Vector(cr.goal.target);
+    e["new_ground"] = cr.goal.new_ground;
+    e["rise"] = cr.goal.rise;
+    e["normal"] = Vector(cr.goal.normal);
+    e["max_error"] = cr.max_error;
+    e["max_slide"] = cr.max_slide;
+    e["met"] = cr.met;
+    e["limited"] = cr.limited;
+    list.push_back(std::move(e));
+  }
+  rep["contacts"] = std::move(list);
+  J hips = J::array();
+  for (double o : out.plan.root_offset) hips.push_back(o);
+  rep["hips_offset"] = std::move(hips);
+  out.report = rep.dump(2, ' ', false, J::error_handler_t::replace) + "\n";
+  return out;
+}
+
+}  // namespace mwarp::retarget
