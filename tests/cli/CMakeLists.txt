@@ -34,7 +34,7 @@ mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
-  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, contacts, terrain \\(mwarp --help\\)\n$")
+  STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, plot, contacts, terrain \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
@@ -113,6 +113,19 @@ mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_che
 # --- check ---
 mwarp_cli_test(check_ok RC 0 ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_ok.json
   STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\nresolved on .*cmu_02_01_walk.bvh: lengths in file units \\(figure height [0-9.]+ file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 120, k 30, offset 0 1.5 0\n")
+# --numbers: input (default, the line's decimals) or shortest (the exact doubles).
+mwarp_cli_test(edit_numbers_must_be_input_or_shortest RC 2
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o ${CMAKE_CURRENT_BINARY_DIR}/numbers_bad.bvh --numbers exact
+  STDERR "--numbers: exact not in {input,shortest}")
+mwarp_cli_test(edit_numbers_shortest_writes_the_exact_doubles RC 0
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o - --numbers shortest -q
+  STDOUT " -8.7215982090318[0-9]* ")
+mwarp_cli_test(edit_numbers_input_by_default RC 0
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o - -q
+  STDOUT " 1.832906 -8.721598 ")
 # A library-wide file (height units, seconds) resolved on clips of other units and frame rates.
 set(LIBRARY ${PROJECT_SOURCE_DIR}/examples/constraints/library_reach.json)
 mwarp_cli_test(check_library_file_on_metres_at_120_fps RC 0
@@ -126,6 +139,13 @@ foreach(clip cmu_02_01_walk cmu_60_12_salsa_daz_meters bandai1_kick_normal_001)
     ARGS edit ${MOCAP}/${clip}.bvh ${LIBRARY} -o ${CMAKE_CURRENT_BINARY_DIR}/library_${clip}.bvh
     STDERR "library_${clip}.bvh: 3 of 3 constraints met, 0 unreachable, worst error [^,]+, [0-9]+ of [0-9]+ frames changed, [0-9.]+ ms\n$")
 endforeach()
+# Positions relative to another joint, in height units.
+mwarp_cli_test(check_relative_to_another_joint RC 0
+  ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/relative_to_head.json
+  STDOUT "\n  constraints\\[0\\]: right_hand at frame 100, k 20, position 1.25635 2.5127 2.5127 from head\n  constraints\\[1\\]: left_hand at frame 200, k 20, position 0 0 2.5127 from chest, orientation keep\n$")
+mwarp_cli_test(edit_relative_to_another_joint RC 0
+  ARGS edit ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/relative_to_head.json -o ${CMAKE_CURRENT_BINARY_DIR}/relative_to_head.bvh
+  STDERR "relative_to_head.bvh: 2 of 2 constraints met")
 mwarp_cli_test(check_time_beyond_the_clip RC 3
   ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json
   STDERR "time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\)\n$")
