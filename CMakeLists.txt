@@ -92,4 +92,7 @@ endif()
 # The generator of data/walk.bvh (the project's own example clip); a test checks the file is its output.
 add_executable(mwarp_make_walk scripts/make_walk.cc)
 target_link_libraries(mwarp_make_walk PRIVATE mwarp::core mwarp_warnings)
+# The generator of examples/terrain/stairs_slope.pgm (the terrain example's height map).
+add_executable(mwarp_make_terrain scripts/make_terrain.cc)
+target_link_libraries(mwarp_make_terrain PRIVATE mwarp_warnings)
 install(TARGETS mwarp RUNTIME DESTINATION bin)

@@ -225,3 +225,9 @@ mwarp_cli_test(contacts_bad_threshold_is_usage_error RC 2
   ARGS contacts --speed-share 0 ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh STDERR "speed threshold 0 is not a number > 0")
 mwarp_cli_test(contacts_unmapped_ankles_is_bad_input RC 3
   ARGS contacts ${MOCAP}/pybvh_full_precision_frame_time.bvh STDERR "the ankles are not mapped")
+mwarp_cli_test(terrain_output_over_clip_is_usage_error RC 2
+  ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh --terrain ${DATA}/terrain_bad_angle.json
+       -o ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh
+  STDERR "-o would overwrite the input")
+mwarp_cli_test(terrain_without_terrain_is_usage_error RC 2
+  ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh -o x.bvh STDERR "--terrain is required")

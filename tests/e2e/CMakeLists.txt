@@ -47,3 +47,36 @@ foreach(case stdin_to_stdout constraints_from_stdin unreachable_is_written_with_
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/edit_cli/${case}/work -DCASE=${case}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/edit_cli.cmake)
 endforeach()
+
+# `mwarp terrain` (tests/e2e/terrain.cmake; the measures themselves: tests/retarget).
+add_test(NAME data.terrain_example_map_is_generated
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:mwarp_make_terrain>"
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/stairs_slope.generated.pgm
+                 -DEXPECTED=${PROJECT_SOURCE_DIR}/examples/terrain/stairs_slope.pgm
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_and_compare.cmake)
+function(mwarp_terrain_test name)
+  add_test(NAME terrain.${name}
+           COMMAND ${CMAKE_COMMAND} -DMWARP=$<TARGET_FILE:mwarp> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/terrain/${name} ${ARGN}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/terrain.cmake)
+endfunction()
+foreach(clip ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh ${MWARP_SHARED_DIR}/mocap/cmu_02_01_walk.bvh
+             ${MWARP_SHARED_DIR}/mocap/cmu_131_01_walk_3dsmax.bvh
+             ${MWARP_SHARED_DIR}/mocap/pybvh_test1_zup_mixed_orders.bvh)
+  get_filename_component(name ${clip} NAME_WE)
+  mwarp_terrain_test(flat_at_own_ground_is_identity.${name} -DMODE=identity -DCLIP=${clip})
+endforeach()
+mwarp_terrain_test(example_stairs_slope -DMODE=example -DCLIP=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh
+                   -DTERRAIN=${PROJECT_SOURCE_DIR}/examples/terrain/stairs_slope.json)
+mwarp_terrain_test(pipeline_contacts_holds_edit -DMODE=pipeline
+                   -DCLIP=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh)
+set(terrain_data ${PROJECT_SOURCE_DIR}/tests/cli/data)
+mwarp_terrain_test(bad_angle_is_bad_input -DMODE=refused -DEXPECT_RC=3
+                   -DCLIP=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh -DTERRAIN=${terrain_data}/terrain_bad_angle.json
+                   "-DMESSAGE=terrain_bad_angle.json: error: slope.angle_deg: expected an angle in \\(-90, 90\\) degrees, found 95")
+mwarp_terrain_test(missing_map_is_io_error -DMODE=refused -DEXPECT_RC=5
+                   -DCLIP=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh -DTERRAIN=${terrain_data}/terrain_missing_map.json
+                   "-DMESSAGE=no_such_map.pgm")
+mwarp_terrain_test(map_not_an_image_is_bad_input -DMODE=refused -DEXPECT_RC=3
+                   -DCLIP=${PROJECT_SOURCE_DIR}/data/walk_planted.bvh -DTERRAIN=${terrain_data}/terrain_map_not_an_image.json
+                   "-DMESSAGE=terrain_bad_angle.json: error: expected a height map image: binary PGM \\(P5\\) or PNG")
