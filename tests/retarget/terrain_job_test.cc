@@ -139,10 +139,11 @@ void Check(const std::string& path, Kind kind) {
     const int s = report.goal.side;
     const double leg = m.upper_leg[s] + m.lower_leg[s];
     const Vec3 planted = r.after[U(c.calm_frame)].p_world[U(ankle[s])];
-    // A contact a joint limit held short is reported so (retarget.h ContactReport), not met.
-    if (!report.limited.empty()) {
+    // A contact a joint limit held short is reported so (retarget.h ContactReport: not met,
+    // with the joints held); the others meet the measures.
+    if (!report.met) {
       ++limited;
-      EXPECT_FALSE(report.met) << contacts::PartName(c.part) << " at " << c.start;
+      EXPECT_FALSE(report.limited.empty()) << contacts::PartName(c.part) << " at " << c.start;
       continue;
     }
     for (int f = c.start; f <= c.end; ++f) {
