@@ -150,8 +150,11 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
           ? fmt::format("terrain at the clip's own ground: {} contacts, clip written unchanged",
                         out.contacts.size())
           : fmt::format(
-                "{} contacts planted, worst error {:.3g}, {} limited, {} of {} frames changed",
-                out.contacts.size(), worst, limited, changed, n);
+                "{} contacts planted ({} with a joint held at a limit), {} of {} keys met, worst "
+                "error {:.3g}, {} of {} frames changed",
+                out.contacts.size(), limited,
+                out.edit.record.constraint_records.size() - out.edit.unmet.size(),
+                out.edit.record.constraint_records.size(), worst, changed, n);
 
   using J = nlohmann::ordered_json;
   J rep;

@@ -142,7 +142,9 @@ struct TerrainOutcome {
   std::vector<ContactReport> contacts;
   edit::Outcome edit;  // the edit's own outcome (empty for an identity plan)
   std::vector<std::string> warnings;
-  std::string summary;  // "24 contacts planted, worst error 3.1e-14, 0 limited, 150 frames changed"
+  // "11 contacts planted (4 with a joint held at a limit), 900 of 900 keys met, worst error
+  // 1.12e-06, 150 of 150 frames changed"
+  std::string summary;
 };
 
 // Finds the contacts, plans, edits. Throws InputError for unmapped legs, as contacts::Find and
