@@ -42,16 +42,20 @@ std::vector<double> WindowPercentile(const std::vector<double>& v, int w, double
   return out;
 }
 
-// The ankle `j` and every joint below it.
-std::vector<int> FootJoints(const skeleton::Skeleton& s, int ankle) {
-  std::vector<int> out = {ankle};
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    for (int c : s.joint(out[i]).children) out.push_back(c);
+}  // namespace
+
+std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose) {
+  std::vector<int> joints = {ankle};
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    for (int c : s.joint(joints[i]).children) joints.push_back(c);
+  }
+  std::vector<Vec3> out;
+  for (int j : joints) {
+    out.push_back(pose.p_world[U(j)]);
+    if (s.joint(j).has_end_site) out.push_back(pose.EndSite(s, j));
   }
   return out;
 }
-
-}  // namespace
 
 std::string_view PartName(Part p) { return kPartNames[static_cast<std::size_t>(p)]; }
 
@@ -107,8 +111,6 @@ Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::Rol
     joint[p] = PartJoint(s, map, static_cast<Part>(p));
     if (joint[p] >= 0) r.parts.push_back(static_cast<Part>(p));
   }
-  const std::vector<int> feet[2] = {FootJoints(s, map[Role::kLeftAnkle]),
-                                    FootJoints(s, map[Role::kRightAnkle])};
 
   // FK of every frame: the parts' positions and orientations, each foot's lowest point.
   std::vector<Vec3> position[kNumParts];
@@ -124,9 +126,9 @@ Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::Rol
     }
     for (int side = 0; side < 2; ++side) {
       double low = std::numeric_limits<double>::infinity();
-      for (int j : feet[side]) {
-        low = std::min(low, m.up.dot(pose.p_world[U(j)]));
-        if (s.joint(j).has_end_site) low = std::min(low, m.up.dot(pose.EndSite(s, j)));
+      for (const Vec3& q :
+           FootPoints(s, map[side == 0 ? Role::kLeftAnkle : Role::kRightAnkle], pose)) {
+        low = std::min(low, m.up.dot(q));
       }
       lowest[side].push_back(low);
     }

@@ -109,6 +109,10 @@ struct Result {
   std::vector<double> rest[kNumParts];
 };
 
+// The world positions of a foot's points: the ankle joint `ankle`, every joint below it and
+// their End Sites, in that order (depth-first from the ankle), from a pose of the skeleton.
+std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose);
+
 // The part's joint, or -1 (unmapped ankle; no toe joint).
 int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p);
 

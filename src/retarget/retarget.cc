@@ -76,21 +76,6 @@ double Rise(const terrain::Terrain& ground, const terrain::Axes& axes, double ol
 
 }  // namespace
 
-std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose) {
-  std::vector<int> joints = {ankle};
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    for (int c : s.joint(joints[i]).children) joints.push_back(c);
-  }
-  std::vector<Vec3> out;
-  for (int j : joints) {
-    out.push_back(pose.p_world[U(j)]);
-    if (s.joint(j).has_end_site) out.push_back(pose.EndSite(s, j));
-  }
-  return out;
-}
-
-namespace {}  // namespace
-
 Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
               const contacts::Result& found, const terrain::Terrain& ground,
               const Options& options) {
@@ -122,7 +107,7 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
       ankle[side].push_back(a);
       ankle_R[side].push_back(pose.world_R_joint[U(map[ankle_role[side]])]);
       hip[side].push_back(pose.p_world[U(map[hip_role[side]])]);
-      std::vector<Vec3> r = FootPoints(s, map[ankle_role[side]], pose);
+      std::vector<Vec3> r = contacts::FootPoints(s, map[ankle_role[side]], pose);
       for (Vec3& q : r) q -= a;
       points[side].push_back(std::move(r));
     }

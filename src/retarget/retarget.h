@@ -9,9 +9,9 @@
 // Per foot (left_foot, right_foot contacts; toes ride on their foot), with c(f) the captured
 // ankle position and up the up vector:
 //  1. Contacts: a contact k planted at P_k (its calm-frame position) rises by D_k, the least
-//     rise that keeps every point of the foot (FootPoints at the calm frame, turned as below) at
-//     least its captured height above the old ground above the new ground under it: on even
-//     ground D_k = terrain(P_k) - old ground (the ankle at its captured height above the new
+//     rise that keeps every point of the foot (contacts::FootPoints at the calm frame, turned as
+//     below) at least its captured height above the old ground above the new ground under it: on
+//     even ground D_k = terrain(P_k) - old ground (the ankle at its captured height above the new
 //     ground); a foot across a step's edge stands on the higher step. Over its span the ankle is
 //     held horizontally at T_k = P_k + D_k up (no sliding) and vertically at its captured height
 //     raised by that frame's rise (the same rule on that frame's foot): the foot rests on the new
@@ -24,11 +24,11 @@
 //     at the end of the first to the one at the start of the next with the smoothstep
 //     3x^2 - 2x^3; before the first and after the last contact it stays at their value (a foot
 //     without contacts moves with the hips). Clearance: where the ground under a point of the
-//     blended foot (FootPoints) rose by more than the point did (r - v with r the terrain's rise
-//     under it, v its vertical move), the foot is lifted by the largest shortfall (less what the
-//     blend itself lowers it, max(0, -v), so that a terrain at the old ground asks for nothing),
-//     spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of half that
-//     width, and never less than the shortfall itself).
+//     blended foot (contacts::FootPoints) rose by more than the point did (r - v with r the
+//     terrain's rise under it, v its vertical move), the foot is lifted by the largest shortfall
+//     (less what the blend itself lowers it, max(0, -v), so that a terrain at the old ground asks
+//     for nothing), spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of
+//     half that width, and never less than the shortfall itself).
 //  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
 //     smoothed by a Gaussian of hips_sigma seconds, then lowered where a leg would otherwise
 //     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
@@ -76,9 +76,6 @@ struct ContactGoal {
   Vec3 normal;                   // terrain normal at P_k (world, unit)
   Quat turn = Quat::Identity();  // align_feet: the least rotation taking up to `normal`
 };
-
-// The world positions of a foot's points: the ankle, every joint below it and their End Sites.
-std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose);
 
 struct FootGoal {
   Vec3 position = Vec3::Zero();     // ankle target, world

@@ -147,8 +147,8 @@ void Check(const std::string& path, Kind kind) {
       continue;
     }
     for (int f = c.start; f <= c.end; ++f) {
-      const std::vector<Vec3> was = FootPoints(r.in.skeleton, ankle[s], r.before[U(f)]);
-      const std::vector<Vec3> now = FootPoints(*r.skeleton, ankle[s], r.after[U(f)]);
+      const std::vector<Vec3> was = contacts::FootPoints(r.in.skeleton, ankle[s], r.before[U(f)]);
+      const std::vector<Vec3> now = contacts::FootPoints(*r.skeleton, ankle[s], r.after[U(f)]);
       double touch = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < was.size(); ++i) {
         touch = std::min(touch, (up.dot(now[i]) - terrain::HeightUnder(ground, axes, now[i])) -
@@ -210,8 +210,9 @@ void Check(const std::string& path, Kind kind) {
   for (int f = 1; f < n; ++f) {
     ask = std::max(ask, std::abs(r.out.plan.root_offset[U(f)] - r.out.plan.root_offset[U(f - 1)]));
     for (int s = 0; s < 2; ++s) {
-      const std::vector<Vec3> now = FootPoints(r.in.skeleton, ankle[s], r.before[U(f)]);
-      const std::vector<Vec3> then = FootPoints(r.in.skeleton, ankle[s], r.before[U(f - 1)]);
+      const std::vector<Vec3> now = contacts::FootPoints(r.in.skeleton, ankle[s], r.before[U(f)]);
+      const std::vector<Vec3> then =
+          contacts::FootPoints(r.in.skeleton, ankle[s], r.before[U(f - 1)]);
       for (std::size_t i = 0; i < now.size(); ++i) {
         ask = std::max(ask, (displacement(s, f, now[i]) - displacement(s, f - 1, then[i])).norm());
       }
