@@ -109,7 +109,7 @@ void AddContacts(CLI::App& app, std::vector<Command>* commands) {
   cmd->add_option("--height-share", options->height_share,
                   "Height above the resting level, share of the figure's height (default 0.03)");
   cmd->add_option("--speed-share", options->speed_share,
-                  "Speed, figure heights per second (default 0.3)");
+                  "Speed, figure heights per second (default 0.5)");
   cmd->add_option("--min-duration", options->min_duration,
                   "Shortest contact, seconds (default 0.05)");
   cmd->add_option("--max-gap", options->max_gap,

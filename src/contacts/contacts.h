@@ -54,9 +54,10 @@ inline constexpr int kNumParts = 4;
 // "left_foot", "right_foot", "left_toe", "right_toe".
 std::string_view PartName(Part p);
 
-// Half-width of the speed's central difference, seconds (one frame at 30 fps, two at 120 fps).
+// Half-width of the speed's central difference, seconds (one frame at 30 fps, four at 120 fps:
+// at 120 fps a one-frame difference is mostly marker jitter).
 inline constexpr double kSpeedWindow = 1.0 / 30.0;
-// Half-width of the window the resting level is the least height in, seconds.
+// Half-width of the window the resting level is taken in (rest_p above), seconds.
 inline constexpr double kRestWindow = 1.5;
 // Percentile of heights taken as a resting level (and as the ground of a clip without contacts).
 inline constexpr double kRestPercentile = 10.0;
@@ -65,8 +66,8 @@ struct Options {
   // Height above the part's resting level, share of the figure's height. Default 0.03 (5 cm on a
   // 170 cm figure). > 0.
   double height_share = 0.03;
-  // Speed, share of the figure's height per second. Default 0.3 (51 cm/s on a 170 cm figure; a
-  // planted ankle moves a few cm/s, a swinging one about 2-4 m/s). > 0.
+  // Speed, share of the figure's height per second. Default 0.5 (85 cm/s on a 170 cm figure; a
+  // planted ankle moves a few cm/s, plus mocap jitter, a swinging one about 2-4 m/s). > 0.
   double speed_share = 0.5;
   // Shortest contact kept, seconds. Default 0.05. >= 0.
   double min_duration = 0.05;

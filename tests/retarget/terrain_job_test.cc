@@ -14,6 +14,7 @@
 #include "ik/limits.h"
 #include "retarget/retarget.h"
 #include "support/clips.h"
+#include "support/human_clips.h"
 
 namespace mwarp::retarget {
 namespace {
@@ -268,6 +269,37 @@ TEST(TerrainJob, WalksUpSteps) {
 }
 TEST(TerrainJob, WalksOverBumps) {
   for (const std::string& p : Walks()) Check(p, Kind::kBumps);
+}
+
+// Every shared human clip whose feet touch the ground: the job runs over a 10-degree slope, writes
+// a clip of the same structure, and every contact is met or names the limit that held it. The two
+// clips too short for a contact of 0.05 s (the 1-frame MakeHuman T-pose, the 2-frame Geno stance)
+// have no contacts: with nothing to plant they are named, not run.
+TEST(TerrainJob, RunsOnEverySharedHumanClip) {
+  int clips = 0;
+  for (const testing::LoadedClip& c : testing::HumanClips()) {
+    SCOPED_TRACE(c.name);
+    const contacts::Result found = contacts::Find(c.clip, *c.skeleton, c.roles, {});
+    if (c.clip.num_frames * c.clip.frame_time < 0.05) {
+      EXPECT_TRUE(found.contacts.empty());
+      continue;
+    }
+    ++clips;
+    TerrainRequest request;
+    request.clip = &c.clip;
+    request.ground.form = terrain::Form::kSlope;
+    request.ground.slope = std::tan(10 * kDegToRad);
+    request.ground.height = found.ground.height;
+    const TerrainOutcome o = RunTerrain(request);
+    const bvh::Clip written = bvh::Parse(o.bvh.str(), "written.bvh");
+    EXPECT_EQ(written.num_frames, c.clip.num_frames);
+    EXPECT_EQ(written.num_channels, c.clip.num_channels);
+    for (const ContactReport& r : o.contacts) {
+      EXPECT_TRUE(r.met || !r.limited.empty())
+          << contacts::PartName(r.contact.part) << " at " << r.contact.start;
+    }
+  }
+  EXPECT_EQ(clips, static_cast<int>(testing::kExpectedHumanClips) - 2);
 }
 
 TEST(TerrainJob, FlatTerrainAtTheClipsGroundWritesTheInputBytes) {
