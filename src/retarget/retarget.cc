@@ -153,9 +153,10 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
         const ContactGoal& g = plan.contacts[U(k)];
         const Vec3 to_plant = g.target - ankle[side][U(f)];
         const Vec3 at = ankle[side][U(f)] + to_plant - up.dot(to_plant) * up;
-        d[side][U(f)] =
-            to_plant - up.dot(to_plant) * up +
-            Rise(ground, plan.axes, plan.old_ground, at, g.turn, points[side][U(f)]) * up;
+        const double rise =
+            Rise(ground, plan.axes, plan.old_ground, at, g.turn, points[side][U(f)]);
+        moved = moved || rise != 0;
+        d[side][U(f)] = to_plant - up.dot(to_plant) * up + rise * up;
         turn[side][U(f)] = plan.contacts[U(k)].turn;
         in_contact[side][U(f)] = k;
       }

@@ -101,7 +101,7 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
 // ---- The job ----
 // Constraints from a plan (one constraint set, file order): a root key (offset o(f) x up) at every
 // frame where o(f) != 0, then per foot a key at every frame where its target or the hips move
-// (absolute position; with align_feet an orientation during contacts); every key with radius
+// (absolute position; with align_feet an orientation at every frame); every key with radius
 // kKeySeconds (so the edit fades in and out over it at the ends of a moved stretch and is exact at
 // every key). An identity plan gives none.
 inline constexpr double kKeySeconds = 0.2;
