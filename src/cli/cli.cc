@@ -184,12 +184,13 @@ std::string VectorText(const Vec3& v) {
 // "constraints[0]: right_hand at frame 120 (1.5 s), k 24 (0.2 s), offset 17.1 0 0 from head,
 // orientation keep".
 std::string ResolvedLine(const constraints::Constraint& c) {
-  std::string s = fmt::format("constraints[{}]: {} at frame {}", c.index,
+  std::string s = fmt::format("{}: {} at frame {}", constraints::PathOf(c),
                               constraints::EffectorName(c.effector), c.frame);
   if (c.time) s += fmt::format(" ({:g} s)", *c.time);
   s += fmt::format(", k {}", c.k);
   if (c.k_seconds) s += fmt::format(" ({:g} s)", *c.k_seconds);
-  s += fmt::format(", {} {}", c.is_offset ? "offset" : "position", VectorText(c.target));
+  s += c.hold ? std::string(", hold (its captured position)")
+              : fmt::format(", {} {}", c.is_offset ? "offset" : "position", VectorText(c.target));
   if (c.relative_to) s += " from " + c.relative_to->name;
   if (c.orientation) {
     const Quat& q = *c.orientation;

@@ -231,3 +231,6 @@ mwarp_cli_test(terrain_output_over_clip_is_usage_error RC 2
   STDERR "-o would overwrite the input")
 mwarp_cli_test(terrain_without_terrain_is_usage_error RC 2
   ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh -o x.bvh STDERR "--terrain is required")
+mwarp_cli_test(check_names_track_keys_and_holds RC 0
+  ARGS check ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh ${DATA}/hold_track.json
+  STDOUT "constraints\\[0\\] \\(frame 3\\): left_foot at frame 3, k 20, hold \\(its captured position\\)\n  constraints\\[0\\] \\(frame 4\\): left_foot at frame 4.*constraints\\[1\\]: right_hand at frame 9, k 20, hold")
