@@ -97,6 +97,47 @@ void AddInfo(CLI::App& app, std::vector<Command>* commands) {
   commands->push_back({cmd, [options] { return mwarp::cli::RunInfo(*options); }});
 }
 
+void AddContacts(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::ContactsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "contacts", "Foot and toe contacts of a clip (spans, planted poses) and its ground");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_flag_callback(
+      "--json", [options] { options->format = "json"; }, "Print JSON");
+  cmd->add_flag_callback(
+      "--csv", [options] { options->format = "csv"; }, "Print one CSV row per contact");
+  cmd->add_option("--height-share", options->height_share,
+                  "Height above the resting level, share of the figure's height (default 0.03)");
+  cmd->add_option("--speed-share", options->speed_share,
+                  "Speed, figure heights per second (default 0.5)");
+  cmd->add_option("--min-duration", options->min_duration,
+                  "Shortest contact, seconds (default 0.05)");
+  cmd->add_option("--max-gap", options->max_gap,
+                  "Longest gap joined into one contact, seconds (default 0.04)");
+  cmd->add_option("--roles", options->roles_path, "Role overrides {\"roles\": {...}}");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunContacts(*options); }});
+}
+
+void AddTerrain(CLI::App& app, std::vector<Command>* commands) {
+  auto options = std::make_shared<mwarp::cli::TerrainOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "terrain", "Walk a clip over a terrain: planted feet on the new ground, hips following");
+  cmd->add_option("clip", options->clip_path, "BVH clip ('-' = standard input)")->required();
+  cmd->add_option("--terrain", options->terrain_path,
+                  "Terrain JSON: a height map (PGM/PNG) or a slope, steps or box")
+      ->required();
+  cmd->add_option("-o,--output", options->output_path, "Edited BVH ('-' = standard output)")
+      ->required();
+  cmd->add_option("--report", options->report_path, "Per-contact report (JSON)");
+  cmd->add_flag("--align-feet", options->align_feet,
+                "Turn planted feet to the terrain's normal (default: as captured)");
+  cmd->add_option("--roles", options->roles_path, "Role overrides {\"roles\": {...}}");
+  cmd->add_option("--limits", options->limits_path, "Joint limits (data/joint_limits.json form)");
+  AddPositionChannelsOption(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return mwarp::cli::RunTerrain(*options); }});
+}
+
 void AddPose(CLI::App& app, std::vector<Command>* commands) {
   auto options = std::make_shared<mwarp::cli::PoseOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -345,6 +386,8 @@ int main(int argc, char** argv) {
   AddEdit(app, &commands);
   AddPlot(app, &commands);
   AddBatch(app, &commands);
+  AddContacts(app, &commands);
+  AddTerrain(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).
