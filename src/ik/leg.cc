@@ -36,6 +36,33 @@ double KneeInteriorMin(const JointLimits& widened, const LegFrame& f) {
                   AngleBetween(p[kHip] - p[kKnee], p[kAnkle] - p[kKnee]) - 1e-9);
 }
 
+// Step 3 of leg.h: the knee rotation (the knee's local one) a solve bends on top of. `tb` is the
+// captured chain with the rig's hinge set.
+Mat3 KneeBase(const TwoBoneChain& tb, const Mat3& prev_R_parent, const Mat3& parent_R_knee) {
+  const Vec3 a = tb.root_p_mid;
+  const Vec3 b = tb.root_R_mid * tb.mid_p_end;
+  const double bend = AngleBetween(a, b);  // 0: straight
+  const double straight = kStraightKneeDeg * kDegToRad;
+  const double settled = kSettledKneeDeg * kDegToRad;
+  const Vec3 ua = NormalizedOr(a, Vec3::UnitX());
+  const Vec3 hinge = tb.rig_hinge - tb.rig_hinge.dot(ua) * ua;
+  if (bend >= settled || hinge.norm() < 1e-6 || b.norm() <= 0.0) return parent_R_knee;
+  // The lower bone's direction at the rig's hinge bent by max(bend, straight) ("turning about n
+  // opens the angle", two_bone.h), then blended towards the captured one with a smoothstep.
+  const Vec3 on_hinge = Eigen::AngleAxisd(std::max(bend, straight), hinge.normalized()) * ua;
+  const double t = std::clamp((bend - straight) / (settled - straight), 0.0, 1.0);
+  const double w = t * t * (3.0 - 2.0 * t);
+  const Vec3 want = NormalizedOr((1.0 - w) * on_hinge + w * b.normalized(), on_hinge);
+  const Mat3 swing = MinimalRotation(b.normalized(), want);  // root frame, about the knee
+  return prev_R_parent.transpose() * swing * prev_R_parent * parent_R_knee;
+}
+
+// The captured chain with the knee at its base rotation.
+TwoBoneChain BaseChain(TwoBoneChain tb, const LegFrame& f) {
+  tb.root_R_mid = f.prev_R_parent[kKnee] * f.knee_base;
+  return tb;
+}
+
 }  // namespace
 
 LegSolver::LegSolver(const Anatomy& anatomy, Side side, const JointLimits& limits)
@@ -70,6 +97,8 @@ void LegSolver::Prepare(std::span<const double> frame, LegFrame* out) const {
       NormalizedOr(upper + lower, NormalizedOr(upper, out->world_R_hips * -anatomy_->pelvis_up()));
   TwoBoneChain tb = internal::TwoBoneAt(*out, kKnee, p[kHip], r[kHip]);
   tb.rig_hinge = anatomy_->knee_hinge(side_);
+  out->knee_base = KneeBase(tb, out->prev_R_parent[kKnee], out->parent_R_joint[kKnee]);
+  tb = BaseChain(tb, *out);
   Vec3 pole = CapturedPole(tb);
   if (pole.norm() < 0.5) {
     pole = NormalizedOr(
@@ -140,6 +169,7 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, ChainResult* out) 
   if ((goal.p_world_ankle - f.p_world_joint[kAnkle]).norm() > 1e-12 * scale) {
     TwoBoneChain tb = internal::TwoBoneAt(f, kKnee, f.p_world_joint[kHip], f.world_R_joint[kHip]);
     tb.rig_hinge = anatomy_->knee_hinge(side_);
+    tb = BaseChain(tb, f);
     const Vec3 g = goal_p - f.p_world_joint[kHip];
     const double d = g.norm();
     if (goal.soft_reach > 0.0 && d > kTiny * scale) {
@@ -159,7 +189,7 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, ChainResult* out) 
     auto solve_with = [&](const Vec3& pole_world) {
       sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
       local[kHip] = f.world_R_hip_parent.transpose() * sol.world_R_root;
-      local[kKnee] = f.parent_R_joint[kKnee] * sol.mid_R_bend;
+      local[kKnee] = f.knee_base * sol.mid_R_bend;
       fk();
       return anatomy_->HipTwist(side_, f.world_R_hips, cur.world_R[kHip], cur.p_world[kHip],
                                 cur.p_world[kKnee]);

@@ -8,9 +8,14 @@
 // at the goal (`unreachable`). With `soft_reach` s > 0 a goal within s x (LU + LL) of full reach is
 // approached smoothly (as for the arm). (2) Knee bend from the law of cosines. (3) Knee direction
 // as captured: the captured knee's direction from the hip -> ankle axis, carried to the new axis by
-// the least rotation (a straight captured knee takes the direction the rig's knee hinge bends it
-// to, anatomy.h), so the knee keeps pointing where it pointed. (4) Hip: the
-// rotation putting knee and ankle in place, then held within the hip's cone and twist limits.
+// the least rotation, so the knee keeps pointing where it pointed. A nearly straight captured knee
+// (bent less than kSettledKneeDeg) has no direction of its own: its bend plane is capture noise
+// that turns by tens of degrees between two frames of a stance (a 40-degree knee swivel in one
+// frame on cmu_131_01 over bumps). The solve then starts from the knee bent about the rig's hinge
+// (anatomy.h; a swing of the lower bone at the knee, no twist), fully below kStraightKneeDeg,
+// blended smoothly up to kSettledKneeDeg, so direction and hinge are continuous from frame to
+// frame and the rig's flexion side is kept (also for a slightly hyperextended capture). (4) Hip:
+// the rotation putting knee and ankle in place, then held within the hip's cone and twist limits.
 // (5) Ankle: the foot's world orientation is the goal's, else the captured one (a planted foot
 // stays flat), within the ankle's dorsi- and plantar-flexion limits.
 #pragma once
@@ -26,6 +31,11 @@
 
 namespace mwarp::ik {
 
+// Step 3: below this captured knee bend (degrees from straight) the solve's knee is the rig's
+// hinge at that bend; above kSettledKneeDeg the captured knee; between, a smooth blend.
+inline constexpr double kStraightKneeDeg = 5.0;
+inline constexpr double kSettledKneeDeg = 15.0;
+
 struct LegGoal {
   // Ankle target. World frame, file units. No default.
   Vec3 p_world_ankle = Vec3::Zero();
@@ -40,9 +50,12 @@ struct LegFrame {
   Mat3 world_R_hip_parent;  // world orientation of the hip's parent
   Mat3 world_R_hips;        // world orientation of the pelvis joint
   Mat3 parent_R_joint[3];   // captured local rotations
-  Mat3 prev_R_parent[3];    // k >= 1: joint k-1 frame <- parent of joint k frame
-  Vec3 prev_p_joint[3];     // k >= 1: joint k origin in joint k-1 frame
-  Mat3 world_R_joint[3];    // captured world pose
+  // The knee rotation the solve bends on top of: the captured one, or for a nearly straight knee
+  // the captured one swung into the rig's hinge plane (step 3).
+  Mat3 knee_base;
+  Mat3 prev_R_parent[3];  // k >= 1: joint k-1 frame <- parent of joint k frame
+  Vec3 prev_p_joint[3];   // k >= 1: joint k origin in joint k-1 frame
+  Mat3 world_R_joint[3];  // captured world pose
   Vec3 p_world_joint[3];
   // The captured hip -> ankle axis and knee direction from it (unit, world; two_bone.h's
   // CapturedPole).

@@ -194,6 +194,56 @@ TEST(LegClips, FootKeepsCapturedWorldOrientation) {
   EXPECT_GE(checked, 20);
 }
 
+// A nearly straight captured knee has no direction of its own (leg.h step 3): whatever plane a
+// 2-degree bend lies in (the capture noise of a stance knee, turning from frame to frame), a goal
+// that lifts the ankle bends the knee to the rig's side. Without step 3 the knee followed that
+// plane round the thigh, a 40-degree swivel between two frames on cmu_131_01 over bumps.
+TEST(LegClips, ANearlyStraightKneeBendsToTheRigsSide) {
+  int checked = 0;
+  for (const auto& c : HumanClips()) {
+    const skeleton::Skeleton& s = *c.skeleton;
+    const LegSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
+    const int hip = solver.chain()[0], knee = solver.chain()[1];
+    if (s.joint(knee).parent != hip) continue;  // the swing below is about the hip's frame
+    const std::vector<double> captured(c.clip.Frame(c.clip.num_frames / 3).begin(),
+                                       c.clip.Frame(c.clip.num_frames / 3).end());
+    const LegFk cap = Fk(s, solver, captured);
+    const Vec3 ua = (cap.p[1] - cap.p[0]).normalized();
+    const double lu = (cap.p[1] - cap.p[0]).norm(), ll = (cap.p[2] - cap.p[1]).norm();
+    const Vec3 rig = cap.r[0] * c.anatomy->knee_hinge(Side::kRight);
+    const Vec3 hinge = (rig - rig.dot(ua) * ua).normalized();
+    // The knee bent 2 degrees in the plane turned by `plane` about the thigh; the ankle's goal
+    // lifted by 10 % of the leg towards the hip.
+    auto knee_side = [&](double plane) {
+      const Vec3 axis = Eigen::AngleAxisd(plane, ua) * hinge;
+      const Vec3 lower = Eigen::AngleAxisd(2.0 * kDegToRad, axis) * ua;
+      const Mat3 world_R_knee =
+          Quat::FromTwoVectors(cap.p[2] - cap.p[1], lower).toRotationMatrix() * cap.r[1];
+      std::vector<double> frame = captured;
+      s.SetLocalRotation(knee, cap.r[0].transpose() * world_R_knee, captured, frame);
+      const LegFk bent = Fk(s, solver, frame);
+      LegGoal goal;
+      goal.p_world_ankle = bent.p[2] + 0.1 * (lu + ll) * (bent.p[0] - bent.p[2]).normalized();
+      const ChainResult r = solver.Solve(frame, goal);
+      const LegFk out = Fk(s, solver, test::Applied(s, r, frame));
+      const Vec3 axis_out = (out.p[2] - out.p[0]).normalized();
+      const Vec3 off = out.p[1] - out.p[0];
+      return Vec3((off - off.dot(axis_out) * axis_out).normalized());
+    };
+    const Vec3 reference = knee_side(0.0);
+    double worst = 0;
+    for (int k = 1; k < 12; ++k) {
+      worst =
+          std::max(worst, std::acos(std::clamp(reference.dot(knee_side(k * kPi / 6)), -1.0, 1.0)));
+    }
+    // The knee's side may move with the thigh's own swing (the hip's twist limit, the pole carried
+    // to the new hip -> ankle axis), never round the thigh: 10 degrees.
+    EXPECT_LE(worst * kRadToDeg, 10.0) << c.name;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
 // Root adjustment: the smallest translation, checked against the geometry of the shells.
 TEST(RootAdjustment, OneLegMovesTheRootByTheExcessTowardsTheGoal) {
   LegReach leg;

@@ -225,18 +225,6 @@ void Check(const std::string& path, Kind kind) {
       was = std::max(was, (r.before[U(f)].p_world[U(j)] - r.before[U(f - 1)].p_world[U(j)]).norm());
       now = std::max(now, (r.after[U(f)].p_world[U(j)] - r.after[U(f - 1)].p_world[U(j)]).norm());
     }
-    // Known exception, not hidden: on cmu_131_01 the leg solver (ik/leg.h step 3) turns the
-    // left knee about the hip-ankle axis by ~40 degrees between two frames of a planted stance
-    // (frame 232 -> 233 over the bumps: the knee moves 3.5 units, the ankle stays) where the
-    // captured knee is nearly straight and its pole direction is ill-defined. The bound then
-    // holds only for the other joints; ik's continuity is for the ik owners to fix.
-    const bool knee_flip = path.find("cmu_131_01") != std::string::npos && kind != Kind::kSteps &&
-                           (j == r.in.roles[Role::kLeftKnee] || j == r.in.roles[Role::kRightKnee]);
-    if (knee_flip) {
-      std::printf("known knee flip: %s %s %.3g > %.3g\n", Name(kind),
-                  r.in.skeleton.joint(j).name.c_str(), now, 3 * was + ask);
-      continue;
-    }
     EXPECT_LE(now, 3 * was + ask) << r.in.skeleton.joint(j).name;
   }
   // 4. No new limit violations (ik's definitions, widened by the captured frame; the edit's
