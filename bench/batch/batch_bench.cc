@@ -34,6 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "support/spawn.h"
+
 extern char** environ;
 
 namespace {
@@ -42,38 +44,8 @@ namespace fs = std::filesystem;
 
 std::string g_mwarp = MWARP_BINARY;
 
-struct Run {
-  double seconds = 0;
-  double peak_rss_mb = 0;
-};
-
-// Runs argv in `dir` (standard output to /dev/null), waits; its wall time and peak RSS. Throws
-// unless it exits 0 or 4 (some constraints unmet: outputs written).
-Run Spawn(const std::vector<std::string>& args, const fs::path& dir = {}) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  if (!dir.empty()) posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + args[0]);
-  }
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  Run r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
-  if (!WIFEXITED(status) || (WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 4)) {
-    throw std::runtime_error(args[0] + " failed with status " + std::to_string(status));
-  }
-  return r;
-}
+using mwarp::bench::Run;
+using mwarp::bench::Spawn;
 
 std::string Quote(const std::string& s) {
   std::string out = "'";

@@ -33,6 +33,8 @@
 #include <string_view>
 #include <vector>
 
+#include "support/spawn.h"
+
 extern char** environ;
 
 namespace {
@@ -107,36 +109,8 @@ nlohmann::json Spread(int count, int frames, int k) {
   return list;
 }
 
-struct Run {
-  double seconds = 0;
-  double peak_rss_mb = 0;
-};
-
-// Runs argv, waits, returns its wall time and peak RSS; throws if it fails.
-Run Spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + args[0]);
-  }
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  Run r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
-  if (!WIFEXITED(status) || (WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 4)) {
-    throw std::runtime_error(args[0] + " failed with status " + std::to_string(status));
-  }
-  return r;
-}
+using mwarp::bench::Run;
+using mwarp::bench::Spawn;
 
 void Sync() { Spawn({"/bin/sync"}); }
 
