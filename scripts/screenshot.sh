@@ -5,7 +5,8 @@
 # writes its top 1280 x 1240 px (header, constraint rows, trajectories, the first displacement
 # curves) at full size to docs/plot_walk_reach_and_wave.png (scripts/browser/png_tool.py; the same
 # bytes every run for the same screenshot). With --grey, also docs/plot_walk_reach_and_wave_grey.png
-# (the page as a grey-scale printer sees it). Needs the mwarp binary (build/ or $MWARP_BUILD_DIR)
+# (the page as a grey-scale printer sees it). Also docs/terrain_walk.png, the terrain example's
+# foot and hip paths (README "Terrain"). Needs the mwarp binary (build/ or $MWARP_BUILD_DIR)
 # and Debian's chromium (installed here if missing).
 # Usage: scripts/screenshot.sh [--grey]
 set -euo pipefail
@@ -24,4 +25,14 @@ if [[ ${1:-} == --grey ]]; then
   /usr/bin/python3 scripts/browser/png_tool.py out/walk_reach_and_wave.png \
     docs/plot_walk_reach_and_wave_grey.png --crop 0 0 1280 1240 --grey
 fi
-ls -l docs/plot_walk_reach_and_wave*.png
+# The terrain example (README "Terrain"): data/walk_planted.bvh over examples/terrain's stairs and
+# slope, the feet's and the hips' paths before and after (plot --paths), to docs/terrain_walk.png.
+"$mwarp" terrain data/walk_planted.bvh --terrain examples/terrain/stairs_slope.json \
+  -o out/walk_terrain.bvh -q
+"$mwarp" plot data/walk_planted.bvh out/walk_terrain.bvh --paths left_foot,right_foot,root \
+  -o out/walk_terrain.html
+/usr/bin/python3 scripts/browser/check_page.py out/walk_terrain.html \
+  --screenshot out/walk_terrain.png --width 1280 --height 1600 --json out/walk_terrain.check.json
+/usr/bin/python3 scripts/browser/png_tool.py out/walk_terrain.png docs/terrain_walk.png \
+  --crop 0 190 1280 740
+ls -l docs/plot_walk_reach_and_wave*.png docs/terrain_walk.png

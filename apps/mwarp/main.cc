@@ -245,6 +245,9 @@ void AddPlot(CLI::App& app, std::vector<Command>* commands) {
   cmd->add_option("--limits", options->limits_path, "Joint limits file (the limits drawn)");
   cmd->add_option("--batch", options->batch_path,
                   "A batch's results file: draw the overview page of the batch instead");
+  cmd->add_option("--paths", options->paths,
+                  "Also draw these effectors' trajectories, e.g. left_foot,right_foot")
+      ->delimiter(',');
   cmd->add_option("-o,--output", options->output_path, "The page, HTML ('-' = standard output)")
       ->required();
   AddPositionChannelsOption(cmd, &options->position_channels);

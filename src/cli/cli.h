@@ -97,6 +97,9 @@ struct PlotOptions {
   std::string limits_path;  // --limits FILE: the limits drawn; empty = built-in
   std::string batch_path;   // --batch results.jsonl: the batch overview instead of one edit
   std::string output_path;  // -o: the page, "-" = standard output. Required.
+  // --paths left_foot,right_foot: also draw these effectors' trajectories (effector names of
+  // constraints.h), e.g. for `mwarp terrain`'s edits, which have no constraint file.
+  std::vector<std::string> paths;
   std::optional<skeleton::PositionMode> position_channels;  // as InfoOptions, for both clips
 };
 

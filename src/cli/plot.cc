@@ -96,6 +96,23 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
     constraints::ResolveOnClip(edit::ScaleOf(original, *skeleton, roles), &*set);
     constraints::CheckAgainstClip(*set, original.num_frames, roles, *skeleton);
   }
+  for (const std::string& name : options.paths) {
+    const auto info =
+        std::find_if(constraints::Effectors().begin(), constraints::Effectors().end(),
+                     [&](const constraints::EffectorInfo& e) { return e.name == name; });
+    if (info == constraints::Effectors().end()) {
+      throw UsageError("--paths: unknown effector '" + name + "'; expected " +
+                       constraints::EffectorNames([](const auto&) { return true; }));
+    }
+    const std::optional<roles::Role> role = constraints::EffectorRole(info->effector);
+    const int j = role ? roles[*role] : 0;
+    if (j < 0) {
+      throw InputError(options.original_path, 0, 0,
+                       "--paths: " + name + " needs the role " +
+                           std::string(roles::RoleKey(*role)) + ", which is not mapped");
+    }
+    input.paths.emplace_back(j, name);
+  }
   if (!options.report_path.empty()) {
     input.report = plot::ParseReport(io::ReadWholeFile(options.report_path), options.report_path);
     input.keys =

@@ -424,6 +424,11 @@ class Page {
           "units); {} of {} frames changed",
           n, n == 1 ? "" : "s", r.met, r.limited, r.unreachable, Num(r.worst_error, 3),
           r.frames_changed, m_.frames);
+    } else if (in_.keys.empty()) {
+      summary = fmt::format(
+          "no constraint rows (neither a report nor a constraint file); {} of {} "
+          "frames changed",
+          frames_changed, m_.frames);
     } else {
       double worst = 0;
       for (const Key& k : in_.keys) worst = std::max(worst, k.record.error);
@@ -496,6 +501,12 @@ class Page {
       if (!effector.count(j)) {
         joints.push_back(j);
         effector[j] = k.record.effector;
+      }
+    }
+    for (const auto& [j, label] : in_.paths) {
+      if (!effector.count(j)) {
+        joints.push_back(j);
+        effector[j] = label;
       }
     }
     if (joints.empty()) return "";

@@ -6,9 +6,10 @@
 //  1. Header: the inputs as given, the summary (constraints met / limited / unreachable, worst
 //     error, frames changed) and one row per constraint: frame, effector, joint, k and window,
 //     status, error, orientation error, adjustments, clamps, warnings.
-//  2. Trajectories (svg.trajectory): per constrained effector (first appearance order), its
-//     joint's world path over every frame, original and edited, in a top view and a side view;
-//     windows shaded along the path, each key's original and edited position and its target marked.
+//  2. Trajectories (svg.trajectory): per constrained effector (first appearance order), then per
+//     joint of Input::paths not among them, its joint's world path over every frame, original and
+//     edited, in a top view and a side view; windows shaded along the path, each key's original
+//     and edited position and its target marked.
 //  3. Displacement curves (svg.channel): one per channel that changed (|edited - original| >
 //     kChangeThreshold on some frame), grouped by joint in file order: the original and the edited
 //     value over the frames around the change, keys and windows drawn. Joint limits
@@ -86,6 +87,9 @@ struct Input {
   std::span<const double> edited;
   ik::JointLimits limits = ik::DefaultJointLimits();  // drawn on the joint-limit figures
   std::vector<Key> keys;                              // constraint (file) order
+  // More joints whose trajectories are drawn (after the keys' own, without keys), each with its
+  // label ("left_foot"): an edit without constraint rows, such as `mwarp terrain`'s.
+  std::vector<std::pair<int, std::string>> paths;
   // The report's summary (met, limited, unreachable, worst error) when there is a report.
   std::optional<report::Report> report;
 };

@@ -126,6 +126,15 @@ mwarp_cli_test(edit_numbers_input_by_default RC 0
   ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
        -o - -q
   STDOUT " 1.832906 -8.721598 ")
+# plot --paths: trajectories of effectors without constraint rows (terrain edits), in order.
+mwarp_cli_test(plot_paths_draws_unconstrained_effectors RC 0
+  ARGS plot ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/tests/golden/walk_step_on_box.bvh
+       --paths left_foot,root -o -
+  STDOUT "no constraint rows.*left_foot \\(lAnkle\\), top view.*left_foot \\(lAnkle\\), side view.*root \\(Hip\\), top view.*root \\(Hip\\), side view")
+mwarp_cli_test(plot_paths_unknown_effector RC 2
+  ARGS plot ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/tests/golden/walk_step_on_box.bvh
+       --paths hand -o ${CMAKE_CURRENT_BINARY_DIR}/plot_paths_unknown.html
+  STDERR "--paths: unknown effector 'hand'; expected left_hand, right_hand, left_foot, right_foot, head and root\n$")
 # A library-wide file (height units, seconds) resolved on clips of other units and frame rates.
 set(LIBRARY ${PROJECT_SOURCE_DIR}/examples/constraints/library_reach.json)
 mwarp_cli_test(check_library_file_on_metres_at_120_fps RC 0
