@@ -796,6 +796,12 @@ class Pipeline {
     }
   }
 
+  // The figure's measures at frame 0 (roles::Measure), taken once.
+  const roles::BodyMeasures& Body() {
+    if (!body_) body_ = roles::Measure(skeleton_, roles_, Original(0));
+    return *body_;
+  }
+
   // Where constraint c's effector is in `frame` (FK) against its target and tolerances.
   struct Evaluation {
     Vec3 achieved = Vec3::Zero();
@@ -848,7 +854,7 @@ class Pipeline {
     std::map<std::int64_t, std::vector<const Constraint*>> keys;
     for (const Constraint& c : set_.constraints) keys[c.frame].push_back(&c);
     skeleton::Pose pose;
-    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
+    const roles::BodyMeasures& body = Body();
     std::vector<double> exact(nc_);
     for (const std::int64_t f : ChangedFrames()) {
       int d = bvh::LineDecimals(clip_, static_cast<int>(f));
@@ -879,7 +885,7 @@ class Pipeline {
   void Measure() {
     report::Report& rep = result_.report;
     skeleton::Pose pose;
-    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
+    const roles::BodyMeasures& body = Body();
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
       const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
@@ -972,7 +978,7 @@ class Pipeline {
   void WarnMovedFeet() {
     if (hips_windows_.empty()) return;
     skeleton::Pose before, after;
-    const roles::BodyMeasures body = roles::Measure(skeleton_, roles_, Original(0));
+    const roles::BodyMeasures& body = Body();
     for (const constraints::EffectorInfo& info : constraints::Effectors()) {
       if (info.chain != Chain::kLeg) continue;
       const Effector foot = info.effector;
@@ -1055,7 +1061,8 @@ class Pipeline {
   std::vector<double> reference_;                 // Fit's scratch frame
   std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
   std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
-  std::map<std::int64_t, int> decimals_;  // frame -> how its changed numbers are written
+  std::map<std::int64_t, int> decimals_;     // frame -> how its changed numbers are written
+  std::optional<roles::BodyMeasures> body_;  // Body()
   EditResult result_;
 };
 

@@ -254,7 +254,6 @@ TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
   fs::remove_all(dir);
 }
 
-
 // The runner in one process with 8 threads (also under ThreadSanitizer, scripts/test.sh): every
 // example edit of data/walk.bvh, each job twice under two outputs, gives the golden bytes
 // (written by `mwarp edit`, scripts/update-golden.sh), and a resumed run carries every job.
