@@ -41,7 +41,7 @@ const std::string& Text() {
 
 constraints::ConstraintSet MakeConstraints(const bvh::Clip& clip, int n) {
   const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
-  const roles::RoleMap map = roles::DetectRoles(skel);
+  const figure::RoleMap map = figure::DetectRoles(skel);
   constraints::ConstraintSet set;
   skeleton::Pose pose;
   for (int i = 0; i < n; ++i) {
@@ -56,7 +56,7 @@ constraints::ConstraintSet MakeConstraints(const bvh::Clip& clip, int n) {
     } else {
       c.effector = i % 2 ? constraints::Effector::kLeftHand : constraints::Effector::kRightHand;
       skeleton::ComputePose(skel, clip.Frame(std::min(clip.num_frames - 1, c.frame + 5)), &pose);
-      const roles::Role wrist = i % 2 ? roles::Role::kLeftWrist : roles::Role::kRightWrist;
+      const figure::Role wrist = i % 2 ? figure::Role::kLeftWrist : figure::Role::kRightWrist;
       c.target = pose.p_world[static_cast<std::size_t>(map[wrist])];
     }
     set.constraints.push_back(c);
@@ -81,7 +81,7 @@ void BM_Edit(benchmark::State& state) {
   for (auto _ : state) {
     const bvh::Clip clip = bvh::Parse(Text(), "climb");
     const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
-    const roles::RoleMap map = roles::DetectRoles(skel);
+    const figure::RoleMap map = figure::DetectRoles(skel);
     constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
     edit::EditOptions options;
     options.numbers =

@@ -14,9 +14,9 @@
 
 #include "bench_support.h"
 #include "bvh/bvh.h"
+#include "figure/roles.h"
 #include "ik/ik.h"
 #include "numerical_reference.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::ik {
@@ -25,8 +25,8 @@ namespace {
 struct Fixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
-  roles::RoleMap roles;
-  std::unique_ptr<Anatomy> anatomy;
+  figure::RoleMap roles;
+  std::unique_ptr<figure::Anatomy> anatomy;
   std::unique_ptr<ArmSolver> solver;
   std::vector<ArmFrame> frames;     // prepared frames, one per goal
   std::vector<int> frame_index;     // the clip frame of each
@@ -44,9 +44,11 @@ const Fixture& Get() {
     const std::string path = std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh";
     x->clip = bvh::ReadFile(path);
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
-    x->roles = roles::DetectRoles(*x->s);
-    x->anatomy = std::make_unique<Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
-    x->solver = std::make_unique<ArmSolver>(*x->anatomy, Side::kRight, DefaultJointLimits());
+    x->roles = figure::DetectRoles(*x->s);
+    x->anatomy =
+        std::make_unique<figure::Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
+    x->solver = std::make_unique<ArmSolver>(*x->anatomy, figure::Side::kRight,
+                                            figure::DefaultJointLimits());
     std::mt19937 rng(1);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.1, 0.1);

@@ -12,8 +12,8 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "edit/edit.h"
+#include "figure/roles.h"
 #include "ik/ik.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::ik {
@@ -22,8 +22,8 @@ namespace {
 struct BodyFixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
-  roles::RoleMap roles;
-  std::unique_ptr<Anatomy> anatomy;
+  figure::RoleMap roles;
+  std::unique_ptr<figure::Anatomy> anatomy;
   std::unique_ptr<LegSolver> leg;
   std::unique_ptr<HeadSolver> head;
   std::vector<LegFrame> leg_frames;
@@ -37,10 +37,12 @@ const BodyFixture& Body() {
     auto* x = new BodyFixture;
     x->clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh");
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
-    x->roles = roles::DetectRoles(*x->s);
-    x->anatomy = std::make_unique<Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
-    x->leg = std::make_unique<LegSolver>(*x->anatomy, Side::kRight, DefaultJointLimits());
-    x->head = std::make_unique<HeadSolver>(*x->anatomy, DefaultJointLimits());
+    x->roles = figure::DetectRoles(*x->s);
+    x->anatomy =
+        std::make_unique<figure::Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
+    x->leg = std::make_unique<LegSolver>(*x->anatomy, figure::Side::kRight,
+                                         figure::DefaultJointLimits());
+    x->head = std::make_unique<HeadSolver>(*x->anatomy, figure::DefaultJointLimits());
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.03, 0.03);

@@ -48,16 +48,16 @@
 #include <vector>
 
 #include "bvh/bvh.h"
-#include "ik/anatomy.h"
-#include "ik/limits.h"
-#include "roles/roles.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::quality {
 namespace {
 
+using figure::Role;
 using nlohmann::json;
-using roles::Role;
 
 const char* kClips[] = {"cmu_01_01_jumps",
                         "cmu_01_03_climb_swing",
@@ -89,9 +89,9 @@ struct Loaded {
   std::string path;
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
-  roles::RoleMap roles;
-  std::unique_ptr<ik::Anatomy> anatomy;
-  roles::BodyMeasures body;
+  figure::RoleMap roles;
+  std::unique_ptr<figure::Anatomy> anatomy;
+  figure::BodyMeasures body;
   double fps = 30;
   double arm[2] = {0, 0};
   double leg[2] = {0, 0};
@@ -197,12 +197,12 @@ double SpeedRatio(const Loaded& c, const std::vector<skeleton::Pose>& e, int j, 
 }
 
 int LimitFrames(const Loaded& c, const std::vector<skeleton::Pose>& e, int a, int b) {
-  const ik::JointLimits l = ik::DefaultJointLimits();
+  const figure::JointLimits l = figure::DefaultJointLimits();
   int bad = 0;
   for (int f = std::max(0, a); f <= std::min(b, c.clip.num_frames - 1); ++f) {
     const auto& o = c.poses[static_cast<std::size_t>(f)];
     const auto& x = e[static_cast<std::size_t>(f)];
-    if (!ik::CheckLimits(l, c.anatomy->Measure(o, l), c.anatomy->Measure(x, l), 0.5 * kDegToRad)
+    if (!figure::CheckLimits(l, c.anatomy->Measure(o, l), c.anatomy->Measure(x, l), 0.5 * kDegToRad)
              .empty()) {
       ++bad;
     }
@@ -625,9 +625,10 @@ int main(int argc, char** argv) {
     c.clip = mwarp::bvh::ReadFile(c.path);
     c.s = std::make_unique<mwarp::skeleton::Skeleton>(
         c.clip, mwarp::skeleton::DetectPositionPolicy(c.clip));
-    c.roles = mwarp::roles::DetectRoles(*c.s);
-    c.anatomy = std::make_unique<mwarp::ik::Anatomy>(*c.s, c.roles, c.clip.Frame(0), c.clip.values);
-    c.body = mwarp::roles::Measure(*c.s, c.roles, c.clip.Frame(0));
+    c.roles = mwarp::figure::DetectRoles(*c.s);
+    c.anatomy =
+        std::make_unique<mwarp::figure::Anatomy>(*c.s, c.roles, c.clip.Frame(0), c.clip.values);
+    c.body = mwarp::figure::Measure(*c.s, c.roles, c.clip.Frame(0));
     c.fps = 1.0 / c.clip.frame_time;
     for (int s = 0; s < 2; ++s) {
       c.arm[s] = c.body.upper_arm[s] + c.body.lower_arm[s];

@@ -26,17 +26,17 @@
 #include <vector>
 
 #include "bvh/bvh.h"
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
+#include "figure/roles.h"
 #include "ik/arm.h"
 #include "ik/swivel.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::study {
 namespace {
 
-using ik::Side;
-using roles::Role;
+using figure::Role;
+using figure::Side;
 
 const char* kTrain[] = {"cmu_01_01_jumps",    "cmu_01_03_climb_swing",
                         "cmu_02_01_walk",     "cmu_05_02_dance_pirouette",
@@ -108,12 +108,12 @@ ClipArms Load(const std::string& name) {
   out.name = name;
   const bvh::Clip clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + name + ".bvh");
   const skeleton::Skeleton s(clip, skeleton::DetectPositionPolicy(clip));
-  const roles::RoleMap roles = roles::DetectRoles(s);
-  const ik::Anatomy anatomy(s, roles, clip.Frame(0), clip.values);
+  const figure::RoleMap roles = figure::DetectRoles(s);
+  const figure::Anatomy anatomy(s, roles, clip.Frame(0), clip.values);
   out.step_d = std::max(1, static_cast<int>(std::lround(1.0 / (12.0 * clip.frame_time))));
   skeleton::Pose p;
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const ik::ArmSolver solver(anatomy, side, ik::DefaultJointLimits());
+    const ik::ArmSolver solver(anatomy, side, figure::DefaultJointLimits());
     const auto& ch = solver.chain();
     auto P = [&](int k) {
       return p.p_world[static_cast<std::size_t>(ch[static_cast<std::size_t>(k)])];
@@ -136,7 +136,7 @@ ClipArms Load(const std::string& name) {
       a.s = R(4) * anatomy.hand_side(side);
       a.arm_tilt = std::acos(std::clamp(a.u.dot(-a.basis.up), -1.0, 1.0)) * kRadToDeg;
       a.hand_tilt = std::acos(std::clamp(a.h.dot(-a.basis.up), -1.0, 1.0)) * kRadToDeg;
-      out.arms[ik::SideIndex(side)].push_back(a);
+      out.arms[figure::SideIndex(side)].push_back(a);
     }
   }
   return out;

@@ -1,1 +1,1 @@
-mwarp_bench(terrain_bench SOURCES terrain_bench.cc DEPS mwarp::retarget mwarp::io)
+mwarp_bench(terrain_bench SOURCES terrain_bench.cc DEPS mwarp::terrain mwarp::io)

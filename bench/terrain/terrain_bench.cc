@@ -4,7 +4,7 @@
 //
 //   terrain_bench --benchmark_min_time=1
 //
-// BM_Terrain/T:   parse, retarget::RunTerrain (contacts, plan, edit::RunJob of the plan's keys,
+// BM_Terrain/T:   parse, terrain::RunTerrain (contacts, plan, edit::RunJob of the plan's keys,
 //                 per-contact report), the written bytes: T = 0 a 10-degree slope, 1 steps of 9 %
 //                 of the figure's height, 2 flat at the clip's own ground (identity: no edit).
 // BM_EditKeys/N:  parse, edit::RunJob of N root keys (offset 0.5 up, k 24) spread over the clip,
@@ -21,7 +21,7 @@
 #include "bvh/bvh.h"
 #include "edit/edit.h"
 #include "io/io.h"
-#include "retarget/retarget.h"
+#include "terrain/terrain.h"
 
 namespace {
 
@@ -39,24 +39,24 @@ const std::string& Text() {
   return text;
 }
 
-terrain::Terrain Ground(int kind, const bvh::Clip& clip) {
+ground::Terrain Ground(int kind, const bvh::Clip& clip) {
   const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
-  const roles::RoleMap map = roles::DetectRoles(skel);
+  const figure::RoleMap map = figure::DetectRoles(skel);
   const contacts::Result found = contacts::Find(clip, skel, map, {});
-  terrain::Terrain t;
+  ground::Terrain t;
   t.height = found.ground.height;
   t.direction[0] = 0;
   t.direction[1] = -1;  // the walk goes towards -Z
   if (kind == 0) {
-    t.form = terrain::Form::kSlope;
+    t.form = ground::Form::kSlope;
     t.slope = std::tan(10 * kDegToRad);
   } else if (kind == 1) {
-    t.form = terrain::Form::kSteps;
+    t.form = ground::Form::kSteps;
     t.rise = 0.09 * found.figure_height;
     t.run = 0.35 * found.figure_height;
     t.count = 1000;
   } else {
-    t.form = terrain::Form::kBox;
+    t.form = ground::Form::kBox;
     t.top = t.height;
   }
   return t;
@@ -64,14 +64,14 @@ terrain::Terrain Ground(int kind, const bvh::Clip& clip) {
 
 void BM_Terrain(benchmark::State& state) {
   const bvh::Clip first = bvh::Parse(Text(), "walk.bvh");
-  const terrain::Terrain ground = Ground(static_cast<int>(state.range(0)), first);
+  const ground::Terrain ground = Ground(static_cast<int>(state.range(0)), first);
   std::size_t keys = 0, bytes = 0;
   for (auto _ : state) {
     const bvh::Clip clip = bvh::Parse(Text(), "walk.bvh");
-    retarget::TerrainRequest r;
+    terrain::TerrainRequest r;
     r.clip = &clip;
     r.ground = ground;
-    const retarget::TerrainOutcome o = retarget::RunTerrain(r);
+    const terrain::TerrainOutcome o = terrain::RunTerrain(r);
     keys = o.edit.record.constraint_records.size();
     bytes = o.bvh.size();
     benchmark::DoNotOptimize(o.report.data());

@@ -8,10 +8,10 @@
 #include "batch/batch.h"
 #include "batch/text.h"
 #include "constraints/constraints.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "hash/sha256.h"
-#include "ik/limits.h"
 #include "io/io.h"
-#include "roles/roles.h"
 
 namespace mwarp::batch {
 
@@ -68,13 +68,13 @@ edit::Request BaseRequest(const EditJob& job, InputHashes* hashes) {
   r.soft_reach = job.soft_reach;
   r.position_channels = job.position_channels;
   if (!job.roles_path.empty()) {
-    r.roles = roles::ParseRolesFile(Read(job.roles_path, hashes ? &hashes->roles : nullptr),
-                                    job.roles_path);
+    r.roles = figure::ParseRolesFile(Read(job.roles_path, hashes ? &hashes->roles : nullptr),
+                                     job.roles_path);
     r.roles_source = job.roles_path;
   }
   if (!job.limits_path.empty()) {
-    r.limits = ik::ParseJointLimits(Read(job.limits_path, hashes ? &hashes->limits : nullptr),
-                                    job.limits_path);
+    r.limits = figure::ParseJointLimits(Read(job.limits_path, hashes ? &hashes->limits : nullptr),
+                                        job.limits_path);
     r.limits_source = job.limits_path;
   }
   return r;

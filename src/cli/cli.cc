@@ -22,7 +22,7 @@ namespace mwarp::cli {
 
 namespace {
 
-using roles::Role;
+using figure::Role;
 
 std::string ChannelList(const bvh::Joint& j) {
   std::string s;
@@ -39,7 +39,7 @@ struct Limb {
   double lower;
 };
 
-std::vector<Limb> Limbs(const roles::BodyMeasures& m) {
+std::vector<Limb> Limbs(const figure::BodyMeasures& m) {
   return {{"left_arm", m.upper_arm[0], m.lower_arm[0]},
           {"right_arm", m.upper_arm[1], m.lower_arm[1]},
           {"left_leg", m.upper_leg[0], m.lower_leg[0]},
@@ -54,13 +54,13 @@ void WriteStdout(const std::string& text) {
   }
 }
 
-roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,
-                        const std::string& file_source, const std::string& roles_path) {
-  roles::RoleMap map = roles::DetectRoles(s);
-  roles::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
+figure::RoleMap MapRoles(const skeleton::Skeleton& s, const figure::RoleOverrides& file_overrides,
+                         const std::string& file_source, const std::string& roles_path) {
+  figure::RoleMap map = figure::DetectRoles(s);
+  figure::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
   if (!roles_path.empty()) {
-    roles::ApplyOverrides(s, roles::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path),
-                          roles_path, "roles", &map);
+    figure::ApplyOverrides(s, figure::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path),
+                           roles_path, "roles", &map);
   }
   return map;
 }
@@ -73,11 +73,11 @@ ExitCode RunInfo(const InfoOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  const figure::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
   const std::vector<Role> missing = map.Missing();
   // Measured at frame 0; a clip without frames has nothing to measure.
-  std::optional<roles::BodyMeasures> measures;
-  if (clip.num_frames > 0) measures = roles::Measure(skel, map, clip.Frame(0));
+  std::optional<figure::BodyMeasures> measures;
+  if (clip.num_frames > 0) measures = figure::Measure(skel, map, clip.Frame(0));
   const skeleton::PositionPolicy& policy = skel.policy();
 
   std::string out;
@@ -103,14 +103,14 @@ ExitCode RunInfo(const InfoOptions& options) {
     j["joints"] = joints;
     nlohmann::ordered_json r = nlohmann::ordered_json::object();
     nlohmann::ordered_json overridden = nlohmann::ordered_json::array();
-    for (int i = 0; i < roles::kNumRoles; ++i) {
+    for (int i = 0; i < figure::kNumRoles; ++i) {
       const Role role = static_cast<Role>(i);
-      if (map[role] >= 0) r[std::string(roles::RoleKey(role))] = skel.joint(map[role]).name;
-      if (map.overridden[static_cast<std::size_t>(i)]) overridden.push_back(roles::RoleKey(role));
+      if (map[role] >= 0) r[std::string(figure::RoleKey(role))] = skel.joint(map[role]).name;
+      if (map.overridden[static_cast<std::size_t>(i)]) overridden.push_back(figure::RoleKey(role));
     }
     j["roles"] = r;
     nlohmann::ordered_json miss = nlohmann::ordered_json::array();
-    for (Role role : missing) miss.push_back(roles::RoleKey(role));
+    for (Role role : missing) miss.push_back(figure::RoleKey(role));
     j["missing_roles"] = miss;
     j["overridden_roles"] = overridden;
     if (measures) {
@@ -144,10 +144,10 @@ ExitCode RunInfo(const InfoOptions& options) {
       out += fmt::format("  {:<24} parent {:<24} {}\n", bj.name, parent, ChannelList(bj));
     }
     out += "roles:\n";
-    for (int i = 0; i < roles::kNumRoles; ++i) {
+    for (int i = 0; i < figure::kNumRoles; ++i) {
       const Role role = static_cast<Role>(i);
       const std::string joint = map[role] >= 0 ? skel.joint(map[role]).name : "- (not mapped)";
-      out += fmt::format("  {:<15} {}{}\n", roles::RoleKey(role), joint,
+      out += fmt::format("  {:<15} {}{}\n", figure::RoleKey(role), joint,
                          map.overridden[static_cast<std::size_t>(i)] ? " (override)" : "");
     }
     if (measures) {
@@ -166,10 +166,10 @@ ExitCode RunInfo(const InfoOptions& options) {
     std::string names;
     for (Role role : missing) {
       if (!names.empty()) names += ", ";
-      names += roles::RoleKey(role);
+      names += figure::RoleKey(role);
     }
     spdlog::error("{}: error: could not map {} of {} roles: {} (map them with --roles FILE)",
-                  clip.source, missing.size(), roles::kNumRoles, names);
+                  clip.source, missing.size(), figure::kNumRoles, names);
     return ExitCode::kRolesIncomplete;
   }
   return ExitCode::kOk;
@@ -215,7 +215,7 @@ ExitCode RunCheck(const CheckOptions& options) {
   constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
   const bool height_units = set.units == constraints::Units::kHeight;
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map =
+  const figure::RoleMap map =
       MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
   const constraints::ClipScale scale = edit::ScaleOf(clip, skel, map);
   constraints::ResolveOnClip(scale, &set);

@@ -19,7 +19,7 @@
 #include "batch/batch.h"
 #include "bvh/bvh.h"
 #include "core/error.h"
-#include "roles/roles.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::cli {
@@ -82,7 +82,7 @@ struct TerrainOptions {
   std::string clip_path;     // BVH clip, "-" = standard input. Required.
   std::string terrain_path;  // --terrain FILE: terrain JSON (terrain.h). Required.
   std::string output_path;   // -o: BVH, "-" = standard output. Required.
-  std::string report_path;   // --report FILE: JSON per contact (retarget.h); empty = none
+  std::string report_path;   // --report FILE: JSON per contact (terrain/terrain.h); empty = none
   bool align_feet = false;   // --align-feet: planted feet take the terrain's normal
   std::string roles_path;    // --roles FILE
   std::string limits_path;   // --limits FILE
@@ -173,11 +173,11 @@ ExitCode RunPose(const PoseOptions& options);
 // JSON or CSV on standard output. kOk; unmapped ankles or bad thresholds: InputError.
 ExitCode RunContacts(const ContactsOptions& options);
 
-// `mwarp terrain`: walks the clip over a terrain (retarget.h): feet planted on the new ground at
-// every contact, hips following, swing feet clearing it, the upper body as captured; writes the
-// BVH (and the report) atomically. A terrain at the clip's own ground writes the input unchanged.
-// kOk, or kUnreachable when some key was not met (output written anyway). Refuses outputs that
-// name an input (UsageError).
+// `mwarp terrain`: walks the clip over a terrain (terrain/terrain.h): feet planted on the new
+// ground at every contact, hips following, swing feet clearing it, the upper body as captured;
+// writes the BVH (and the report) atomically. A terrain at the clip's own ground writes the input
+// unchanged. kOk, or kUnreachable when some key was not met (output written anyway). Refuses
+// outputs that name an input (UsageError).
 ExitCode RunTerrain(const TerrainOptions& options);
 
 // `mwarp diff`: compares two clips by structure (joints, parents, channels, frame count and time)
@@ -206,8 +206,8 @@ std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Cli
 void WriteStdout(const std::string& text);
 // Detected roles, then overrides from a constraint file (`file_overrides`, JSON path
 // "skeleton.roles" in `file_source`), then from `roles_path` (JSON path "roles") when non-empty.
-roles::RoleMap MapRoles(const skeleton::Skeleton& s, const roles::RoleOverrides& file_overrides,
-                        const std::string& file_source, const std::string& roles_path);
+figure::RoleMap MapRoles(const skeleton::Skeleton& s, const figure::RoleOverrides& file_overrides,
+                         const std::string& file_source, const std::string& roles_path);
 // Logs the clip's parse warnings as "<file>: warning: <message>".
 void LogClipWarnings(const bvh::Clip& clip);
 

@@ -13,7 +13,7 @@ ExitCode RunContacts(const ContactsOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  const figure::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
   contacts::Options o;
   if (options.height_share) o.height_share = *options.height_share;
   if (options.speed_share) o.speed_share = *options.speed_share;

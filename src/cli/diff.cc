@@ -26,9 +26,9 @@ std::string Channels(const bvh::Joint& j) {
 // differences against; 1 for a clip without extent).
 double Height(const bvh::Clip& clip, const skeleton::Skeleton& skel) {
   if (clip.num_frames == 0) return 1.0;
-  const roles::RoleMap map = roles::DetectRoles(skel);
+  const figure::RoleMap map = figure::DetectRoles(skel);
   if (map.Missing().empty()) {
-    const double h = roles::Measure(skel, map, clip.Frame(0)).height;
+    const double h = figure::Measure(skel, map, clip.Frame(0)).height;
     if (h > 0.0) return h;
   }
   skeleton::Pose pose;

@@ -24,8 +24,8 @@ std::string EditPage(const EditOptions& options, const edit::Request& request,
                      const edit::Outcome& outcome) {
   const bvh::Clip& clip = *request.clip;
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const roles::RoleMap map = MapRoles(skel, request.constraints.role_overrides,
-                                      options.constraints_path, options.roles_path);
+  const figure::RoleMap map = MapRoles(skel, request.constraints.role_overrides,
+                                       options.constraints_path, options.roles_path);
   plot::Input input;
   input.original_name = options.clip_path;
   input.edited_name = options.output_path;
@@ -49,7 +49,7 @@ namespace {
 struct LoadedEdit {
   bvh::Clip original, edited;
   std::unique_ptr<skeleton::Skeleton> skeleton;
-  roles::RoleMap roles;
+  figure::RoleMap roles;
   plot::Input input;
 
   explicit LoadedEdit(const PlotOptions& options);
@@ -75,7 +75,7 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
       original, skeleton::ChoosePolicy(original, options.position_channels));
   std::optional<constraints::ConstraintSet> set;
   if (!options.constraints_path.empty()) set = constraints::ReadFile(options.constraints_path);
-  roles = MapRoles(*skeleton, set ? set->role_overrides : roles::RoleOverrides{},
+  roles = MapRoles(*skeleton, set ? set->role_overrides : figure::RoleOverrides{},
                    options.constraints_path, options.roles_path);
   input.original_name = options.original_path;
   input.edited_name = options.edited_path;
@@ -88,7 +88,7 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
   input.edited = edited.values;
   if (!options.limits_path.empty()) {
     input.limits =
-        ik::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
+        figure::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
   }
   if (set) {
     // Times, seconds and height units become frames and file units on this clip, as the edit
@@ -104,12 +104,12 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
       throw UsageError("--paths: unknown effector '" + name + "'; expected " +
                        constraints::EffectorNames([](const auto&) { return true; }));
     }
-    const std::optional<roles::Role> role = constraints::EffectorRole(info->effector);
+    const std::optional<figure::Role> role = constraints::EffectorRole(info->effector);
     const int j = role ? roles[*role] : 0;
     if (j < 0) {
       throw InputError(options.original_path, 0, 0,
                        "--paths: " + name + " needs the role " +
-                           std::string(roles::RoleKey(*role)) + ", which is not mapped");
+                           std::string(figure::RoleKey(*role)) + ", which is not mapped");
     }
     input.paths.emplace_back(j, name);
   }

@@ -70,7 +70,7 @@ std::vector<Row> ChosenRows(const PoseOptions& o, const bvh::Clip& clip,
     throw UsageError("mwarp pose: give --joints or --effectors, not both");
   }
   if (o.effectors) {
-    const roles::RoleMap map = MapRoles(skel, {}, "", o.roles_path);
+    const figure::RoleMap map = MapRoles(skel, {}, "", o.roles_path);
     for (const constraints::EffectorInfo& e : constraints::Effectors()) {
       const int j = e.roles.empty() ? 0 : map[e.roles.back()];
       if (j >= 0) rows.push_back({std::string(e.name), j});

@@ -1,4 +1,4 @@
-// `mwarp terrain`: terrain retargeting (cli.h, RunTerrain; retarget.h).
+// `mwarp terrain`: the terrain walk (cli.h, RunTerrain; terrain/terrain.h).
 #include "terrain/terrain.h"
 
 #include <spdlog/fmt/fmt.h>
@@ -7,8 +7,8 @@
 #include <string>
 
 #include "cli/cli.h"
+#include "ground/ground.h"
 #include "io/io.h"
-#include "retarget/retarget.h"
 
 namespace mwarp::cli {
 
@@ -28,24 +28,24 @@ ExitCode RunTerrain(const TerrainOptions& options) {
     throw UsageError("-o and --report name the same file '" + options.report_path + "'");
   }
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
-  retarget::TerrainRequest request;
+  terrain::TerrainRequest request;
   request.clip = &clip;
-  request.ground = terrain::ReadFile(options.terrain_path);
+  request.ground = ground::ReadFile(options.terrain_path);
   request.terrain_source = options.terrain_path;
   request.plan.align_feet = options.align_feet;
   if (!options.roles_path.empty()) {
     request.roles =
-        roles::ParseRolesFile(io::ReadWholeFile(options.roles_path), options.roles_path);
+        figure::ParseRolesFile(io::ReadWholeFile(options.roles_path), options.roles_path);
     request.roles_source = options.roles_path;
   }
   if (!options.limits_path.empty()) {
     request.limits =
-        ik::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
+        figure::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
     request.limits_source = options.limits_path;
   }
   request.position_channels = options.position_channels;
   request.output_name = options.output_path;
-  retarget::TerrainOutcome outcome = retarget::RunTerrain(request);
+  terrain::TerrainOutcome outcome = terrain::RunTerrain(request);
   for (const std::string& w : outcome.warnings) spdlog::warn("{}", w);
   io::AtomicOutputs out;
   out.Add(options.output_path, outcome.bvh.Views());

@@ -25,7 +25,7 @@ using json_text::Key;
 using json_text::kOptional;
 using json_text::kRequired;
 
-using roles::Role;
+using figure::Role;
 
 constexpr Role kLeftArm[] = {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
                              Role::kLeftWrist};
@@ -87,7 +87,7 @@ constexpr Key kFileKeys[] = {
     {"skeleton", kOptional, type::Object()},          {"defaults", kOptional, type::Object()},
     {"constraints", kRequired, type::Array()},
 };
-constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // roles::ReadOverrides
+constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // figure::ReadOverrides
 constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt},
                                  {"k_seconds", kOptional, type::Number(kMaxSeconds)}};
 constexpr Key kConstraintKeys[] = {
@@ -138,8 +138,8 @@ const std::vector<std::string_view>& ReferenceNames() {
   static const std::vector<std::string_view> names = [] {
     std::vector<std::string_view> n;
     for (const EffectorInfo& e : kEffectors) n.push_back(e.name);
-    for (int i = 0; i < roles::kNumRoles; ++i) {
-      const std::string_view key = roles::RoleKey(static_cast<Role>(i));
+    for (int i = 0; i < figure::kNumRoles; ++i) {
+      const std::string_view key = figure::RoleKey(static_cast<Role>(i));
       if (std::find(n.begin(), n.end(), key) == n.end()) n.push_back(key);
     }
     return n;
@@ -157,7 +157,7 @@ Reference ReadReference(const json_text::Value& v) {
       return r;
     }
   }
-  r.role = roles::RoleFromKey(name);
+  r.role = figure::RoleFromKey(name);
   if (!r.role) {
     std::string list;
     const std::vector<std::string_view>& names = ReferenceNames();
@@ -400,7 +400,7 @@ ConstraintSet Parse(std::string_view text, const std::string& source) {
   file.Integer("version");
   if (const auto skeleton = file.Find("skeleton")) {
     const json_text::Object sk = skeleton->AsObject(kSkeletonKeys);
-    if (const auto r = sk.Find("roles")) set.role_overrides = roles::ReadOverrides(*r);
+    if (const auto r = sk.Find("roles")) set.role_overrides = figure::ReadOverrides(*r);
   }
   if (file.Has("units")) set.units = file.OneOf("units") == 1 ? Units::kHeight : Units::kFile;
   if (const auto defaults = file.Find("defaults")) {
@@ -434,8 +434,8 @@ ConstraintSet ReadFile(const std::string& path) {
   return Parse(text, path);
 }
 
-std::optional<roles::Role> EffectorRole(Effector e) {
-  const std::span<const roles::Role> chain = Info(e).roles;
+std::optional<figure::Role> EffectorRole(Effector e) {
+  const std::span<const figure::Role> chain = Info(e).roles;
   if (chain.empty()) return std::nullopt;
   return chain.back();
 }
@@ -538,7 +538,7 @@ std::string ToJson(const ConstraintSet& set) {
   return out;
 }
 
-void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
+void CheckAgainstClip(const ConstraintSet& set, int num_frames, const figure::RoleMap& map,
                       const skeleton::Skeleton& skeleton) {
   auto fail = [&](const std::string& msg) { throw InputError(set.source, 0, 0, msg); };
   std::map<std::pair<int, Effector>, int> seen;  // (frame, effector) -> constraint index
@@ -550,10 +550,10 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
            " frames)");
     }
     std::string missing;
-    for (roles::Role r : Info(c.effector).roles) {
+    for (figure::Role r : Info(c.effector).roles) {
       if (map[r] < 0) {
         if (!missing.empty()) missing += ", ";
-        missing += roles::RoleKey(r);
+        missing += figure::RoleKey(r);
       }
     }
     if (!missing.empty()) {
@@ -563,7 +563,7 @@ void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::Rol
     }
     if (c.relative_to && c.relative_to->role && map[*c.relative_to->role] < 0) {
       fail(PathOf(c, "relative_to") + ": " + c.relative_to->name + " needs the role " +
-           std::string(roles::RoleKey(*c.relative_to->role)) +
+           std::string(figure::RoleKey(*c.relative_to->role)) +
            ", which is not mapped in this clip (map it in skeleton.roles or with --roles)");
     }
     if (Info(c.effector).chain == Chain::kRoot) {

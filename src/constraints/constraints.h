@@ -37,7 +37,7 @@
 //   role of roles.h ("chest", "left_knee", ...). Lets one file put a hand "10 cm in front of the
 //   head" on any clip.
 // - Lengths (position, offset, elbow) are in file units, or with "units": "height" in figure
-//   heights (roles::Measure at frame 0, what `mwarp info` prints): 0.05 is 5 % of the figure's
+//   heights (figure::Measure at frame 0, what `mwarp info` prints): 0.05 is 5 % of the figure's
 //   height, whatever the clip's unit. A file with times, k_seconds and height units applies to
 //   clips of any scale and frame rate.
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
@@ -66,7 +66,7 @@
 #include <vector>
 
 #include "core/types.h"
-#include "roles/roles.h"
+#include "figure/roles.h"
 
 namespace mwarp::constraints {
 
@@ -88,10 +88,10 @@ struct EffectorInfo {
   std::string_view name;  // in constraint files and on the command line
   std::string_view what;  // for help texts: the joint its target is on
   Chain chain;
-  int side;  // 0 left, 1 right (ik::SideIndex), -1 neither
+  int side;  // 0 left, 1 right (figure::SideIndex), -1 neither
   // The roles the chain needs mapped, in chain order; the last is the joint the target is on.
   // Empty for root.
-  std::span<const roles::Role> roles;
+  std::span<const figure::Role> roles;
   bool orientation;  // accepts "orientation"
   bool elbow;        // accepts "elbow"
 };
@@ -114,8 +114,8 @@ struct RelativeOrientation {
 
 // The joint a position is relative to ("relative_to"): a role's joint, or the root joint.
 struct Reference {
-  std::optional<roles::Role> role;  // nullopt: the first ROOT joint (joint 0)
-  std::string name;                 // as written, for messages
+  std::optional<figure::Role> role;  // nullopt: the first ROOT joint (joint 0)
+  std::string name;                  // as written, for messages
 };
 
 enum class Units { kFile, kHeight };
@@ -143,9 +143,9 @@ struct Constraint {
 };
 
 struct ConstraintSet {
-  std::string source;                   // file name as given, for messages
-  roles::RoleOverrides role_overrides;  // skeleton.roles
-  Units units = Units::kFile;           // of target and elbow; kFile once resolved
+  std::string source;                    // file name as given, for messages
+  figure::RoleOverrides role_overrides;  // skeleton.roles
+  Units units = Units::kFile;            // of target and elbow; kFile once resolved
   int default_k = 20;
   std::optional<double> default_k_seconds;  // defaults.k_seconds (until resolved)
   std::vector<Constraint> constraints;      // file order
@@ -166,7 +166,7 @@ ConstraintSet ReadFile(const std::string& path);  // "-" = standard input
 struct ClipScale {
   int num_frames = 0;
   double frame_time = 0.0;  // seconds, > 0
-  double height = 0.0;      // figure height in file units (roles::Measure at frame 0); 0: none
+  double height = 0.0;      // figure height in file units (figure::Measure at frame 0); 0: none
 };
 
 // Resolves times into frames, k_seconds and defaults.k_seconds into frames, and height units into
@@ -188,12 +188,12 @@ std::string ToJson(const ConstraintSet& set);
 // constraints on the same effector at the same frame (they would conflict; the message names both
 // JSON paths), and checks that a relative_to names a mapped role. Throws InputError(source, 0, 0,
 // "constraints[i].frame: ..."). Expects a resolved set (ResolveOnClip).
-void CheckAgainstClip(const ConstraintSet& set, int num_frames, const roles::RoleMap& map,
+void CheckAgainstClip(const ConstraintSet& set, int num_frames, const figure::RoleMap& map,
                       const skeleton::Skeleton& skeleton);
 
 // The role of the joint an effector's target is about: the wrist, ankle or head (the last of
 // Info(e).roles). nullopt for root, which moves the first ROOT joint.
-std::optional<roles::Role> EffectorRole(Effector e);
+std::optional<figure::Role> EffectorRole(Effector e);
 
 // The command line's --k: the radius of every constraint that does not set its own k (it
 // replaces the file's defaults.k). nullopt leaves the set as read.

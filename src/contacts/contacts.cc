@@ -13,7 +13,7 @@ namespace mwarp::contacts {
 
 namespace {
 
-using roles::Role;
+using figure::Role;
 
 constexpr std::string_view kPartNames[kNumParts] = {"left_foot", "right_foot", "left_toe",
                                                     "right_toe"};
@@ -75,7 +75,7 @@ std::string Options::Validate() const {
   return "";
 }
 
-int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p) {
+int PartJoint(const skeleton::Skeleton& s, const figure::RoleMap& map, Part p) {
   const bool left = p == Part::kLeftFoot || p == Part::kLeftToe;
   const int ankle = map[left ? Role::kLeftAnkle : Role::kRightAnkle];
   if (p == Part::kLeftFoot || p == Part::kRightFoot || ankle < 0) return ankle;
@@ -83,7 +83,7 @@ int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p) {
   return children.empty() ? -1 : children.front();
 }
 
-Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
+Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
             const Options& options) {
   if (const std::string m = options.Validate(); !m.empty()) {
     throw InputError(clip.source, 0, 0, "contacts: " + m);
@@ -99,7 +99,7 @@ Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::Rol
   Result r;
   r.options = options;
   r.frame_time = clip.frame_time;
-  const roles::BodyMeasures m = roles::Measure(s, map, clip.Frame(0));
+  const figure::BodyMeasures m = figure::Measure(s, map, clip.Frame(0));
   r.figure_height = m.height;
   r.ground.up = m.up;
   r.ground.up_label = m.up_label;

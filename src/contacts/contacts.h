@@ -7,7 +7,7 @@
 // ankle that ends in an End Site has no toe part).
 //
 // Frames: world frame of the clip, file units, by the FK of skeleton.h. The up axis is
-// roles::Measure's (the world axis, with sign, nearest head - feet at frame 0); "height" is the
+// figure::Measure's (the world axis, with sign, nearest head - feet at frame 0); "height" is the
 // coordinate along it (p . up).
 //
 // Detection, per part p and frame f:
@@ -21,7 +21,7 @@
 //    window would be taken for resting: such clips need a lower height_share.
 //  - f is a contact frame of p when h_p(f) - rest_p(f) <= height_threshold and v_p(f) <=
 //    speed_threshold, with height_threshold = height_share x figure height and speed_threshold =
-//    speed_share x figure height per second (figure height: roles::Measure at frame 0), so the
+//    speed_share x figure height per second (figure height: figure::Measure at frame 0), so the
 //    same defaults work in CMU units, cm, inches or metres and at any frame rate.
 //  - Runs of contact frames separated by gaps of at most max_gap seconds are joined; runs shorter
 //    than min_duration seconds are dropped.
@@ -44,7 +44,7 @@
 
 #include "bvh/bvh.h"
 #include "core/types.h"
-#include "roles/roles.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::contacts {
@@ -98,7 +98,7 @@ struct Ground {
 
 struct Result {
   Options options;
-  double figure_height = 0;     // file units (roles::Measure at frame 0)
+  double figure_height = 0;     // file units (figure::Measure at frame 0)
   double frame_time = 0;        // seconds
   double height_threshold = 0;  // file units
   double speed_threshold = 0;   // file units per second
@@ -115,11 +115,11 @@ struct Result {
 std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skeleton::Pose& pose);
 
 // The part's joint, or -1 (unmapped ankle; no toe joint).
-int PartJoint(const skeleton::Skeleton& s, const roles::RoleMap& map, Part p);
+int PartJoint(const skeleton::Skeleton& s, const figure::RoleMap& map, Part p);
 
 // Finds the contacts of a decoded clip. Throws InputError(clip.source, 0, 0, ...) when the ankles
 // are not mapped or the clip has no frames, and for options that fail Validate().
-Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
+Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
             const Options& options);
 
 // Per frame, whether `part` is in contact (1) or not (0), from the result's spans.

@@ -1,2 +1,2 @@
 mwarp_module(edit SOURCES edit.cc job.cc DEPS mwarp::ik mwarp::warp mwarp::report mwarp::constraints mwarp::hash fmt::fmt
-                 mwarp::roles mwarp::skeleton mwarp::bvh)
+                 mwarp::figure mwarp::skeleton mwarp::bvh)

@@ -21,14 +21,14 @@ namespace {
 using constraints::Chain;
 using constraints::Constraint;
 using constraints::Effector;
-using roles::Role;
+using figure::Role;
 
 // What the effector table (constraints.h) says of an effector.
 Chain ChainOf(Effector e) { return constraints::Info(e).chain; }
 bool IsHand(Effector e) { return ChainOf(e) == Chain::kArm; }
 bool IsFoot(Effector e) { return ChainOf(e) == Chain::kLeg; }
-ik::Side SideOf(Effector e) {
-  return constraints::Info(e).side == 0 ? ik::Side::kLeft : ik::Side::kRight;
+figure::Side SideOf(Effector e) {
+  return constraints::Info(e).side == 0 ? figure::Side::kLeft : figure::Side::kRight;
 }
 
 // The effector's joint role (wrist, ankle, head); callers handle root first.
@@ -125,10 +125,11 @@ class FrameStore {
   std::size_t count_ = 0;
 };
 
-// The hinge estimate's frames of a clip (ik::HingeSampleFrames), their original values in order.
+// The hinge estimate's frames of a clip (figure::HingeSampleFrames), their original values in
+// order.
 std::vector<double> HingeMotion(const bvh::Clip& clip) {
   const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
-  const std::vector<int> frames = ik::HingeSampleFrames(clip.num_frames);
+  const std::vector<int> frames = figure::HingeSampleFrames(clip.num_frames);
   std::vector<double> out(frames.size() * nc);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     bvh::DecodeFrame(clip, frames[i], std::span<double>(out).subspan(i * nc, nc));
@@ -148,7 +149,7 @@ Mat3 Exp(const Vec3& v) {
 
 class Pipeline {
  public:
-  Pipeline(const bvh::Clip& clip, const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+  Pipeline(const bvh::Clip& clip, const skeleton::Skeleton& skeleton, const figure::RoleMap& roles,
            const constraints::ConstraintSet& set, const EditOptions& options)
       : clip_(clip),
         skeleton_(skeleton),
@@ -243,13 +244,13 @@ class Pipeline {
     return r;
   }
 
-  const ik::ArmSolver& Arm(ik::Side s) {
-    auto& p = arms_[ik::SideIndex(s)];
+  const ik::ArmSolver& Arm(figure::Side s) {
+    auto& p = arms_[figure::SideIndex(s)];
     if (!p) p = std::make_unique<ik::ArmSolver>(anatomy_, s, options_.limits);
     return *p;
   }
-  const ik::LegSolver& Leg(ik::Side s) {
-    auto& p = legs_[ik::SideIndex(s)];
+  const ik::LegSolver& Leg(figure::Side s) {
+    auto& p = legs_[figure::SideIndex(s)];
     if (!p) p = std::make_unique<ik::LegSolver>(anatomy_, s, options_.limits);
     return *p;
   }
@@ -692,13 +693,13 @@ class Pipeline {
       }
       return groups;
     };
-    const ik::JointLimits& limits = options_.limits;
+    const figure::JointLimits& limits = options_.limits;
     const double tol = kLimitToleranceDeg * kDegToRad;
     skeleton::Pose pose;
     // The original frame's angles, measured for the groups asked for so far.
     struct Measured {
       unsigned groups = 0;
-      ik::LimitAngles angles;
+      figure::LimitAngles angles;
     };
     std::map<std::int64_t, Measured> original;
     std::map<unsigned, std::vector<int>> joints_measured;  // per group mask
@@ -709,11 +710,11 @@ class Pipeline {
       }
       skeleton::ComputePose(skeleton_, frame, it->second, &pose);
     };
-    auto original_angles = [&](std::int64_t f, unsigned groups) -> const ik::LimitAngles& {
+    auto original_angles = [&](std::int64_t f, unsigned groups) -> const figure::LimitAngles& {
       Measured& m = original[f];
       if (const unsigned missing = groups & ~m.groups; missing != 0) {
         fk(Original(f), missing);
-        const ik::LimitAngles a = anatomy_.Measure(pose, limits, missing);
+        const figure::LimitAngles a = anatomy_.Measure(pose, limits, missing);
         if (a.spine.present) m.angles.spine = a.spine;
         if (a.head.present) m.angles.head = a.head;
         for (int s = 0; s < 2; ++s) {
@@ -726,17 +727,17 @@ class Pipeline {
     };
     auto violations = [&](std::int64_t f) {
       const unsigned groups = moved_groups(f);
-      if (groups == 0) return std::vector<ik::LimitViolation>{};
-      const ik::LimitAngles& o = original_angles(f, groups);
+      if (groups == 0) return std::vector<figure::LimitViolation>{};
+      const figure::LimitAngles& o = original_angles(f, groups);
       fk(Current(f), groups);
-      return ik::CheckLimits(limits, o, anatomy_.Measure(pose, limits, groups), tol);
+      return figure::CheckLimits(limits, o, anatomy_.Measure(pose, limits, groups), tol);
     };
     // Writes a correction of frame f's pose into `frame` (nearest branch to its current values).
-    auto hold = [&](std::int64_t f, const ik::LimitViolation& v, std::span<double> frame) {
-      const ik::JointLimits widened =
-          ik::WidenedLimits(limits, original_angles(f, ik::Anatomy::kAllGroups), v.side);
+    auto hold = [&](std::int64_t f, const figure::LimitViolation& v, std::span<double> frame) {
+      const figure::JointLimits widened =
+          figure::WidenedLimits(limits, original_angles(f, figure::Anatomy::kAllGroups), v.side);
       skeleton::ComputePose(skeleton_, frame, &pose);
-      const ik::Anatomy::Correction c = anatomy_.HoldLimit(widened, v.angle, v.side, pose);
+      const figure::Anatomy::Correction c = anatomy_.HoldLimit(widened, v.angle, v.side, pose);
       if (c.joint < 0 || !skeleton_.joint(c.joint).euler_order) return -1;
       const int parent = skeleton_.joint(c.joint).parent;
       const Mat3 parent_R = parent == kNoParent
@@ -746,7 +747,7 @@ class Pipeline {
       skeleton_.SetLocalRotation(c.joint, parent_R.transpose() * c.world_R_joint, ref, frame);
       return c.joint;
     };
-    auto note = [&](std::int64_t f, const ik::LimitViolation& v) {
+    auto note = [&](std::int64_t f, const figure::LimitViolation& v) {
       std::string what = std::string(v.angle);
       corrected_[f].insert(what + (v.side < 0 ? "" : (v.side == 0 ? " left" : " right")));
     };
@@ -755,12 +756,12 @@ class Pipeline {
       struct Worst {
         std::int64_t frame = -1;
         std::int64_t last = -2;
-        ik::LimitViolation v;
+        figure::LimitViolation v;
       };
       std::map<std::pair<std::string_view, int>, Worst> runs;
-      std::vector<std::pair<std::int64_t, ik::LimitViolation>> picks;
+      std::vector<std::pair<std::int64_t, figure::LimitViolation>> picks;
       for (std::int64_t f : frames) {
-        for (const ik::LimitViolation& v : violations(f)) {
+        for (const figure::LimitViolation& v : violations(f)) {
           note(f, v);
           Worst& w = runs[{v.angle, v.side}];
           if (w.last != f - 1 && w.frame >= 0) picks.emplace_back(w.frame, w.v);
@@ -786,9 +787,9 @@ class Pipeline {
     // What four rounds of curves left: held frame by frame.
     for (std::int64_t f : frames) {
       for (int pass = 0; pass < 3; ++pass) {
-        const std::vector<ik::LimitViolation> v = violations(f);
+        const std::vector<figure::LimitViolation> v = violations(f);
         if (v.empty()) break;
-        for (const ik::LimitViolation& x : v) {
+        for (const figure::LimitViolation& x : v) {
           note(f, x);
           hold(f, x, Current(f));
         }
@@ -796,9 +797,9 @@ class Pipeline {
     }
   }
 
-  // The figure's measures at frame 0 (roles::Measure), taken once.
-  const roles::BodyMeasures& Body() {
-    if (!body_) body_ = roles::Measure(skeleton_, roles_, Original(0));
+  // The figure's measures at frame 0 (figure::Measure), taken once.
+  const figure::BodyMeasures& Body() {
+    if (!body_) body_ = figure::Measure(skeleton_, roles_, Original(0));
     return *body_;
   }
 
@@ -812,7 +813,7 @@ class Pipeline {
     bool met = false;
   };
   Evaluation Evaluate(const Constraint& c, std::span<const double> frame, skeleton::Pose* pose,
-                      const roles::BodyMeasures& body) {
+                      const figure::BodyMeasures& body) {
     Evaluation e;
     skeleton::ComputePose(skeleton_, frame, pose);
     double scale = body.height;
@@ -854,7 +855,7 @@ class Pipeline {
     std::map<std::int64_t, std::vector<const Constraint*>> keys;
     for (const Constraint& c : set_.constraints) keys[c.frame].push_back(&c);
     skeleton::Pose pose;
-    const roles::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = Body();
     std::vector<double> exact(nc_);
     for (const std::int64_t f : ChangedFrames()) {
       int d = bvh::LineDecimals(clip_, static_cast<int>(f));
@@ -885,7 +886,7 @@ class Pipeline {
   void Measure() {
     report::Report& rep = result_.report;
     skeleton::Pose pose;
-    const roles::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = Body();
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
       const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
@@ -978,7 +979,7 @@ class Pipeline {
   void WarnMovedFeet() {
     if (hips_windows_.empty()) return;
     skeleton::Pose before, after;
-    const roles::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = Body();
     for (const constraints::EffectorInfo& info : constraints::Effectors()) {
       if (info.chain != Chain::kLeg) continue;
       const Effector foot = info.effector;
@@ -1043,14 +1044,14 @@ class Pipeline {
 
   const bvh::Clip& clip_;
   const skeleton::Skeleton& skeleton_;
-  const roles::RoleMap& roles_;
+  const figure::RoleMap& roles_;
   const constraints::ConstraintSet& set_;
   const EditOptions& options_;
   std::size_t nc_;
   std::int64_t nf_;
   FrameStore store_;
   std::vector<double> rest_;  // zeros: the reference frame of a clip without frames
-  ik::Anatomy anatomy_;
+  figure::Anatomy anatomy_;
   std::unique_ptr<ik::ArmSolver> arms_[2];
   std::unique_ptr<ik::LegSolver> legs_[2];
   std::unique_ptr<ik::HeadSolver> head_;
@@ -1061,8 +1062,8 @@ class Pipeline {
   std::vector<double> reference_;                 // Fit's scratch frame
   std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
   std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
-  std::map<std::int64_t, int> decimals_;     // frame -> how its changed numbers are written
-  std::optional<roles::BodyMeasures> body_;  // Body()
+  std::map<std::int64_t, int> decimals_;      // frame -> how its changed numbers are written
+  std::optional<figure::BodyMeasures> body_;  // Body()
   EditResult result_;
 };
 
@@ -1101,7 +1102,7 @@ void CheckMagnitudes(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
 // is the one the goal is relative to. Holds become the captured position (absolute).
 constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
                                            const skeleton::Skeleton& skeleton,
-                                           const roles::RoleMap& roles,
+                                           const figure::RoleMap& roles,
                                            const constraints::ConstraintSet& set) {
   constraints::ConstraintSet out = set;
   skeleton::Pose pose;
@@ -1137,7 +1138,7 @@ constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
 }  // namespace
 
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                const roles::RoleMap& roles, const constraints::ConstraintSet& set,
+                const figure::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
   CheckMagnitudes(clip, skeleton, set);
   // A copy of the set only when some orientation is relative or some goal a hold (a file may

@@ -29,7 +29,7 @@
 //     hand key) is solved again on the warped frame, with the shared joints held at their curve's
 //     value there (points pinning them), up to three rounds.
 //  5. Limits on every frame: every frame inside a window is measured against the joint limits
-//     (ik/limits.h) widened by the original frame. A frame beyond a limit by more than
+//     (figure/limits.h) widened by the original frame. A frame beyond a limit by more than
 //     kLimitToleranceDeg gets, at its run's worst frame, a point holding the joint at the limit,
 //     and the joint's channels are fitted again (four rounds); what then remains is held frame by
 //     frame. The report lists the frames that needed it (FrameRecord::limit_corrections).
@@ -49,9 +49,9 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "figure/roles.h"
 #include "ik/ik.h"
 #include "report/report.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "warp/warp.h"
 
@@ -74,7 +74,7 @@ enum class NumberFormat { kInput, kShortest };
 
 struct EditOptions {
   ik::SwivelMode swivel = ik::SwivelMode::kKeep;
-  ik::JointLimits limits = ik::DefaultJointLimits();
+  figure::JointLimits limits = figure::DefaultJointLimits();
   warp::FitOptions fit;  // tolerance 1e-9 (degrees or file units), level cap
   // Soft reach for hand and foot goals (ik/arm.h step 2): share of the limb's length, [0, 0.5];
   // 0 = off, every key exact.
@@ -99,7 +99,7 @@ struct EditResult {
 // throws InputError for a chain the skeleton cannot be solved on (e.g. a joint without three
 // rotation channels).
 EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                const roles::RoleMap& roles, const constraints::ConstraintSet& set,
+                const figure::RoleMap& roles, const constraints::ConstraintSet& set,
                 const EditOptions& options);
 
 // ---------------------------------------------------------------------------------------------
@@ -131,10 +131,10 @@ struct Request {
   NumberFormat numbers = NumberFormat::kInput;  // --numbers
   // Role overrides of a --roles file, applied after the constraint file's skeleton.roles (JSON
   // path "roles" in `roles_source`); nullopt = none.
-  std::optional<roles::RoleOverrides> roles;
+  std::optional<figure::RoleOverrides> roles;
   std::string roles_source;
   // Joint limits of a --limits file named `limits_source`; nullopt = the built-in ones.
-  std::optional<ik::JointLimits> limits;
+  std::optional<figure::JointLimits> limits;
   std::string limits_source;
   ik::SwivelMode swivel = ik::SwivelMode::kKeep;
   double soft_reach = 0.0;  // share of a limb, [0, 0.5]; 0 = off
@@ -166,9 +166,9 @@ struct Outcome {
 };
 
 // What constraints::ResolveOnClip needs of a clip: its frames, frame time and figure height
-// (roles::Measure at frame 0, as `mwarp info` prints it).
+// (figure::Measure at frame 0, as `mwarp info` prints it).
 constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                               const roles::RoleMap& roles);
+                               const figure::RoleMap& roles);
 
 // Runs one edit: resolves the constraints on the clip (constraints::ResolveOnClip), then --k,
 // then checks them against it. Throws InputError (bad clip, constraints that do not fit it, a chain

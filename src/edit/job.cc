@@ -28,12 +28,12 @@ std::string_view SwivelName(ik::SwivelMode m) {
 }  // namespace
 
 constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                               const roles::RoleMap& roles) {
+                               const figure::RoleMap& roles) {
   constraints::ClipScale scale{clip.num_frames, clip.frame_time, 0.0};
   if (clip.num_frames > 0) {
     std::vector<double> frame(static_cast<std::size_t>(clip.num_channels));
     bvh::DecodeFrame(clip, 0, frame);
-    scale.height = roles::Measure(skeleton, roles, frame).height;
+    scale.height = figure::Measure(skeleton, roles, frame).height;
   }
   return scale;
 }
@@ -55,10 +55,10 @@ Outcome RunJob(const Request& request) {
   }
   constraints::ConstraintSet set = request.constraints;
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
-  roles::RoleMap map = roles::DetectRoles(skel);
-  roles::ApplyOverrides(skel, set.role_overrides, set.source, "skeleton.roles", &map);
+  figure::RoleMap map = figure::DetectRoles(skel);
+  figure::ApplyOverrides(skel, set.role_overrides, set.source, "skeleton.roles", &map);
   if (request.roles)
-    roles::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
+    figure::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
   constraints::ResolveOnClip(ScaleOf(clip, skel, map), &set);
   constraints::ApplyDefaultK(request.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, map, skel);

@@ -1,3 +1,3 @@
-mwarp_module(ik SOURCES anatomy.cc arm.cc chain.cc head.cc leg.cc limits.cc root.cc swivel.cc
+mwarp_module(ik SOURCES arm.cc chain.cc head.cc leg.cc root.cc swivel.cc
              two_bone.cc
-             DEPS mwarp::skeleton mwarp::roles mwarp::json)
+             DEPS mwarp::skeleton mwarp::figure)

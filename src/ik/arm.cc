@@ -69,13 +69,14 @@ struct ArmSolver::State {
   Vec3 soft_goal = Vec3::Zero();  // the wrist target after soft reach
   double phi = 0.0;
   TwoBoneSolution sol;
-  FixedList<roles::Role, 8> clamped;
+  FixedList<figure::Role, 8> clamped;
 };
 
-ArmSolver::ArmSolver(const Anatomy& anatomy, Side side, const JointLimits& limits)
-    : anatomy_(&anatomy), side_(side), mirror_(Mirror(side)), limits_(limits) {
-  using roles::Role;
-  const bool right = side == Side::kRight;
+ArmSolver::ArmSolver(const figure::Anatomy& anatomy, figure::Side side,
+                     const figure::JointLimits& limits)
+    : anatomy_(&anatomy), side_(side), mirror_(figure::Mirror(side)), limits_(limits) {
+  using figure::Role;
+  const bool right = side == figure::Side::kRight;
   chain_roles_ = {Role::kChest, right ? Role::kRightCollar : Role::kLeftCollar,
                   right ? Role::kRightShoulder : Role::kLeftShoulder,
                   right ? Role::kRightElbow : Role::kLeftElbow,
@@ -131,9 +132,9 @@ void ArmSolver::Prepare(std::span<const double> frame, ArmFrame* out) const {
   out->collar_pole = collar_inv * pole;
   out->beta = HandRollOf(r[kWrist], r[kChest]);
   out->phi = SwivelAngle(MakeSwivelFrame(axis, Basis(r[kChest])), pole);
-  out->angles = LimitAngles{};
+  out->angles = figure::LimitAngles{};
   if (spine) out->angles.spine = anatomy_->MeasureSpine(out->world_R_hips, r[kChest]);
-  ArmAngles& a = out->angles.arm[SideIndex(side_)];
+  figure::ArmAngles& a = out->angles.arm[figure::SideIndex(side_)];
   a.present = true;
   const Mat3 chest_inv = r[kChest].transpose();
   a.collar_swing = AngleBetween(chest_inv * (p[kShoulder] - p[kCollar]), collar_axis_c_);
@@ -143,7 +144,7 @@ void ArmSolver::Prepare(std::span<const double> frame, ArmFrame* out) const {
   a.forearm_twist =
       anatomy_->ForearmTwist(side_, r[kShoulder], r[kWrist], p[kShoulder], p[kElbow], p[kWrist]);
   a.wrist_swing = AngleBetween(r[kWrist] * anatomy_->hand_axis(side_), lower);
-  out->limits = WidenedLimits(limits_, out->angles, SideIndex(side_));
+  out->limits = figure::WidenedLimits(limits_, out->angles, figure::SideIndex(side_));
 }
 
 ChainResult ArmSolver::Solve(std::span<const double> frame, const ArmGoal& goal) const {

@@ -58,11 +58,11 @@
 #include <string_view>
 
 #include "core/types.h"
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "ik/chain.h"
-#include "ik/limits.h"
 #include "ik/swivel.h"
-#include "roles/roles.h"
 
 namespace mwarp::ik {
 
@@ -108,8 +108,9 @@ struct ArmFrame {
   // and this arm (limits.h).
   double beta = 0.0;
   double phi = 0.0;
-  LimitAngles angles;
-  JointLimits limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
+  figure::LimitAngles angles;
+  figure::JointLimits
+      limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
 };
 
 class ArmSolver {
@@ -117,7 +118,7 @@ class ArmSolver {
   // Throws InputError("", 0, 0, msg) if a chain role is unmapped, the chain is not a descendant
   // chain chest > collar > shoulder > elbow > wrist, a chain joint lacks three distinct rotation
   // channels, or `limits` fails Validate(). `anatomy` must outlive the solver.
-  ArmSolver(const Anatomy& anatomy, Side side, const JointLimits& limits);
+  ArmSolver(const figure::Anatomy& anatomy, figure::Side side, const figure::JointLimits& limits);
 
   // FK of the chain at `frame` (values in the Clip layout).
   void Prepare(std::span<const double> frame, ArmFrame* out) const;
@@ -126,9 +127,9 @@ class ArmSolver {
   // Prepare + Solve.
   ChainResult Solve(std::span<const double> frame, const ArmGoal& goal) const;
 
-  Side side() const { return side_; }
-  const Anatomy& anatomy() const { return *anatomy_; }
-  const JointLimits& limits() const { return limits_; }
+  figure::Side side() const { return side_; }
+  const figure::Anatomy& anatomy() const { return *anatomy_; }
+  const figure::JointLimits& limits() const { return limits_; }
   // Chain joint indices: chest, collar, shoulder, elbow, wrist.
   const std::array<int, 5>& chain() const { return chain_; }
   // The swivel basis (swivel.h) for a chest with world orientation world_R_chest.
@@ -146,12 +147,12 @@ class ArmSolver {
   bool TurnChest(const ArmFrame& f, const ArmGoal& goal, const Mat3& world_q, State* st) const;
   void Finish(const ArmFrame& f, const ArmGoal& goal, State* st, ChainResult* out) const;
 
-  const Anatomy* anatomy_;
-  Side side_;
+  const figure::Anatomy* anatomy_;
+  figure::Side side_;
   double mirror_;  // +1 right, -1 left
-  JointLimits limits_;
+  figure::JointLimits limits_;
   std::array<int, 5> chain_{};
-  std::array<roles::Role, 5> chain_roles_{};
+  std::array<figure::Role, 5> chain_roles_{};
   Vec3 collar_axis_c_, shoulder_axis_c_;  // limit cone axes in the chest frame, this side
   Vec3 swivel_reference_c_;               // swivel.h's r in the chest frame, this side
 };

@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "core/types.h"
-#include "roles/roles.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::ik {
@@ -81,7 +81,7 @@ struct ChainResult {
   double orientation_error_deg = 0.0;     // achieved vs wanted end orientation, degrees
   double chain_length = 0.0;              // the length "goal met" is relative to, file units
   FixedList<JointRotation, 5> rotations;  // changed joints, chain order
-  FixedList<roles::Role, 8> clamped;      // joints held at a limit, role order, no repeats
+  FixedList<figure::Role, 8> clamped;     // joints held at a limit, role order, no repeats
   FixedList<SolveWarning, 2> warnings;
   bool collar_moved = false;  // arm reach adjustment
   bool chest_moved = false;   // the chest joint is among `rotations`

@@ -1,4 +1,4 @@
-// Internal to src/ik: helpers of the chain solvers (arm.cc, leg.cc, head.cc) and anatomy.cc, not
+// Internal to src/ik: helpers of the chain solvers (arm.cc, leg.cc, head.cc), not
 // part of the public headers. Conventions as in chain.h: world frame, file units, radians,
 // rotations act on column vectors.
 //
@@ -20,17 +20,18 @@
 
 #include "core/error.h"
 #include "core/types.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "ik/chain.h"
 #include "ik/geometry.h"
-#include "ik/limits.h"
 #include "ik/two_bone.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::ik::internal {
 
-// A limit counts as broken only beyond this many radians (rounding of the solve itself).
-inline constexpr double kLimitSlack = 1e-9;
+using figure::kLimitSlack;
+using skeleton::IsAncestor;
+using skeleton::RestPositions;
 
 // The swivel of least magnitude, within a half turn either way, at which `admissible(delta)`
 // holds (it fails at 0): a scan outwards in steps of 15 degrees, alternating +/-, then 30
@@ -53,51 +54,23 @@ std::optional<double> LeastAdmissibleSwivel(Admissible admissible) {
   return std::nullopt;
 }
 
-inline void AddClamped(roles::Role r, FixedList<roles::Role, 8>* list) {
+inline void AddClamped(figure::Role r, FixedList<figure::Role, 8>* list) {
   if (!list->contains(r)) list->push_back(r);
 }
 
-// v / |v| when |v| > min_norm, else `fallback`.
-inline Vec3 NormalizedOr(const Vec3& v, const Vec3& fallback, double min_norm = kTiny) {
-  const double n = v.norm();
-  return n > min_norm ? Vec3(v / n) : fallback;
-}
-
 // Shared constructor check: throws InputError("", 0, 0, "joint limits: ...") when invalid.
-inline void CheckLimits(const JointLimits& limits) {
+inline void CheckLimits(const figure::JointLimits& limits) {
   if (const std::string msg = limits.Validate(); !msg.empty()) {
     throw InputError("", 0, 0, "joint limits: " + msg);
   }
-}
-
-// Rest-pose joint origins (all rotations zero): every joint frame has the root's orientation, so
-// differences of these are vectors in any joint's own frame at rest.
-inline std::vector<Vec3> RestPositions(const skeleton::Skeleton& s,
-                                       std::span<const double> reference) {
-  std::vector<Vec3> rest(static_cast<std::size_t>(s.size()), Vec3::Zero());
-  for (int j = 0; j < s.size(); ++j) {
-    const int p = s.joint(j).parent;
-    rest[static_cast<std::size_t>(j)] =
-        (p == kNoParent ? Vec3::Zero() : rest[static_cast<std::size_t>(p)]) +
-        s.LocalTranslation(j, reference);
-  }
-  return rest;
-}
-
-// True when `ancestor` is j or one of its ancestors.
-inline bool IsAncestor(const skeleton::Skeleton& s, int ancestor, int j) {
-  for (; j != kNoParent; j = s.joint(j).parent) {
-    if (j == ancestor) return true;
-  }
-  return false;
 }
 
 // Shared constructor checks of the chains: every role mapped, three rotation channels, each joint
 // below the previous one (`allow_repeats`: or the same joint, as the arm has always accepted).
 // `what` names the chain in the messages ("arm", "leg", "head").
 template <std::size_t N>
-std::array<int, N> MapChain(const skeleton::Skeleton& s, const roles::RoleMap& roles,
-                            const std::array<roles::Role, N>& chain_roles, const char* what,
+std::array<int, N> MapChain(const skeleton::Skeleton& s, const figure::RoleMap& roles,
+                            const std::array<figure::Role, N>& chain_roles, const char* what,
                             bool allow_repeats = false) {
   std::array<int, N> chain{};
   for (std::size_t k = 0; k < N; ++k) {
@@ -105,7 +78,7 @@ std::array<int, N> MapChain(const skeleton::Skeleton& s, const roles::RoleMap& r
     if (j < 0) {
       throw InputError("", 0, 0,
                        std::string(what) + " IK needs role " +
-                           std::string(roles::RoleKey(chain_roles[k])) + ", which is not mapped");
+                           std::string(figure::RoleKey(chain_roles[k])) + ", which is not mapped");
     }
     if (!s.joint(j).euler_order) {
       throw InputError("", 0, 0,
@@ -122,79 +95,6 @@ std::array<int, N> MapChain(const skeleton::Skeleton& s, const roles::RoleMap& r
     }
   }
   return chain;
-}
-
-// The orthonormal anatomical axes of a chest or pelvis from a unit `up` and a rough "right"
-// direction (made perpendicular to up; any perpendicular if that leaves nothing):
-// forward = up x right, and up re-derived as right x forward.
-inline void AnatomicalAxes(const Vec3& up, Vec3 right_dir, Vec3* right, Vec3* forward,
-                           Vec3* up_out) {
-  right_dir -= right_dir.dot(up) * up;
-  *right = NormalizedOr(right_dir, AnyPerpendicular(up));
-  *forward = up.cross(*right).normalized();
-  *up_out = right->cross(*forward);
-}
-
-// A limit direction given in right-limb coordinates (x lateral, y up, z forward; x negated by
-// `mirror` = -1 for the left side) in the frame of the anatomical axes. Unit.
-inline Vec3 AnatomicalDirection(const Vec3& c, double mirror, const Vec3& right, const Vec3& up,
-                                const Vec3& forward) {
-  return (mirror * c.x() * right + c.y() * up + c.z() * forward).normalized();
-}
-
-// Offset of the bone beyond `joint` at the reference frame, in the joint's frame: its first child
-// joint with a non-zero offset (toe, head top), else its End Site; zero if it has neither.
-inline Vec3 EndBoneOffset(const skeleton::Skeleton& s, int joint,
-                          std::span<const double> reference) {
-  const skeleton::Joint& jt = s.joint(joint);
-  Vec3 end = Vec3::Zero();
-  for (int c : jt.children) {
-    end = s.LocalTranslation(c, reference);
-    if (end.norm() > kTiny) break;
-  }
-  if (end.norm() < kTiny && jt.has_end_site) end = jt.end_site_offset;
-  return end;
-}
-
-// Twist (about v, after the swing) of rotation r, radians: the swing-twist decomposition
-// r = MinimalRotation(v, r v) * twist.
-inline double TwistAfterSwing(const Vec3& v, const Mat3& r) {
-  return TwistAbout(MinimalRotation(v, r * v).transpose() * r, v);
-}
-
-// Swing (angle of v) and twist (about v) of rotation r, radians.
-inline void SwingTwist(const Vec3& v, const Mat3& r, double* swing, double* twist) {
-  *swing = AngleBetween(v, r * v);
-  *twist = TwistAfterSwing(v, r);
-}
-
-// Swing-twist limit of a local rotation r about unit axis v: swing = angle(v, r v) <= swing_max,
-// twist (about v, after the swing) in [twist_min, twist_max]. Returns true (and rewrites r to the
-// nearest admitted rotation of the same decomposition) when a limit was exceeded by more than
-// `slack` radians. The chest limit of arm and head, and the head's limit relative to the chest.
-inline bool ClampSwingTwist(const Vec3& v, double swing_max, double twist_min, double twist_max,
-                            double slack, Mat3* r) {
-  const Vec3 rv = *r * v;
-  const double swing = AngleBetween(v, rv);
-  Mat3 swing_r = MinimalRotation(v, rv);
-  const double twist = TwistAbout(swing_r.transpose() * *r, v);
-  bool clamped = false;
-  if (swing > swing_max + slack) {
-    Vec3 axis = v.cross(rv);
-    axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(v);
-    swing_r = Eigen::AngleAxisd(swing_max, axis).toRotationMatrix();
-    clamped = true;
-  }
-  double t = twist;
-  if (t < twist_min - slack) {
-    t = twist_min;
-    clamped = true;
-  } else if (t > twist_max + slack) {
-    t = twist_max;
-    clamped = true;
-  }
-  if (clamped) *r = swing_r * Eigen::AngleAxisd(t, v).toRotationMatrix();
-  return clamped;
 }
 
 // FK of the path root -> chain[N-1]: the chain joints' captured local rotations, their relative
@@ -334,6 +234,6 @@ inline SolveStatus StatusOf(bool unreachable, bool met) {
 }
 
 // Sorts a clamped list into role order.
-inline void SortClamped(FixedList<roles::Role, 8>* list) { std::sort(list->begin(), list->end()); }
+inline void SortClamped(FixedList<figure::Role, 8>* list) { std::sort(list->begin(), list->end()); }
 
 }  // namespace mwarp::ik::internal

@@ -32,9 +32,9 @@ Vec3 PerpendicularPart(const Vec3& v, const Vec3& u) {
 
 }  // namespace
 
-HeadSolver::HeadSolver(const Anatomy& anatomy, const JointLimits& limits)
+HeadSolver::HeadSolver(const figure::Anatomy& anatomy, const figure::JointLimits& limits)
     : anatomy_(&anatomy), limits_(limits) {
-  using roles::Role;
+  using figure::Role;
   internal::CheckLimits(limits);
   chain_ = internal::MapChain<3>(anatomy.skeleton(), anatomy.roles(),
                                  {Role::kChest, Role::kNeck, Role::kHead}, "head");
@@ -51,13 +51,13 @@ void HeadSolver::Prepare(std::span<const double> frame, HeadFrame* out) const {
                          out->p_world_joint, spine ? hips : -1, &out->world_R_hips);
   const Vec3* p = out->p_world_joint;
   const Mat3* r = out->world_R_joint;
-  out->angles = LimitAngles{};
+  out->angles = figure::LimitAngles{};
   if (spine) out->angles.spine = anatomy_->MeasureSpine(out->world_R_hips, r[kChest]);
-  HeadAngles& h = out->angles.head;
+  figure::HeadAngles& h = out->angles.head;
   h.present = true;
   h.neck_bend = anatomy_->NeckBend(p[kChest], p[kNeck], p[kHead]);
   anatomy_->HeadSwingTwist(r[kChest], r[kHead], &h.head_swing, &h.head_twist);
-  out->limits = WidenedLimits(limits_, out->angles, -1);
+  out->limits = figure::WidenedLimits(limits_, out->angles, -1);
   out->plane_angle = 0.0;
   const Vec3 ch = p[kHead] - p[kChest];
   if (ch.norm() > kTiny) {
@@ -96,9 +96,9 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* ou
     finish_errors();
     return;
   }
-  const JointLimits& lim = f.limits;
+  const figure::JointLimits& lim = f.limits;
   const Vec3& up_c = anatomy_->chest_up();
-  FixedList<roles::Role, 8>& clamped = out->clamped;
+  FixedList<figure::Role, 8>& clamped = out->clamped;
   bool unreachable = false;
   bool chest_neck_changed = false;
   const Vec3& C = f.p_world_joint[kChest];
@@ -146,7 +146,7 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* ou
     // Step 2: the chest bends (least rotation of C -> N), within the spine's limits.
     Mat3 chest_R = MinimalRotation(N0 - C, n_new - C) * f.world_R_joint[kChest];
     if (f.angles.spine.present && anatomy_->ClampSpine(lim, f.world_R_hips, &chest_R)) {
-      AddClamped(roles::Role::kChest, &clamped);
+      AddClamped(figure::Role::kChest, &clamped);
     }
     local[kChest] = f.world_R_chest_parent.transpose() * chest_R;
     internal::ChainFk(f, f.world_R_chest_parent, C, local, &cur);
@@ -171,9 +171,9 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* ou
         local[kNeck] = (cur.world_R[kChest] * f.prev_R_parent[kNeck]).transpose() * neck_R;
         internal::ChainFk(f, f.world_R_chest_parent, C, local, &cur);
       }
-      AddClamped(roles::Role::kNeck, &clamped);
+      AddClamped(figure::Role::kNeck, &clamped);
     }
-    if (unreachable && dist < scale) AddClamped(roles::Role::kNeck, &clamped);
+    if (unreachable && dist < scale) AddClamped(figure::Role::kNeck, &clamped);
     chest_neck_changed = true;
   }
   // Step 4: the wanted head orientation, held within its swing / twist relative to the chest.
@@ -181,7 +181,7 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* ou
   if (!keep_head) {
     Mat3 want = target_R;
     if (anatomy_->ClampHead(lim, cur.world_R[kChest], &want)) {
-      AddClamped(roles::Role::kHead, &clamped);
+      AddClamped(figure::Role::kHead, &clamped);
     }
     internal::OrientJoint(cur.world_R[kNeck] * f.prev_R_parent[kHead], want, &local[kHead],
                           &cur.world_R[kHead]);

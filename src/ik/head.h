@@ -24,9 +24,9 @@
 #include <span>
 
 #include "core/types.h"
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
 #include "ik/chain.h"
-#include "ik/limits.h"
 
 namespace mwarp::ik {
 
@@ -49,27 +49,28 @@ struct HeadFrame {
   // The captured neck's angle from the (E, H, C) plane about the C -> H axis (0 when the neck lies
   // in the plane on the head end's side), radians: step 1's plane keeps the captured offset.
   double plane_angle = 0.0;
-  LimitAngles angles;  // spine and head, captured
-  JointLimits limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
+  figure::LimitAngles angles;  // spine and head, captured
+  figure::JointLimits
+      limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
 };
 
 class HeadSolver {
  public:
   // Throws InputError as LegSolver for chest, neck, head.
-  HeadSolver(const Anatomy& anatomy, const JointLimits& limits);
+  HeadSolver(const figure::Anatomy& anatomy, const figure::JointLimits& limits);
 
   void Prepare(std::span<const double> frame, HeadFrame* out) const;
   void Solve(const HeadFrame& frame, const HeadGoal& goal, ChainResult* out) const;
   ChainResult Solve(std::span<const double> frame, const HeadGoal& goal) const;
 
-  const Anatomy& anatomy() const { return *anatomy_; }
-  const JointLimits& limits() const { return limits_; }
+  const figure::Anatomy& anatomy() const { return *anatomy_; }
+  const figure::JointLimits& limits() const { return limits_; }
   // Chest, neck (anatomy.h's neck joint), head.
   const std::array<int, 3>& chain() const { return chain_; }
 
  private:
-  const Anatomy* anatomy_;
-  JointLimits limits_;
+  const figure::Anatomy* anatomy_;
+  figure::JointLimits limits_;
   std::array<int, 3> chain_{};
 };
 

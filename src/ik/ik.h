@@ -19,12 +19,12 @@
 //   here vanishes in a pose a human takes (swivel.h).
 #pragma once
 
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
 #include "ik/arm.h"
 #include "ik/chain.h"
 #include "ik/head.h"
 #include "ik/leg.h"
-#include "ik/limits.h"
 #include "ik/root.h"
 #include "ik/swivel.h"
 #include "ik/two_bone.h"

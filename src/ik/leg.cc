@@ -30,7 +30,7 @@ constexpr int kAnkle = 2;
 
 // The knee limit widened by the captured knee, less 1e-9 rad so that a goal at the captured
 // distance is not lost to rounding at the boundary.
-double KneeInteriorMin(const JointLimits& widened, const LegFrame& f) {
+double KneeInteriorMin(const figure::JointLimits& widened, const LegFrame& f) {
   const Vec3* p = f.p_world_joint;
   return std::min(widened.knee_interior_min,
                   AngleBetween(p[kHip] - p[kKnee], p[kAnkle] - p[kKnee]) - 1e-9);
@@ -65,10 +65,11 @@ TwoBoneChain BaseChain(TwoBoneChain tb, const LegFrame& f) {
 
 }  // namespace
 
-LegSolver::LegSolver(const Anatomy& anatomy, Side side, const JointLimits& limits)
-    : anatomy_(&anatomy), side_(side), mirror_(Mirror(side)), limits_(limits) {
-  using roles::Role;
-  const bool right = side == Side::kRight;
+LegSolver::LegSolver(const figure::Anatomy& anatomy, figure::Side side,
+                     const figure::JointLimits& limits)
+    : anatomy_(&anatomy), side_(side), mirror_(figure::Mirror(side)), limits_(limits) {
+  using figure::Role;
+  const bool right = side == figure::Side::kRight;
   chain_roles_ = {right ? Role::kRightHip : Role::kLeftHip,
                   right ? Role::kRightKnee : Role::kLeftKnee,
                   right ? Role::kRightAnkle : Role::kLeftAnkle};
@@ -107,14 +108,14 @@ void LegSolver::Prepare(std::span<const double> frame, LegFrame* out) const {
         internal::AnyPerpendicular(out->axis));
   }
   out->pole = pole;
-  out->angles = LimitAngles{};
-  LegAngles& a = out->angles.leg[SideIndex(side_)];
+  out->angles = figure::LimitAngles{};
+  figure::LegAngles& a = out->angles.leg[figure::SideIndex(side_)];
   a.present = true;
   a.hip_swing = AngleBetween(out->world_R_hips.transpose() * upper, hip_axis_p_);
   a.hip_twist = anatomy_->HipTwist(side_, out->world_R_hips, r[kHip], p[kHip], p[kKnee]);
   a.knee_interior = AngleBetween(-upper, lower);
   a.ankle_dorsiflexion = anatomy_->AnkleDorsiflexion(side_, r[kHip], r[kKnee], r[kAnkle]);
-  out->limits = WidenedLimits(limits_, out->angles, SideIndex(side_));
+  out->limits = figure::WidenedLimits(limits_, out->angles, figure::SideIndex(side_));
 }
 
 void LegSolver::Reach(const LegFrame& f, Vec3* p_world_hip, double* d_min, double* d_max) const {
@@ -158,9 +159,9 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, ChainResult* out) 
     finish_errors();
     return;
   }
-  const JointLimits& lim = f.limits;
+  const figure::JointLimits& lim = f.limits;
   const double min_interior = KneeInteriorMin(lim, f);
-  FixedList<roles::Role, 8>& clamped = out->clamped;
+  FixedList<figure::Role, 8>& clamped = out->clamped;
   bool unreachable = false;
   bool hip_knee_changed = false;
   Vec3 goal_p = goal.p_world_ankle;  // softened by soft_reach

@@ -25,9 +25,9 @@
 #include <span>
 
 #include "core/types.h"
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
 #include "ik/chain.h"
-#include "ik/limits.h"
 
 namespace mwarp::ik {
 
@@ -61,8 +61,9 @@ struct LegFrame {
   // CapturedPole).
   Vec3 axis = -Vec3::UnitY();
   Vec3 pole = Vec3::UnitZ();
-  LimitAngles angles;  // this leg's captured limited angles
-  JointLimits limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
+  figure::LimitAngles angles;  // this leg's captured limited angles
+  figure::JointLimits
+      limits;  // the solver's limits widened by `angles` (WidenedLimits): the solve's
 };
 
 class LegSolver {
@@ -70,7 +71,7 @@ class LegSolver {
   // Throws InputError("", 0, 0, msg) if hip, knee or ankle is unmapped, they are not a descendant
   // chain, one lacks three distinct rotation channels, or `limits` fails Validate(). `anatomy`
   // must outlive the solver.
-  LegSolver(const Anatomy& anatomy, Side side, const JointLimits& limits);
+  LegSolver(const figure::Anatomy& anatomy, figure::Side side, const figure::JointLimits& limits);
 
   void Prepare(std::span<const double> frame, LegFrame* out) const;
   void Solve(const LegFrame& frame, const LegGoal& goal, ChainResult* out) const;
@@ -79,19 +80,19 @@ class LegSolver {
   // it that the leg can meet (d_min from the knee limit widened by the captured knee).
   void Reach(const LegFrame& frame, Vec3* p_world_hip, double* d_min, double* d_max) const;
 
-  Side side() const { return side_; }
-  const Anatomy& anatomy() const { return *anatomy_; }
-  const JointLimits& limits() const { return limits_; }
+  figure::Side side() const { return side_; }
+  const figure::Anatomy& anatomy() const { return *anatomy_; }
+  const figure::JointLimits& limits() const { return limits_; }
   const std::array<int, 3>& chain() const { return chain_; }  // hip, knee, ankle
   int hips_joint() const { return hips_; }
 
  private:
-  const Anatomy* anatomy_;
-  Side side_;
+  const figure::Anatomy* anatomy_;
+  figure::Side side_;
   double mirror_;
-  JointLimits limits_;
+  figure::JointLimits limits_;
   std::array<int, 3> chain_{};
-  std::array<roles::Role, 3> chain_roles_{};
+  std::array<figure::Role, 3> chain_roles_{};
   int hips_ = -1;
   Vec3 hip_axis_p_;  // hip cone axis in the hips frame, this side
 };

@@ -148,7 +148,7 @@ std::vector<Key> KeysFromReport(const report::Report& report, const skeleton::Sk
 
 std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
                                      const skeleton::Skeleton& skeleton,
-                                     const roles::RoleMap& roles, int frames,
+                                     const figure::RoleMap& roles, int frames,
                                      std::span<const double> original,
                                      std::span<const double> edited) {
   const auto n = static_cast<std::size_t>(skeleton.num_channels());
@@ -157,7 +157,7 @@ std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
   };
   // The joint a constraint's target is on: its effector's role, the first ROOT for root.
   const auto joint_of = [&](const constraints::Constraint& c) {
-    const std::optional<roles::Role> role = constraints::EffectorRole(c.effector);
+    const std::optional<figure::Role> role = constraints::EffectorRole(c.effector);
     return role ? roles[*role] : 0;
   };
   skeleton::Pose pose_o, pose_e;

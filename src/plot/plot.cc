@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
 #include "plot/svg.h"
 
 namespace mwarp::plot {
@@ -141,63 +141,64 @@ struct LimitDef {
   std::string unit;                                      // "deg" or "share of the limit"
   double lo = std::numeric_limits<double>::quiet_NaN();  // limits, NaN = none on that side
   double hi = std::numeric_limits<double>::quiet_NaN();
-  std::function<std::optional<double>(const ik::LimitAngles&)> get;
+  std::function<std::optional<double>(const figure::LimitAngles&)> get;
 };
 
-std::vector<LimitDef> LimitDefs(const ik::JointLimits& l) {
+std::vector<LimitDef> LimitDefs(const figure::JointLimits& l) {
   constexpr double d = kRadToDeg;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<LimitDef> out;
-  using A = ik::LimitAngles;
+  using A = figure::LimitAngles;
   out.push_back({"spine swing", "share of the limit ellipse", nan, 1.0,
                  [&l](const A& a) -> std::optional<double> {
                    if (!a.spine.present) return std::nullopt;
-                   return ik::SpineSwingRatio(l, a.spine.flexion, a.spine.lateral);
+                   return figure::SpineSwingRatio(l, a.spine.flexion, a.spine.lateral);
                  }});
   out.push_back({"spine twist", "deg", -l.spine_twist_max * d, l.spine_twist_max * d,
                  [](const A& a) -> std::optional<double> {
                    if (!a.spine.present) return std::nullopt;
                    return a.spine.twist * kRadToDeg;
                  }});
-  const auto head = [&](std::string name, double lo, double hi, double ik::HeadAngles::*m) {
+  const auto head = [&](std::string name, double lo, double hi, double figure::HeadAngles::*m) {
     out.push_back({std::move(name), "deg", lo, hi, [m](const A& a) -> std::optional<double> {
                      if (!a.head.present) return std::nullopt;
                      return a.head.*m * kRadToDeg;
                    }});
   };
-  head("neck bend", nan, l.neck_bend_max * d, &ik::HeadAngles::neck_bend);
-  head("head swing", nan, l.head_swing_max * d, &ik::HeadAngles::head_swing);
-  head("head twist", l.head_twist_min * d, l.head_twist_max * d, &ik::HeadAngles::head_twist);
+  head("neck bend", nan, l.neck_bend_max * d, &figure::HeadAngles::neck_bend);
+  head("head swing", nan, l.head_swing_max * d, &figure::HeadAngles::head_swing);
+  head("head twist", l.head_twist_min * d, l.head_twist_max * d, &figure::HeadAngles::head_twist);
   for (int s = 0; s < 2; ++s) {
     const std::string side = s == 0 ? "left " : "right ";
-    const auto arm = [&](std::string name, double lo, double hi, double ik::ArmAngles::*m) {
+    const auto arm = [&](std::string name, double lo, double hi, double figure::ArmAngles::*m) {
       out.push_back({side + name, "deg", lo, hi, [m, s](const A& a) -> std::optional<double> {
                        if (!a.arm[s].present) return std::nullopt;
                        return a.arm[s].*m * kRadToDeg;
                      }});
     };
-    arm("collar swing", nan, l.collar.swing_max * d, &ik::ArmAngles::collar_swing);
-    arm("shoulder swing", nan, l.shoulder.swing_max * d, &ik::ArmAngles::shoulder_swing);
+    arm("collar swing", nan, l.collar.swing_max * d, &figure::ArmAngles::collar_swing);
+    arm("shoulder swing", nan, l.shoulder.swing_max * d, &figure::ArmAngles::shoulder_swing);
     arm("upper-arm twist", l.humeral_twist_min * d, l.humeral_twist_max * d,
-        &ik::ArmAngles::humeral_twist);
-    arm("elbow (interior angle)", l.elbow_interior_min * d, nan, &ik::ArmAngles::elbow_interior);
+        &figure::ArmAngles::humeral_twist);
+    arm("elbow (interior angle)", l.elbow_interior_min * d, nan,
+        &figure::ArmAngles::elbow_interior);
     arm("forearm twist", l.forearm_twist_min * d, l.forearm_twist_max * d,
-        &ik::ArmAngles::forearm_twist);
-    arm("wrist swing", nan, l.wrist_swing_max * d, &ik::ArmAngles::wrist_swing);
+        &figure::ArmAngles::forearm_twist);
+    arm("wrist swing", nan, l.wrist_swing_max * d, &figure::ArmAngles::wrist_swing);
   }
   for (int s = 0; s < 2; ++s) {
     const std::string side = s == 0 ? "left " : "right ";
-    const auto leg = [&](std::string name, double lo, double hi, double ik::LegAngles::*m) {
+    const auto leg = [&](std::string name, double lo, double hi, double figure::LegAngles::*m) {
       out.push_back({side + name, "deg", lo, hi, [m, s](const A& a) -> std::optional<double> {
                        if (!a.leg[s].present) return std::nullopt;
                        return a.leg[s].*m * kRadToDeg;
                      }});
     };
-    leg("hip swing", nan, l.hip.swing_max * d, &ik::LegAngles::hip_swing);
-    leg("hip twist", l.hip_twist_min * d, l.hip_twist_max * d, &ik::LegAngles::hip_twist);
-    leg("knee (interior angle)", l.knee_interior_min * d, nan, &ik::LegAngles::knee_interior);
+    leg("hip swing", nan, l.hip.swing_max * d, &figure::LegAngles::hip_swing);
+    leg("hip twist", l.hip_twist_min * d, l.hip_twist_max * d, &figure::LegAngles::hip_twist);
+    leg("knee (interior angle)", l.knee_interior_min * d, nan, &figure::LegAngles::knee_interior);
     leg("ankle dorsiflexion", -l.ankle_plantarflexion_max * d, l.ankle_dorsiflexion_max * d,
-        &ik::LegAngles::ankle_dorsiflexion);
+        &figure::LegAngles::ankle_dorsiflexion);
   }
   return out;
 }
@@ -205,10 +206,10 @@ std::vector<LimitDef> LimitDefs(const ik::JointLimits& l) {
 struct Measured {
   int frames = 0, joints = 0, channels = 0;
   std::vector<Vec3> p_orig, p_edit;  // [frame * joints + joint], world, file units
-  std::vector<ik::LimitAngles> a_orig, a_edit;
+  std::vector<figure::LimitAngles> a_orig, a_edit;
   Vec3 up = Vec3::UnitY();
   double height = 1.0;
-  std::unique_ptr<ik::Anatomy> anatomy;
+  std::unique_ptr<figure::Anatomy> anatomy;
   const Vec3& P(bool edited, int f, int j) const {
     return (edited ? p_edit : p_orig)[U(f) * U(joints) + U(j)];
   }
@@ -224,17 +225,17 @@ Measured Measure(const Input& in) {
     return v.subspan(U(f) * U(m.channels), U(m.channels));
   };
   if (m.frames == 0) return m;
-  const roles::BodyMeasures body = roles::Measure(sk, *in.roles, frame(in.original, 0));
+  const figure::BodyMeasures body = figure::Measure(sk, *in.roles, frame(in.original, 0));
   m.up = body.up;
   m.height = body.height > 0 ? body.height : 1.0;
-  m.anatomy = std::make_unique<ik::Anatomy>(sk, *in.roles, frame(in.original, 0), in.original);
+  m.anatomy = std::make_unique<figure::Anatomy>(sk, *in.roles, frame(in.original, 0), in.original);
   m.p_orig.resize(U(m.frames) * U(m.joints));
   m.p_edit.resize(m.p_orig.size());
   skeleton::Pose pose;
   for (int e = 0; e < 2; ++e) {
     const std::span<const double> values = e == 0 ? in.original : in.edited;
     std::vector<Vec3>& p = e == 0 ? m.p_orig : m.p_edit;
-    std::vector<ik::LimitAngles>& a = e == 0 ? m.a_orig : m.a_edit;
+    std::vector<figure::LimitAngles>& a = e == 0 ? m.a_orig : m.a_edit;
     for (int f = 0; f < m.frames; ++f) {
       skeleton::ComputePose(sk, frame(values, f), &pose);
       std::copy(pose.p_world.begin(), pose.p_world.end(),
@@ -827,7 +828,7 @@ class Page {
 
   // The joints from role `top` down to role `end` (inclusive), by parents; empty if unmapped or
   // `top` is not an ancestor of `end`.
-  std::vector<int> Path(roles::Role top, roles::Role end) const {
+  std::vector<int> Path(figure::Role top, figure::Role end) const {
     const int a = (*in_.roles)[top], b = (*in_.roles)[end];
     std::vector<int> out;
     if (a < 0 || b < 0) return out;
@@ -842,7 +843,7 @@ class Page {
   }
 
   std::string Speeds() const {
-    using R = roles::Role;
+    using R = figure::Role;
     const std::vector<Chain> chains = {
         {"left arm", Path(R::kLeftCollar, R::kLeftWrist)},
         {"right arm", Path(R::kRightCollar, R::kRightWrist)},
@@ -1018,7 +1019,7 @@ void SetThumbnail(const Input& input, OverviewRow* row) {
     j = std::max(0, sk.Find(input.keys.front().record.joint));
   }
   const int frames = static_cast<int>(input.original.size() / n);
-  row->up = roles::Measure(sk, *input.roles, input.original.subspan(0, n)).up;
+  row->up = figure::Measure(sk, *input.roles, input.original.subspan(0, n)).up;
   skeleton::Pose pose;
   for (int f = 0; f < frames; ++f) {
     skeleton::ComputePose(sk, input.original.subspan(U(f) * n, n), &pose);

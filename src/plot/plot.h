@@ -13,7 +13,7 @@
 //  3. Displacement curves (svg.channel): one per channel that changed (|edited - original| >
 //     kChangeThreshold on some frame), grouped by joint in file order: the original and the edited
 //     value over the frames around the change, keys and windows drawn. Joint limits
-//     (svg.limit): every limited angle of ik/limits.h that the edit changed by more than
+//     (svg.limit): every limited angle of figure/limits.h that the edit changed by more than
 //     kLimitChangeDeg on some frame, original and edited, with the limit (not widened) drawn.
 //  4. Poses (svg.pose): for each key frame (distinct constrained frames, ascending), a front and a
 //     side view, each with two stick figures (g.stick-figure.original, g.stick-figure.edited:
@@ -25,12 +25,12 @@
 //     frames; root: linear speed in file units/s), original and edited, over every frame.
 //
 // Axes and units: positions in the clip's file units, world frame; angles in degrees; frames
-// 0-based, time = frame x frame time. Views: `up` is the clip's up axis (roles::Measure, e.g.
+// 0-based, time = frame x frame time. Views: `up` is the clip's up axis (figure::Measure, e.g.
 // +Y); h1 is the horizontal world axis along which the original root travels furthest, h2 = h1 x
 // up. Top view: h1 to the right, h2 down (seen from above). Side view: h1 to the right, up up.
-// Poses: f = the original hips' forward (ik::Anatomy pelvis frame) at that frame, made horizontal;
-// front view: up x f (the figure's left) to the right, up up (seen from in front); side view: f to
-// the right, up up (seen from the figure's right). Original and edited share each view.
+// Poses: f = the original hips' forward (figure::Anatomy pelvis frame) at that frame, made
+// horizontal; front view: up x f (the figure's left) to the right, up up (seen from in front); side
+// view: f to the right, up up (seen from the figure's right). Original and edited share each view.
 // Colours survive grey-scale printing: the original is a light grey dashed line, the edited one a
 // dark solid line, targets are crosses, limits dash-dotted, windows light grey bands.
 //
@@ -48,9 +48,9 @@
 
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
-#include "ik/limits.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "report/report.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::plot {
@@ -80,13 +80,13 @@ struct Input {
   std::string report_name;
   const bvh::Clip* clip = nullptr;  // the original clip: joints, channels, frame time (no values)
   const skeleton::Skeleton* skeleton = nullptr;  // of `clip`, with the policy the edit used
-  const roles::RoleMap* roles = nullptr;
+  const figure::RoleMap* roles = nullptr;
   // Every frame's values, Clip::values layout (frames x channels), original and edited; the same
   // size.
   std::span<const double> original;
   std::span<const double> edited;
-  ik::JointLimits limits = ik::DefaultJointLimits();  // drawn on the joint-limit figures
-  std::vector<Key> keys;                              // constraint (file) order
+  figure::JointLimits limits = figure::DefaultJointLimits();  // drawn on the joint-limit figures
+  std::vector<Key> keys;                                      // constraint (file) order
   // More joints whose trajectories are drawn (after the keys' own, without keys), each with its
   // label ("left_foot"): an edit without constraint rows, such as `mwarp terrain`'s.
   std::vector<std::pair<int, std::string>> paths;
@@ -120,7 +120,7 @@ std::vector<Key> KeysFromReport(const report::Report& report, const skeleton::Sk
 // frames, k and lengths in frames and file units) and have passed constraints::CheckAgainstClip.
 std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
                                      const skeleton::Skeleton& skeleton,
-                                     const roles::RoleMap& roles, int frames,
+                                     const figure::RoleMap& roles, int frames,
                                      std::span<const double> original,
                                      std::span<const double> edited);
 

@@ -155,4 +155,25 @@ void ComputePose(const Skeleton& s, std::span<const double> frame, Pose* pose);
 void ComputePose(const Skeleton& s, std::span<const double> frame, std::span<const int> joints,
                  Pose* pose);
 
+// Rest-pose joint origins (all rotations zero): every joint frame has the root's orientation, so
+// differences of these are vectors in any joint's own frame at rest.
+inline std::vector<Vec3> RestPositions(const Skeleton& s, std::span<const double> reference) {
+  std::vector<Vec3> rest(static_cast<std::size_t>(s.size()), Vec3::Zero());
+  for (int j = 0; j < s.size(); ++j) {
+    const int p = s.joint(j).parent;
+    rest[static_cast<std::size_t>(j)] =
+        (p == kNoParent ? Vec3::Zero() : rest[static_cast<std::size_t>(p)]) +
+        s.LocalTranslation(j, reference);
+  }
+  return rest;
+}
+
+// True when `ancestor` is j or one of its ancestors.
+inline bool IsAncestor(const Skeleton& s, int ancestor, int j) {
+  for (; j != kNoParent; j = s.joint(j).parent) {
+    if (j == ancestor) return true;
+  }
+  return false;
+}
+
 }  // namespace mwarp::skeleton

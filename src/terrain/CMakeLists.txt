@@ -1,3 +1,2 @@
-# PNG height maps need zlib (inflate, crc32): Debian zlib1g-dev, installed by scripts/setup.sh.
-find_package(ZLIB REQUIRED)
-mwarp_module(terrain SOURCES terrain.cc DEPS mwarp::core mwarp::io mwarp::json ZLIB::ZLIB fmt::fmt)
+mwarp_module(terrain SOURCES plan.cc job.cc DEPS mwarp::edit mwarp::contacts mwarp::ground
+                 mwarp::figure mwarp::skeleton mwarp::bvh nlohmann_json::nlohmann_json fmt::fmt)

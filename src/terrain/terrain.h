@@ -1,111 +1,151 @@
-// Terrain: a ground height over the horizontal plane of a clip, from a height map or an analytic
-// form, described by a JSON file (version 1):
+// The terrain walk (`mwarp terrain`): a plan of where a clip's feet and hips go on a new
+// ground, frame by frame, from its foot contacts (contacts.h) and a terrain (ground/ground.h)
+// (MakePlan: pure geometry on the captured motion), and the job that turns the plan into
+// constraints, edits the clip with them (edit::RunJob) and reports per contact (RunTerrain).
+// Neither opens files.
 //
-//   {"version": 1, "height_map": "stairs.pgm", "origin": [x, z], "cell_size": c,
-//    "height_scale": s, "height_offset": h}
-//   {"version": 1, "slope": {"origin": [u, v], "direction": [du, dv], "angle_deg": a,
-//                            "height": h}}
-//   {"version": 1, "steps": {"origin": [u, v], "direction": [du, dv], "rise": r, "run": w,
-//                            "count": n, "height": h}}
-//   {"version": 1, "box": {"min": [u, v], "max": [u, v], "top": t, "height": h}}
+// Frames and units: world frame of the clip, file units; heights along the contacts' up axis
+// (ground/ground.h's axes for it). "Old ground": the contacts' ground plane (Ground::height).
 //
-// plus an optional "note" (anything). Exactly one of height_map, slope, steps and box.
-//
-// Axes: (u, v) are the two world axes perpendicular to the clip's up axis, in the order X, Y, Z
-// without the up axis: X, Z for a Y-up clip, X, Y for a Z-up clip (Y, Z for X-up). A height is a
-// coordinate along the up vector (p . up, so for a "-Y" up axis it is -y). World units of the
-// clip (file units), angles in degrees in the file.
-//
-// Forms:
-// - height_map: a grayscale image, binary PGM (P5, maxval 1..65535: 8-bit samples up to 255,
-//   16-bit big-endian beyond) or PNG (colour type 0, bit depth 8 or 16, not interlaced). The file
-//   name is relative to the JSON file's folder. Sample (column i, row j) is the raw integer value
-//   (not divided by maxval); it is the height height_offset + height_scale x value at
-//   (u, v) = origin + (i, j) x cell_size. Between samples: bilinear; beyond the map: the nearest
-//   edge value (the position is clamped into the map). cell_size > 0; height_scale (default 1) and
-//   height_offset (default 0) any finite numbers.
-// - slope: height + tan(angle_deg) x ((u, v) - origin) . d, d = direction normalised (non-zero);
-//   |angle_deg| < 90.
-// - steps: s = ((u, v) - origin) . d; height for s < 0, else height + rise x min(count, floor(s /
-//   run) + 1): the first step's edge at the origin, each step run deep. run > 0, count >= 1.
-// - box: top where min <= (u, v) <= max (both axes, inclusive), height elsewhere; min <= max.
-// Normals: the unit upward normal of the surface, from the height's gradient (bilinear within a
-// cell, zero beyond the map's edge along a clamped axis; zero on a step's or a box's flat parts
-// and, by convention, on their edges).
-//
-// Errors: InputError(json, 0, 0, "<json path>: ...") for the JSON (json/json.h wording),
-// InputError(map file, 0, 0, "...") for a malformed image; an unreadable image is an IoError
-// naming it. Every number is finite and of magnitude at most 1e12.
+// Per foot (left_foot, right_foot contacts; toes ride on their foot), with c(f) the captured
+// ankle position and up the up vector:
+//  1. Contacts: a contact k planted at P_k (its calm-frame position) rises by D_k, the least
+//     rise that keeps every point of the foot (contacts::FootPoints at the calm frame, turned as
+//     below) at least its captured height above the old ground above the new ground under it: on
+//     even ground D_k = terrain(P_k) - old ground (the ankle at its captured height above the new
+//     ground); a foot across a step's edge stands on the higher step. Over its span the ankle is
+//     held horizontally at T_k = P_k + D_k up (no sliding) and vertically at its captured height
+//     raised by that frame's rise (the same rule on that frame's foot): the foot rests on the new
+//     ground at every frame as it rested on the old one, and a heel that lifts before toe-off
+//     lifts as captured, so the toes stay on the ground. With
+//     `align_feet` the foot also turns by the least rotation taking up to the terrain's normal at
+//     P_k (applied to the captured orientation of each frame, and blended from one contact's to the
+//     next's over a swing as d is); without it the foot keeps its captured world orientation.
+//  2. Swings: between two contacts the displacement d(f) = target(f) - c(f) blends from the one
+//     at the end of the first to the one at the start of the next with the smoothstep
+//     3x^2 - 2x^3; before the first and after the last contact it stays at their value (a foot
+//     without contacts moves with the hips). Clearance: where the ground under a point of the
+//     blended foot (contacts::FootPoints) rose by more than the point did (r - v with r the
+//     terrain's rise under it, v its vertical move), the foot is lifted by the largest shortfall
+//     (less what the blend itself lowers it, max(0, -v), so that a terrain at the old ground asks
+//     for nothing), spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of
+//     half that width, and never less than the shortfall itself).
+//  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
+//     smoothed by a Gaussian of hips_sigma seconds, then lowered where a leg would otherwise
+//     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
+//     (the lowering spread smoothly as the clearance lift is, over
+//     2 x hips_sigma instead of kLiftWindow). Horizontal hips motion and the
+//     upper body are left as captured.
+// When every rise, lift and hips move is exactly 0 (a flat terrain at the clip's own ground), the
+// plan changes nothing (`identity`): `mwarp terrain` then writes the clip unchanged rather than
+// planting its feet.
 #pragma once
 
-#include <array>
-#include <cstdint>
-#include <functional>
+#include <memory>
+#include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "bvh/bvh.h"
+#include "contacts/contacts.h"
+#include "core/error.h"
 #include "core/types.h"
+#include "edit/edit.h"
+#include "figure/roles.h"
+#include "ground/ground.h"
+#include "skeleton/skeleton.h"
 
 namespace mwarp::terrain {
 
-// Samples of a grayscale image, row-major: value(i, j) = values[j * width + i], raw integers.
-struct HeightMap {
-  int width = 0, height = 0;
-  int max_value = 0;  // PGM maxval; PNG 255 or 65535
-  std::vector<double> values;
+// Width of the running maximum that spreads a clearance lift or a hips lowering, seconds.
+inline constexpr double kLiftWindow = 0.1;
+// Longest hip -> ankle distance asked of a leg, share of its length (thigh + shin), unless the
+// capture stretched it further at that frame.
+inline constexpr double kMaxReachShare = 0.97;
+
+struct Options {
+  bool align_feet = false;   // --align-feet: planted feet take the terrain's normal
+  double hips_sigma = 0.15;  // seconds, > 0: the hips height's smoothing
 };
 
-// Largest image accepted (width x height), against hostile headers: 2^26 samples.
-inline constexpr std::int64_t kMaxSamples = std::int64_t{1} << 26;
-
-// Decoders of the two formats (`source` names the file in messages).
-HeightMap DecodePgm(std::string_view bytes, const std::string& source);
-HeightMap DecodePng(std::string_view bytes, const std::string& source);
-// By content: "P5" -> PGM, the PNG signature -> PNG, else InputError.
-HeightMap DecodeImage(std::string_view bytes, const std::string& source);
-
-enum class Form { kHeightMap, kSlope, kSteps, kBox };
-
-struct Terrain {
-  Form form = Form::kSlope;
-  std::string map_path;  // height_map: the image file as opened (folder of the JSON + name)
-  HeightMap map;
-  double origin[2] = {0, 0};                        // height_map, slope, steps: (u, v)
-  double cell_size = 1;                             // height_map
-  double height_scale = 1;                          // height_map
-  double height_offset = 0;                         // height_map
-  double direction[2] = {1, 0};                     // slope, steps: unit
-  double slope = 0;                                 // slope: tan(angle)
-  double rise = 0, run = 1;                         // steps
-  int count = 1;                                    // steps
-  double box_min[2] = {0, 0}, box_max[2] = {0, 0};  // box
-  double top = 0;                                   // box
-  double height = 0;  // slope: at the origin; steps: below the first; box: outside
-
-  // Ground height at (u, v).
-  double Height(double u, double v) const;
-  // (dh/du, dh/dv) at (u, v).
-  std::array<double, 2> Gradient(double u, double v) const;
+struct ContactGoal {
+  int contact = 0;               // index into contacts::Result::contacts
+  int side = 0;                  // 0 left, 1 right
+  Vec3 target;                   // T_k, world
+  double new_ground = 0;         // H_k
+  double rise = 0;               // D_k
+  Vec3 normal;                   // terrain normal at P_k (world, unit)
+  Quat turn = Quat::Identity();  // align_feet: the least rotation taking up to `normal`
 };
 
-// Which world axes are u, v and the height, for an up vector (a unit +-X/Y/Z axis).
-struct Axes {
-  int u = 0, v = 2;
-  Vec3 up = Vec3::UnitY();
+struct FootGoal {
+  Vec3 position = Vec3::Zero();     // ankle target, world
+  std::optional<Quat> orientation;  // world_R_ankle goal (align_feet: every frame)
+  int contact = -1;                 // index into Plan::contacts during a contact, else -1
 };
-Axes AxesFor(const Vec3& up);
 
-// The terrain's height under a world point (along up), and its unit upward normal there (world).
-double HeightUnder(const Terrain& t, const Axes& a, const Vec3& p_world);
-Vec3 NormalUnder(const Terrain& t, const Axes& a, const Vec3& p_world);
+struct Plan {
+  ground::Axes axes;
+  double old_ground = 0;
+  std::vector<ContactGoal> contacts;  // the feet's contacts, in contacts::Result order
+  std::vector<FootGoal> feet[2];      // per frame; [0] left, [1] right
+  std::vector<double> root_offset;    // per frame, along up
+  bool identity = false;              // nothing moves at all
+};
 
-// Reads a file's bytes (io::ReadWholeFile in ReadFile; a table in tests).
-using FileReader = std::function<std::string(const std::string& path)>;
-// Parses the JSON text of `source`; a height map's file is read with `read` at the path formed
-// from the folder of `source` and the file's name.
-Terrain Parse(std::string_view text, const std::string& source, const FileReader& read);
-// Reads the JSON file and its height map.
-Terrain ReadFile(const std::string& path);
+// Plans a decoded clip. `found` must come from contacts::Find on the same clip, skeleton and
+// roles (ankles mapped); the hips (left_hip, right_hip) must be mapped too (InputError).
+Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
+              const contacts::Result& found, const ground::Terrain& ground, const Options& options);
+
+// ---- The job ----
+// Constraints from a plan (one constraint set, file order): a root key (offset o(f) x up) at every
+// frame where o(f) != 0, then per foot a key at every frame where its target or the hips move
+// (absolute position; with align_feet an orientation at every frame); every key with radius
+// kKeySeconds (so the edit fades in and out over it at the ends of a moved stretch and is exact at
+// every key). An identity plan gives none.
+inline constexpr double kKeySeconds = 0.2;
+
+struct TerrainRequest {
+  const bvh::Clip* clip = nullptr;  // decoded; not owned. Required.
+  ground::Terrain ground;
+  std::string terrain_source;  // the terrain file, for the report
+  Options plan;
+  contacts::Options contacts;
+  std::optional<figure::RoleOverrides> roles;  // --roles
+  std::string roles_source;
+  std::optional<figure::JointLimits> limits;  // --limits; nullopt = built-in
+  std::string limits_source;
+  std::optional<skeleton::PositionMode> position_channels;
+  std::string output_name;  // how the report names the output
+};
+
+// Per contact, measured by FK of the written values.
+struct ContactReport {
+  ContactGoal goal;
+  contacts::Contact contact;
+  double max_error = 0;  // max over the span of |ankle - target|, file units
+  double max_slide = 0;  // max over the span of the ankle's move from one frame to the next
+  bool met = true;       // every key of the span met (edit.h tolerances)
+  std::vector<std::string> limited;  // joints a limit held in the span's keys ("clamped")
+};
+
+struct TerrainOutcome {
+  ExitCode exit = ExitCode::kOk;  // kUnreachable when some key was not met (output written)
+  bvh::Output bvh;                // the written clip (the input's bytes for an identity plan)
+  std::string report;             // JSON (ToJson below)
+  Plan plan;
+  contacts::Result found;
+  std::vector<ContactReport> contacts;
+  edit::Outcome edit;  // the edit's own outcome (empty for an identity plan)
+  std::vector<std::string> warnings;
+  // "11 contacts planted (4 with a joint held at a limit), 900 of 900 keys met, worst error
+  // 1.12e-06, 150 of 150 frames changed"
+  std::string summary;
+};
+
+// Finds the contacts, plans, edits. Throws InputError for unmapped legs, as contacts::Find and
+// MakePlan do, and as edit::RunJob does.
+TerrainOutcome RunTerrain(const TerrainRequest& request);
 
 }  // namespace mwarp::terrain

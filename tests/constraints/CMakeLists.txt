@@ -1,11 +1,11 @@
 mwarp_test(constraints_test SOURCES constraints_test.cc
-           DEPS mwarp::constraints mwarp::roles mwarp::bvh mwarp::skeleton)
+           DEPS mwarp::constraints mwarp::figure mwarp::bvh mwarp::skeleton)
 # Timing: reading JSON files is linear in their size (a ratio to reading the bytes, measured in
 # the same process). Run alone, so that the rest of the suite does not share its cores.
 add_executable(constraints_linear_time_test linear_time_test.cc)
 target_link_libraries(constraints_linear_time_test PRIVATE mwarp::constraints mwarp::ik mwarp::io
-                      mwarp::roles mwarp_test_support GTest::gtest_main mwarp_warnings)
+                      mwarp::figure mwarp_test_support GTest::gtest_main mwarp_warnings)
 gtest_discover_tests(constraints_linear_time_test DISCOVERY_TIMEOUT 60
                      PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 mwarp_test(constraints_track_test SOURCES track_test.cc
-           DEPS mwarp::constraints mwarp::roles mwarp::bvh mwarp::skeleton)
+           DEPS mwarp::constraints mwarp::figure mwarp::bvh mwarp::skeleton)

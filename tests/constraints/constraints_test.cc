@@ -16,8 +16,8 @@
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "core/euler.h"
+#include "figure/roles.h"
 #include "io/io.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -39,7 +39,7 @@ constexpr const char* kExample = R"({ "version": 1,
 TEST(Constraints, ParsesTheIssueExample) {
   const ConstraintSet set = Parse(kExample, "edit.json");
   EXPECT_EQ(set.source, "edit.json");
-  EXPECT_EQ(set.role_overrides, (roles::RoleOverrides{{"right_wrist", "RightHand"}}));
+  EXPECT_EQ(set.role_overrides, (figure::RoleOverrides{{"right_wrist", "RightHand"}}));
   EXPECT_EQ(set.default_k, 20);
   ASSERT_EQ(set.constraints.size(), 5u);
 
@@ -302,7 +302,7 @@ const BadCase kBadCases[] = {
         {"frame": 1, "effector": "head", "offset": [0,0,0]},
         {"frame": 2, "effector": "head", "offset": [0,0,0], "frame": 3}]})",
      "constraints[1].frame: duplicate key"},
-    // The role table is read by roles::ReadOverrides, in the roles file's words.
+    // The role table is read by figure::ReadOverrides, in the roles file's words.
     {R"({"version": 1, "skeleton": {"roles": ["chest"]}, "constraints": []})",
      "skeleton.roles: expected an object of role: joint name, found an array of 1"},
     {R"({"version": 1, "constraints": [{"frame": 1, "effector": "head", "offset": [0,0,0],
@@ -390,7 +390,7 @@ TEST(Constraints, ReadFileReadsAndNamesTheFile) {
 }
 
 TEST(Constraints, TheEffectorTableNamesRolesChainsAndFields) {
-  using roles::Role;
+  using figure::Role;
   auto roles_of = [](Effector e) {
     const std::span<const Role> r = Info(e).roles;
     return std::vector<Role>(r.begin(), r.end());
@@ -511,7 +511,7 @@ Frame Time: 0.1
 void ExpectCheckError(const std::string& json, const bvh::Clip& clip, const std::string& message) {
   SCOPED_TRACE(json);
   const skeleton::Skeleton s(clip, skeleton::DetectPositionPolicy(clip));
-  const roles::RoleMap map = roles::DetectRoles(s);
+  const figure::RoleMap map = figure::DetectRoles(s);
   const ConstraintSet set = Parse(json, "c.json");
   try {
     CheckAgainstClip(set, clip.num_frames, map, s);
@@ -524,7 +524,7 @@ void ExpectCheckError(const std::string& json, const bvh::Clip& clip, const std:
 TEST(CheckAgainstClip, AcceptsValidConstraints) {
   const bvh::Clip clip = SmallClip(true);
   const skeleton::Skeleton s(clip, skeleton::DetectPositionPolicy(clip));
-  const roles::RoleMap map = roles::DetectRoles(s);
+  const figure::RoleMap map = figure::DetectRoles(s);
   const ConstraintSet set = Parse(R"({"version": 1, "constraints": [
       {"frame": 0, "effector": "right_hand", "position": [0, 0, 0]},
       {"frame": 9, "effector": "right_hand", "offset": [0, 1, 0]},

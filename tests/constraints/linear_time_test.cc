@@ -30,10 +30,10 @@
 
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "figure/roles.h"
 #include "ik/ik.h"
 #include "io/io.h"
 #include "json/generated_json.h"
-#include "roles/roles.h"
 
 namespace mwarp {
 namespace {
@@ -142,7 +142,7 @@ TEST_F(LinearTime, LimitsFileWithLargeSources) {
   const std::string path = Write(text);
   const double read = ReadSeconds();
   const double validate = FastestSeconds(5, [&] {
-    const ik::JointLimits l = ik::ParseJointLimits(io::ReadWholeFile(path), path);
+    const figure::JointLimits l = figure::ParseJointLimits(io::ReadWholeFile(path), path);
     EXPECT_NEAR(l.elbow_interior_min, 40 * kDegToRad, 1e-15);
   });
   ExpectLinear(read, validate, text.size());
@@ -158,7 +158,7 @@ TEST_F(LinearTime, RolesFileToTheFirstError) {
   const double read = ReadSeconds();
   const double validate = FastestSeconds(5, [&] {
     try {
-      roles::ParseRolesFile(io::ReadWholeFile(path), path);
+      figure::ParseRolesFile(io::ReadWholeFile(path), path);
       ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
       EXPECT_EQ(e.message(), "extra: unknown key; expected one of roles");

@@ -58,7 +58,7 @@ void ExpectUntouchedOutsideWindows(const Loaded& l, const ConstraintSet& set,
 // joint's parent. Checked by FK of the edited frame against the captured one.
 TEST(Edit, RelativeOrientationsTurnFromTheCapturedOne) {
   const Loaded l = Walk();
-  const int wrist = l.roles[roles::Role::kRightWrist];
+  const int wrist = l.roles[figure::Role::kRightWrist];
   const int forearm = l.skeleton.joint(wrist).parent;
   skeleton::Pose before;
   skeleton::ComputePose(l.skeleton, l.clip.Frame(60), &before);
@@ -108,7 +108,7 @@ TEST(Edit, HandOffsetIsMetAndOnlyItsWindowChanges) {
                         std::span<const double>(r.values.data() + 60 * l.clip.num_channels,
                                                 static_cast<std::size_t>(l.clip.num_channels)),
                         &after);
-  const int wrist = l.roles[roles::Role::kRightWrist];
+  const int wrist = l.roles[figure::Role::kRightWrist];
   const Vec3 want = before.p_world[static_cast<std::size_t>(wrist)] + Vec3(-5, 25, 15);
   // 1e-6 x arm length (53 cm): the bound for reachable goals.
   EXPECT_LT((after.p_world[static_cast<std::size_t>(wrist)] - want).norm(), 53e-6);
@@ -222,11 +222,11 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
       const Effector e = i % 2 ? Effector::kLeftHand : Effector::kRightHand;
       skeleton::ComputePose(l.skeleton, l.clip.Frame(source), &pose);
       const int wrist =
-          l.roles[e == Effector::kLeftHand ? roles::Role::kLeftWrist : roles::Role::kRightWrist];
+          l.roles[e == Effector::kLeftHand ? figure::Role::kLeftWrist : figure::Role::kRightWrist];
       set.constraints.push_back(
           MakeConstraint(i, m, e, pose.p_world[static_cast<std::size_t>(wrist)], false, k));
     }
-    const roles::BodyMeasures body = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+    const figure::BodyMeasures body = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
     Constraint root;
     root.index = 3;
     root.frame = n / 2 + n / 8;

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "edit/edit.h"
-#include "ik/anatomy.h"
-#include "ik/limits.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
 #include "support/clips.h"
 #include "support/constraints.h"
 #include "support/tolerances.h"
@@ -22,7 +22,7 @@ namespace {
 using constraints::Constraint;
 using constraints::ConstraintSet;
 using constraints::Effector;
-using roles::Role;
+using figure::Role;
 using testing::Loaded;
 using testing::MakeConstraint;
 using testing::Shared;
@@ -64,11 +64,11 @@ Mat3 Local(const Loaded& l, const skeleton::Pose& p, int j) {
 // Every frame: no limit the original frame kept is broken by more than the pipeline's tolerance
 // (measured with ik's definitions on this test's own FK of the written values).
 std::string LimitBreaks(const Loaded& l, const Edited& e) {
-  const ik::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0), l.clip.values);
-  const ik::JointLimits limits = ik::DefaultJointLimits();
+  const figure::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0), l.clip.values);
+  const figure::JointLimits limits = figure::DefaultJointLimits();
   std::string out;
   for (std::size_t f = 0; f < e.after.size(); ++f) {
-    for (const ik::LimitViolation& v : ik::CheckLimits(
+    for (const figure::LimitViolation& v : figure::CheckLimits(
              limits, anatomy.Measure(e.before[f], limits), anatomy.Measure(e.after[f], limits),
              // The pipeline's 0.5 degrees, plus rounding of an independent measure.
              kLimitToleranceDeg * kDegToRad + 1e-9)) {
@@ -80,7 +80,7 @@ std::string LimitBreaks(const Loaded& l, const Edited& e) {
 }
 
 double ArmLength(const Loaded& l, int side) {
-  const roles::BodyMeasures b = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+  const figure::BodyMeasures b = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
   return b.upper_arm[side] + b.lower_arm[side];
 }
 
@@ -119,7 +119,7 @@ TEST(Motion, LimitsHoldOnEveryFrameBetweenClampedKeys) {
 // is solved on top of it and met, and the hips move no faster than the foot key asks.
 TEST(Motion, AHipsAdjustmentIsOneDisplacementAndAHandKeyStandsOnIt) {
   const Loaded l = Shared("cmu_02_01_walk.bvh");
-  const roles::BodyMeasures b = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+  const figure::BodyMeasures b = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
   const double leg = b.upper_leg[1] + b.lower_leg[1];
   const int m = 110;
   const int k = 20;
@@ -196,7 +196,7 @@ TEST(Motion, KeysOnEveryFrameAlongACircleStaySmooth) {
     const double arm = ArmLength(l, 0);
     const int w = 60;
     const int f0 = l.clip.num_frames / 3;
-    const ik::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0));
+    const figure::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0));
     ConstraintSet set;
     std::vector<Vec3> path;
     skeleton::Pose pose;
@@ -234,7 +234,7 @@ TEST(Motion, KeysOnEveryFrameAlongACircleStaySmooth) {
         for (int g = std::max(0, f - 1); g <= f + 1; ++g)
           ask = std::max(ask, RotAngle(disp(g).transpose() * disp(g + 1)));
         EXPECT_LE(speed(e.after, f), 3 * cap + 1.5 * ask + 0.2 * kDegToRad)
-            << file << " " << roles::RoleKey(role) << " frame " << f;
+            << file << " " << figure::RoleKey(role) << " frame " << f;
       }
     }
     EXPECT_EQ(LimitBreaks(l, e), "") << file;
@@ -247,7 +247,7 @@ TEST(Motion, AHeadRollInPlaceLeavesTheHands) {
   for (const char* file :
        {"cmu_02_01_walk.bvh", "cmu_05_20_dance_mb.bvh", "mixamorig_test_freebvh.bvh"}) {
     const Loaded l = Shared(file);
-    const ik::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0));
+    const figure::Anatomy anatomy(l.skeleton, l.roles, l.clip.Frame(0));
     const int m = l.clip.num_frames / 2;
     skeleton::Pose pose;
     skeleton::ComputePose(l.skeleton, l.clip.Frame(m), &pose);
@@ -273,7 +273,7 @@ TEST(Motion, AHeadRollInPlaceLeavesTheHands) {
 // holding is listed.
 TEST(Motion, ReportsWarnWhatTheKeysDidNotAskFor) {
   const Loaded l = Shared("cmu_02_01_walk.bvh");
-  const roles::BodyMeasures b = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+  const figure::BodyMeasures b = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
   const double leg = b.upper_leg[1] + b.lower_leg[1];
   skeleton::Pose pose;
   skeleton::ComputePose(l.skeleton, l.clip.Frame(60), &pose);

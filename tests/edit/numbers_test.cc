@@ -113,14 +113,14 @@ Edited EditWith(const std::string& clip, const std::string& constraints, NumberF
 // the written numbers.
 void ExpectReportIsTheWrittenFile(const Edited& e) {
   const skeleton::Skeleton s(e.written, skeleton::DetectPositionPolicy(e.written));
-  const roles::RoleMap map = roles::DetectRoles(s);
+  const figure::RoleMap map = figure::DetectRoles(s);
   skeleton::Pose pose;
   for (const constraints::Constraint& c : e.set.constraints) {
     const report::ConstraintRecord& r =
         e.outcome.record.constraint_records[static_cast<std::size_t>(c.index)];
     const std::span<const double> frame = e.written.Frame(r.frame);
     skeleton::ComputePose(s, frame, &pose);
-    const std::optional<roles::Role> role = constraints::EffectorRole(c.effector);
+    const std::optional<figure::Role> role = constraints::EffectorRole(c.effector);
     const Vec3 at =
         role ? pose.p_world[static_cast<std::size_t>(map[*role])] : s.LocalTranslation(0, frame);
     EXPECT_EQ(at, r.achieved) << r.index;

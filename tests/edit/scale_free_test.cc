@@ -10,8 +10,8 @@
 
 #include "constraints/constraints.h"
 #include "edit/edit.h"
+#include "figure/roles.h"
 #include "io/io.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/clips.h"
 #include "support/paths.h"
@@ -40,14 +40,14 @@ Request Library(const std::string& clip, const std::string& constraints_text) {
 }
 
 // The file's times become the nearest frames, its radii in seconds whole frames, its lengths
-// fractions of the figure's height (roles::Measure at frame 0, what `mwarp info` prints); every
+// fractions of the figure's height (figure::Measure at frame 0, what `mwarp info` prints); every
 // goal is then met on every clip.
 TEST(ScaleFree, OneFileOnThreeConventions) {
   const std::string text = io::ReadWholeFile(kLibraryFile);
   for (const std::string& path : kClips) {
     SCOPED_TRACE(path);
     const testing::Loaded c(path);
-    const double height = roles::Measure(c.skeleton, c.roles, c.clip.Frame(0)).height;
+    const double height = figure::Measure(c.skeleton, c.roles, c.clip.Frame(0)).height;
     const Outcome o = RunJob(Library(path, text));
     EXPECT_EQ(o.exit, ExitCode::kOk);
     const auto& records = o.record.constraint_records;
@@ -63,8 +63,8 @@ TEST(ScaleFree, OneFileOnThreeConventions) {
     }
     // Offsets: 8 % and 2 % of the height upwards from the captured wrist and ankle.
     skeleton::Pose pose;
-    const std::pair<std::size_t, roles::Role> offsets[] = {{0, roles::Role::kRightWrist},
-                                                           {2, roles::Role::kLeftAnkle}};
+    const std::pair<std::size_t, figure::Role> offsets[] = {{0, figure::Role::kRightWrist},
+                                                            {2, figure::Role::kLeftAnkle}};
     const double up[] = {0.08, 0, 0.02};
     for (const auto& [i, role] : offsets) {
       skeleton::ComputePose(c.skeleton, c.clip.Frame(records[i].frame), &pose);
@@ -125,7 +125,7 @@ TEST(ScaleFree, TheResolvedFileGivesTheSameBytes) {
 // position, in world axes (here in height units).
 TEST(ScaleFree, PositionRelativeToAnotherJoint) {
   const testing::Loaded c = testing::Shared("cmu_02_01_walk.bvh");
-  const double height = roles::Measure(c.skeleton, c.roles, c.clip.Frame(0)).height;
+  const double height = figure::Measure(c.skeleton, c.roles, c.clip.Frame(0)).height;
   const std::string text = R"({"version": 1, "units": "height", "constraints": [
       {"frame": 100, "effector": "right_hand", "position": [0.05, 0.1, 0.1], "relative_to": "head"},
       {"frame": 200, "effector": "left_hand", "position": [0, 0, 0.1], "relative_to": "chest"},
@@ -133,9 +133,9 @@ TEST(ScaleFree, PositionRelativeToAnotherJoint) {
       {"frame": 300, "effector": "right_foot", "position": [0, -0.45, 0], "relative_to": "root"}]})";
   const Outcome o = RunJob(Library(c.clip.source, text));
   skeleton::Pose pose;
-  const std::pair<int, int> refs[] = {{c.roles[roles::Role::kHead], 100},
-                                      {c.roles[roles::Role::kChest], 200},
-                                      {c.roles[roles::Role::kLeftKnee], 250},
+  const std::pair<int, int> refs[] = {{c.roles[figure::Role::kHead], 100},
+                                      {c.roles[figure::Role::kChest], 200},
+                                      {c.roles[figure::Role::kLeftKnee], 250},
                                       {0, 300}};
   const Vec3 positions[] = {{0.05, 0.1, 0.1}, {0, 0, 0.1}, {0, -0.2, 0.05}, {0, -0.45, 0}};
   for (std::size_t i = 0; i < 4; ++i) {

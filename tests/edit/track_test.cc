@@ -16,7 +16,7 @@
 namespace mwarp::edit {
 namespace {
 
-using roles::Role;
+using figure::Role;
 
 std::string Vec(const Vec3& v) {
   std::string s = "[";
@@ -71,7 +71,7 @@ TEST(Tracks, HoldKeepsPlantedFeetWhileTheHipsGoDown) {
   EXPECT_EQ(o.record.constraint_records.size(), 1u + 2u * 51u);
   const Edited out(o, "hold.bvh");
   const int ankle[2] = {walk.roles[Role::kLeftAnkle], walk.roles[Role::kRightAnkle]};
-  const roles::BodyMeasures m = roles::Measure(walk.skeleton, walk.roles, walk.clip.Frame(0));
+  const figure::BodyMeasures m = figure::Measure(walk.skeleton, walk.roles, walk.clip.Frame(0));
   skeleton::Pose captured;
   for (int f = 15; f <= 65; ++f) {
     skeleton::ComputePose(walk.skeleton, walk.clip.Frame(f), &captured);
@@ -121,7 +121,7 @@ TEST(Tracks, PositionsAreExactAtEveryFrameAndSmooth) {
   const Outcome o = RunJob(r);
   ASSERT_EQ(o.exit, ExitCode::kOk);
   const Edited out(o, "track.bvh");
-  const roles::BodyMeasures m = roles::Measure(walk.skeleton, walk.roles, walk.clip.Frame(0));
+  const figure::BodyMeasures m = figure::Measure(walk.skeleton, walk.roles, walk.clip.Frame(0));
   const double leg = m.upper_leg[1] + m.lower_leg[1];
   for (int f = a; f <= b; ++f) {
     // The targets were written with std::to_string's 6 decimals (1e-6 cm) and the clip too.

@@ -24,7 +24,7 @@ namespace {
 using constraints::Constraint;
 using constraints::ConstraintSet;
 using constraints::Effector;
-using roles::Role;
+using figure::Role;
 
 using testing::MakeConstraint;
 
@@ -47,7 +47,7 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
   ASSERT_TRUE(std::filesystem::exists(testing::MocapDir() / file))
       << "shared mocap clip missing: " << file;
   const Loaded l(file);
-  const roles::BodyMeasures body = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+  const figure::BodyMeasures body = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
   const double leg = body.upper_leg[1] + body.lower_leg[1];
   ASSERT_GT(leg, 0.0);
   constexpr int kFirst = 100;
@@ -67,7 +67,7 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
     }
   }
   const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
-  const ik::JointLimits limits = ik::DefaultJointLimits();
+  const figure::JointLimits limits = figure::DefaultJointLimits();
   int adjusted = 0;
   skeleton::Pose before;
   for (const Constraint& c : set.constraints) {
@@ -118,7 +118,7 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
 
 // Five effectors at one frame (hands lifted, feet lifted, head leaning), in two file orders.
 void FiveEffectors(const Loaded& l, bool head_first, int* met, int* total) {
-  const roles::BodyMeasures body = roles::Measure(l.skeleton, l.roles, l.clip.Frame(0));
+  const figure::BodyMeasures body = figure::Measure(l.skeleton, l.roles, l.clip.Frame(0));
   const double arm = body.upper_arm[1] + body.lower_arm[1];
   const double leg = body.upper_leg[1] + body.lower_leg[1];
   const int m = l.clip.num_frames / 2;

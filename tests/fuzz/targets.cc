@@ -14,10 +14,10 @@
 #include "constraints/constraints.h"
 #include "core/error.h"
 #include "edit/edit.h"
+#include "figure/roles.h"
 #include "ik/ik.h"
 #include "json/json.h"
 #include "report/report.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 
 #ifndef MWARP_SOURCE_DIR
@@ -109,11 +109,11 @@ void CheckJson(std::string_view text, bool compare_values) {
   } catch (const InputError&) {
   }
   try {
-    ik::ParseJointLimits(text, "fuzz.json");
+    figure::ParseJointLimits(text, "fuzz.json");
   } catch (const InputError&) {
   }
   try {
-    roles::ParseRolesFile(text, "fuzz.json");
+    figure::ParseRolesFile(text, "fuzz.json");
   } catch (const InputError&) {
   }
 }
@@ -254,8 +254,8 @@ int FuzzEdit(const std::uint8_t* data, std::size_t size) {
   static const Walk* walk = new Walk();  // read once; never freed (no leak report: reachable)
   try {
     constraints::ConstraintSet set = constraints::Parse(Text(data, size), "fuzz.json");
-    roles::RoleMap map = roles::DetectRoles(walk->skeleton);
-    roles::ApplyOverrides(walk->skeleton, set.role_overrides, set.source, "skeleton.roles", &map);
+    figure::RoleMap map = figure::DetectRoles(walk->skeleton);
+    figure::ApplyOverrides(walk->skeleton, set.role_overrides, set.source, "skeleton.roles", &map);
     constraints::ResolveOnClip(edit::ScaleOf(walk->clip, walk->skeleton, map), &set);
     constraints::CheckAgainstClip(set, walk->clip.num_frames, map, walk->skeleton);
     const edit::EditResult result =

@@ -62,15 +62,16 @@ inline double RealisedPhi(const ArmSolver& solver, const ChainFk& c) {
 
 // Every joint limit (limits.h), widened by the captured frame, measured on an independent FK of
 // the output. Empty when all hold.
-inline std::string LimitViolations(const Anatomy& anatomy, const JointLimits& limits,
+inline std::string LimitViolations(const figure::Anatomy& anatomy,
+                                   const figure::JointLimits& limits,
                                    std::span<const double> captured,
                                    std::span<const double> output) {
   skeleton::Pose a, b;
   skeleton::ComputePose(anatomy.skeleton(), captured, &a);
   skeleton::ComputePose(anatomy.skeleton(), output, &b);
   std::ostringstream out;
-  for (const LimitViolation& v : CheckLimits(limits, anatomy.Measure(a, limits),
-                                             anatomy.Measure(b, limits), testing::kLimitRad)) {
+  for (const figure::LimitViolation& v : figure::CheckLimits(
+           limits, anatomy.Measure(a, limits), anatomy.Measure(b, limits), testing::kLimitRad)) {
     out << v.angle << " side " << v.side << " by " << v.excess * kRadToDeg << " deg; ";
   }
   return out.str();

@@ -23,7 +23,7 @@ using test::Fk;
 using test::IsReached;
 using testing::HumanClips;
 
-constexpr std::array<Side, 2> kSides = {Side::kLeft, Side::kRight};
+constexpr std::array<figure::Side, 2> kSides = {figure::Side::kLeft, figure::Side::kRight};
 
 TEST(ArmClips, EveryHumanClipIsCovered) {
   EXPECT_EQ(HumanClips().size(), testing::kExpectedHumanClips);
@@ -35,8 +35,8 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
   std::map<std::string, int> totals;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       std::mt19937 rng(42);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -55,7 +55,7 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
         goal.p_world_wrist = goal_pose.p[4];
         goal.world_R_wrist = Quat(goal_pose.r[4]);
         const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
-        const std::string where = c.name + " " + std::string(SideName(side)) +
+        const std::string where = c.name + " " + std::string(figure::SideName(side)) +
                                   " i=" + std::to_string(i) + " j=" + std::to_string(j) +
                                   " status " + std::string(StatusName(r.status));
         const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
@@ -80,7 +80,7 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
         ++totals[c.name + " " + std::string(StatusName(r.status))];
       }
       // The same skeleton's own poses are mostly reachable; a low rate means a broken solver.
-      EXPECT_GE(reached, kPairsPerSide / 2) << c.name << " " << SideName(side);
+      EXPECT_GE(reached, kPairsPerSide / 2) << c.name << " " << figure::SideName(side);
     }
   }
   for (const auto& [k, v] : totals) std::printf("  round trip status %s: %d\n", k.c_str(), v);
@@ -92,8 +92,8 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
   std::map<std::string, int> totals;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       const int step = std::max(1, c.clip.num_frames / 40);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -109,7 +109,7 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
           // 3% beyond the straight arm, or at 80% of the too-close radius.
           goal.p_world_wrist = cap.p[2] + (kind == 0 ? 1.03 * (lu + ll) : 0.8 * d_min) * dir;
           const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
-          const std::string where = c.name + " " + std::string(SideName(side)) + " frame " +
+          const std::string where = c.name + " " + std::string(figure::SideName(side)) + " frame " +
                                     std::to_string(i) + (kind == 0 ? " far " : " near ") +
                                     std::string(StatusName(r.status));
           ++totals[std::string(kind == 0 ? "far " : "near ") + std::string(StatusName(r.status))];
@@ -149,8 +149,8 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
   int straight = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       const int i = c.clip.num_frames / 2;
       const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
@@ -159,14 +159,15 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
         ArmGoal goal;
         goal.p_world_wrist = cap.p[0] + 4.0 * len * d;
         const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
-        const std::string where = c.name + " " + std::string(SideName(side));
+        const std::string where = c.name + " " + std::string(figure::SideName(side));
         ASSERT_EQ(r.status, SolveStatus::kUnreachable) << where;
         const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
         const test::ChainFk out = Fk(s, solver, rf);
         EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i), rf), "")
             << where;
-        const roles::Role shoulder_role =
-            side == Side::kRight ? roles::Role::kRightShoulder : roles::Role::kLeftShoulder;
+        const figure::Role shoulder_role = side == figure::Side::kRight
+                                               ? figure::Role::kRightShoulder
+                                               : figure::Role::kLeftShoulder;
         if (r.clamped.contains(shoulder_role)) {
           // Goal behind the shoulder's cone: the humerus is held on the cone's boundary; or the
           // upper arm's twist is held at its limit.
@@ -180,7 +181,7 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
               c.anatomy->HumeralTwist(side, out.r[0], out.r[2], out.p[2], out.p[3]);
           const double cap_twist =
               c.anatomy->HumeralTwist(side, cap.r[0], cap.r[2], cap.p[2], cap.p[3]);
-          const JointLimits& l = solver.limits();
+          const figure::JointLimits& l = solver.limits();
           const bool twist_held =
               std::abs(twist - std::max(l.humeral_twist_max, cap_twist)) < 1e-7 ||
               std::abs(twist - std::min(l.humeral_twist_min, cap_twist)) < 1e-7;
@@ -220,8 +221,8 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
 TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       std::mt19937 rng(9);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int checked = 0;
@@ -269,12 +270,12 @@ TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
           const double diff = std::remainder(realised - want, 2.0 * kPi);
           // phi measured through an elbow ~LU*sin(alpha) off the axis: 1e-7 rad covers rounding.
           EXPECT_LT(std::abs(diff), 1e-7)
-              << c.name << " " << SideName(side) << " mode " << mode << " i " << i;
+              << c.name << " " << figure::SideName(side) << " mode " << mode << " i " << i;
           EXPECT_LT(std::abs(std::remainder(r.phi_deg * kDegToRad - want, 2.0 * kPi)), 1e-7);
           ++checked;
         }
       }
-      EXPECT_GT(checked, 0) << c.name << " " << SideName(side);
+      EXPECT_GT(checked, 0) << c.name << " " << figure::SideName(side);
     }
   }
 }
@@ -284,8 +285,8 @@ TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
 TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       const int step = std::max(1, c.clip.num_frames / 200);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -302,7 +303,7 @@ TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
           const std::vector<double> rf = test::Applied(s, r, f);
           for (std::size_t k = 0; k < f.size(); ++k) {
             ASSERT_LE(std::abs(rf[k] - f[k]), testing::kNoFlipDeg)
-                << c.name << " " << SideName(side) << " frame " << i << " channel " << k;
+                << c.name << " " << figure::SideName(side) << " frame " << i << " channel " << k;
           }
         }
       }
@@ -319,8 +320,8 @@ TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       std::mt19937 rng(21);
       std::normal_distribution<double> n(0.0, 1.0);
       for (int i = 0; i < c.clip.num_frames; i += 3) {
@@ -337,7 +338,7 @@ TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
         if (r.status != SolveStatus::kReached || !r.clamped.empty()) continue;
         const test::ChainFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
         const std::string where =
-            c.name + " " + std::string(SideName(side)) + " frame " + std::to_string(i);
+            c.name + " " + std::string(figure::SideName(side)) + " frame " + std::to_string(i);
         EXPECT_LT(test::RotAngle(cap.r[2].transpose() * out.r[2]) * kRadToDeg, 1.0) << where;
         EXPECT_LT((out.p[3] - cap.p[3]).norm(), 10.0 * (out.p[4] - cap.p[4]).norm() + 1e-9 * len)
             << where;
@@ -353,14 +354,14 @@ TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
 TEST(ArmClips, AHandTurnedHalfWayRoundIsHeldAtTheForearmLimit) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const ArmSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
+    const ArmSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
     // A frame whose captured forearm is within 30 degrees of neutral (the limit widens to the
     // captured twist, so a capture already turned far can turn further).
     int i = -1;
     for (int f = 0; f < c.clip.num_frames && i < 0; ++f) {
       const test::ChainFk p = Fk(s, solver, c.clip.Frame(f));
-      if (std::abs(c.anatomy->ForearmTwist(Side::kRight, p.r[2], p.r[4], p.p[2], p.p[3], p.p[4])) <
-          30 * kDegToRad) {
+      if (std::abs(c.anatomy->ForearmTwist(figure::Side::kRight, p.r[2], p.r[4], p.p[2], p.p[3],
+                                           p.p[4])) < 30 * kDegToRad) {
         i = f;
       }
     }
@@ -371,7 +372,7 @@ TEST(ArmClips, AHandTurnedHalfWayRoundIsHeldAtTheForearmLimit) {
     g.world_R_wrist = Quat(Eigen::AngleAxisd(kPi, (cap.p[4] - cap.p[3]).normalized()) * cap.r[4]);
     const ChainResult r = solver.Solve(c.clip.Frame(i), g);
     EXPECT_EQ(r.status, SolveStatus::kLimited) << c.name;
-    EXPECT_TRUE(r.clamped.contains(roles::Role::kRightWrist)) << c.name;
+    EXPECT_TRUE(r.clamped.contains(figure::Role::kRightWrist)) << c.name;
     EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(i),
                                     test::Applied(s, r, c.clip.Frame(i))),
               "")
@@ -420,15 +421,15 @@ std::string SymmetricBvh(double forearm = 10.0) {
 struct Synthetic {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
-  roles::RoleMap roles;
-  std::unique_ptr<Anatomy> anatomy;
+  figure::RoleMap roles;
+  std::unique_ptr<figure::Anatomy> anatomy;
 };
 Synthetic MakeSynthetic(double forearm = 10.0) {
   Synthetic x;
   x.clip = bvh::Parse(SymmetricBvh(forearm), "symmetric.bvh");
   x.s = std::make_unique<skeleton::Skeleton>(x.clip, skeleton::DetectPositionPolicy(x.clip));
-  x.roles = roles::DetectRoles(*x.s);
-  x.anatomy = std::make_unique<Anatomy>(*x.s, x.roles, x.clip.Frame(0), x.clip.values);
+  x.roles = figure::DetectRoles(*x.s);
+  x.anatomy = std::make_unique<figure::Anatomy>(*x.s, x.roles, x.clip.Frame(0), x.clip.values);
   return x;
 }
 
@@ -445,8 +446,8 @@ void SetZxy(const Synthetic& x, std::vector<double>* f, const std::string& name,
 TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
   const Synthetic x = MakeSynthetic();
   ASSERT_TRUE(x.roles.Missing().empty());
-  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
-  const ArmSolver left(*x.anatomy, Side::kLeft, DefaultJointLimits());
+  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+  const ArmSolver left(*x.anatomy, figure::Side::kLeft, figure::DefaultJointLimits());
   const Mat3 m = Vec3(-1, 1, 1).asDiagonal();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ang(-40, 40);
@@ -494,7 +495,7 @@ TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
 
 TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
   const Synthetic x = MakeSynthetic(0.0);
-  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
+  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
   ArmGoal g;
   g.p_world_wrist = Vec3(-10, 20, 5);
   const ChainResult r = right.Solve(x.clip.Frame(0), g);
@@ -507,7 +508,7 @@ TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
 // goal happens to suggest, and keeps the captured hand orientation unless the wrist is held.
 TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
   const Synthetic x = MakeSynthetic();  // rest pose: both arms straight (T-pose)
-  const ArmSolver right(*x.anatomy, Side::kRight, DefaultJointLimits());
+  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
   const test::ChainFk cap = Fk(*x.s, right, x.clip.Frame(0));
   const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
   int kept = 0;
@@ -520,7 +521,8 @@ TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
     EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), testing::kPositionRel * len);
     const Vec3 bend_axis =
         out.r[2].transpose() * (out.p[3] - out.p[2]).cross(out.p[4] - out.p[3]).normalized();
-    EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(Side::kRight)).norm(), 1e-9) << d.transpose();
+    EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(figure::Side::kRight)).norm(), 1e-9)
+        << d.transpose();
     if (!r.clamped.empty()) continue;
     ++kept;
     EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg,
@@ -531,13 +533,14 @@ TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
 
 TEST(ArmSynthetic, MissingRoleOrBadLimitsThrow) {
   const Synthetic x = MakeSynthetic();
-  roles::RoleMap broken = x.roles;
-  broken[roles::Role::kRightElbow] = -1;
-  const Anatomy broken_anatomy(*x.s, broken, x.clip.Frame(0));
-  EXPECT_THROW(ArmSolver(broken_anatomy, Side::kRight, DefaultJointLimits()), InputError);
-  JointLimits bad;
+  figure::RoleMap broken = x.roles;
+  broken[figure::Role::kRightElbow] = -1;
+  const figure::Anatomy broken_anatomy(*x.s, broken, x.clip.Frame(0));
+  EXPECT_THROW(ArmSolver(broken_anatomy, figure::Side::kRight, figure::DefaultJointLimits()),
+               InputError);
+  figure::JointLimits bad;
   bad.elbow_interior_min = -1;
-  EXPECT_THROW(ArmSolver(*x.anatomy, Side::kRight, bad), InputError);
+  EXPECT_THROW(ArmSolver(*x.anatomy, figure::Side::kRight, bad), InputError);
 }
 
 }  // namespace

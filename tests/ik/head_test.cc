@@ -66,7 +66,7 @@ TEST(HeadClips, RoundTripBetweenFramesMeetsTheBounds) {
   int plane_checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     std::mt19937 rng(11);
     std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
     int reached = 0;
@@ -120,7 +120,7 @@ TEST(HeadClips, RoundTripBetweenFramesMeetsTheBounds) {
 TEST(HeadClips, BeyondReachIsUnreachableWithinLimits) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     const int i = c.clip.num_frames / 2;
     const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -143,7 +143,7 @@ TEST(HeadClips, BeyondReachIsUnreachableWithinLimits) {
 TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     const HeadFk cap = Fk(s, solver, c.clip.Frame(0));
     const Vec3 up_w = cap.r[0] * solver.anatomy().chest_up();
     HeadGoal goal;
@@ -152,7 +152,7 @@ TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
     const ChainResult r = solver.Solve(c.clip.Frame(0), goal);
     EXPECT_EQ(r.status, SolveStatus::kLimited) << c.name;
     ASSERT_EQ(r.clamped.size(), 1u) << c.name;
-    EXPECT_EQ(r.clamped[0], roles::Role::kHead) << c.name;
+    EXPECT_EQ(r.clamped[0], figure::Role::kHead) << c.name;
     EXPECT_EQ(test::LimitViolations(*c.anatomy, solver.limits(), c.clip.Frame(0),
                                     test::Applied(s, r, c.clip.Frame(0))),
               "")
@@ -164,7 +164,7 @@ TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
 TEST(HeadClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     ASSERT_NO_FATAL_FAILURE(
         test::CheckCapturedGoalKeepsFrame(s, c.clip, c.name, [&](int i, bool with_orientation) {
           const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -181,7 +181,7 @@ TEST(HeadClips, GazeSurvivesAHeadMove) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     const int i = c.clip.num_frames / 2;
     const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -207,7 +207,7 @@ TEST(HeadClips, GazeSurvivesAHeadMove) {
 TEST(HeadClips, TheChestBendsWithoutTwistingAndAHeadTurnInPlaceLeavesIt) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     std::mt19937 rng(13);
     std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
     std::normal_distribution<double> n(0.0, 1.0);
@@ -221,7 +221,7 @@ TEST(HeadClips, TheChestBendsWithoutTwistingAndAHeadTurnInPlaceLeavesIt) {
           Eigen::AngleAxisd(0.3 * n(rng), Vec3(n(rng), n(rng), n(rng)).normalized()) * cap.r[2]);
       const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
       const HeadFk out = Fk(s, solver, test::Applied(s, r, c.clip.Frame(i)));
-      if (r.clamped.contains(roles::Role::kChest)) continue;  // the spine limit may turn it
+      if (r.clamped.contains(figure::Role::kChest)) continue;  // the spine limit may turn it
       // The chest's rotation from captured to new, about the captured chest -> neck bone.
       const Mat3 delta = out.r[0] * cap.r[0].transpose();
       const Vec3 bone = (cap.p[1] - cap.p[0]).normalized();
@@ -247,7 +247,7 @@ TEST(HeadClips, TheChestBendsWithoutTwistingAndAHeadTurnInPlaceLeavesIt) {
 TEST(HeadClips, TheSolutionIsContinuousInTheGoal) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, DefaultJointLimits());
+    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
     const int step = std::max(1, c.clip.num_frames / 15);
     for (int i = 0; i < c.clip.num_frames; i += step) {
       const HeadFk cap = Fk(s, solver, c.clip.Frame(i));

@@ -20,7 +20,7 @@ namespace {
 
 using testing::HumanClips;
 
-constexpr std::array<Side, 2> kSides = {Side::kLeft, Side::kRight};
+constexpr std::array<figure::Side, 2> kSides = {figure::Side::kLeft, figure::Side::kRight};
 
 struct LegFk {
   Vec3 p[3];
@@ -42,7 +42,7 @@ LegFk Fk(const skeleton::Skeleton& s, const LegSolver& solver, std::span<const d
 }
 
 bool HasLegs(const testing::LoadedClip& c) {
-  using roles::Role;
+  using figure::Role;
   for (Role r : {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle, Role::kRightHip,
                  Role::kRightKnee, Role::kRightAnkle}) {
     if (c.roles[r] < 0) return false;
@@ -61,8 +61,8 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
   std::map<std::string, int> totals;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       std::mt19937 rng(7);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -77,7 +77,7 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
         const Mat3 want = carry * pj.r[2];
         goal.world_R_ankle = Quat(want);
         const ChainResult r = solver.Solve(c.clip.Frame(i), goal);
-        const std::string where = c.name + " " + std::string(SideName(side)) +
+        const std::string where = c.name + " " + std::string(figure::SideName(side)) +
                                   " i=" + std::to_string(i) + " j=" + std::to_string(j) + " " +
                                   std::string(StatusName(r.status));
         const std::vector<double> rf = test::Applied(s, r, c.clip.Frame(i));
@@ -100,13 +100,14 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
           ASSERT_FALSE(r.clamped.empty()) << where;  // not reached must name a limit
         }
         ++totals[std::string(StatusName(r.status))];
-        for (roles::Role role : r.clamped) ++totals["clamped " + std::string(roles::RoleKey(role))];
+        for (figure::Role role : r.clamped)
+          ++totals["clamped " + std::string(figure::RoleKey(role))];
       }
       // The captured knee swivel of frame i is kept (issue 5), so frame j's foot seen from frame
       // i's knee plane can need an ankle angle or hip twist outside the anatomical ranges (the
       // kick clips most: 63 of 300 reached on bandai1's left leg); each of those names its clamp
       // above. Fewer than one in five reached would mean a broken solver.
-      EXPECT_GE(reached, kPairsPerSide / 5) << c.name << " " << SideName(side);
+      EXPECT_GE(reached, kPairsPerSide / 5) << c.name << " " << figure::SideName(side);
     }
   }
   for (const auto& [k, v] : totals) std::printf("  leg round trip %s: %d\n", k.c_str(), v);
@@ -118,13 +119,13 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
   int straight = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       const int i = c.clip.num_frames / 2;
       const LegFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
       const Vec3 dir = (cap.p[2] - cap.p[0]).normalized();
-      const std::string where = c.name + " " + std::string(SideName(side));
+      const std::string where = c.name + " " + std::string(figure::SideName(side));
       LegGoal far;
       far.p_world_ankle = cap.p[0] + 1.5 * len * dir;
       const ChainResult r = solver.Solve(c.clip.Frame(i), far);
@@ -157,8 +158,8 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
 TEST(LegClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, DefaultJointLimits());
+    for (figure::Side side : kSides) {
+      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
       ASSERT_NO_FATAL_FAILURE(
           test::CheckCapturedGoalKeepsFrame(s, c.clip, c.name, [&](int i, bool with_orientation) {
             const LegFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -177,7 +178,7 @@ TEST(LegClips, FootKeepsCapturedWorldOrientation) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const LegSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
+    const LegSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
     const int i = c.clip.num_frames / 3;
     const LegFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -202,7 +203,7 @@ TEST(LegClips, ANearlyStraightKneeBendsToTheRigsSide) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const LegSolver solver(*c.anatomy, Side::kRight, DefaultJointLimits());
+    const LegSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
     const int hip = solver.chain()[0], knee = solver.chain()[1];
     if (s.joint(knee).parent != hip) continue;  // the swing below is about the hip's frame
     const std::vector<double> captured(c.clip.Frame(c.clip.num_frames / 3).begin(),
@@ -210,7 +211,7 @@ TEST(LegClips, ANearlyStraightKneeBendsToTheRigsSide) {
     const LegFk cap = Fk(s, solver, captured);
     const Vec3 ua = (cap.p[1] - cap.p[0]).normalized();
     const double lu = (cap.p[1] - cap.p[0]).norm(), ll = (cap.p[2] - cap.p[1]).norm();
-    const Vec3 rig = cap.r[0] * c.anatomy->knee_hinge(Side::kRight);
+    const Vec3 rig = cap.r[0] * c.anatomy->knee_hinge(figure::Side::kRight);
     const Vec3 hinge = (rig - rig.dot(ua) * ua).normalized();
     // The knee bent 2 degrees in the plane turned by `plane` about the thigh; the ankle's goal
     // lifted by 10 % of the leg towards the hip.

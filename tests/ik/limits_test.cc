@@ -18,7 +18,7 @@ namespace {
 
 const std::string kDataFile = testing::SourcePath("data/joint_limits.json").string();
 
-std::vector<double> Numbers(const JointLimits& l) {
+std::vector<double> Numbers(const figure::JointLimits& l) {
   return {l.spine_flexion_max, l.spine_extension_max,    l.spine_lateral_max,
           l.spine_twist_max,   l.collar.swing_max,       l.collar.axis.x(),
           l.collar.axis.y(),   l.collar.axis.z(),        l.shoulder.swing_max,
@@ -34,27 +34,27 @@ std::vector<double> Numbers(const JointLimits& l) {
 
 TEST(JointLimits, DataFileEqualsBuiltInDefaults) {
   const std::vector<double> file =
-      Numbers(ParseJointLimits(io::ReadWholeFile(kDataFile), kDataFile));
-  const std::vector<double> def = Numbers(DefaultJointLimits());
+      Numbers(figure::ParseJointLimits(io::ReadWholeFile(kDataFile), kDataFile));
+  const std::vector<double> def = Numbers(figure::DefaultJointLimits());
   ASSERT_EQ(file.size(), def.size());
   // Degrees -> radians of the same decimal numbers, and normalised axes: at most 1 ulp apart.
   for (std::size_t i = 0; i < file.size(); ++i) EXPECT_NEAR(file[i], def[i], 1e-15) << i;
-  EXPECT_EQ(DefaultJointLimits().Validate(), "");
+  EXPECT_EQ(figure::DefaultJointLimits().Validate(), "");
 }
 
 TEST(JointLimits, APartialFileOverridesOnlyWhatItGives) {
-  const JointLimits l = ParseJointLimits(
+  const figure::JointLimits l = figure::ParseJointLimits(
       R"({"version": 2, "elbow": {"interior_min_deg": 40, "note": "stiff"},
           "shoulder": {"cone_axis": [1, 0, 1]}})",
       "x.json");
   EXPECT_NEAR(l.elbow_interior_min, 40 * kDegToRad, 1e-15);
   EXPECT_NEAR(l.shoulder.axis.norm(), 1.0, 1e-15);  // normalised on reading
-  EXPECT_EQ(l.knee_interior_min, DefaultJointLimits().knee_interior_min);
+  EXPECT_EQ(l.knee_interior_min, figure::DefaultJointLimits().knee_interior_min);
 }
 
 void ExpectError(const std::string& text, const std::string& fragment) {
   try {
-    ParseJointLimits(text, "x.json");
+    figure::ParseJointLimits(text, "x.json");
     ADD_FAILURE() << "no error for " << text;
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -81,7 +81,7 @@ TEST(JointLimits, RejectsBadFiles) {
 // file's tests pin it.
 void ExpectMessage(const std::string& text, const std::string& what) {
   try {
-    ParseJointLimits(text, "x.json");
+    figure::ParseJointLimits(text, "x.json");
     ADD_FAILURE() << "no error for " << text;
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), what);
@@ -119,22 +119,24 @@ TEST(JointLimits, MessagesNameTheJsonPath) {
 
 // Hand-worked: the spine ellipse, a twist range and a cone, each widened by its original.
 TEST(JointLimits, CheckMeasuresTheExcessBeyondTheLimitWidenedByTheOriginal) {
-  const JointLimits l = DefaultJointLimits();  // flexion 80, extension 60, lateral 40
-  EXPECT_NEAR(SpineSwingRatio(l, 40 * kDegToRad, 0), 0.5, 1e-15);
-  EXPECT_NEAR(SpineSwingRatio(l, -60 * kDegToRad, 0), 1.0, 1e-15);
-  EXPECT_NEAR(SpineSwingRatio(l, 40 * kDegToRad, 20 * kDegToRad), std::sqrt(0.5), 1e-15);
-  LimitAngles original;
+  const figure::JointLimits l =
+      figure::DefaultJointLimits();  // flexion 80, extension 60, lateral 40
+  EXPECT_NEAR(figure::SpineSwingRatio(l, 40 * kDegToRad, 0), 0.5, 1e-15);
+  EXPECT_NEAR(figure::SpineSwingRatio(l, -60 * kDegToRad, 0), 1.0, 1e-15);
+  EXPECT_NEAR(figure::SpineSwingRatio(l, 40 * kDegToRad, 20 * kDegToRad), std::sqrt(0.5), 1e-15);
+  figure::LimitAngles original;
   original.arm[1].present = true;
   original.arm[1].humeral_twist = 130 * kDegToRad;  // captured beyond the 120 maximum
   original.arm[1].wrist_swing = 10 * kDegToRad;
   original.spine.present = true;
-  LimitAngles edited = original;
+  figure::LimitAngles edited = original;
   edited.arm[1].humeral_twist = 131 * kDegToRad;  // 1 degree beyond the widened limit
   edited.arm[1].wrist_swing = 76 * kDegToRad;     // 1 degree beyond 75
   edited.spine.flexion = 90 * kDegToRad;          // ratio 9/8 along pure flexion
-  const std::vector<LimitViolation> v = CheckLimits(l, original, edited, 0.5 * kDegToRad);
+  const std::vector<figure::LimitViolation> v =
+      figure::CheckLimits(l, original, edited, 0.5 * kDegToRad);
   std::map<std::string, double> got;
-  for (const LimitViolation& x : v) got[std::string(x.angle)] = x.excess * kRadToDeg;
+  for (const figure::LimitViolation& x : v) got[std::string(x.angle)] = x.excess * kRadToDeg;
   ASSERT_EQ(got.size(), 3u);
   EXPECT_NEAR(got["humeral_twist"], 1.0, 1e-9);
   EXPECT_NEAR(got["wrist"], 1.0, 1e-9);
@@ -143,10 +145,10 @@ TEST(JointLimits, CheckMeasuresTheExcessBeyondTheLimitWidenedByTheOriginal) {
   edited.arm[1].humeral_twist = 130.4 * kDegToRad;
   edited.arm[1].wrist_swing = 75.4 * kDegToRad;
   edited.spine.flexion = 80.4 * kDegToRad;
-  EXPECT_TRUE(CheckLimits(l, original, edited, 0.5 * kDegToRad).empty());
+  EXPECT_TRUE(figure::CheckLimits(l, original, edited, 0.5 * kDegToRad).empty());
   // Widening for a solve: the captured humeral twist becomes the limit.
-  EXPECT_NEAR(WidenedLimits(l, original, 1).humeral_twist_max, 130 * kDegToRad, 1e-15);
-  EXPECT_NEAR(WidenedLimits(l, original, 0).humeral_twist_max, l.humeral_twist_max, 0.0);
+  EXPECT_NEAR(figure::WidenedLimits(l, original, 1).humeral_twist_max, 130 * kDegToRad, 1e-15);
+  EXPECT_NEAR(figure::WidenedLimits(l, original, 0).humeral_twist_max, l.humeral_twist_max, 0.0);
 }
 
 // The groups a joint moves (Anatomy::GroupsMovedBy) against FK: turning any joint of a real clip
@@ -154,30 +156,30 @@ TEST(JointLimits, CheckMeasuresTheExcessBeyondTheLimitWidenedByTheOriginal) {
 // rounding, 1e-9 rad) and changes some angle of every group it is said to move. Measure of a
 // group from FK of JointsMeasured alone equals Measure from full FK bit for bit.
 TEST(Anatomy, GroupsMovedByAJointAgreeWithForwardKinematics) {
-  const JointLimits l = DefaultJointLimits();
-  auto groups_of = [](const LimitAngles& a, const LimitAngles& b) {
+  const figure::JointLimits l = figure::DefaultJointLimits();
+  auto groups_of = [](const figure::LimitAngles& a, const figure::LimitAngles& b) {
     auto d = [](double x, double y) { return std::abs(x - y) > 1e-9; };
     unsigned g = 0;
-    const SpineAngles &sa = a.spine, &sb = b.spine;
+    const figure::SpineAngles &sa = a.spine, &sb = b.spine;
     if (d(sa.flexion, sb.flexion) || d(sa.lateral, sb.lateral) || d(sa.twist, sb.twist)) {
-      g |= Anatomy::kSpine;
+      g |= figure::Anatomy::kSpine;
     }
-    const HeadAngles &ha = a.head, &hb = b.head;
+    const figure::HeadAngles &ha = a.head, &hb = b.head;
     if (d(ha.neck_bend, hb.neck_bend) || d(ha.head_swing, hb.head_swing) ||
         d(ha.head_twist, hb.head_twist)) {
-      g |= Anatomy::kHead;
+      g |= figure::Anatomy::kHead;
     }
     for (int s = 0; s < 2; ++s) {
-      const ArmAngles &x = a.arm[s], &y = b.arm[s];
+      const figure::ArmAngles &x = a.arm[s], &y = b.arm[s];
       if (d(x.collar_swing, y.collar_swing) || d(x.shoulder_swing, y.shoulder_swing) ||
           d(x.humeral_twist, y.humeral_twist) || d(x.elbow_interior, y.elbow_interior) ||
           d(x.forearm_twist, y.forearm_twist) || d(x.wrist_swing, y.wrist_swing)) {
-        g |= s == 0 ? Anatomy::kLeftArm : Anatomy::kRightArm;
+        g |= s == 0 ? figure::Anatomy::kLeftArm : figure::Anatomy::kRightArm;
       }
-      const LegAngles &u = a.leg[s], &v = b.leg[s];
+      const figure::LegAngles &u = a.leg[s], &v = b.leg[s];
       if (d(u.hip_swing, v.hip_swing) || d(u.hip_twist, v.hip_twist) ||
           d(u.knee_interior, v.knee_interior) || d(u.ankle_dorsiflexion, v.ankle_dorsiflexion)) {
-        g |= s == 0 ? Anatomy::kLeftLeg : Anatomy::kRightLeg;
+        g |= s == 0 ? figure::Anatomy::kLeftLeg : figure::Anatomy::kRightLeg;
       }
     }
     return g;
@@ -190,8 +192,8 @@ TEST(Anatomy, GroupsMovedByAJointAgreeWithForwardKinematics) {
     std::vector<double> frame(c.clip.Frame(f).begin(), c.clip.Frame(f).end());
     skeleton::Pose pose;
     skeleton::ComputePose(s, frame, &pose);
-    const LimitAngles base = c.anatomy->Measure(pose, l);
-    for (unsigned bit = 1; bit < Anatomy::kAllGroups; bit <<= 1) {
+    const figure::LimitAngles base = c.anatomy->Measure(pose, l);
+    for (unsigned bit = 1; bit < figure::Anatomy::kAllGroups; bit <<= 1) {
       skeleton::Pose part;
       skeleton::ComputePose(s, frame, c.anatomy->JointsMeasured(bit), &part);
       EXPECT_EQ(groups_of(c.anatomy->Measure(part, l, bit), c.anatomy->Measure(pose, l, bit)), 0u);
@@ -214,9 +216,9 @@ TEST(Anatomy, GroupsMovedByAJointAgreeWithForwardKinematics) {
 // Every limit matches real data: on the shared human clips, at most 1% of the captured frames lie
 // outside it (the limits widened by nothing). Prints each limit's share and the clips beyond it.
 TEST(JointLimits, AtMostOnePercentOfCapturedFramesLieOutsideEachLimit) {
-  const JointLimits l = DefaultJointLimits();
-  const LimitAngles neutral = [] {
-    LimitAngles n;
+  const figure::JointLimits l = figure::DefaultJointLimits();
+  const figure::LimitAngles neutral = [] {
+    figure::LimitAngles n;
     n.spine.present = n.head.present = true;
     for (int s = 0; s < 2; ++s) {
       n.arm[s].present = n.leg[s].present = true;
@@ -231,10 +233,10 @@ TEST(JointLimits, AtMostOnePercentOfCapturedFramesLieOutsideEachLimit) {
   for (const auto& c : testing::HumanClips()) {
     for (int f = 0; f < c.clip.num_frames; ++f) {
       skeleton::ComputePose(*c.skeleton, c.clip.Frame(f), &pose);
-      const std::vector<LimitViolation> v =
-          CheckLimits(l, neutral, c.anatomy->Measure(pose, l), 0.5 * kDegToRad);
+      const std::vector<figure::LimitViolation> v =
+          figure::CheckLimits(l, neutral, c.anatomy->Measure(pose, l), 0.5 * kDegToRad);
       std::set<std::string> angles;
-      for (const LimitViolation& x : v) angles.insert(std::string(x.angle));
+      for (const figure::LimitViolation& x : v) angles.insert(std::string(x.angle));
       for (const std::string& a : angles) {
         ++outside[a];
         ++by_clip[a][c.name];

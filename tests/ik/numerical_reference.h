@@ -128,8 +128,8 @@ class NumericalArm {
 };
 
 // Limits that admit everything, so the analytic solver is compared on the same free 12 DOF.
-inline JointLimits OpenLimits() {
-  JointLimits l;
+inline figure::JointLimits OpenLimits() {
+  figure::JointLimits l;
   l.spine_flexion_max = kPi;
   l.spine_extension_max = kPi;
   l.spine_lateral_max = kPi;

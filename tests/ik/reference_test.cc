@@ -16,7 +16,7 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
   int analytic_only = 0;
   for (const auto& c : testing::HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    for (Side side : {Side::kLeft, Side::kRight}) {
+    for (figure::Side side : {figure::Side::kLeft, figure::Side::kRight}) {
       const ArmSolver solver(*c.anatomy, side, test::OpenLimits());
       std::mt19937 rng(5);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
@@ -44,8 +44,8 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
         if (num.converged) {
           ++numerical_reached;
           if (analytic) ++both;
-          EXPECT_TRUE(analytic) << c.name << " " << SideName(side) << " i " << i << " j " << j
-                                << " analytic " << StatusName(r.status) << " err "
+          EXPECT_TRUE(analytic) << c.name << " " << figure::SideName(side) << " i " << i << " j "
+                                << j << " analytic " << StatusName(r.status) << " err "
                                 << r.position_error;
         } else if (analytic) {
           ++analytic_only;

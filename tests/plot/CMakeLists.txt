@@ -2,7 +2,7 @@
 # against committed goldens and edit --plot against plot of its outputs (plot_cli.cmake). The
 # headless-browser checks are tests/infra/plot_selftest.sh (tests/infra/run.sh plot).
 mwarp_test(plot_test SOURCES plot_test.cc DEPS mwarp::plot mwarp::io)
-target_link_libraries(plot_test PRIVATE mwarp::edit mwarp::constraints mwarp::roles mwarp::skeleton
+target_link_libraries(plot_test PRIVATE mwarp::edit mwarp::constraints mwarp::figure mwarp::skeleton
                                         mwarp::bvh)
 
 set(shared ${MWARP_SHARED_DIR}/mocap)

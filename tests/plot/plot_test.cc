@@ -16,9 +16,9 @@
 #include "constraints/constraints.h"
 #include "core/error.h"
 #include "edit/edit.h"
+#include "figure/roles.h"
 #include "io/io.h"
 #include "plot/svg.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -49,7 +49,7 @@ std::vector<std::string> Examples() {
 struct Golden {
   bvh::Clip original, edited;
   std::unique_ptr<skeleton::Skeleton> skeleton;
-  roles::RoleMap roles;
+  figure::RoleMap roles;
   constraints::ConstraintSet set;
   report::Report report;
   double height = 0;
@@ -60,11 +60,11 @@ struct Golden {
         set(constraints::ReadFile(SourcePath("examples/constraints/" + name + ".json").string())) {
     skeleton =
         std::make_unique<skeleton::Skeleton>(original, skeleton::DetectPositionPolicy(original));
-    roles = roles::DetectRoles(*skeleton);
+    roles = figure::DetectRoles(*skeleton);
     const std::string report_path =
         SourcePath("tests/golden/walk_" + name + ".report.json").string();
     report = ParseReport(io::ReadWholeFile(report_path), report_path);
-    height = roles::Measure(*skeleton, roles, original.Frame(0)).height;
+    height = figure::Measure(*skeleton, roles, original.Frame(0)).height;
     constraints::ResolveOnClip({original.num_frames, original.frame_time, height}, &set);
   }
   Input MakeInput() const {

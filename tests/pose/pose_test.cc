@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "figure/roles.h"
 #include "io/io.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -77,9 +77,9 @@ TEST(Pose, AgreesWithAnIndependentFkOnEverySharedClip) {
     if (clip.num_frames == 0) continue;
     const skeleton::PositionPolicy policy = skeleton::DetectPositionPolicy(clip);
     const skeleton::Skeleton skel(clip, policy);
-    const roles::RoleMap map = roles::DetectRoles(skel);
+    const figure::RoleMap map = figure::DetectRoles(skel);
     double height = 1.0;  // a figure's height where roles allow, else the file unit
-    if (map.Missing().empty()) height = roles::Measure(skel, map, clip.Frame(0)).height;
+    if (map.Missing().empty()) height = figure::Measure(skel, map, clip.Frame(0)).height;
     // Ten frames from the middle of the clip (a trajectory is one call), every joint.
     const int first = (clip.num_frames - 1) / 2;
     const int last = std::min(clip.num_frames - 1, first + 9);

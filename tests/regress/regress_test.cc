@@ -29,9 +29,9 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "figure/roles.h"
 #include "hash/sha256.h"
 #include "io/io.h"
-#include "roles/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -39,8 +39,8 @@ namespace mwarp {
 namespace {
 
 namespace fs = std::filesystem;
+using figure::Role;
 using nlohmann::json;
-using roles::Role;
 
 constexpr int kSeedsPerClip = 12;
 
@@ -79,14 +79,14 @@ struct Clip {
   std::string name;
   bvh::Clip clip;
   skeleton::Skeleton skeleton;
-  roles::RoleMap roles;
-  roles::BodyMeasures body;
+  figure::RoleMap roles;
+  figure::BodyMeasures body;
   explicit Clip(const fs::path& path)
       : name(path.filename().string()),
         clip(bvh::ReadFile(path.string())),
         skeleton(clip, skeleton::DetectPositionPolicy(clip)),
-        roles(roles::DetectRoles(skeleton)),
-        body(roles::Measure(skeleton, roles, clip.Frame(0))) {}
+        roles(figure::DetectRoles(skeleton)),
+        body(figure::Measure(skeleton, roles, clip.Frame(0))) {}
   bool Has(std::initializer_list<Role> rs) const {
     return std::all_of(rs.begin(), rs.end(), [&](Role r) { return roles[r] >= 0; });
   }

@@ -1,12 +1,12 @@
 // Clips loaded for the tests: a shared clip by name, and a clip (shared or the project's
 // data/walk.bvh) with its skeleton and detected roles. Header-only; a target that includes it
-// links mwarp::bvh, mwarp::skeleton and mwarp::roles.
+// links mwarp::bvh, mwarp::skeleton and mwarp::figure.
 #pragma once
 
 #include <string>
 
 #include "bvh/bvh.h"
-#include "roles/roles.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -20,12 +20,12 @@ inline bvh::Clip LoadMocap(const std::string& name) {
 struct Loaded {
   bvh::Clip clip;
   skeleton::Skeleton skeleton;
-  roles::RoleMap roles;
+  figure::RoleMap roles;
   // Reads `path` (a missing file throws IoError, failing the test).
   explicit Loaded(const std::string& path)
       : clip(bvh::ReadFile(path)),
         skeleton(clip, skeleton::DetectPositionPolicy(clip)),
-        roles(roles::DetectRoles(skeleton)) {}
+        roles(figure::DetectRoles(skeleton)) {}
 };
 
 // The project's data/walk.bvh.

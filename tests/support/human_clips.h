@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "bvh/bvh.h"
-#include "ik/anatomy.h"
-#include "roles/roles.h"
+#include "figure/anatomy.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 
@@ -23,8 +23,8 @@ struct LoadedClip {
   std::string name;  // file name
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> skeleton;
-  roles::RoleMap roles;
-  std::unique_ptr<ik::Anatomy> anatomy;  // with the clip's motion (hinges measured)
+  figure::RoleMap roles;
+  std::unique_ptr<figure::Anatomy> anatomy;  // with the clip's motion (hinges measured)
 };
 
 // Every clip whose detected roles cover both arm chains (chest, collars, shoulders, elbows,
@@ -33,14 +33,14 @@ struct LoadedClip {
 inline const std::vector<LoadedClip>& HumanClips() {
   static const std::vector<LoadedClip> clips = [] {
     std::vector<LoadedClip> out;
-    using roles::Role;
+    using figure::Role;
     for (const std::filesystem::path& p : AllMocapFiles()) {
       LoadedClip c;
       c.name = p.filename().string();
       c.clip = bvh::ReadFile(p.string());
       c.skeleton =
           std::make_unique<skeleton::Skeleton>(c.clip, skeleton::DetectPositionPolicy(c.clip));
-      c.roles = roles::DetectRoles(*c.skeleton);
+      c.roles = figure::DetectRoles(*c.skeleton);
       bool arms = true;
       for (Role r : {Role::kChest, Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow,
                      Role::kLeftWrist, Role::kRightCollar, Role::kRightShoulder, Role::kRightElbow,
@@ -49,7 +49,7 @@ inline const std::vector<LoadedClip>& HumanClips() {
       }
       if (!arms) continue;
       c.anatomy =
-          std::make_unique<ik::Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
+          std::make_unique<figure::Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
       out.push_back(std::move(c));
     }
     return out;

@@ -41,7 +41,7 @@
 #include "json/json.h"
 #include "skeleton/skeleton.h"
 
-namespace mwarp::roles {
+namespace mwarp::figure {
 
 enum class Role : int {
   kHips,
@@ -115,4 +115,4 @@ struct BodyMeasures {
 BodyMeasures Measure(const skeleton::Skeleton& s, const RoleMap& map,
                      std::span<const double> frame);
 
-}  // namespace mwarp::roles
+}  // namespace mwarp::figure

@@ -1,6 +1,7 @@
-// `mwarp terrain`'s job (retarget.h RunTerrain) on the shared walks and the project's planted
-// walk, over a 10-degree slope, steps of 9 % of the figure's height and a bumpy height map: the
-// issue's measures, on FK of the written bytes (bvh::Parse of the output, a skeleton of its own).
+// `mwarp terrain`'s job (terrain/terrain.h RunTerrain) on the shared walks and the project's
+// planted walk, over a 10-degree slope, steps of 9 % of the figure's height and a bumpy height map:
+// the measures, on FK of the written bytes (bvh::Parse of the output, a skeleton of its
+// own).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,16 +11,16 @@
 #include <vector>
 
 #include "bvh/bvh.h"
-#include "ik/anatomy.h"
-#include "ik/limits.h"
-#include "retarget/retarget.h"
+#include "figure/anatomy.h"
+#include "figure/limits.h"
 #include "support/clips.h"
 #include "support/human_clips.h"
+#include "terrain/terrain.h"
 
-namespace mwarp::retarget {
+namespace mwarp::terrain {
 namespace {
 
-using roles::Role;
+using figure::Role;
 using testing::Loaded;
 
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
@@ -34,7 +35,7 @@ std::vector<std::string> Walks() {
 }
 
 // The horizontal direction the clip travels (first root to last), unit, in (u, v).
-std::array<double, 2> Heading(const Loaded& l, const terrain::Axes& a) {
+std::array<double, 2> Heading(const Loaded& l, const ground::Axes& a) {
   skeleton::Pose p0, p1;
   skeleton::ComputePose(l.skeleton, l.clip.Frame(0), &p0);
   skeleton::ComputePose(l.skeleton, l.clip.Frame(l.clip.num_frames - 1), &p1);
@@ -49,22 +50,22 @@ const char* Name(Kind k) {
 }
 
 // The test's terrains, in the clip's own units, rising along its heading from its first contact.
-terrain::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found) {
-  const terrain::Axes a = terrain::AxesFor(found.ground.up);
+ground::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found) {
+  const ground::Axes a = ground::AxesFor(found.ground.up);
   const std::array<double, 2> h = Heading(l, a);
   const double height = found.figure_height, g = found.ground.height;
   const Vec3 start = found.contacts.front().position;
-  terrain::Terrain t;
+  ground::Terrain t;
   t.direction[0] = h[0];
   t.direction[1] = h[1];
   t.origin[0] = start[a.u];
   t.origin[1] = start[a.v];
   t.height = g;
   if (kind == Kind::kSlope) {
-    t.form = terrain::Form::kSlope;
+    t.form = ground::Form::kSlope;
     t.slope = std::tan(10 * kDegToRad);
   } else if (kind == Kind::kSteps) {
-    t.form = terrain::Form::kSteps;
+    t.form = ground::Form::kSteps;
     t.origin[0] += h[0] * 0.15 * height;  // the first edge a little ahead of the first plant
     t.origin[1] += h[1] * 0.15 * height;
     t.rise = 0.09 * height;
@@ -73,7 +74,7 @@ terrain::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found)
   } else {
     // Bumps: a 64 x 64 map over the clip's ground, cell 5 % of the height, 16-bit values of
     // height 3 % x (1 + sin x sin) (a project-made map, as examples/terrain's).
-    t.form = terrain::Form::kHeightMap;
+    t.form = ground::Form::kHeightMap;
     t.map.width = t.map.height = 64;
     t.map.max_value = 65535;
     t.cell_size = 0.05 * height;
@@ -104,7 +105,7 @@ void Check(const std::string& path, Kind kind) {
   Run r{Loaded(path), {}, {}, nullptr, {}, {}};
   const contacts::Result found =
       contacts::Find(r.in.clip, r.in.skeleton, r.in.roles, contacts::Options{});
-  const terrain::Terrain ground = Make(kind, r.in, found);
+  const ground::Terrain ground = Make(kind, r.in, found);
   TerrainRequest request;
   request.clip = &r.in.clip;
   request.ground = ground;
@@ -124,9 +125,9 @@ void Check(const std::string& path, Kind kind) {
     skeleton::ComputePose(r.in.skeleton, r.in.clip.Frame(f), &r.before[U(f)]);
     skeleton::ComputePose(*r.skeleton, r.written.Frame(f), &r.after[U(f)]);
   }
-  const terrain::Axes axes = terrain::AxesFor(found.ground.up);
+  const ground::Axes axes = ground::AxesFor(found.ground.up);
   const Vec3 up = found.ground.up;
-  const roles::BodyMeasures m = roles::Measure(r.in.skeleton, r.in.roles, r.in.clip.Frame(0));
+  const figure::BodyMeasures m = figure::Measure(r.in.skeleton, r.in.roles, r.in.clip.Frame(0));
   const int ankle[2] = {r.in.roles[Role::kLeftAnkle], r.in.roles[Role::kRightAnkle]};
   double worst_plant = 0, worst_slide = 0, worst_below = 0;
   // 1. Contacts: at every frame of a span the foot stands on the new ground as it stood on the
@@ -140,7 +141,7 @@ void Check(const std::string& path, Kind kind) {
     const int s = report.goal.side;
     const double leg = m.upper_leg[s] + m.lower_leg[s];
     const Vec3 planted = r.after[U(c.calm_frame)].p_world[U(ankle[s])];
-    // A contact a joint limit held short is reported so (retarget.h ContactReport: not met,
+    // A contact a joint limit held short is reported so (terrain/terrain.h ContactReport: not met,
     // with the joints held); the others meet the measures.
     if (!report.met) {
       ++limited;
@@ -152,7 +153,7 @@ void Check(const std::string& path, Kind kind) {
       const std::vector<Vec3> now = contacts::FootPoints(*r.skeleton, ankle[s], r.after[U(f)]);
       double touch = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < was.size(); ++i) {
-        touch = std::min(touch, (up.dot(now[i]) - terrain::HeightUnder(ground, axes, now[i])) -
+        touch = std::min(touch, (up.dot(now[i]) - ground::HeightUnder(ground, axes, now[i])) -
                                     (up.dot(was[i]) - found.ground.height));
       }
       worst_plant = std::max(worst_plant, std::abs(touch) / leg);
@@ -185,7 +186,7 @@ void Check(const std::string& path, Kind kind) {
         }
         for (const auto& [old_p, new_p] : points) {
           const double was = std::min(0.0, up.dot(old_p) - found.ground.height);
-          const double now = up.dot(new_p) - terrain::HeightUnder(ground, axes, new_p);
+          const double now = up.dot(new_p) - ground::HeightUnder(ground, axes, new_p);
           worst_below = std::max(worst_below, (was - now) / leg);
           EXPECT_GE(now, was - 1e-3 * leg)
               << "joint " << r.in.skeleton.joint(j).name << " frame " << f << " contact "
@@ -229,13 +230,13 @@ void Check(const std::string& path, Kind kind) {
   }
   // 4. No new limit violations (ik's definitions, widened by the captured frame; the edit's
   // 0.5-degree tolerance plus rounding).
-  const ik::Anatomy anatomy(r.in.skeleton, r.in.roles, r.in.clip.Frame(0), r.in.clip.values);
-  const ik::JointLimits limits = ik::DefaultJointLimits();
+  const figure::Anatomy anatomy(r.in.skeleton, r.in.roles, r.in.clip.Frame(0), r.in.clip.values);
+  const figure::JointLimits limits = figure::DefaultJointLimits();
   int breaks = 0;
   for (int f = 0; f < n; ++f) {
-    for (const ik::LimitViolation& v :
-         ik::CheckLimits(limits, anatomy.Measure(r.before[U(f)], limits),
-                         anatomy.Measure(r.after[U(f)], limits), 0.5 * kDegToRad + 1e-9)) {
+    for (const figure::LimitViolation& v :
+         figure::CheckLimits(limits, anatomy.Measure(r.before[U(f)], limits),
+                             anatomy.Measure(r.after[U(f)], limits), 0.5 * kDegToRad + 1e-9)) {
       if (++breaks <= 5)
         ADD_FAILURE() << "frame " << f << " " << v.angle << " by " << v.excess * kRadToDeg
                       << " deg";
@@ -275,7 +276,7 @@ TEST(TerrainJob, RunsOnEverySharedHumanClip) {
     ++clips;
     TerrainRequest request;
     request.clip = &c.clip;
-    request.ground.form = terrain::Form::kSlope;
+    request.ground.form = ground::Form::kSlope;
     request.ground.slope = std::tan(10 * kDegToRad);
     request.ground.height = found.ground.height;
     const TerrainOutcome o = RunTerrain(request);
@@ -297,7 +298,7 @@ TEST(TerrainJob, FlatTerrainAtTheClipsGroundWritesTheInputBytes) {
     const contacts::Result found = contacts::Find(l.clip, l.skeleton, l.roles, {});
     TerrainRequest request;
     request.clip = &l.clip;
-    request.ground.form = terrain::Form::kBox;
+    request.ground.form = ground::Form::kBox;
     request.ground.top = request.ground.height = found.ground.height;
     const TerrainOutcome o = RunTerrain(request);
     EXPECT_TRUE(o.plan.identity);
@@ -306,4 +307,4 @@ TEST(TerrainJob, FlatTerrainAtTheClipsGroundWritesTheInputBytes) {
 }
 
 }  // namespace
-}  // namespace mwarp::retarget
+}  // namespace mwarp::terrain

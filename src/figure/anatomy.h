@@ -30,11 +30,11 @@
 #include <vector>
 
 #include "core/types.h"
-#include "ik/limits.h"
-#include "roles/roles.h"
+#include "figure/limits.h"
+#include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
-namespace mwarp::ik {
+namespace mwarp::figure {
 
 enum class Side { kLeft, kRight };
 std::string_view SideName(Side s);                                 // "left", "right"
@@ -51,11 +51,11 @@ class Anatomy {
   // `reference_frame` (frame 0) gives the rest translations; `motion` (every frame, Clip::values
   // layout; may be empty) the hinge estimates. Unmapped roles leave the parts that need them
   // absent (Measure marks them so); nothing here throws.
-  Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+  Anatomy(const skeleton::Skeleton& skeleton, const figure::RoleMap& roles,
           std::span<const double> reference_frame, std::span<const double> motion = {});
 
   const skeleton::Skeleton& skeleton() const { return *skeleton_; }
-  const roles::RoleMap& roles() const { return roles_; }
+  const figure::RoleMap& roles() const { return roles_; }
 
   // Chest axes in the chest frame and pelvis axes in the hips frame (header comment).
   const Vec3& chest_up() const { return chest_up_; }
@@ -144,7 +144,7 @@ class Anatomy {
   // SideIndex(s) as an index into the per-side arrays below.
   static std::size_t Slot(Side s) { return static_cast<std::size_t>(SideIndex(s)); }
   const skeleton::Skeleton* skeleton_;
-  roles::RoleMap roles_;
+  figure::RoleMap roles_;
   int hips_ = 0;
   int neck_ = -1;
   Vec3 chest_up_ = Vec3::UnitY(), chest_right_ = Vec3::UnitX(), chest_forward_ = Vec3::UnitZ();
@@ -173,4 +173,4 @@ class Anatomy {
   double neck_rest_interior_ = kPi;
 };
 
-}  // namespace mwarp::ik
+}  // namespace mwarp::figure

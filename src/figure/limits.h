@@ -1,11 +1,11 @@
 // Joint limits: what each limited angle is, how it is measured on any skeleton, and the limits
 // of an average adult (data/joint_limits.json, format version 2). Pure data and math, no I/O.
 //
-// Every angle is measured in the anatomical frames of ik/anatomy.h (chest, pelvis, the rig's own
-// elbow and knee hinges), never in a joint's local axes, so that a limit means the same on every
-// rig whatever its rest pose or bone axes. Each definition below gives its axes, its zero pose and
-// its sign; the figures are for the right side, the left side is the mirror image (same numbers).
-// Radians in memory, degrees in the file.
+// Every angle is measured in the anatomical frames of figure/anatomy.h (chest, pelvis, the rig's
+// own elbow and knee hinges), never in a joint's local axes, so that a limit means the same on
+// every rig whatever its rest pose or bone axes. Each definition below gives its axes, its zero
+// pose and its sign; the figures are for the right side, the left side is the mirror image (same
+// numbers). Radians in memory, degrees in the file.
 //
 //  spine        the chest's rotation relative to the pelvis (hips joint): Q = hips_R^T * chest_R,
 //               the identity at the rest pose (every rotation zero). Swing-twist about the chest's
@@ -61,7 +61,10 @@
 
 #include "core/types.h"
 
-namespace mwarp::ik {
+namespace mwarp::figure {
+
+// A limit counts as broken only beyond this many radians (rounding of the solve itself).
+inline constexpr double kLimitSlack = 1e-9;
 
 // A cone: a direction within `swing_max` of `axis`. Axes are directions in the chest's (or the
 // pelvis's) anatomical frame in right-side coordinates: x = lateral (outwards; negated for the left
@@ -160,4 +163,4 @@ struct LimitViolation {
 std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAngles& original,
                                         const LimitAngles& edited, double tolerance);
 
-}  // namespace mwarp::ik
+}  // namespace mwarp::figure

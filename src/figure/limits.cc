@@ -1,5 +1,5 @@
 // Joint limits: defaults, validation, the data/joint_limits.json reader, widening and checks.
-#include "ik/limits.h"
+#include "figure/limits.h"
 
 #include <algorithm>
 #include <array>
@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "json/json.h"
 
-namespace mwarp::ik {
+namespace mwarp::figure {
 
 namespace {
 
@@ -281,4 +281,4 @@ std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAn
   return out;
 }
 
-}  // namespace mwarp::ik
+}  // namespace mwarp::figure

@@ -1,4 +1,4 @@
-#include "roles/roles.h"
+#include "figure/roles.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "json/json.h"
 
-namespace mwarp::roles {
+namespace mwarp::figure {
 
 namespace {
 
@@ -467,4 +467,4 @@ BodyMeasures Measure(const skeleton::Skeleton& s, const RoleMap& map,
   return m;
 }
 
-}  // namespace mwarp::roles
+}  // namespace mwarp::figure

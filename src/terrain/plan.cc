@@ -1,16 +1,15 @@
-#include "retarget/retarget.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "core/error.h"
+#include "terrain/terrain.h"
 
-namespace mwarp::retarget {
+namespace mwarp::terrain {
 
 namespace {
 
-using roles::Role;
+using figure::Role;
 
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
@@ -63,12 +62,12 @@ double Smoothstep(double x) { return x * x * (3 - 2 * x); }
 // its points at `r` from the ankle (captured), such that every point is at least its captured
 // height above the old ground above the new ground under it; the ankle's own requirement
 // (r = 0) included.
-double Rise(const terrain::Terrain& ground, const terrain::Axes& axes, double old_ground,
+double Rise(const ground::Terrain& ground, const ground::Axes& axes, double old_ground,
             const Vec3& ankle, const Quat& turn, const std::vector<Vec3>& r) {
-  double rise = terrain::HeightUnder(ground, axes, ankle) - old_ground;
+  double rise = ground::HeightUnder(ground, axes, ankle) - old_ground;
   for (const Vec3& q : r) {
     const Vec3 turned = turn * q;
-    rise = std::max(rise, terrain::HeightUnder(ground, axes, ankle + turned) - old_ground +
+    rise = std::max(rise, ground::HeightUnder(ground, axes, ankle + turned) - old_ground +
                               axes.up.dot(q) - axes.up.dot(turned));
   }
   return rise;
@@ -76,8 +75,8 @@ double Rise(const terrain::Terrain& ground, const terrain::Axes& axes, double ol
 
 }  // namespace
 
-Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::RoleMap& map,
-              const contacts::Result& found, const terrain::Terrain& ground,
+Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
+              const contacts::Result& found, const ground::Terrain& ground,
               const Options& options) {
   const Role ankle_role[2] = {Role::kLeftAnkle, Role::kRightAnkle};
   const Role hip_role[2] = {Role::kLeftHip, Role::kRightHip};
@@ -90,10 +89,10 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
   }
   const int n = clip.num_frames;
   Plan plan;
-  plan.axes = terrain::AxesFor(found.ground.up);
+  plan.axes = ground::AxesFor(found.ground.up);
   plan.old_ground = found.ground.height;
   const Vec3 up = found.ground.up;
-  const roles::BodyMeasures measures = roles::Measure(s, map, clip.Frame(0));
+  const figure::BodyMeasures measures = figure::Measure(s, map, clip.Frame(0));
 
   // Captured ankles, hip joints and the feet's points (FootPoints) relative to the ankle.
   std::vector<Vec3> ankle[2], hip[2];
@@ -121,11 +120,11 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
     ContactGoal g;
     g.contact = static_cast<int>(i);
     g.side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.normal = terrain::NormalUnder(ground, plan.axes, c.position);
+    g.normal = ground::NormalUnder(ground, plan.axes, c.position);
     g.turn = options.align_feet ? Quat::FromTwoVectors(up, g.normal) : Quat::Identity();
     // The foot stands on the new ground as it stood on the old: the least rise that keeps every
     // point of the (turned) foot at least its captured height above the ground under it.
-    g.new_ground = terrain::HeightUnder(ground, plan.axes, c.position);
+    g.new_ground = ground::HeightUnder(ground, plan.axes, c.position);
     const int side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
     g.rise =
         Rise(ground, plan.axes, plan.old_ground, c.position, g.turn, points[side][U(c.calm_frame)]);
@@ -224,7 +223,7 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
       const Quat& q = turn[side][U(f)];
       for (const Vec3& r : points[side][U(f)]) {
         const double v = up.dot(d[side][U(f)] + q * r - r);
-        const double rise = terrain::HeightUnder(ground, plan.axes, t + q * r) - plan.old_ground;
+        const double rise = ground::HeightUnder(ground, plan.axes, t + q * r) - plan.old_ground;
         shortfall[U(f)] = std::max(shortfall[U(f)], std::max(0.0, rise - v) - std::max(0.0, -v));
       }
     }
@@ -282,4 +281,4 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const roles::R
   return plan;
 }
 
-}  // namespace mwarp::retarget
+}  // namespace mwarp::terrain

@@ -1,4 +1,4 @@
-#include "ik/anatomy.h"
+#include "figure/anatomy.h"
 
 #include <algorithm>
 #include <bit>
@@ -6,20 +6,51 @@
 #include <initializer_list>
 #include <vector>
 
-#include "ik/chain3.h"
-#include "ik/geometry.h"
+#include "core/rotation.h"
 
-namespace mwarp::ik {
+namespace mwarp::figure {
 
-using internal::AngleBetween;
-using internal::AnyPerpendicular;
-using internal::CarryByLeastRotation;
-using internal::kTiny;
-using internal::NormalizedOr;
-using internal::SignedAngleAbout;
-using roles::Role;
+using figure::Role;
+using rotation::AngleBetween;
+using rotation::AnyPerpendicular;
+using rotation::CarryByLeastRotation;
+using rotation::kTiny;
+using rotation::NormalizedOr;
+using rotation::SignedAngleAbout;
 
 namespace {
+
+// The orthonormal anatomical axes of a chest or pelvis from a unit `up` and a rough "right"
+// direction (made perpendicular to up; any perpendicular if that leaves nothing):
+// forward = up x right, and up re-derived as right x forward.
+inline void AnatomicalAxes(const Vec3& up, Vec3 right_dir, Vec3* right, Vec3* forward,
+                           Vec3* up_out) {
+  right_dir -= right_dir.dot(up) * up;
+  *right = NormalizedOr(right_dir, AnyPerpendicular(up));
+  *forward = up.cross(*right).normalized();
+  *up_out = right->cross(*forward);
+}
+
+// A limit direction given in right-limb coordinates (x lateral, y up, z forward; x negated by
+// `mirror` = -1 for the left side) in the frame of the anatomical axes. Unit.
+inline Vec3 AnatomicalDirection(const Vec3& c, double mirror, const Vec3& right, const Vec3& up,
+                                const Vec3& forward) {
+  return (mirror * c.x() * right + c.y() * up + c.z() * forward).normalized();
+}
+
+// Offset of the bone beyond `joint` at the reference frame, in the joint's frame: its first child
+// joint with a non-zero offset (toe, head top), else its End Site; zero if it has neither.
+inline Vec3 EndBoneOffset(const skeleton::Skeleton& s, int joint,
+                          std::span<const double> reference) {
+  const skeleton::Joint& jt = s.joint(joint);
+  Vec3 end = Vec3::Zero();
+  for (int c : jt.children) {
+    end = s.LocalTranslation(c, reference);
+    if (end.norm() > kTiny) break;
+  }
+  if (end.norm() < kTiny && jt.has_end_site) end = jt.end_site_offset;
+  return end;
+}
 
 // Unit component of v perpendicular to unit u, `fallback` when v is (almost) along u.
 Vec3 PerpendicularOr(const Vec3& v, const Vec3& u, const Vec3& fallback) {
@@ -39,11 +70,11 @@ struct HingeSum {
 
 std::string_view SideName(Side s) { return s == Side::kLeft ? "left" : "right"; }
 
-Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles,
+Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const figure::RoleMap& roles,
                  std::span<const double> reference_frame, std::span<const double> motion)
     : skeleton_(&skeleton), roles_(roles) {
   const skeleton::Skeleton& s = skeleton;
-  const std::vector<Vec3> rest = internal::RestPositions(s, reference_frame);
+  const std::vector<Vec3> rest = skeleton::RestPositions(s, reference_frame);
   auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
   auto joint = [&](Role r) { return roles[r]; };
   auto diff = [&](int to, int from) {
@@ -62,7 +93,7 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
     if (right.norm() < kTiny) right = diff(joint(Role::kRightShoulder), chest);
     if (right.norm() < kTiny) right = diff(chest, joint(Role::kLeftShoulder));
     if (right.norm() < kTiny) right = diff(joint(Role::kRightHip), joint(Role::kLeftHip));
-    internal::AnatomicalAxes(up, right, &chest_right_, &chest_forward_, &chest_up_);
+    AnatomicalAxes(up, right, &chest_right_, &chest_forward_, &chest_up_);
   }
   for (Side side : {Side::kLeft, Side::kRight}) {
     const auto i = static_cast<std::size_t>(SideIndex(side));
@@ -77,8 +108,8 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
   const int lh = joint(Role::kLeftHip);
   const int rh = joint(Role::kRightHip);
   auto above_legs = [&](int j) {
-    return j >= 0 && (lh < 0 || (j != lh && internal::IsAncestor(s, j, lh))) &&
-           (rh < 0 || (j != rh && internal::IsAncestor(s, j, rh)));
+    return j >= 0 && (lh < 0 || (j != lh && skeleton::IsAncestor(s, j, lh))) &&
+           (rh < 0 || (j != rh && skeleton::IsAncestor(s, j, rh)));
   };
   if (!above_legs(hips_)) {
     hips_ = -1;
@@ -103,7 +134,7 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
     if (right.norm() < kTiny) right = diff(rh, hips_);
     if (right.norm() < kTiny) right = diff(hips_, lh);
     if (right.norm() < kTiny) right = chest_right_;
-    internal::AnatomicalAxes(up, right, &pelvis_right_, &pelvis_forward_, &pelvis_up_);
+    AnatomicalAxes(up, right, &pelvis_right_, &pelvis_forward_, &pelvis_up_);
   }
 
   // Hands and feet, per side.
@@ -119,9 +150,9 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
     hand_side_[i] =
         PerpendicularOr(chest_forward_, hand_axis_[i],
                         PerpendicularOr(chest_up_, hand_axis_[i], AnyPerpendicular(hand_axis_[i])));
-    foot_axis_[i] = ankle >= 0 ? NormalizedOr(internal::EndBoneOffset(s, ankle, reference_frame),
-                                              pelvis_forward_)
-                               : pelvis_forward_;
+    foot_axis_[i] = ankle >= 0
+                        ? NormalizedOr(EndBoneOffset(s, ankle, reference_frame), pelvis_forward_)
+                        : pelvis_forward_;
   }
 
   // Head chain: the neck hinge joint and the head's end.
@@ -143,7 +174,7 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const roles::RoleMap& roles
     }
   }
   if (head >= 0) {
-    head_end_axis_ = NormalizedOr(internal::EndBoneOffset(s, head, reference_frame), chest_up_);
+    head_end_axis_ = NormalizedOr(EndBoneOffset(s, head, reference_frame), chest_up_);
   }
 
   // The neutral pose: the rest pose, unless the rig rests with its arms raised along the spine
@@ -292,8 +323,8 @@ void Anatomy::MeasureHinges(std::span<const double> motion) {
     return p;
   };
   auto add = [&](int root, int mid, int end, std::span<const double> frame, HingeSum* sum) {
-    if (root < 0 || mid < 0 || end < 0 || !internal::IsAncestor(s, root, mid) ||
-        !internal::IsAncestor(s, mid, end)) {
+    if (root < 0 || mid < 0 || end < 0 || !skeleton::IsAncestor(s, root, mid) ||
+        !skeleton::IsAncestor(s, mid, end)) {
       return;
     }
     Mat3 root_R_mid;
@@ -342,11 +373,11 @@ void Anatomy::MeasureHinges(std::span<const double> motion) {
 }
 
 Vec3 Anatomy::ChestDirection(const Vec3& c, Side side) const {
-  return internal::AnatomicalDirection(c, Mirror(side), chest_right_, chest_up_, chest_forward_);
+  return AnatomicalDirection(c, Mirror(side), chest_right_, chest_up_, chest_forward_);
 }
 
 Vec3 Anatomy::PelvisDirection(const Vec3& c, Side side) const {
-  return internal::AnatomicalDirection(c, Mirror(side), pelvis_right_, pelvis_up_, pelvis_forward_);
+  return AnatomicalDirection(c, Mirror(side), pelvis_right_, pelvis_up_, pelvis_forward_);
 }
 
 SpineAngles Anatomy::MeasureSpine(const Mat3& world_R_hips, const Mat3& world_R_chest) const {
@@ -362,13 +393,13 @@ SpineAngles Anatomy::MeasureSpine(const Mat3& world_R_hips, const Mat3& world_R_
   const Vec3 v = swing * axis;
   a.flexion = v.dot(-pelvis_right_);
   a.lateral = v.dot(pelvis_forward_);
-  a.twist = internal::TwistAfterSwing(up0, q);
+  a.twist = rotation::TwistAfterSwing(up0, q);
   return a;
 }
 
 void Anatomy::HeadSwingTwist(const Mat3& world_R_chest, const Mat3& world_R_head, double* swing,
                              double* twist) const {
-  internal::SwingTwist(chest_up_,
+  rotation::SwingTwist(chest_up_,
                        world_R_chest.transpose() * world_R_head * head_neutral_.transpose(), swing,
                        twist);
 }
@@ -376,8 +407,8 @@ void Anatomy::HeadSwingTwist(const Mat3& world_R_chest, const Mat3& world_R_head
 bool Anatomy::ClampHead(const JointLimits& limits, const Mat3& world_R_chest,
                         Mat3* world_R_head) const {
   Mat3 rel = world_R_chest.transpose() * *world_R_head * head_neutral_.transpose();
-  if (!internal::ClampSwingTwist(chest_up_, limits.head_swing_max, limits.head_twist_min,
-                                 limits.head_twist_max, internal::kLimitSlack, &rel)) {
+  if (!rotation::ClampSwingTwist(chest_up_, limits.head_swing_max, limits.head_twist_min,
+                                 limits.head_twist_max, kLimitSlack, &rel)) {
     return false;
   }
   *world_R_head = world_R_chest * rel * head_neutral_;
@@ -394,10 +425,10 @@ bool Anatomy::ClampSpine(const JointLimits& limits, const Mat3& world_R_hips,
   axis = axis.norm() > kTiny ? Vec3(axis.normalized()) : AnyPerpendicular(up0);
   const Vec3 v = swing * axis;
   const double ratio = SpineSwingRatio(limits, v.dot(-pelvis_right_), v.dot(pelvis_forward_));
-  const double twist = internal::TwistAfterSwing(up0, q);
+  const double twist = rotation::TwistAfterSwing(up0, q);
   const double t = std::clamp(twist, -limits.spine_twist_max, limits.spine_twist_max);
   const bool swing_out = ratio > 1.0 + 1e-9;
-  if (!swing_out && std::abs(t - twist) <= internal::kLimitSlack) return false;
+  if (!swing_out && std::abs(t - twist) <= kLimitSlack) return false;
   // q = swing * twist (swing-twist about up); scale the swing back along its direction.
   const double s = swing_out ? (std::isfinite(ratio) ? swing / ratio : 0.0) : swing;
   const Mat3 q2 =
@@ -436,7 +467,7 @@ Mat3 Anatomy::ForearmRelative(Side side, const Mat3& world_R_shoulder, const Mat
     c = 1.0;
     s = 0.0;
   }
-  return world_R_shoulder.transpose() * internal::RotationFromCosSin(n, c, -s) * world_R_wrist;
+  return world_R_shoulder.transpose() * rotation::RotationFromCosSin(n, c, -s) * world_R_wrist;
 }
 
 double Anatomy::ForearmTwist(Side side, const Mat3& world_R_shoulder, const Mat3& world_R_wrist,
@@ -448,7 +479,7 @@ double Anatomy::ForearmTwist(Side side, const Mat3& world_R_shoulder, const Mat3
       forearm_neutral_[static_cast<std::size_t>(SideIndex(side))].transpose();
   const Vec3 axis =
       NormalizedOr(world_R_shoulder.transpose() * (p_elbow - p_shoulder), hand_axis(side));
-  return Mirror(side) * internal::TwistAbout(rel, axis);
+  return Mirror(side) * rotation::TwistAbout(rel, axis);
 }
 
 double Anatomy::HipTwist(Side side, const Mat3& world_R_hips, const Mat3& world_R_hip,
@@ -469,7 +500,7 @@ double Anatomy::AnkleDorsiflexion(Side side, const Mat3& world_R_hip, const Mat3
                                   const Mat3& world_R_ankle) const {
   const Mat3 rel = world_R_knee.transpose() * world_R_ankle *
                    ankle_neutral_[static_cast<std::size_t>(SideIndex(side))].transpose();
-  return -internal::TwistAbout(rel, AnkleAxis(side, world_R_hip, world_R_knee));
+  return -rotation::TwistAbout(rel, AnkleAxis(side, world_R_hip, world_R_knee));
 }
 
 double Anatomy::NeckBend(const Vec3& p_chest, const Vec3& p_neck, const Vec3& p_head) const {
@@ -501,7 +532,7 @@ LimitAngles Anatomy::Measure(const skeleton::Pose& pose, const JointLimits& limi
   auto R = [&](int j) { return pose.world_R_joint[static_cast<std::size_t>(j)]; };
   const int chest = roles_[Role::kChest];
   const int head = roles_[Role::kHead];
-  if ((groups & kSpine) && chest >= 0 && internal::IsAncestor(*skeleton_, hips_, chest) &&
+  if ((groups & kSpine) && chest >= 0 && skeleton::IsAncestor(*skeleton_, hips_, chest) &&
       hips_ != chest) {
     out.spine = MeasureSpine(R(hips_), R(chest));
   }
@@ -568,7 +599,7 @@ Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view 
   // Turn `joint` so that direction `from` (world, from the joint) becomes `to`.
   auto swing = [&](int joint, const Vec3& from, const Vec3& to) {
     c.joint = joint;
-    c.world_R_joint = internal::MinimalRotation(from, to) * R(joint);
+    c.world_R_joint = rotation::MinimalRotation(from, to) * R(joint);
   };
   // Turn `joint` about unit world axis `axis` by `t`.
   auto turn = [&](int joint, const Vec3& axis, double t) {
@@ -603,13 +634,13 @@ Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view 
     if (chest < 0 || collar < 0 || shoulder < 0) return c;
     const Vec3 clav = (P(shoulder) - P(collar)).normalized();
     swing(collar, clav,
-          internal::ClampToCone(clav, R(chest) * ChestDirection(lim.collar.axis, side),
+          rotation::ClampToCone(clav, R(chest) * ChestDirection(lim.collar.axis, side),
                                 lim.collar.swing_max));
   } else if (angle == "shoulder") {
     if (chest < 0 || shoulder < 0 || elbow < 0) return c;
     const Vec3 hum = (P(elbow) - P(shoulder)).normalized();
     swing(shoulder, hum,
-          internal::ClampToCone(hum, R(chest) * ChestDirection(lim.shoulder.axis, side),
+          rotation::ClampToCone(hum, R(chest) * ChestDirection(lim.shoulder.axis, side),
                                 lim.shoulder.swing_max));
   } else if (angle == "humeral_twist") {
     if (chest < 0 || shoulder < 0 || elbow < 0) return c;
@@ -628,12 +659,12 @@ Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view 
     if (elbow < 0 || wrist < 0) return c;
     const Vec3 h = R(wrist) * hand_axis(side);
     swing(wrist, h,
-          internal::ClampToCone(h, (P(wrist) - P(elbow)).normalized(), lim.wrist_swing_max));
+          rotation::ClampToCone(h, (P(wrist) - P(elbow)).normalized(), lim.wrist_swing_max));
   } else if (angle == "hip") {
     if (hip < 0 || knee < 0) return c;
     const Vec3 fem = (P(knee) - P(hip)).normalized();
     swing(hip, fem,
-          internal::ClampToCone(fem, R(hips_) * PelvisDirection(lim.hip.axis, side),
+          rotation::ClampToCone(fem, R(hips_) * PelvisDirection(lim.hip.axis, side),
                                 lim.hip.swing_max));
   } else if (angle == "hip_twist") {
     if (hip < 0 || knee < 0) return c;
@@ -652,4 +683,4 @@ Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view 
   return c;
 }
 
-}  // namespace mwarp::ik
+}  // namespace mwarp::figure

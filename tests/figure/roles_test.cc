@@ -3,7 +3,7 @@
 // Truth: the expected role maps are the "joint roles" column of ../shared/mocap/SOURCES.md, written
 // out per file below (chest = the joint the collars hang from). Synthetic skeletons have lengths
 // chosen by hand, so their measures are known exactly.
-#include "roles/roles.h"
+#include "figure/roles.h"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@
 #include "support/clips.h"
 #include "support/paths.h"
 
-namespace mwarp::roles {
+namespace mwarp::figure {
 namespace {
 
 using Names = std::array<std::string, kNumRoles>;
@@ -544,4 +544,4 @@ TEST(RolesFile, ConstraintFileTableReadsTheSame) {
 }
 
 }  // namespace
-}  // namespace mwarp::roles
+}  // namespace mwarp::figure

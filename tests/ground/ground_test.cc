@@ -1,4 +1,4 @@
-#include "terrain/terrain.h"
+#include "ground/ground.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 
-namespace mwarp::terrain {
+namespace mwarp::ground {
 namespace {
 
 // Sampling is a few multiplications and additions of values below 1e4: rounding ~1e-12.
@@ -266,4 +266,4 @@ TEST(TerrainJson, ErrorsNameTheJsonPath) {
 }
 
 }  // namespace
-}  // namespace mwarp::terrain
+}  // namespace mwarp::ground

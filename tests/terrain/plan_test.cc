@@ -1,5 +1,3 @@
-#include "retarget/retarget.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,15 +5,16 @@
 #include <vector>
 
 #include "support/clips.h"
+#include "terrain/terrain.h"
 
-namespace mwarp::retarget {
+namespace mwarp::terrain {
 namespace {
 
 using testing::Loaded;
 
-terrain::Terrain Slope(double angle_deg, double height) {
-  terrain::Terrain t;
-  t.form = terrain::Form::kSlope;
+ground::Terrain Slope(double angle_deg, double height) {
+  ground::Terrain t;
+  t.form = ground::Form::kSlope;
   t.direction[0] = 0;
   t.direction[1] = 1;  // rising along +Z from z = 0
   t.slope = std::tan(angle_deg * kDegToRad);
@@ -23,9 +22,9 @@ terrain::Terrain Slope(double angle_deg, double height) {
   return t;
 }
 
-terrain::Terrain Flat(double height) {
-  terrain::Terrain t;
-  t.form = terrain::Form::kBox;  // a box with top == height everywhere: flat
+ground::Terrain Flat(double height) {
+  ground::Terrain t;
+  t.form = ground::Form::kBox;  // a box with top == height everywhere: flat
   t.height = height;
   t.top = height;
   return t;
@@ -36,7 +35,7 @@ struct Case {
   contacts::Result found;
   explicit Case(const std::string& path)
       : clip(path), found(contacts::Find(clip.clip, clip.skeleton, clip.roles, {})) {}
-  Plan Run(const terrain::Terrain& t, const Options& o = {}) const {
+  Plan Run(const ground::Terrain& t, const Options& o = {}) const {
     return MakePlan(clip.clip, clip.skeleton, clip.roles, found, t, o);
   }
 };
@@ -80,7 +79,7 @@ TEST(Retarget, SlopeRaisesEachPlantByTheGroundUnderIt) {
       // the rise.
       skeleton::ComputePose(c.clip.skeleton, c.clip.clip.Frame(f), &pose);
       const Vec3 captured = pose.p_world[static_cast<std::size_t>(
-          c.clip.roles[goal.side == 0 ? roles::Role::kLeftAnkle : roles::Role::kRightAnkle])];
+          c.clip.roles[goal.side == 0 ? figure::Role::kLeftAnkle : figure::Role::kRightAnkle])];
       EXPECT_NEAR(fg.position.x(), goal.target.x(), 1e-12) << "frame " << f;
       EXPECT_NEAR(fg.position.z(), goal.target.z(), 1e-12) << "frame " << f;
       // (Each frame's rise is its own foot's; this walk's feet are level to the rounding of the
@@ -97,10 +96,10 @@ TEST(Retarget, SlopeRaisesEachPlantByTheGroundUnderIt) {
       if (p.feet[side][static_cast<std::size_t>(f)].contact >= 0) continue;  // planted
       skeleton::ComputePose(c.clip.skeleton, c.clip.clip.Frame(f), &pose);
       const int ankle =
-          c.clip.roles[side == 0 ? roles::Role::kLeftAnkle : roles::Role::kRightAnkle];
+          c.clip.roles[side == 0 ? figure::Role::kLeftAnkle : figure::Role::kRightAnkle];
       const double captured = pose.p_world[static_cast<std::size_t>(ankle)].y() - g;
       const Vec3 t = p.feet[side][static_cast<std::size_t>(f)].position;
-      EXPECT_GE(t.y() - terrain::HeightUnder(Slope(10, g), p.axes, t), captured - 1e-5)
+      EXPECT_GE(t.y() - ground::HeightUnder(Slope(10, g), p.axes, t), captured - 1e-5)
           << "side " << side << " frame " << f;
     }
   }
@@ -123,8 +122,8 @@ TEST(Retarget, HipsKeepTheLegsInReachAndMoveSmoothly) {
     const double height = c.found.figure_height;
     const double g = c.found.ground.height;
     // Steps of 9 % of the figure's height, one per 30 % of it.
-    terrain::Terrain steps;
-    steps.form = terrain::Form::kSteps;
+    ground::Terrain steps;
+    steps.form = ground::Form::kSteps;
     steps.direction[0] = 0;
     steps.direction[1] = 1;
     steps.origin[1] = c.found.contacts.front().position.z() + 0.1 * height;
@@ -133,17 +132,17 @@ TEST(Retarget, HipsKeepTheLegsInReachAndMoveSmoothly) {
     steps.count = 100;
     steps.height = g;
     const Plan p = c.Run(steps);
-    const roles::BodyMeasures m =
-        roles::Measure(c.clip.skeleton, c.clip.roles, c.clip.clip.Frame(0));
+    const figure::BodyMeasures m =
+        figure::Measure(c.clip.skeleton, c.clip.roles, c.clip.clip.Frame(0));
     skeleton::Pose pose;
     const int n = c.clip.clip.num_frames;
     double worst_jerk = 0, worst_speed = 0;
     for (int f = 0; f < n; ++f) {
       skeleton::ComputePose(c.clip.skeleton, c.clip.clip.Frame(f), &pose);
       for (int side = 0; side < 2; ++side) {
-        const int hip = c.clip.roles[side == 0 ? roles::Role::kLeftHip : roles::Role::kRightHip];
+        const int hip = c.clip.roles[side == 0 ? figure::Role::kLeftHip : figure::Role::kRightHip];
         const int ankle =
-            c.clip.roles[side == 0 ? roles::Role::kLeftAnkle : roles::Role::kRightAnkle];
+            c.clip.roles[side == 0 ? figure::Role::kLeftAnkle : figure::Role::kRightAnkle];
         const Vec3 hp = pose.p_world[static_cast<std::size_t>(hip)] +
                         p.root_offset[static_cast<std::size_t>(f)] * Vec3::UnitY();
         const double captured = (pose.p_world[static_cast<std::size_t>(ankle)] -
@@ -174,4 +173,4 @@ TEST(Retarget, HipsKeepTheLegsInReachAndMoveSmoothly) {
 }
 
 }  // namespace
-}  // namespace mwarp::retarget
+}  // namespace mwarp::terrain

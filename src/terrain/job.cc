@@ -1,13 +1,13 @@
-// RunTerrain (retarget.h): plan -> constraints -> edit::RunJob -> per-contact report.
+// RunTerrain (terrain.h): plan -> constraints -> edit::RunJob -> per-contact report.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "retarget/retarget.h"
+#include "terrain/terrain.h"
 
-namespace mwarp::retarget {
+namespace mwarp::terrain {
 
 namespace {
 
@@ -65,9 +65,9 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   for (const std::string& w : clip.warnings)
     out.warnings.push_back(clip.source + ": warning: " + w);
   const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
-  roles::RoleMap map = roles::DetectRoles(skel);
+  figure::RoleMap map = figure::DetectRoles(skel);
   if (request.roles) {
-    roles::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
+    figure::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
   }
   out.found = contacts::Find(clip, skel, map, request.contacts);
   out.plan = MakePlan(clip, skel, map, out.found, request.ground, request.plan);
@@ -75,7 +75,7 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   const int n = clip.num_frames;
 
   // Captured ankles (the plan's reference) and the edit.
-  const roles::Role ankle_role[2] = {roles::Role::kLeftAnkle, roles::Role::kRightAnkle};
+  const figure::Role ankle_role[2] = {figure::Role::kLeftAnkle, figure::Role::kRightAnkle};
   std::vector<Vec3> captured[2];
   skeleton::Pose pose;
   for (int f = 0; f < n; ++f) {
@@ -193,4 +193,4 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   return out;
 }
 
-}  // namespace mwarp::retarget
+}  // namespace mwarp::terrain

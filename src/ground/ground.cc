@@ -1,4 +1,4 @@
-#include "terrain/terrain.h"
+#include "ground/ground.h"
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -12,7 +12,7 @@
 #include "io/io.h"
 #include "json/json.h"
 
-namespace mwarp::terrain {
+namespace mwarp::ground {
 
 namespace {
 
@@ -418,4 +418,4 @@ Terrain ReadFile(const std::string& path) {
                [](const std::string& p) { return io::ReadWholeFile(p); });
 }
 
-}  // namespace mwarp::terrain
+}  // namespace mwarp::ground

@@ -1,2 +1,0 @@
-mwarp_module(roles SOURCES roles.cc
-             DEPS mwarp::skeleton mwarp::json)

@@ -1,0 +1,1 @@
+mwarp_test(figure_test SOURCES roles_test.cc DEPS mwarp::figure mwarp::bvh mwarp::skeleton)
