@@ -80,14 +80,13 @@ void BM_Edit(benchmark::State& state) {
       MakeConstraints(bvh::Parse(Text(), "climb"), static_cast<int>(state.range(0)));
   for (auto _ : state) {
     const bvh::Clip clip = bvh::Parse(Text(), "climb");
-    const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
-    const figure::RoleMap map = figure::DetectRoles(skel);
-    constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+    const figure::Figure fig(clip, figure::Spec{});
+    constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), fig.skeleton());
     edit::EditOptions options;
     options.numbers =
         state.range(1) == 0 ? edit::NumberFormat::kInput : edit::NumberFormat::kShortest;
     options.full_values = false;
-    const edit::EditResult result = edit::Edit(clip, skel, map, set, options);
+    const edit::EditResult result = edit::Edit(fig, set, options);
     std::string out = bvh::WriteRows(clip, result.changes).str();
     std::string report = report::ToJson(result.report);
     benchmark::DoNotOptimize(out.data());

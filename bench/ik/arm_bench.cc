@@ -14,6 +14,7 @@
 
 #include "bench_support.h"
 #include "bvh/bvh.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
 #include "numerical_reference.h"
@@ -26,7 +27,7 @@ struct Fixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   figure::RoleMap roles;
-  std::unique_ptr<figure::Anatomy> anatomy;
+  std::unique_ptr<const figure::Figure> figure;
   std::unique_ptr<ArmSolver> solver;
   std::vector<ArmFrame> frames;     // prepared frames, one per goal
   std::vector<int> frame_index;     // the clip frame of each
@@ -45,10 +46,8 @@ const Fixture& Get() {
     x->clip = bvh::ReadFile(path);
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = figure::DetectRoles(*x->s);
-    x->anatomy =
-        std::make_unique<figure::Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
-    x->solver = std::make_unique<ArmSolver>(*x->anatomy, figure::Side::kRight,
-                                            figure::DefaultJointLimits());
+    x->figure = std::make_unique<const figure::Figure>(x->clip, *x->s, x->roles);
+    x->solver = std::make_unique<ArmSolver>(*x->figure, figure::Side::kRight);
     std::mt19937 rng(1);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.1, 0.1);

@@ -12,6 +12,7 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "edit/edit.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
 #include "skeleton/skeleton.h"
@@ -23,7 +24,7 @@ struct BodyFixture {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   figure::RoleMap roles;
-  std::unique_ptr<figure::Anatomy> anatomy;
+  std::unique_ptr<const figure::Figure> figure;
   std::unique_ptr<LegSolver> leg;
   std::unique_ptr<HeadSolver> head;
   std::vector<LegFrame> leg_frames;
@@ -38,11 +39,9 @@ const BodyFixture& Body() {
     x->clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh");
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = figure::DetectRoles(*x->s);
-    x->anatomy =
-        std::make_unique<figure::Anatomy>(*x->s, x->roles, x->clip.Frame(0), x->clip.values);
-    x->leg = std::make_unique<LegSolver>(*x->anatomy, figure::Side::kRight,
-                                         figure::DefaultJointLimits());
-    x->head = std::make_unique<HeadSolver>(*x->anatomy, figure::DefaultJointLimits());
+    x->figure = std::make_unique<const figure::Figure>(x->clip, *x->s, x->roles);
+    x->leg = std::make_unique<LegSolver>(*x->figure, figure::Side::kRight);
+    x->head = std::make_unique<HeadSolver>(*x->figure);
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> pick(0, x->clip.num_frames - 1);
     std::uniform_real_distribution<double> jitter(-0.03, 0.03);
@@ -101,7 +100,7 @@ void BM_FiveEffectorFrame(benchmark::State& state) {
   }
   const edit::EditOptions options;
   for (auto _ : state) {
-    const edit::EditResult r = edit::Edit(f.clip, *f.s, f.roles, set, options);
+    const edit::EditResult r = edit::Edit(*f.figure, set, options);
     benchmark::DoNotOptimize(r.all_met);
   }
   state.SetItemsProcessed(state.iterations());

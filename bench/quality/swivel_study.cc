@@ -107,13 +107,13 @@ ClipArms Load(const std::string& name) {
   ClipArms out;
   out.name = name;
   const bvh::Clip clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + name + ".bvh");
-  const skeleton::Skeleton s(clip, skeleton::DetectPositionPolicy(clip));
-  const figure::RoleMap roles = figure::DetectRoles(s);
-  const figure::Anatomy anatomy(s, roles, clip.Frame(0), clip.values);
+  const figure::Figure fig(clip, figure::Spec{});
+  const skeleton::Skeleton& s = fig.skeleton();
+  const figure::Anatomy& anatomy = fig.anatomy();
   out.step_d = std::max(1, static_cast<int>(std::lround(1.0 / (12.0 * clip.frame_time))));
   skeleton::Pose p;
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const ik::ArmSolver solver(anatomy, side, figure::DefaultJointLimits());
+    const ik::ArmSolver solver(fig, side);
     const auto& ch = solver.chain();
     auto P = [&](int k) {
       return p.p_world[static_cast<std::size_t>(ch[static_cast<std::size_t>(k)])];

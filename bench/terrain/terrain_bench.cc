@@ -40,9 +40,8 @@ const std::string& Text() {
 }
 
 ground::Terrain Ground(int kind, const bvh::Clip& clip) {
-  const skeleton::Skeleton skel(clip, skeleton::DetectPositionPolicy(clip));
-  const figure::RoleMap map = figure::DetectRoles(skel);
-  const contacts::Result found = contacts::Find(clip, skel, map, {});
+  const figure::Figure fig(clip, figure::Spec{});
+  const contacts::Result found = contacts::Find(fig, {});
   ground::Terrain t;
   t.height = found.ground.height;
   t.direction[0] = 0;

@@ -54,15 +54,17 @@ void WriteStdout(const std::string& text) {
   }
 }
 
-figure::RoleMap MapRoles(const skeleton::Skeleton& s, const figure::RoleOverrides& file_overrides,
-                         const std::string& file_source, const std::string& roles_path) {
-  figure::RoleMap map = figure::DetectRoles(s);
-  figure::ApplyOverrides(s, file_overrides, file_source, "skeleton.roles", &map);
+figure::Spec FigureSpec(std::optional<skeleton::PositionMode> position_channels,
+                        const figure::RoleOverrides& file_overrides, const std::string& file_source,
+                        const std::string& roles_path) {
+  figure::Spec spec;
+  spec.position_channels = position_channels;
+  spec.roles.push_back({file_overrides, file_source, "skeleton.roles"});
   if (!roles_path.empty()) {
-    figure::ApplyOverrides(s, figure::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path),
-                           roles_path, "roles", &map);
+    spec.roles.push_back(
+        {figure::ParseRolesFile(io::ReadWholeFile(roles_path), roles_path), roles_path, "roles"});
   }
-  return map;
+  return spec;
 }
 
 void LogClipWarnings(const bvh::Clip& clip) {
@@ -72,12 +74,13 @@ void LogClipWarnings(const bvh::Clip& clip) {
 ExitCode RunInfo(const InfoOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const figure::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  const figure::Figure fig(clip, FigureSpec(options.position_channels, {}, "", options.roles_path));
+  const skeleton::Skeleton& skel = fig.skeleton();
+  const figure::RoleMap& map = fig.roles();
   const std::vector<Role> missing = map.Missing();
   // Measured at frame 0; a clip without frames has nothing to measure.
   std::optional<figure::BodyMeasures> measures;
-  if (clip.num_frames > 0) measures = figure::Measure(skel, map, clip.Frame(0));
+  if (clip.num_frames > 0) measures = fig.measures();
   const skeleton::PositionPolicy& policy = skel.policy();
 
   std::string out;
@@ -214,13 +217,12 @@ ExitCode RunCheck(const CheckOptions& options) {
   LogClipWarnings(clip);
   constraints::ConstraintSet set = constraints::ReadFile(options.constraints_path);
   const bool height_units = set.units == constraints::Units::kHeight;
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const figure::RoleMap map =
-      MapRoles(skel, set.role_overrides, options.constraints_path, options.roles_path);
-  const constraints::ClipScale scale = edit::ScaleOf(clip, skel, map);
+  const figure::Figure fig(clip, FigureSpec(options.position_channels, set.role_overrides,
+                                            options.constraints_path, options.roles_path));
+  const constraints::ClipScale scale = edit::ScaleOf(fig);
   constraints::ResolveOnClip(scale, &set);
   constraints::ApplyDefaultK(options.k, &set);
-  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+  constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), fig.skeleton());
   if (options.json) {
     WriteStdout(constraints::ToJson(set));
     return ExitCode::kOk;

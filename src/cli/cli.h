@@ -19,6 +19,7 @@
 #include "batch/batch.h"
 #include "bvh/bvh.h"
 #include "core/error.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
@@ -204,10 +205,12 @@ using batch::SamePath;
 std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b);
 // Writes `text` to standard output; IoError if it cannot.
 void WriteStdout(const std::string& text);
-// Detected roles, then overrides from a constraint file (`file_overrides`, JSON path
-// "skeleton.roles" in `file_source`), then from `roles_path` (JSON path "roles") when non-empty.
-figure::RoleMap MapRoles(const skeleton::Skeleton& s, const figure::RoleOverrides& file_overrides,
-                         const std::string& file_source, const std::string& roles_path);
+// The figure spec of a command: the position-channel reading, then role overrides from a
+// constraint file (`file_overrides`, JSON path "skeleton.roles" in `file_source`), then from
+// `roles_path` (JSON path "roles", read here) when non-empty; built-in limits.
+figure::Spec FigureSpec(std::optional<skeleton::PositionMode> position_channels,
+                        const figure::RoleOverrides& file_overrides, const std::string& file_source,
+                        const std::string& roles_path);
 // Logs the clip's parse warnings as "<file>: warning: <message>".
 void LogClipWarnings(const bvh::Clip& clip);
 

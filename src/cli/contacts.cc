@@ -12,15 +12,15 @@ namespace mwarp::cli {
 ExitCode RunContacts(const ContactsOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const figure::RoleMap map = MapRoles(skel, {}, "", options.roles_path);
+  const figure::Figure fig(clip, FigureSpec(options.position_channels, {}, "", options.roles_path));
+  const skeleton::Skeleton& skel = fig.skeleton();
   contacts::Options o;
   if (options.height_share) o.height_share = *options.height_share;
   if (options.speed_share) o.speed_share = *options.speed_share;
   if (options.min_duration) o.min_duration = *options.min_duration;
   if (options.max_gap) o.max_gap = *options.max_gap;
   if (const std::string m = o.Validate(); !m.empty()) throw UsageError("mwarp contacts: " + m);
-  const contacts::Result r = contacts::Find(clip, skel, map, o);
+  const contacts::Result r = contacts::Find(fig, o);
   if (options.format == "json") {
     WriteStdout(contacts::ToJson(r, skel, clip.source));
   } else if (options.format == "csv") {

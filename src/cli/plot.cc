@@ -22,10 +22,8 @@ namespace mwarp::cli {
 
 std::string EditPage(const EditOptions& options, const edit::Request& request,
                      const edit::Outcome& outcome) {
-  const bvh::Clip& clip = *request.clip;
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
-  const figure::RoleMap map = MapRoles(skel, request.constraints.role_overrides,
-                                       options.constraints_path, options.roles_path);
+  const figure::Figure& fig = *outcome.figure;
+  const bvh::Clip& clip = fig.clip();
   plot::Input input;
   input.original_name = options.clip_path;
   input.edited_name = options.output_path;
@@ -33,12 +31,10 @@ std::string EditPage(const EditOptions& options, const edit::Request& request,
   input.report_name = options.report_path;
   input.original = clip.values;
   input.edited = outcome.values;
-  if (request.limits) input.limits = *request.limits;
-  input.keys = plot::KeysFromReport(outcome.record, skel, clip.num_frames, options.output_path);
+  input.keys =
+      plot::KeysFromReport(outcome.record, fig.skeleton(), clip.num_frames, options.output_path);
   input.report = outcome.record;
-  input.clip = &clip;
-  input.skeleton = &skel;
-  input.roles = &map;
+  input.figure = &fig;
   return plot::RenderHtml(input);
 }
 
@@ -48,8 +44,7 @@ namespace {
 // the clips: the object stays where it is made).
 struct LoadedEdit {
   bvh::Clip original, edited;
-  std::unique_ptr<skeleton::Skeleton> skeleton;
-  figure::RoleMap roles;
+  std::unique_ptr<const figure::Figure> fig;
   plot::Input input;
 
   explicit LoadedEdit(const PlotOptions& options);
@@ -71,30 +66,30 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
                         ? fmt::format(" (and {} more differences)", structure.size() - 1)
                         : ""));
   }
-  skeleton = std::make_unique<skeleton::Skeleton>(
-      original, skeleton::ChoosePolicy(original, options.position_channels));
   std::optional<constraints::ConstraintSet> set;
   if (!options.constraints_path.empty()) set = constraints::ReadFile(options.constraints_path);
-  roles = MapRoles(*skeleton, set ? set->role_overrides : figure::RoleOverrides{},
-                   options.constraints_path, options.roles_path);
+  figure::Spec spec =
+      FigureSpec(options.position_channels, set ? set->role_overrides : figure::RoleOverrides{},
+                 options.constraints_path, options.roles_path);
+  if (!options.limits_path.empty()) {
+    spec.limits =
+        figure::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
+  }
+  fig = std::make_unique<const figure::Figure>(original, spec);
+  const skeleton::Skeleton& skel = fig->skeleton();
+  const figure::RoleMap& roles = fig->roles();
   input.original_name = options.original_path;
   input.edited_name = options.edited_path;
   input.constraints_name = options.constraints_path;
   input.report_name = options.report_path;
-  input.clip = &original;
-  input.skeleton = skeleton.get();
-  input.roles = &roles;
+  input.figure = fig.get();
   input.original = original.values;
   input.edited = edited.values;
-  if (!options.limits_path.empty()) {
-    input.limits =
-        figure::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
-  }
   if (set) {
     // Times, seconds and height units become frames and file units on this clip, as the edit
     // resolved them.
-    constraints::ResolveOnClip(edit::ScaleOf(original, *skeleton, roles), &*set);
-    constraints::CheckAgainstClip(*set, original.num_frames, roles, *skeleton);
+    constraints::ResolveOnClip(edit::ScaleOf(*fig), &*set);
+    constraints::CheckAgainstClip(*set, original.num_frames, roles, skel);
   }
   for (const std::string& name : options.paths) {
     const auto info =
@@ -116,10 +111,10 @@ LoadedEdit::LoadedEdit(const PlotOptions& options)
   if (!options.report_path.empty()) {
     input.report = plot::ParseReport(io::ReadWholeFile(options.report_path), options.report_path);
     input.keys =
-        plot::KeysFromReport(*input.report, *skeleton, original.num_frames, options.report_path);
+        plot::KeysFromReport(*input.report, skel, original.num_frames, options.report_path);
   } else if (set) {
-    input.keys = plot::KeysFromConstraints(*set, *skeleton, roles, original.num_frames,
-                                           original.values, edited.values);
+    input.keys = plot::KeysFromConstraints(*set, skel, roles, original.num_frames, original.values,
+                                           edited.values);
   }
 }
 

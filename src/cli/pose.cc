@@ -63,14 +63,14 @@ std::pair<int, int> ChosenFrames(const PoseOptions& o, const bvh::Clip& clip) {
   return {f, f};
 }
 
-std::vector<Row> ChosenRows(const PoseOptions& o, const bvh::Clip& clip,
-                            const skeleton::Skeleton& skel) {
+std::vector<Row> ChosenRows(const PoseOptions& o, const figure::Figure& fig) {
+  const skeleton::Skeleton& skel = fig.skeleton();
   std::vector<Row> rows;
   if (o.effectors && !o.joints.empty()) {
     throw UsageError("mwarp pose: give --joints or --effectors, not both");
   }
   if (o.effectors) {
-    const figure::RoleMap map = MapRoles(skel, {}, "", o.roles_path);
+    const figure::RoleMap& map = fig.roles();
     for (const constraints::EffectorInfo& e : constraints::Effectors()) {
       const int j = e.roles.empty() ? 0 : map[e.roles.back()];
       if (j >= 0) rows.push_back({std::string(e.name), j});
@@ -82,8 +82,8 @@ std::vector<Row> ChosenRows(const PoseOptions& o, const bvh::Clip& clip,
     return rows;
   }
   for (const std::string& name : o.joints) {
-    const int j = clip.FindJoint(name);
-    if (j < 0) throw UsageError("--joints: no joint '" + name + "' in " + clip.source);
+    const int j = fig.clip().FindJoint(name);
+    if (j < 0) throw UsageError("--joints: no joint '" + name + "' in " + fig.clip().source);
     rows.push_back({"", j});
   }
   return rows;
@@ -101,9 +101,12 @@ std::string CsvField(const std::string& s) {
 ExitCode RunPose(const PoseOptions& options) {
   const bvh::Clip clip = bvh::ReadFile(options.clip_path);
   LogClipWarnings(clip);
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, options.position_channels));
+  // The --roles file is read only for --effectors (joint names need no roles).
+  const figure::Figure fig(clip, FigureSpec(options.position_channels, {}, "",
+                                            options.effectors ? options.roles_path : ""));
+  const skeleton::Skeleton& skel = fig.skeleton();
   const auto [first, last] = ChosenFrames(options, clip);
-  const std::vector<Row> rows = ChosenRows(options, clip, skel);
+  const std::vector<Row> rows = ChosenRows(options, fig);
 
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
   std::string csv =

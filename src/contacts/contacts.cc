@@ -83,8 +83,10 @@ int PartJoint(const skeleton::Skeleton& s, const figure::RoleMap& map, Part p) {
   return children.empty() ? -1 : children.front();
 }
 
-Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
-            const Options& options) {
+Result Find(const figure::Figure& figure, const Options& options) {
+  const bvh::Clip& clip = figure.clip();
+  const skeleton::Skeleton& s = figure.skeleton();
+  const figure::RoleMap& map = figure.roles();
   if (const std::string m = options.Validate(); !m.empty()) {
     throw InputError(clip.source, 0, 0, "contacts: " + m);
   }
@@ -99,7 +101,7 @@ Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::Ro
   Result r;
   r.options = options;
   r.frame_time = clip.frame_time;
-  const figure::BodyMeasures m = figure::Measure(s, map, clip.Frame(0));
+  const figure::BodyMeasures& m = figure.measures();
   r.figure_height = m.height;
   r.ground.up = m.up;
   r.ground.up_label = m.up_label;
@@ -116,9 +118,9 @@ Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::Ro
   std::vector<Vec3> position[kNumParts];
   std::vector<Mat3> rotation[kNumParts];
   std::vector<double> lowest[2];
-  skeleton::Pose pose;
+  const std::vector<skeleton::Pose>& poses = figure.CapturedPoses();
   for (int f = 0; f < n; ++f) {
-    skeleton::ComputePose(s, clip.Frame(f), &pose);
+    const skeleton::Pose& pose = poses[U(f)];
     for (int p = 0; p < kNumParts; ++p) {
       if (joint[p] < 0) continue;
       position[p].push_back(pose.p_world[U(joint[p])]);

@@ -44,6 +44,7 @@
 
 #include "bvh/bvh.h"
 #include "core/types.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 
@@ -119,8 +120,7 @@ int PartJoint(const skeleton::Skeleton& s, const figure::RoleMap& map, Part p);
 
 // Finds the contacts of a decoded clip. Throws InputError(clip.source, 0, 0, ...) when the ankles
 // are not mapped or the clip has no frames, and for options that fail Validate().
-Result Find(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
-            const Options& options);
+Result Find(const figure::Figure& figure, const Options& options);
 
 // Per frame, whether `part` is in contact (1) or not (0), from the result's spans.
 std::vector<std::uint8_t> Mask(const Result& r, Part part, int num_frames);

@@ -125,18 +125,6 @@ class FrameStore {
   std::size_t count_ = 0;
 };
 
-// The hinge estimate's frames of a clip (figure::HingeSampleFrames), their original values in
-// order.
-std::vector<double> HingeMotion(const bvh::Clip& clip) {
-  const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
-  const std::vector<int> frames = figure::HingeSampleFrames(clip.num_frames);
-  std::vector<double> out(frames.size() * nc);
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    bvh::DecodeFrame(clip, frames[i], std::span<double>(out).subspan(i * nc, nc));
-  }
-  return out;
-}
-
 // The rotation vector of a rotation (angle x unit axis, angle in [0, pi]).
 Vec3 Log(const Mat3& r) {
   const Eigen::AngleAxisd aa(r);
@@ -149,19 +137,19 @@ Mat3 Exp(const Vec3& v) {
 
 class Pipeline {
  public:
-  Pipeline(const bvh::Clip& clip, const skeleton::Skeleton& skeleton, const figure::RoleMap& roles,
-           const constraints::ConstraintSet& set, const EditOptions& options)
-      : clip_(clip),
-        skeleton_(skeleton),
-        roles_(roles),
+  Pipeline(const figure::Figure& figure, const constraints::ConstraintSet& set,
+           const EditOptions& options)
+      : figure_(figure),
+        clip_(figure.clip()),
+        skeleton_(figure.skeleton()),
+        roles_(figure.roles()),
+        anatomy_(figure.anatomy()),
+        limits_(figure.limits()),
         set_(set),
         options_(options),
-        nc_(static_cast<std::size_t>(clip.num_channels)),
-        nf_(clip.num_frames),
-        store_(clip),
-        rest_(nc_, 0.0),
-        anatomy_(skeleton, roles, nf_ > 0 ? store_.Original(0) : std::span<const double>(rest_),
-                 HingeMotion(clip)) {}
+        nc_(static_cast<std::size_t>(clip_.num_channels)),
+        nf_(clip_.num_frames),
+        store_(clip_) {}
 
   EditResult Run() {
     result_.report.constraint_records.resize(set_.constraints.size());
@@ -246,16 +234,16 @@ class Pipeline {
 
   const ik::ArmSolver& Arm(figure::Side s) {
     auto& p = arms_[figure::SideIndex(s)];
-    if (!p) p = std::make_unique<ik::ArmSolver>(anatomy_, s, options_.limits);
+    if (!p) p = std::make_unique<ik::ArmSolver>(figure_, s);
     return *p;
   }
   const ik::LegSolver& Leg(figure::Side s) {
     auto& p = legs_[figure::SideIndex(s)];
-    if (!p) p = std::make_unique<ik::LegSolver>(anatomy_, s, options_.limits);
+    if (!p) p = std::make_unique<ik::LegSolver>(figure_, s);
     return *p;
   }
   const ik::HeadSolver& Head() {
-    if (!head_) head_ = std::make_unique<ik::HeadSolver>(anatomy_, options_.limits);
+    if (!head_) head_ = std::make_unique<ik::HeadSolver>(figure_);
     return *head_;
   }
   std::vector<int> ChainJoints(const Constraint& c) {
@@ -693,7 +681,7 @@ class Pipeline {
       }
       return groups;
     };
-    const figure::JointLimits& limits = options_.limits;
+    const figure::JointLimits& limits = limits_;
     const double tol = kLimitToleranceDeg * kDegToRad;
     skeleton::Pose pose;
     // The original frame's angles, measured for the groups asked for so far.
@@ -797,12 +785,6 @@ class Pipeline {
     }
   }
 
-  // The figure's measures at frame 0 (figure::Measure), taken once.
-  const figure::BodyMeasures& Body() {
-    if (!body_) body_ = figure::Measure(skeleton_, roles_, Original(0));
-    return *body_;
-  }
-
   // Where constraint c's effector is in `frame` (FK) against its target and tolerances.
   struct Evaluation {
     Vec3 achieved = Vec3::Zero();
@@ -855,7 +837,7 @@ class Pipeline {
     std::map<std::int64_t, std::vector<const Constraint*>> keys;
     for (const Constraint& c : set_.constraints) keys[c.frame].push_back(&c);
     skeleton::Pose pose;
-    const figure::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = figure_.measures();
     std::vector<double> exact(nc_);
     for (const std::int64_t f : ChangedFrames()) {
       int d = bvh::LineDecimals(clip_, static_cast<int>(f));
@@ -886,7 +868,7 @@ class Pipeline {
   void Measure() {
     report::Report& rep = result_.report;
     skeleton::Pose pose;
-    const figure::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = figure_.measures();
     for (const Constraint& c : set_.constraints) {
       report::ConstraintRecord& r = Record(c);
       const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
@@ -979,7 +961,7 @@ class Pipeline {
   void WarnMovedFeet() {
     if (hips_windows_.empty()) return;
     skeleton::Pose before, after;
-    const figure::BodyMeasures& body = Body();
+    const figure::BodyMeasures& body = figure_.measures();
     for (const constraints::EffectorInfo& info : constraints::Effectors()) {
       if (info.chain != Chain::kLeg) continue;
       const Effector foot = info.effector;
@@ -1042,16 +1024,17 @@ class Pipeline {
     }
   }
 
+  const figure::Figure& figure_;
   const bvh::Clip& clip_;
   const skeleton::Skeleton& skeleton_;
   const figure::RoleMap& roles_;
+  const figure::Anatomy& anatomy_;
+  const figure::JointLimits& limits_;
   const constraints::ConstraintSet& set_;
   const EditOptions& options_;
   std::size_t nc_;
   std::int64_t nf_;
   FrameStore store_;
-  std::vector<double> rest_;  // zeros: the reference frame of a clip without frames
-  figure::Anatomy anatomy_;
   std::unique_ptr<ik::ArmSolver> arms_[2];
   std::unique_ptr<ik::LegSolver> legs_[2];
   std::unique_ptr<ik::HeadSolver> head_;
@@ -1062,8 +1045,7 @@ class Pipeline {
   std::vector<double> reference_;                 // Fit's scratch frame
   std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
   std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
-  std::map<std::int64_t, int> decimals_;      // frame -> how its changed numbers are written
-  std::optional<figure::BodyMeasures> body_;  // Body()
+  std::map<std::int64_t, int> decimals_;  // frame -> how its changed numbers are written
   EditResult result_;
 };
 
@@ -1137,9 +1119,10 @@ constraints::ConstraintSet ResolveRelative(const bvh::Clip& clip,
 
 }  // namespace
 
-EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                const figure::RoleMap& roles, const constraints::ConstraintSet& set,
+EditResult Edit(const figure::Figure& figure, const constraints::ConstraintSet& set,
                 const EditOptions& options) {
+  const bvh::Clip& clip = figure.clip();
+  const skeleton::Skeleton& skeleton = figure.skeleton();
   CheckMagnitudes(clip, skeleton, set);
   // A copy of the set only when some orientation is relative or some goal a hold (a file may
   // hold 500 k constraints).
@@ -1147,9 +1130,10 @@ EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
       std::any_of(set.constraints.begin(), set.constraints.end(),
                   [](const Constraint& c) { return c.relative.has_value() || c.hold; });
   const constraints::ConstraintSet resolved =
-      relative ? ResolveRelative(clip, skeleton, roles, set) : constraints::ConstraintSet{};
+      relative ? ResolveRelative(clip, skeleton, figure.roles(), set)
+               : constraints::ConstraintSet{};
   try {
-    return Pipeline(clip, skeleton, roles, relative ? resolved : set, options).Run();
+    return Pipeline(figure, relative ? resolved : set, options).Run();
   } catch (const InputError& e) {
     // A chain the rig cannot be solved on (ik's constructors): the clip is the file at fault.
     if (!e.file().empty()) throw;

@@ -49,6 +49,7 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
 #include "report/report.h"
@@ -74,7 +75,6 @@ enum class NumberFormat { kInput, kShortest };
 
 struct EditOptions {
   ik::SwivelMode swivel = ik::SwivelMode::kKeep;
-  figure::JointLimits limits = figure::DefaultJointLimits();
   warp::FitOptions fit;  // tolerance 1e-9 (degrees or file units), level cap
   // Soft reach for hand and foot goals (ik/arm.h step 2): share of the limb's length, [0, 0.5];
   // 0 = off, every key exact.
@@ -95,11 +95,10 @@ struct EditResult {
   bool all_met = true;
 };
 
-// Runs the pipeline. `roles` must map every role the constraints need (CheckAgainstClip);
-// throws InputError for a chain the skeleton cannot be solved on (e.g. a joint without three
-// rotation channels).
-EditResult Edit(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                const figure::RoleMap& roles, const constraints::ConstraintSet& set,
+// Runs the pipeline on the figure's clip, with its joint limits. The figure's roles must map every
+// role the constraints need (CheckAgainstClip); throws InputError for a chain the skeleton cannot
+// be solved on (e.g. a joint without three rotation channels).
+EditResult Edit(const figure::Figure& figure, const constraints::ConstraintSet& set,
                 const EditOptions& options);
 
 // ---------------------------------------------------------------------------------------------
@@ -123,6 +122,10 @@ struct Request {
   std::string clip_path;
   std::optional<std::string> clip_text;
   const bvh::Clip* clip = nullptr;
+  // The figure of the clip, when the caller has built it (the terrain walk): used instead of
+  // building one (its clip is the clip; its roles and limits stand for `roles` and `limits`, and
+  // the constraints' skeleton.roles are not applied). Not owned.
+  const figure::Figure* figure = nullptr;
   // The constraints as read (constraints::Parse / ReadFile); `source` names them in messages and
   // in the report. `k` (the command line's --k) replaces the default radius of every constraint
   // that does not set its own (constraints::ApplyDefaultK).
@@ -157,6 +160,9 @@ struct Outcome {
   // whole file.
   bvh::Output bvh;
   std::shared_ptr<const bvh::Clip> clip;  // the clip RunJob read; null when the request had one
+  // The figure RunJob built on the clip (roles after every override, limits); null when the
+  // request brought its own.
+  std::shared_ptr<const figure::Figure> figure;
   std::string report;      // the report in the requested format; empty for ReportFormat::kNone
   report::Report record;   // the report's data (also without a report format)
   std::vector<int> unmet;  // indices of the constraints not met, file order
@@ -166,9 +172,8 @@ struct Outcome {
 };
 
 // What constraints::ResolveOnClip needs of a clip: its frames, frame time and figure height
-// (figure::Measure at frame 0, as `mwarp info` prints it).
-constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                               const figure::RoleMap& roles);
+// (the figure's measures at frame 0, as `mwarp info` prints them).
+constraints::ClipScale ScaleOf(const figure::Figure& figure);
 
 // Runs one edit: resolves the constraints on the clip (constraints::ResolveOnClip), then --k,
 // then checks them against it. Throws InputError (bad clip, constraints that do not fit it, a chain

@@ -27,26 +27,31 @@ std::string_view SwivelName(ik::SwivelMode m) {
 
 }  // namespace
 
-constraints::ClipScale ScaleOf(const bvh::Clip& clip, const skeleton::Skeleton& skeleton,
-                               const figure::RoleMap& roles) {
-  constraints::ClipScale scale{clip.num_frames, clip.frame_time, 0.0};
-  if (clip.num_frames > 0) {
-    std::vector<double> frame(static_cast<std::size_t>(clip.num_channels));
-    bvh::DecodeFrame(clip, 0, frame);
-    scale.height = figure::Measure(skeleton, roles, frame).height;
-  }
-  return scale;
+constraints::ClipScale ScaleOf(const figure::Figure& figure) {
+  const bvh::Clip& clip = figure.clip();
+  return {clip.num_frames, clip.frame_time, clip.num_frames > 0 ? figure.measures().height : 0.0};
+}
+
+figure::Spec FigureSpec(const Request& request, const constraints::ConstraintSet& set) {
+  figure::Spec spec;
+  spec.position_channels = request.position_channels;
+  spec.roles.push_back({set.role_overrides, set.source, "skeleton.roles"});
+  if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
+  if (request.limits) spec.limits = *request.limits;
+  return spec;
 }
 
 Outcome RunJob(const Request& request) {
   // A clip RunJob reads is checked whole but decoded only where the edit reads it (bvh::Decode).
   std::shared_ptr<const bvh::Clip> read;
-  if (!request.clip) {
+  if (!request.clip && !request.figure) {
     read = std::make_shared<const bvh::Clip>(
         request.clip_text ? bvh::Parse(*request.clip_text, request.clip_path, bvh::Decode::kLazy)
                           : bvh::ReadFile(request.clip_path, bvh::Decode::kLazy));
   }
-  const bvh::Clip& clip = request.clip ? *request.clip : *read;
+  const bvh::Clip& clip = request.figure ? request.figure->clip()
+                          : request.clip ? *request.clip
+                                         : *read;
   Outcome out;
   out.clip = read;
   out.frames = clip.num_frames;
@@ -54,23 +59,21 @@ Outcome RunJob(const Request& request) {
     out.warnings.push_back(clip.source + ": warning: " + w);
   }
   constraints::ConstraintSet set = request.constraints;
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
-  figure::RoleMap map = figure::DetectRoles(skel);
-  figure::ApplyOverrides(skel, set.role_overrides, set.source, "skeleton.roles", &map);
-  if (request.roles)
-    figure::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
-  constraints::ResolveOnClip(ScaleOf(clip, skel, map), &set);
+  if (!request.figure)
+    out.figure = std::make_shared<const figure::Figure>(clip, FigureSpec(request, set));
+  const figure::Figure& fig = request.figure ? *request.figure : *out.figure;
+  const skeleton::Skeleton& skel = fig.skeleton();
+  constraints::ResolveOnClip(ScaleOf(fig), &set);
   constraints::ApplyDefaultK(request.k, &set);
-  constraints::CheckAgainstClip(set, clip.num_frames, map, skel);
+  constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), skel);
 
   EditOptions options;
   options.swivel = request.swivel;
   options.soft_reach = request.soft_reach;
-  if (request.limits) options.limits = *request.limits;
   options.numbers = request.numbers;
   options.full_values = request.keep_values;
   options.frame_records = request.report != ReportFormat::kNone;
-  EditResult result = Edit(clip, skel, map, set, options);
+  EditResult result = Edit(fig, set, options);
 
   report::Report& rep = result.report;
   rep.clip = request.clip_path;

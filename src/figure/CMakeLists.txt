@@ -1,2 +1,2 @@
-mwarp_module(figure SOURCES roles.cc anatomy.cc limits.cc
-             DEPS mwarp::skeleton mwarp::json)
+mwarp_module(figure SOURCES roles.cc anatomy.cc limits.cc figure.cc
+             DEPS mwarp::skeleton mwarp::bvh mwarp::json)

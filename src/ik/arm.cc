@@ -72,21 +72,23 @@ struct ArmSolver::State {
   FixedList<figure::Role, 8> clamped;
 };
 
-ArmSolver::ArmSolver(const figure::Anatomy& anatomy, figure::Side side,
-                     const figure::JointLimits& limits)
-    : anatomy_(&anatomy), side_(side), mirror_(figure::Mirror(side)), limits_(limits) {
+ArmSolver::ArmSolver(const figure::Figure& figure, figure::Side side)
+    : anatomy_(&figure.anatomy()),
+      side_(side),
+      mirror_(figure::Mirror(side)),
+      limits_(figure.limits()) {
   using figure::Role;
   const bool right = side == figure::Side::kRight;
   chain_roles_ = {Role::kChest, right ? Role::kRightCollar : Role::kLeftCollar,
                   right ? Role::kRightShoulder : Role::kLeftShoulder,
                   right ? Role::kRightElbow : Role::kLeftElbow,
                   right ? Role::kRightWrist : Role::kLeftWrist};
-  internal::CheckLimits(limits);
-  chain_ = internal::MapChain(anatomy.skeleton(), anatomy.roles(), chain_roles_, "arm",
+  internal::CheckLimits(limits_);
+  chain_ = internal::MapChain(anatomy_->skeleton(), anatomy_->roles(), chain_roles_, "arm",
                               /*allow_repeats=*/true);
-  collar_axis_c_ = anatomy.ChestDirection(limits_.collar.axis, side);
-  shoulder_axis_c_ = anatomy.ChestDirection(limits_.shoulder.axis, side);
-  swivel_reference_c_ = anatomy.SwivelReference(side);
+  collar_axis_c_ = anatomy_->ChestDirection(limits_.collar.axis, side);
+  shoulder_axis_c_ = anatomy_->ChestDirection(limits_.shoulder.axis, side);
+  swivel_reference_c_ = anatomy_->SwivelReference(side);
 }
 
 SwivelBasis ArmSolver::Basis(const Mat3& world_R_chest) const {

@@ -59,6 +59,7 @@
 
 #include "core/types.h"
 #include "figure/anatomy.h"
+#include "figure/figure.h"
 #include "figure/limits.h"
 #include "figure/roles.h"
 #include "ik/chain.h"
@@ -118,7 +119,7 @@ class ArmSolver {
   // Throws InputError("", 0, 0, msg) if a chain role is unmapped, the chain is not a descendant
   // chain chest > collar > shoulder > elbow > wrist, a chain joint lacks three distinct rotation
   // channels, or `limits` fails Validate(). `anatomy` must outlive the solver.
-  ArmSolver(const figure::Anatomy& anatomy, figure::Side side, const figure::JointLimits& limits);
+  ArmSolver(const figure::Figure& figure, figure::Side side);
 
   // FK of the chain at `frame` (values in the Clip layout).
   void Prepare(std::span<const double> frame, ArmFrame* out) const;

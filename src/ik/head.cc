@@ -32,13 +32,13 @@ Vec3 PerpendicularPart(const Vec3& v, const Vec3& u) {
 
 }  // namespace
 
-HeadSolver::HeadSolver(const figure::Anatomy& anatomy, const figure::JointLimits& limits)
-    : anatomy_(&anatomy), limits_(limits) {
+HeadSolver::HeadSolver(const figure::Figure& figure)
+    : anatomy_(&figure.anatomy()), limits_(figure.limits()) {
   using figure::Role;
-  internal::CheckLimits(limits);
-  chain_ = internal::MapChain<3>(anatomy.skeleton(), anatomy.roles(),
+  internal::CheckLimits(limits_);
+  chain_ = internal::MapChain<3>(anatomy_->skeleton(), anatomy_->roles(),
                                  {Role::kChest, Role::kNeck, Role::kHead}, "head");
-  if (anatomy.neck_joint() >= 0) chain_[kNeck] = anatomy.neck_joint();
+  if (anatomy_->neck_joint() >= 0) chain_[kNeck] = anatomy_->neck_joint();
 }
 
 void HeadSolver::Prepare(std::span<const double> frame, HeadFrame* out) const {

@@ -25,6 +25,7 @@
 
 #include "core/types.h"
 #include "figure/anatomy.h"
+#include "figure/figure.h"
 #include "figure/limits.h"
 #include "ik/chain.h"
 
@@ -57,7 +58,7 @@ struct HeadFrame {
 class HeadSolver {
  public:
   // Throws InputError as LegSolver for chest, neck, head.
-  HeadSolver(const figure::Anatomy& anatomy, const figure::JointLimits& limits);
+  explicit HeadSolver(const figure::Figure& figure);
 
   void Prepare(std::span<const double> frame, HeadFrame* out) const;
   void Solve(const HeadFrame& frame, const HeadGoal& goal, ChainResult* out) const;

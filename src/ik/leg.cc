@@ -65,23 +65,25 @@ TwoBoneChain BaseChain(TwoBoneChain tb, const LegFrame& f) {
 
 }  // namespace
 
-LegSolver::LegSolver(const figure::Anatomy& anatomy, figure::Side side,
-                     const figure::JointLimits& limits)
-    : anatomy_(&anatomy), side_(side), mirror_(figure::Mirror(side)), limits_(limits) {
+LegSolver::LegSolver(const figure::Figure& figure, figure::Side side)
+    : anatomy_(&figure.anatomy()),
+      side_(side),
+      mirror_(figure::Mirror(side)),
+      limits_(figure.limits()) {
   using figure::Role;
   const bool right = side == figure::Side::kRight;
   chain_roles_ = {right ? Role::kRightHip : Role::kLeftHip,
                   right ? Role::kRightKnee : Role::kLeftKnee,
                   right ? Role::kRightAnkle : Role::kLeftAnkle};
-  internal::CheckLimits(limits);
-  const skeleton::Skeleton& s = anatomy.skeleton();
-  chain_ = MapChain(s, anatomy.roles(), chain_roles_, "leg");
-  hips_ = anatomy.hips_joint();
+  internal::CheckLimits(limits_);
+  const skeleton::Skeleton& s = anatomy_->skeleton();
+  chain_ = MapChain(s, anatomy_->roles(), chain_roles_, "leg");
+  hips_ = anatomy_->hips_joint();
   if (hips_ == chain_[kHip] || !IsAncestor(s, hips_, chain_[kHip])) {
     hips_ = s.joint(chain_[kHip]).parent;
     if (hips_ == kNoParent) hips_ = chain_[kHip];
   }
-  hip_axis_p_ = anatomy.PelvisDirection(limits_.hip.axis, side);
+  hip_axis_p_ = anatomy_->PelvisDirection(limits_.hip.axis, side);
 }
 
 void LegSolver::Prepare(std::span<const double> frame, LegFrame* out) const {

@@ -26,6 +26,7 @@
 
 #include "core/types.h"
 #include "figure/anatomy.h"
+#include "figure/figure.h"
 #include "figure/limits.h"
 #include "ik/chain.h"
 
@@ -71,7 +72,7 @@ class LegSolver {
   // Throws InputError("", 0, 0, msg) if hip, knee or ankle is unmapped, they are not a descendant
   // chain, one lacks three distinct rotation channels, or `limits` fails Validate(). `anatomy`
   // must outlive the solver.
-  LegSolver(const figure::Anatomy& anatomy, figure::Side side, const figure::JointLimits& limits);
+  LegSolver(const figure::Figure& figure, figure::Side side);
 
   void Prepare(std::span<const double> frame, LegFrame* out) const;
   void Solve(const LegFrame& frame, const LegGoal& goal, ChainResult* out) const;

@@ -209,7 +209,6 @@ struct Measured {
   std::vector<figure::LimitAngles> a_orig, a_edit;
   Vec3 up = Vec3::UnitY();
   double height = 1.0;
-  std::unique_ptr<figure::Anatomy> anatomy;
   const Vec3& P(bool edited, int f, int j) const {
     return (edited ? p_edit : p_orig)[U(f) * U(joints) + U(j)];
   }
@@ -217,7 +216,7 @@ struct Measured {
 
 Measured Measure(const Input& in) {
   Measured m;
-  const skeleton::Skeleton& sk = *in.skeleton;
+  const skeleton::Skeleton& sk = in.figure->skeleton();
   m.joints = sk.size();
   m.channels = sk.num_channels();
   m.frames = m.channels > 0 ? static_cast<int>(in.original.size() / U(m.channels)) : 0;
@@ -225,10 +224,10 @@ Measured Measure(const Input& in) {
     return v.subspan(U(f) * U(m.channels), U(m.channels));
   };
   if (m.frames == 0) return m;
-  const figure::BodyMeasures body = figure::Measure(sk, *in.roles, frame(in.original, 0));
+  const figure::BodyMeasures& body = in.figure->measures();
   m.up = body.up;
   m.height = body.height > 0 ? body.height : 1.0;
-  m.anatomy = std::make_unique<figure::Anatomy>(sk, *in.roles, frame(in.original, 0), in.original);
+  const figure::Anatomy& anatomy = in.figure->anatomy();
   m.p_orig.resize(U(m.frames) * U(m.joints));
   m.p_edit.resize(m.p_orig.size());
   skeleton::Pose pose;
@@ -240,7 +239,7 @@ Measured Measure(const Input& in) {
       skeleton::ComputePose(sk, frame(values, f), &pose);
       std::copy(pose.p_world.begin(), pose.p_world.end(),
                 p.begin() + static_cast<std::ptrdiff_t>(U(f) * U(m.joints)));
-      a.push_back(m.anatomy->Measure(pose, in.limits));
+      a.push_back(anatomy.Measure(pose, in.figure->limits()));
     }
   }
   return m;
@@ -370,7 +369,7 @@ class Page {
   std::set<int> key_frames_;
   View top_, side_;
 
-  const skeleton::Skeleton& sk() const { return *in_.skeleton; }
+  const skeleton::Skeleton& sk() const { return in_.figure->skeleton(); }
   double Orig(int f, int c) const { return in_.original[U(f) * U(m_.channels) + U(c)]; }
   double Edit(int f, int c) const { return in_.edited[U(f) * U(m_.channels) + U(c)]; }
   bool Changed(int f, int c) const { return std::abs(Edit(f, c) - Orig(f, c)) > kChangeThreshold; }
@@ -406,8 +405,9 @@ class Page {
     s += fmt::format(
         "<tr><th>clip</th><td>{} frames, frame time {} s ({} fps), {} joints, {} channels; "
         "up axis {}, figure height {} (file units)</td></tr>",
-        m_.frames, Num(in_.clip->frame_time, 6), Num(1.0 / in_.clip->frame_time, 4), m_.joints,
-        m_.channels, AxisName(m_.up), Num(m_.height, 4));
+        m_.frames, Num(in_.figure->clip().frame_time, 6),
+        Num(1.0 / in_.figure->clip().frame_time, 4), m_.joints, m_.channels, AxisName(m_.up),
+        Num(m_.height, 4));
     s += "</table>\n";
 
     int frames_changed = 0;
@@ -577,7 +577,7 @@ class Page {
     std::string s;
     int shown = 0;
     for (int j = 0; j < m_.joints; ++j) {
-      const bvh::Joint& bj = in_.clip->joints[U(j)];
+      const bvh::Joint& bj = in_.figure->clip().joints[U(j)];
       std::string figs;
       for (std::size_t i = 0; i < bj.channels.size(); ++i) {
         const int ch = bj.first_channel + static_cast<int>(i);
@@ -646,7 +646,7 @@ class Page {
   std::string Limits() const {
     std::string figs;
     int shown = 0;
-    for (const LimitDef& d : LimitDefs(in_.limits)) {
+    for (const LimitDef& d : LimitDefs(in_.figure->limits())) {
       const auto value = [&](bool edited, int f) {
         return d.get((edited ? m_.a_edit : m_.a_orig)[U(f)]);
       };
@@ -722,8 +722,8 @@ class Page {
       skeleton::Pose po, pe;
       skeleton::ComputePose(sk(), in_.original.subspan(U(f) * n, n), &po);
       skeleton::ComputePose(sk(), in_.edited.subspan(U(f) * n, n), &pe);
-      const int hips = m_.anatomy->hips_joint();
-      Vec3 fwd = po.world_R_joint[U(hips)] * m_.anatomy->pelvis_forward();
+      const int hips = in_.figure->anatomy().hips_joint();
+      Vec3 fwd = po.world_R_joint[U(hips)] * in_.figure->anatomy().pelvis_forward();
       fwd -= fwd.dot(m_.up) * m_.up;
       fwd = fwd.norm() > 1e-9 ? Vec3(fwd.normalized()) : top_.up;
       const Vec3 left = m_.up.cross(fwd);
@@ -767,7 +767,7 @@ class Page {
       s += fmt::format(
           "<figure class=\"pose-card\" id=\"pose-{}\"><figcaption>frame {} ({} s): {}"
           "</figcaption><div class=\"figs\">",
-          f, f, Num(f * in_.clip->frame_time, 4), Escape(who));
+          f, f, Num(f * in_.figure->clip().frame_time, 4), Escape(who));
       for (std::size_t v = 0; v < 2; ++v) s += PosePanel(panels[i + v], v == 0, scale, kW, kH);
       s += "</div></figure>\n";
     }
@@ -829,7 +829,7 @@ class Page {
   // The joints from role `top` down to role `end` (inclusive), by parents; empty if unmapped or
   // `top` is not an ancestor of `end`.
   std::vector<int> Path(figure::Role top, figure::Role end) const {
-    const int a = (*in_.roles)[top], b = (*in_.roles)[end];
+    const int a = in_.figure->roles()[top], b = in_.figure->roles()[end];
     std::vector<int> out;
     if (a < 0 || b < 0) return out;
     for (int j = b; j != kNoParent; j = sk().joint(j).parent) {
@@ -854,7 +854,7 @@ class Page {
     };
     std::set<int> changed_joints;
     for (int j = 0; j < m_.joints; ++j) {
-      const bvh::Joint& bj = in_.clip->joints[U(j)];
+      const bvh::Joint& bj = in_.figure->clip().joints[U(j)];
       for (int f = 0; f < m_.frames && !changed_joints.count(j); ++f) {
         for (std::size_t i = 0; i < bj.channels.size(); ++i) {
           if (bvh::IsRotation(bj.channels[i]) &&
@@ -879,9 +879,9 @@ class Page {
         for (int f = 0; f < m_.frames; ++f) {
           for (int e = 0; e < 2; ++e) {
             (e ? se : so)
-                .push_back(f == 0
-                               ? 0.0
-                               : (m_.P(e, f, 0) - m_.P(e, f - 1, 0)).norm() / in_.clip->frame_time);
+                .push_back(f == 0 ? 0.0
+                                  : (m_.P(e, f, 0) - m_.P(e, f - 1, 0)).norm() /
+                                        in_.figure->clip().frame_time);
           }
         }
       } else {
@@ -903,8 +903,8 @@ class Page {
             prev_o[i] = ro;
             prev_e[i] = re;
           }
-          so.push_back(vo / in_.clip->frame_time);
-          se.push_back(ve / in_.clip->frame_time);
+          so.push_back(vo / in_.figure->clip().frame_time);
+          se.push_back(ve / in_.figure->clip().frame_time);
         }
       }
       ++shown;
@@ -951,7 +951,7 @@ class Page {
 }  // namespace
 
 std::string RenderHtml(const Input& input) {
-  MWARP_ASSERT(input.clip && input.skeleton && input.roles, "plot::Input without a clip");
+  MWARP_ASSERT(input.figure, "plot::Input without a figure");
   MWARP_ASSERT(input.original.size() == input.edited.size(),
                "plot::Input: original and edited values differ in size");
   Page page(input);
@@ -1011,7 +1011,7 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
 }
 
 void SetThumbnail(const Input& input, OverviewRow* row) {
-  const skeleton::Skeleton& sk = *input.skeleton;
+  const skeleton::Skeleton& sk = input.figure->skeleton();
   const auto n = U(sk.num_channels());
   if (n == 0 || input.original.empty()) return;
   int j = 0;
@@ -1019,7 +1019,7 @@ void SetThumbnail(const Input& input, OverviewRow* row) {
     j = std::max(0, sk.Find(input.keys.front().record.joint));
   }
   const int frames = static_cast<int>(input.original.size() / n);
-  row->up = figure::Measure(sk, *input.roles, input.original.subspan(0, n)).up;
+  row->up = input.figure->measures().up;
   skeleton::Pose pose;
   for (int f = 0; f < frames; ++f) {
     skeleton::ComputePose(sk, input.original.subspan(U(f) * n, n), &pose);

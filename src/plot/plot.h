@@ -48,6 +48,7 @@
 
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
+#include "figure/figure.h"
 #include "figure/limits.h"
 #include "figure/roles.h"
 #include "report/report.h"
@@ -78,15 +79,15 @@ struct Input {
   std::string edited_name;
   std::string constraints_name;
   std::string report_name;
-  const bvh::Clip* clip = nullptr;  // the original clip: joints, channels, frame time (no values)
-  const skeleton::Skeleton* skeleton = nullptr;  // of `clip`, with the policy the edit used
-  const figure::RoleMap* roles = nullptr;
+  // The original clip's figure: its clip (joints, channels, frame time), skeleton (with the
+  // position-channel reading the edit used), roles, measures and anatomy, and the joint limits
+  // drawn on the joint-limit figures.
+  const figure::Figure* figure = nullptr;
   // Every frame's values, Clip::values layout (frames x channels), original and edited; the same
   // size.
   std::span<const double> original;
   std::span<const double> edited;
-  figure::JointLimits limits = figure::DefaultJointLimits();  // drawn on the joint-limit figures
-  std::vector<Key> keys;                                      // constraint (file) order
+  std::vector<Key> keys;  // constraint (file) order
   // More joints whose trajectories are drawn (after the keys' own, without keys), each with its
   // label ("left_foot"): an edit without constraint rows, such as `mwarp terrain`'s.
   std::vector<std::pair<int, std::string>> paths;

@@ -64,22 +64,22 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   TerrainOutcome out;
   for (const std::string& w : clip.warnings)
     out.warnings.push_back(clip.source + ": warning: " + w);
-  const skeleton::Skeleton skel(clip, skeleton::ChoosePolicy(clip, request.position_channels));
-  figure::RoleMap map = figure::DetectRoles(skel);
-  if (request.roles) {
-    figure::ApplyOverrides(skel, *request.roles, request.roles_source, "roles", &map);
-  }
-  out.found = contacts::Find(clip, skel, map, request.contacts);
-  out.plan = MakePlan(clip, skel, map, out.found, request.ground, request.plan);
+  figure::Spec spec;
+  spec.position_channels = request.position_channels;
+  if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
+  if (request.limits) spec.limits = *request.limits;
+  const figure::Figure fig(clip, spec);
+  const skeleton::Skeleton& skel = fig.skeleton();
+  const figure::RoleMap& map = fig.roles();
+  out.found = contacts::Find(fig, request.contacts);
+  out.plan = MakePlan(fig, out.found, request.ground, request.plan);
   const Vec3 up = out.found.ground.up;
   const int n = clip.num_frames;
 
   // Captured ankles (the plan's reference) and the edit.
   const figure::Role ankle_role[2] = {figure::Role::kLeftAnkle, figure::Role::kRightAnkle};
   std::vector<Vec3> captured[2];
-  skeleton::Pose pose;
-  for (int f = 0; f < n; ++f) {
-    skeleton::ComputePose(skel, clip.Frame(f), &pose);
+  for (const skeleton::Pose& pose : fig.CapturedPoses()) {
     for (int s = 0; s < 2; ++s) captured[s].push_back(pose.p_world[U(map[ankle_role[s]])]);
   }
   std::vector<Vec3> written[2] = {captured[0], captured[1]};
@@ -90,7 +90,7 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
     const int k = std::max(1, static_cast<int>(std::lround(kKeySeconds / clip.frame_time)));
     edit::Request r;
     r.clip_path = clip.source;
-    r.clip = &clip;
+    r.figure = &fig;
     r.constraints = ToConstraints(out.plan, up, k, captured);
     r.roles = request.roles;
     r.roles_source = request.roles_source;
@@ -103,6 +103,7 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
     out.bvh = std::move(out.edit.bvh);
     out.exit = out.edit.exit;
     const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
+    skeleton::Pose pose;
     for (int f = 0; f < n; ++f) {
       skeleton::ComputePose(skel, std::span<const double>(out.edit.values.data() + U(f) * nc, nc),
                             &pose);

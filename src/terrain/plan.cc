@@ -62,12 +62,12 @@ double Smoothstep(double x) { return x * x * (3 - 2 * x); }
 // its points at `r` from the ankle (captured), such that every point is at least its captured
 // height above the old ground above the new ground under it; the ankle's own requirement
 // (r = 0) included.
-double Rise(const ground::Terrain& ground, const ground::Axes& axes, double old_ground,
+double Rise(const ground::Terrain& terrain, const ground::Axes& axes, double old_ground,
             const Vec3& ankle, const Quat& turn, const std::vector<Vec3>& r) {
-  double rise = ground::HeightUnder(ground, axes, ankle) - old_ground;
+  double rise = ground::HeightUnder(terrain, axes, ankle) - old_ground;
   for (const Vec3& q : r) {
     const Vec3 turned = turn * q;
-    rise = std::max(rise, ground::HeightUnder(ground, axes, ankle + turned) - old_ground +
+    rise = std::max(rise, ground::HeightUnder(terrain, axes, ankle + turned) - old_ground +
                               axes.up.dot(q) - axes.up.dot(turned));
   }
   return rise;
@@ -75,9 +75,11 @@ double Rise(const ground::Terrain& ground, const ground::Axes& axes, double old_
 
 }  // namespace
 
-Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
-              const contacts::Result& found, const ground::Terrain& ground,
-              const Options& options) {
+Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
+              const ground::Terrain& terrain, const Options& options) {
+  const bvh::Clip& clip = figure.clip();
+  const skeleton::Skeleton& s = figure.skeleton();
+  const figure::RoleMap& map = figure.roles();
   const Role ankle_role[2] = {Role::kLeftAnkle, Role::kRightAnkle};
   const Role hip_role[2] = {Role::kLeftHip, Role::kRightHip};
   for (int side = 0; side < 2; ++side) {
@@ -92,15 +94,15 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::
   plan.axes = ground::AxesFor(found.ground.up);
   plan.old_ground = found.ground.height;
   const Vec3 up = found.ground.up;
-  const figure::BodyMeasures measures = figure::Measure(s, map, clip.Frame(0));
+  const figure::BodyMeasures& measures = figure.measures();
 
   // Captured ankles, hip joints and the feet's points (FootPoints) relative to the ankle.
   std::vector<Vec3> ankle[2], hip[2];
   std::vector<Mat3> ankle_R[2];
   std::vector<std::vector<Vec3>> points[2];
-  skeleton::Pose pose;
+  const std::vector<skeleton::Pose>& poses = figure.CapturedPoses();
   for (int f = 0; f < n; ++f) {
-    skeleton::ComputePose(s, clip.Frame(f), &pose);
+    const skeleton::Pose& pose = poses[U(f)];
     for (int side = 0; side < 2; ++side) {
       const Vec3 a = pose.p_world[U(map[ankle_role[side]])];
       ankle[side].push_back(a);
@@ -120,14 +122,14 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::
     ContactGoal g;
     g.contact = static_cast<int>(i);
     g.side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.normal = ground::NormalUnder(ground, plan.axes, c.position);
+    g.normal = ground::NormalUnder(terrain, plan.axes, c.position);
     g.turn = options.align_feet ? Quat::FromTwoVectors(up, g.normal) : Quat::Identity();
     // The foot stands on the new ground as it stood on the old: the least rise that keeps every
     // point of the (turned) foot at least its captured height above the ground under it.
-    g.new_ground = ground::HeightUnder(ground, plan.axes, c.position);
+    g.new_ground = ground::HeightUnder(terrain, plan.axes, c.position);
     const int side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.rise =
-        Rise(ground, plan.axes, plan.old_ground, c.position, g.turn, points[side][U(c.calm_frame)]);
+    g.rise = Rise(terrain, plan.axes, plan.old_ground, c.position, g.turn,
+                  points[side][U(c.calm_frame)]);
     g.target = c.position + g.rise * up;
     by_side[g.side].push_back(static_cast<int>(plan.contacts.size()));
     plan.contacts.push_back(g);
@@ -153,7 +155,7 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::
         const Vec3 to_plant = g.target - ankle[side][U(f)];
         const Vec3 at = ankle[side][U(f)] + to_plant - up.dot(to_plant) * up;
         const double rise =
-            Rise(ground, plan.axes, plan.old_ground, at, g.turn, points[side][U(f)]);
+            Rise(terrain, plan.axes, plan.old_ground, at, g.turn, points[side][U(f)]);
         moved = moved || rise != 0;
         d[side][U(f)] = to_plant - up.dot(to_plant) * up + rise * up;
         turn[side][U(f)] = plan.contacts[U(k)].turn;
@@ -223,7 +225,7 @@ Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::
       const Quat& q = turn[side][U(f)];
       for (const Vec3& r : points[side][U(f)]) {
         const double v = up.dot(d[side][U(f)] + q * r - r);
-        const double rise = ground::HeightUnder(ground, plan.axes, t + q * r) - plan.old_ground;
+        const double rise = ground::HeightUnder(terrain, plan.axes, t + q * r) - plan.old_ground;
         shortfall[U(f)] = std::max(shortfall[U(f)], std::max(0.0, rise - v) - std::max(0.0, -v));
       }
     }

@@ -95,8 +95,8 @@ struct Plan {
 
 // Plans a decoded clip. `found` must come from contacts::Find on the same clip, skeleton and
 // roles (ankles mapped); the hips (left_hip, right_hip) must be mapped too (InputError).
-Plan MakePlan(const bvh::Clip& clip, const skeleton::Skeleton& s, const figure::RoleMap& map,
-              const contacts::Result& found, const ground::Terrain& ground, const Options& options);
+Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
+              const ground::Terrain& terrain, const Options& options);
 
 // ---- The job ----
 // Constraints from a plan (one constraint set, file order): a root key (offset o(f) x up) at every

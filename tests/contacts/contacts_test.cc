@@ -31,9 +31,7 @@ const char* const kOthers[] = {"cmu_05_02_dance_pirouette.bvh",
                                "cmu_06_14_basketball_dribble_shoot.bvh",
                                "assimp_boxing_toes.bvh"};
 
-Result FindIn(const Loaded& l, const Options& o = {}) {
-  return Find(l.clip, l.skeleton, l.roles, o);
-}
+Result FindIn(const Loaded& l, const Options& o = {}) { return Find(l.figure, o); }
 
 // Per frame, whether side s (0 left, 1 right) has its foot or its toe down.
 std::vector<std::uint8_t> SideMask(const Result& r, int side, int n) {

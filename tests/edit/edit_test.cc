@@ -78,7 +78,7 @@ TEST(Edit, RelativeOrientationsTurnFromTheCapturedOne) {
     ConstraintSet set;
     set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-3, 5, 4}, true, 10));
     set.constraints[0].relative = c.relative;
-    const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+    const EditResult r = Edit(l.figure, set, {});
     ASSERT_TRUE(r.all_met) << r.report.constraint_records[0].status;
     skeleton::Pose after;
     skeleton::ComputePose(l.skeleton,
@@ -97,7 +97,7 @@ TEST(Edit, HandOffsetIsMetAndOnlyItsWindowChanges) {
   const Loaded l = Walk();
   ConstraintSet set;
   set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   ASSERT_EQ(r.report.constraint_records.size(), 1u);
   const report::ConstraintRecord& rec = r.report.constraint_records[0];
   EXPECT_EQ(rec.status, "reached");
@@ -125,7 +125,7 @@ TEST(Edit, RadiusZeroChangesTheFrameAlone) {
   const Loaded l = Walk();
   ConstraintSet set;
   set.constraints.push_back(MakeConstraint(0, 30, Effector::kLeftHand, {3, 10, 5}, true, 0));
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   EXPECT_TRUE(r.all_met);
   EXPECT_EQ(r.report.frames_changed, 1);
   EXPECT_TRUE(r.report.frame_records[30].changed);
@@ -136,7 +136,7 @@ TEST(Edit, OverlappingWindowsMeetBothConstraints) {
   ConstraintSet set;
   set.constraints.push_back(MakeConstraint(0, 50, Effector::kRightHand, {0, 20, 10}, true, 15));
   set.constraints.push_back(MakeConstraint(1, 56, Effector::kRightHand, {-10, 30, 20}, true, 15));
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   for (const report::ConstraintRecord& rec : r.report.constraint_records) {
     EXPECT_LT(rec.error, 53e-6) << rec.index;
   }
@@ -155,7 +155,7 @@ TEST(Edit, RootOffsetMovesTheBodyRigidly) {
   c.target = Vec3(0, 18, 0);
   c.k = 10;
   set.constraints.push_back(c);
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   EXPECT_TRUE(r.all_met);
   EXPECT_LT(r.report.constraint_records[0].error, 1e-9);
   const report::FrameRecord& fr = r.report.frame_records[75];
@@ -178,7 +178,7 @@ TEST(Edit, TwoHandsAndRootAtOneFrameAreAllMet) {
   set.constraints.push_back(root);
   set.constraints.push_back(MakeConstraint(1, 60, Effector::kRightHand, {-10, 40, 25}, true, 15));
   set.constraints.push_back(MakeConstraint(2, 60, Effector::kLeftHand, {10, 40, 25}, true, 15));
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   for (const report::ConstraintRecord& rec : r.report.constraint_records) {
     EXPECT_LT(rec.error, 53e-6) << rec.index << " " << rec.status;
   }
@@ -189,8 +189,8 @@ TEST(Edit, SameInputGivesSameBytes) {
   const Loaded l = Walk();
   ConstraintSet set;
   set.constraints.push_back(MakeConstraint(0, 60, Effector::kRightHand, {-5, 25, 15}, true, 20));
-  const EditResult a = Edit(l.clip, l.skeleton, l.roles, set, {});
-  const EditResult b = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult a = Edit(l.figure, set, {});
+  const EditResult b = Edit(l.figure, set, {});
   EXPECT_EQ(bvh::Write(l.clip, a.values), bvh::Write(l.clip, b.values));
   EXPECT_EQ(report::ToJson(a.report), report::ToJson(b.report));
 }
@@ -235,7 +235,7 @@ TEST(EditRealClips, GoalsMetOutsideUntouchedEdgesSmooth) {
     root.target = body.up * body.height * 0.02;
     root.k = k;
     set.constraints.push_back(root);
-    const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+    const EditResult r = Edit(l.figure, set, {});
     for (const report::ConstraintRecord& rec : r.report.constraint_records) {
       ++total;
       if (rec.status == "unreachable" || rec.status == "limited") continue;

@@ -41,7 +41,7 @@ struct Edited {
 
 Edited EditAndPose(const Loaded& l, const ConstraintSet& set, const EditOptions& options = {}) {
   Edited e;
-  e.result = Edit(l.clip, l.skeleton, l.roles, set, options);
+  e.result = Edit(l.figure, set, options);
   const std::size_t nc = static_cast<std::size_t>(l.clip.num_channels);
   e.before.resize(static_cast<std::size_t>(l.clip.num_frames));
   e.after.resize(e.before.size());

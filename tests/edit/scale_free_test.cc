@@ -114,7 +114,7 @@ TEST(ScaleFree, TheResolvedFileGivesTheSameBytes) {
     SCOPED_TRACE(path);
     const testing::Loaded c(path);
     constraints::ConstraintSet set = constraints::Parse(text, "library_reach.json");
-    constraints::ResolveOnClip(ScaleOf(c.clip, c.skeleton, c.roles), &set);
+    constraints::ResolveOnClip(ScaleOf(c.figure), &set);
     const std::string resolved = constraints::ToJson(set);
     EXPECT_EQ(resolved.find("time"), std::string::npos) << resolved;
     EXPECT_EQ(RunJob(Library(path, text)).bvh.str(), RunJob(Library(path, resolved)).bvh.str());

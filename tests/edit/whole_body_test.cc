@@ -66,7 +66,7 @@ TEST(WholeBody, FeetStayPlantedWhileTheRootIsPushedDownAndUp) {
       set.constraints.push_back(MakeConstraint(index++, f, e, ankle, false, 10));
     }
   }
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   const figure::JointLimits limits = figure::DefaultJointLimits();
   int adjusted = 0;
   skeleton::Pose before;
@@ -155,7 +155,7 @@ void FiveEffectors(const Loaded& l, bool head_first, int* met, int* total) {
   }
   for (std::size_t i = 0; i < list.size(); ++i) list[i].index = static_cast<int>(i);
   set.constraints = list;
-  const EditResult r = Edit(l.clip, l.skeleton, l.roles, set, {});
+  const EditResult r = Edit(l.figure, set, {});
   const std::span<const double> edited(
       r.values.data() + static_cast<std::size_t>(m) * static_cast<std::size_t>(l.clip.num_channels),
       static_cast<std::size_t>(l.clip.num_channels));

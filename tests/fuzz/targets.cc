@@ -254,12 +254,12 @@ int FuzzEdit(const std::uint8_t* data, std::size_t size) {
   static const Walk* walk = new Walk();  // read once; never freed (no leak report: reachable)
   try {
     constraints::ConstraintSet set = constraints::Parse(Text(data, size), "fuzz.json");
-    figure::RoleMap map = figure::DetectRoles(walk->skeleton);
-    figure::ApplyOverrides(walk->skeleton, set.role_overrides, set.source, "skeleton.roles", &map);
-    constraints::ResolveOnClip(edit::ScaleOf(walk->clip, walk->skeleton, map), &set);
-    constraints::CheckAgainstClip(set, walk->clip.num_frames, map, walk->skeleton);
-    const edit::EditResult result =
-        edit::Edit(walk->clip, walk->skeleton, map, set, edit::EditOptions{});
+    figure::Spec spec;
+    spec.roles.push_back({set.role_overrides, set.source, "skeleton.roles"});
+    const figure::Figure fig(walk->clip, spec);
+    constraints::ResolveOnClip(edit::ScaleOf(fig), &set);
+    constraints::CheckAgainstClip(set, walk->clip.num_frames, fig.roles(), fig.skeleton());
+    const edit::EditResult result = edit::Edit(fig, set, edit::EditOptions{});
     CheckRoundTrip(walk->clip, result.values);
     const std::string json = report::ToJson(result.report);
     const std::string csv = report::ToCsv(result.report);

@@ -36,7 +36,7 @@ TEST(ArmClips, RoundTripBetweenFramesMeetsTheBounds) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       std::mt19937 rng(42);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -93,7 +93,7 @@ TEST(ArmClips, JustBeyondReachAndTooCloseUseCollarAndChest) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       const int step = std::max(1, c.clip.num_frames / 40);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -150,7 +150,7 @@ TEST(ArmClips, UnreachableGoalGivesStraightArmTowardsIt) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       const int i = c.clip.num_frames / 2;
       const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
@@ -222,7 +222,7 @@ TEST(ArmClips, SwivelModesAndElbowOverrideRealiseTheirPhi) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       std::mt19937 rng(9);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int checked = 0;
@@ -286,7 +286,7 @@ TEST(ArmClips, SolvingTheCapturedPoseChangesNothing) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       const int step = std::max(1, c.clip.num_frames / 200);
       for (int i = 0; i < c.clip.num_frames; i += step) {
         const test::ChainFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -321,7 +321,7 @@ TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const ArmSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const ArmSolver solver(*c.figure, side);
       std::mt19937 rng(21);
       std::normal_distribution<double> n(0.0, 1.0);
       for (int i = 0; i < c.clip.num_frames; i += 3) {
@@ -354,7 +354,7 @@ TEST(ArmClips, ContinuousInTheGoalNearAHangingArm) {
 TEST(ArmClips, AHandTurnedHalfWayRoundIsHeldAtTheForearmLimit) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const ArmSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+    const ArmSolver solver(*c.figure, figure::Side::kRight);
     // A frame whose captured forearm is within 30 degrees of neutral (the limit widens to the
     // captured twist, so a capture already turned far can turn further).
     int i = -1;
@@ -422,16 +422,18 @@ struct Synthetic {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> s;
   figure::RoleMap roles;
-  std::unique_ptr<figure::Anatomy> anatomy;
+  std::unique_ptr<const figure::Figure> figure;  // points at `clip`: a Synthetic is not moved
+  const figure::Anatomy* anatomy = nullptr;
+  explicit Synthetic(double forearm)
+      : clip(bvh::Parse(SymmetricBvh(forearm), "symmetric.bvh")),
+        s(std::make_unique<skeleton::Skeleton>(clip, skeleton::DetectPositionPolicy(clip))),
+        roles(figure::DetectRoles(*s)),
+        figure(std::make_unique<const figure::Figure>(clip, *s, roles)),
+        anatomy(&figure->anatomy()) {}
+  Synthetic(const Synthetic&) = delete;
+  Synthetic& operator=(const Synthetic&) = delete;
 };
-Synthetic MakeSynthetic(double forearm = 10.0) {
-  Synthetic x;
-  x.clip = bvh::Parse(SymmetricBvh(forearm), "symmetric.bvh");
-  x.s = std::make_unique<skeleton::Skeleton>(x.clip, skeleton::DetectPositionPolicy(x.clip));
-  x.roles = figure::DetectRoles(*x.s);
-  x.anatomy = std::make_unique<figure::Anatomy>(*x.s, x.roles, x.clip.Frame(0), x.clip.values);
-  return x;
-}
+Synthetic MakeSynthetic(double forearm = 10.0) { return Synthetic(forearm); }
 
 // Sets joint `name`'s ZXY angles (degrees).
 void SetZxy(const Synthetic& x, std::vector<double>* f, const std::string& name, double z,
@@ -446,8 +448,8 @@ void SetZxy(const Synthetic& x, std::vector<double>* f, const std::string& name,
 TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
   const Synthetic x = MakeSynthetic();
   ASSERT_TRUE(x.roles.Missing().empty());
-  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
-  const ArmSolver left(*x.anatomy, figure::Side::kLeft, figure::DefaultJointLimits());
+  const ArmSolver right(*x.figure, figure::Side::kRight);
+  const ArmSolver left(*x.figure, figure::Side::kLeft);
   const Mat3 m = Vec3(-1, 1, 1).asDiagonal();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ang(-40, 40);
@@ -495,7 +497,7 @@ TEST(ArmSynthetic, LeftAndRightArmsAreMirrorImages) {
 
 TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
   const Synthetic x = MakeSynthetic(0.0);
-  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+  const ArmSolver right(*x.figure, figure::Side::kRight);
   ArmGoal g;
   g.p_world_wrist = Vec3(-10, 20, 5);
   const ChainResult r = right.Solve(x.clip.Frame(0), g);
@@ -508,7 +510,7 @@ TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
 // goal happens to suggest, and keeps the captured hand orientation unless the wrist is held.
 TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
   const Synthetic x = MakeSynthetic();  // rest pose: both arms straight (T-pose)
-  const ArmSolver right(*x.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+  const ArmSolver right(*x.figure, figure::Side::kRight);
   const test::ChainFk cap = Fk(*x.s, right, x.clip.Frame(0));
   const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
   int kept = 0;
@@ -535,12 +537,12 @@ TEST(ArmSynthetic, MissingRoleOrBadLimitsThrow) {
   const Synthetic x = MakeSynthetic();
   figure::RoleMap broken = x.roles;
   broken[figure::Role::kRightElbow] = -1;
-  const figure::Anatomy broken_anatomy(*x.s, broken, x.clip.Frame(0));
-  EXPECT_THROW(ArmSolver(broken_anatomy, figure::Side::kRight, figure::DefaultJointLimits()),
-               InputError);
+  const figure::Figure broken_figure(x.clip, *x.s, broken);
+  EXPECT_THROW(ArmSolver(broken_figure, figure::Side::kRight), InputError);
   figure::JointLimits bad;
   bad.elbow_interior_min = -1;
-  EXPECT_THROW(ArmSolver(*x.anatomy, figure::Side::kRight, bad), InputError);
+  const figure::Figure bad_limits(x.clip, *x.s, x.roles, bad);
+  EXPECT_THROW(ArmSolver(bad_limits, figure::Side::kRight), InputError);
 }
 
 }  // namespace

@@ -66,7 +66,7 @@ TEST(HeadClips, RoundTripBetweenFramesMeetsTheBounds) {
   int plane_checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     std::mt19937 rng(11);
     std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
     int reached = 0;
@@ -120,7 +120,7 @@ TEST(HeadClips, RoundTripBetweenFramesMeetsTheBounds) {
 TEST(HeadClips, BeyondReachIsUnreachableWithinLimits) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     const int i = c.clip.num_frames / 2;
     const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -143,7 +143,7 @@ TEST(HeadClips, BeyondReachIsUnreachableWithinLimits) {
 TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     const HeadFk cap = Fk(s, solver, c.clip.Frame(0));
     const Vec3 up_w = cap.r[0] * solver.anatomy().chest_up();
     HeadGoal goal;
@@ -164,7 +164,7 @@ TEST(HeadClips, HeadTurnBeyondItsLimitIsClamped) {
 TEST(HeadClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     ASSERT_NO_FATAL_FAILURE(
         test::CheckCapturedGoalKeepsFrame(s, c.clip, c.name, [&](int i, bool with_orientation) {
           const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -181,7 +181,7 @@ TEST(HeadClips, GazeSurvivesAHeadMove) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     const int i = c.clip.num_frames / 2;
     const HeadFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -207,7 +207,7 @@ TEST(HeadClips, GazeSurvivesAHeadMove) {
 TEST(HeadClips, TheChestBendsWithoutTwistingAndAHeadTurnInPlaceLeavesIt) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     std::mt19937 rng(13);
     std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
     std::normal_distribution<double> n(0.0, 1.0);
@@ -247,7 +247,7 @@ TEST(HeadClips, TheChestBendsWithoutTwistingAndAHeadTurnInPlaceLeavesIt) {
 TEST(HeadClips, TheSolutionIsContinuousInTheGoal) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const HeadSolver solver(*c.anatomy, figure::DefaultJointLimits());
+    const HeadSolver solver(*c.figure);
     const int step = std::max(1, c.clip.num_frames / 15);
     for (int i = 0; i < c.clip.num_frames; i += step) {
       const HeadFk cap = Fk(s, solver, c.clip.Frame(i));

@@ -62,7 +62,7 @@ TEST(LegClips, RoundTripBetweenFramesMeetsTheBounds) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const LegSolver solver(*c.figure, side);
       std::mt19937 rng(7);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       int reached = 0;
@@ -120,7 +120,7 @@ TEST(LegClips, BeyondReachAndTooCloseAreReportedWithinLimits) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const LegSolver solver(*c.figure, side);
       const int i = c.clip.num_frames / 2;
       const LegFk cap = Fk(s, solver, c.clip.Frame(i));
       const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -159,7 +159,7 @@ TEST(LegClips, IdentityGoalDoesNotFlipEuler) {
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
     for (figure::Side side : kSides) {
-      const LegSolver solver(*c.anatomy, side, figure::DefaultJointLimits());
+      const LegSolver solver(*c.figure, side);
       ASSERT_NO_FATAL_FAILURE(
           test::CheckCapturedGoalKeepsFrame(s, c.clip, c.name, [&](int i, bool with_orientation) {
             const LegFk cap = Fk(s, solver, c.clip.Frame(i));
@@ -178,7 +178,7 @@ TEST(LegClips, FootKeepsCapturedWorldOrientation) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const LegSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+    const LegSolver solver(*c.figure, figure::Side::kRight);
     const int i = c.clip.num_frames / 3;
     const LegFk cap = Fk(s, solver, c.clip.Frame(i));
     const double len = (cap.p[1] - cap.p[0]).norm() + (cap.p[2] - cap.p[1]).norm();
@@ -203,7 +203,7 @@ TEST(LegClips, ANearlyStraightKneeBendsToTheRigsSide) {
   int checked = 0;
   for (const auto& c : HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
-    const LegSolver solver(*c.anatomy, figure::Side::kRight, figure::DefaultJointLimits());
+    const LegSolver solver(*c.figure, figure::Side::kRight);
     const int hip = solver.chain()[0], knee = solver.chain()[1];
     if (s.joint(knee).parent != hip) continue;  // the swing below is about the hip's frame
     const std::vector<double> captured(c.clip.Frame(c.clip.num_frames / 3).begin(),

@@ -16,8 +16,9 @@ TEST(NumericalReference, AnalyticReachesEveryGoalTheNumericalOneReaches) {
   int analytic_only = 0;
   for (const auto& c : testing::HumanClips()) {
     const skeleton::Skeleton& s = *c.skeleton;
+    const figure::Figure open(c.clip, s, c.roles, test::OpenLimits());
     for (figure::Side side : {figure::Side::kLeft, figure::Side::kRight}) {
-      const ArmSolver solver(*c.anatomy, side, test::OpenLimits());
+      const ArmSolver solver(open, side);
       std::mt19937 rng(5);
       std::uniform_int_distribution<int> pick(0, c.clip.num_frames - 1);
       std::uniform_real_distribution<double> jitter(-0.15, 0.15);

@@ -50,6 +50,7 @@ struct Golden {
   bvh::Clip original, edited;
   std::unique_ptr<skeleton::Skeleton> skeleton;
   figure::RoleMap roles;
+  std::unique_ptr<const figure::Figure> figure;  // points at `original`: a Golden is not moved
   constraints::ConstraintSet set;
   report::Report report;
   double height = 0;
@@ -61,6 +62,7 @@ struct Golden {
     skeleton =
         std::make_unique<skeleton::Skeleton>(original, skeleton::DetectPositionPolicy(original));
     roles = figure::DetectRoles(*skeleton);
+    figure = std::make_unique<const figure::Figure>(original, *skeleton, roles);
     const std::string report_path =
         SourcePath("tests/golden/walk_" + name + ".report.json").string();
     report = ParseReport(io::ReadWholeFile(report_path), report_path);
@@ -71,9 +73,7 @@ struct Golden {
     Input in;
     in.original_name = "data/walk.bvh";
     in.edited_name = "edited.bvh";
-    in.clip = &original;
-    in.skeleton = skeleton.get();
-    in.roles = &roles;
+    in.figure = figure.get();
     in.original = original.values;
     in.edited = edited.values;
     in.keys = KeysFromReport(report, *skeleton, original.num_frames, "report.json");

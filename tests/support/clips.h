@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bvh/bvh.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
@@ -21,11 +22,17 @@ struct Loaded {
   bvh::Clip clip;
   skeleton::Skeleton skeleton;
   figure::RoleMap roles;
+  figure::Figure figure;  // of `clip`, with `skeleton`, `roles` and the built-in limits
   // Reads `path` (a missing file throws IoError, failing the test).
   explicit Loaded(const std::string& path)
       : clip(bvh::ReadFile(path)),
         skeleton(clip, skeleton::DetectPositionPolicy(clip)),
-        roles(figure::DetectRoles(skeleton)) {}
+        roles(figure::DetectRoles(skeleton)),
+        figure(clip, skeleton, roles) {}
+  // The figure points at the clip: a Loaded stays where it is made (Walk() and Shared() return
+  // it by guaranteed copy elision).
+  Loaded(const Loaded&) = delete;
+  Loaded& operator=(const Loaded&) = delete;
 };
 
 // The project's data/walk.bvh.

@@ -13,6 +13,7 @@
 
 #include "bvh/bvh.h"
 #include "figure/anatomy.h"
+#include "figure/figure.h"
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
@@ -24,7 +25,10 @@ struct LoadedClip {
   bvh::Clip clip;
   std::unique_ptr<skeleton::Skeleton> skeleton;
   figure::RoleMap roles;
-  std::unique_ptr<figure::Anatomy> anatomy;  // with the clip's motion (hinges measured)
+  // The clip's figure (skeleton, roles, built-in limits), and its anatomy (hinges measured on the
+  // clip's motion).
+  std::unique_ptr<const figure::Figure> figure;
+  const figure::Anatomy* anatomy = nullptr;
 };
 
 // Every clip whose detected roles cover both arm chains (chest, collars, shoulders, elbows,
@@ -48,9 +52,12 @@ inline const std::vector<LoadedClip>& HumanClips() {
         arms = arms && c.roles[r] >= 0;
       }
       if (!arms) continue;
-      c.anatomy =
-          std::make_unique<figure::Anatomy>(*c.skeleton, c.roles, c.clip.Frame(0), c.clip.values);
       out.push_back(std::move(c));
+    }
+    // The figures point at their clips: built once the clips stay where they are.
+    for (LoadedClip& c : out) {
+      c.figure = std::make_unique<const figure::Figure>(c.clip, *c.skeleton, c.roles);
+      c.anatomy = &c.figure->anatomy();
     }
     return out;
   }();

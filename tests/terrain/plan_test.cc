@@ -33,10 +33,9 @@ ground::Terrain Flat(double height) {
 struct Case {
   Loaded clip;
   contacts::Result found;
-  explicit Case(const std::string& path)
-      : clip(path), found(contacts::Find(clip.clip, clip.skeleton, clip.roles, {})) {}
+  explicit Case(const std::string& path) : clip(path), found(contacts::Find(clip.figure, {})) {}
   Plan Run(const ground::Terrain& t, const Options& o = {}) const {
-    return MakePlan(clip.clip, clip.skeleton, clip.roles, found, t, o);
+    return MakePlan(clip.figure, found, t, o);
   }
 };
 

@@ -103,8 +103,7 @@ struct Run {
 void Check(const std::string& path, Kind kind) {
   SCOPED_TRACE(path + " over " + Name(kind));
   Run r{Loaded(path), {}, {}, nullptr, {}, {}};
-  const contacts::Result found =
-      contacts::Find(r.in.clip, r.in.skeleton, r.in.roles, contacts::Options{});
+  const contacts::Result found = contacts::Find(r.in.figure, contacts::Options{});
   const ground::Terrain ground = Make(kind, r.in, found);
   TerrainRequest request;
   request.clip = &r.in.clip;
@@ -268,7 +267,7 @@ TEST(TerrainJob, RunsOnEverySharedHumanClip) {
   int clips = 0;
   for (const testing::LoadedClip& c : testing::HumanClips()) {
     SCOPED_TRACE(c.name);
-    const contacts::Result found = contacts::Find(c.clip, *c.skeleton, c.roles, {});
+    const contacts::Result found = contacts::Find(*c.figure, {});
     if (c.clip.num_frames * c.clip.frame_time < 0.05) {
       EXPECT_TRUE(found.contacts.empty());
       continue;
@@ -295,7 +294,7 @@ TEST(TerrainJob, FlatTerrainAtTheClipsGroundWritesTheInputBytes) {
   for (const std::string& p : Walks()) {
     SCOPED_TRACE(p);
     const Loaded l(p);
-    const contacts::Result found = contacts::Find(l.clip, l.skeleton, l.roles, {});
+    const contacts::Result found = contacts::Find(l.figure, {});
     TerrainRequest request;
     request.clip = &l.clip;
     request.ground.form = ground::Form::kBox;
