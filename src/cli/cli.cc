@@ -287,7 +287,7 @@ ExitCode RunEdit(const EditOptions& options) {
     return outcome.exit;
   }
   std::vector<std::pair<std::string, std::string>> page;
-  if (plot) page.emplace_back(options.plot_path, EditPage(options, run.request, outcome));
+  if (plot) page.emplace_back(options.plot_path, EditPage(options, outcome));
   batch::CommitEditJob(options, &outcome, std::move(page));
   spdlog::info("{}", summary);
   // Every unmet constraint named (unless -q), every constraint with -v.

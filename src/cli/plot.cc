@@ -20,8 +20,7 @@
 
 namespace mwarp::cli {
 
-std::string EditPage(const EditOptions& options, const edit::Request& request,
-                     const edit::Outcome& outcome) {
+std::string EditPage(const EditOptions& options, const edit::Outcome& outcome) {
   const figure::Figure& fig = *outcome.figure;
   const bvh::Clip& clip = fig.clip();
   plot::Input input;

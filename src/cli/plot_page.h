@@ -9,8 +9,8 @@
 
 namespace mwarp::cli {
 
-// The page of an edit that RunJob ran with request.clip set (a decoded clip) and keep_values.
-std::string EditPage(const EditOptions& options, const edit::Request& request,
-                     const edit::Outcome& outcome);
+// The page of an edit that RunJob ran on a decoded clip with keep_values (the outcome's figure
+// is the original clip's).
+std::string EditPage(const EditOptions& options, const edit::Outcome& outcome);
 
 }  // namespace mwarp::cli
