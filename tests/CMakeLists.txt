@@ -7,6 +7,8 @@ include(GoogleTest)
 # mwarp::bvh, skeleton and roles; human_clips.h, mwarp::ik; constraints.h, mwarp::constraints.
 # A missing shared clip fails the test, never skips it.
 add_library(mwarp_test_support INTERFACE)
+# Tests read their clips and files through src/load (load::ReadClip ...), as the commands do.
+target_link_libraries(mwarp_test_support INTERFACE mwarp::load)
 target_include_directories(mwarp_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mwarp_test_support INTERFACE
   MWARP_SHARED_MOCAP_DIR="${MWARP_SHARED_DIR}/mocap"

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "load/load.h"
 
 namespace {
 
@@ -22,7 +23,7 @@ const mwarp::bvh::Clip& Largest() {
   static const mwarp::bvh::Clip clip = [] {
     const std::string path = std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_01_03_climb_swing.bvh";
     try {
-      return mwarp::bvh::ReadFile(path);
+      return mwarp::load::ReadClip(path);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bvh_bench: %s\n", e.what());
       std::exit(1);

@@ -19,6 +19,7 @@
 #include "ik/ik.h"
 #include "numerical_reference.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 namespace mwarp::ik {
 namespace {
@@ -43,7 +44,7 @@ const Fixture& Get() {
   static Fixture* f = [] {
     auto* x = new Fixture;
     const std::string path = std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh";
-    x->clip = bvh::ReadFile(path);
+    x->clip = load::ReadClip(path);
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = figure::DetectRoles(*x->s);
     x->figure = std::make_unique<const figure::Figure>(x->clip, *x->s, x->roles);

@@ -16,6 +16,7 @@
 #include "figure/roles.h"
 #include "ik/ik.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 namespace mwarp::ik {
 namespace {
@@ -36,7 +37,7 @@ struct BodyFixture {
 const BodyFixture& Body() {
   static BodyFixture* f = [] {
     auto* x = new BodyFixture;
-    x->clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh");
+    x->clip = load::ReadClip(std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_02_01_walk.bvh");
     x->s = std::make_unique<skeleton::Skeleton>(x->clip, skeleton::DetectPositionPolicy(x->clip));
     x->roles = figure::DetectRoles(*x->s);
     x->figure = std::make_unique<const figure::Figure>(x->clip, *x->s, x->roles);

@@ -52,6 +52,7 @@
 #include "figure/limits.h"
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 namespace mwarp::quality {
 namespace {
@@ -121,7 +122,7 @@ std::vector<double> Edit(const Loaded& c, const json& constraints) {
     std::fprintf(stderr, "  %s: mwarp failed (%d), see %s.err\n", c.name.c_str(), rc, base.c_str());
     return {};
   }
-  bvh::Clip out = bvh::ReadFile(base + ".bvh");
+  bvh::Clip out = load::ReadClip(base + ".bvh");
   if (g_keep) {
     std::printf("  (run %s)\n", base.c_str());
     return out.values;
@@ -622,7 +623,7 @@ int main(int argc, char** argv) {
     Loaded c;
     c.name = name;
     c.path = std::string(MWARP_SHARED_MOCAP_DIR) + "/" + name + ".bvh";
-    c.clip = mwarp::bvh::ReadFile(c.path);
+    c.clip = mwarp::load::ReadClip(c.path);
     c.s = std::make_unique<mwarp::skeleton::Skeleton>(
         c.clip, mwarp::skeleton::DetectPositionPolicy(c.clip));
     c.roles = mwarp::figure::DetectRoles(*c.s);

@@ -31,6 +31,7 @@
 #include "ik/arm.h"
 #include "ik/swivel.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 namespace mwarp::study {
 namespace {
@@ -106,7 +107,7 @@ struct ClipArms {
 ClipArms Load(const std::string& name) {
   ClipArms out;
   out.name = name;
-  const bvh::Clip clip = bvh::ReadFile(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + name + ".bvh");
+  const bvh::Clip clip = load::ReadClip(std::string(MWARP_SHARED_MOCAP_DIR) + "/" + name + ".bvh");
   const figure::Figure fig(clip, figure::Spec{});
   const skeleton::Skeleton& s = fig.skeleton();
   const figure::Anatomy& anatomy = fig.anatomy();

@@ -8,6 +8,7 @@
 
 #include "bvh/bvh.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 namespace {
 
@@ -15,7 +16,7 @@ const mwarp::bvh::Clip& Clip() {
   static const mwarp::bvh::Clip clip = [] {
     const std::string path = std::string(MWARP_SHARED_MOCAP_DIR) + "/cmu_01_03_climb_swing.bvh";
     try {
-      return mwarp::bvh::ReadFile(path);
+      return mwarp::load::ReadClip(path);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "cannot read %s: %s\n", path.c_str(), e.what());
       std::exit(1);

@@ -4,10 +4,10 @@
 //
 //   terrain_bench --benchmark_min_time=1
 //
-// BM_Terrain/T:   parse, terrain::RunTerrain (contacts, plan, edit::RunJob of the plan's keys,
+// BM_Terrain/T:   parse, terrain::Run (contacts, plan, edit::Run of the plan's keys,
 //                 per-contact report), the written bytes: T = 0 a 10-degree slope, 1 steps of 9 %
 //                 of the figure's height, 2 flat at the clip's own ground (identity: no edit).
-// BM_EditKeys/N:  parse, edit::RunJob of N root keys (offset 0.5 up, k 24) spread over the clip,
+// BM_EditKeys/N:  parse, edit::Run of N root keys (offset 0.5 up, k 24) spread over the clip,
 //                 the written bytes: a plain edit with few keys (N = 5) and with a key on every
 //                 frame (N = 994; the terrain asks for three per frame, root and both feet: the
 //                 `keys` counter of BM_Terrain).
@@ -67,10 +67,10 @@ void BM_Terrain(benchmark::State& state) {
   std::size_t keys = 0, bytes = 0;
   for (auto _ : state) {
     const bvh::Clip clip = bvh::Parse(Text(), "walk.bvh");
-    terrain::TerrainRequest r;
+    terrain::Request r;
     r.clip = &clip;
     r.ground = ground;
-    const terrain::TerrainOutcome o = terrain::RunTerrain(r);
+    const terrain::Outcome o = terrain::Run(r);
     keys = o.edit.record.constraint_records.size();
     bytes = o.bvh.size();
     benchmark::DoNotOptimize(o.report.data());
@@ -85,7 +85,7 @@ void BM_EditKeys(benchmark::State& state) {
   for (auto _ : state) {
     const bvh::Clip clip = bvh::Parse(Text(), "walk.bvh");
     edit::Request r;
-    r.clip_path = "walk.bvh";
+    r.clip_name = "walk.bvh";
     r.clip = &clip;
     r.constraints.source = "bench";
     for (int i = 0; i < n; ++i) {
@@ -100,7 +100,7 @@ void BM_EditKeys(benchmark::State& state) {
       c.k_given = true;
       r.constraints.constraints.push_back(c);
     }
-    const edit::Outcome o = edit::RunJob(r);
+    const edit::Outcome o = edit::Run(r);
     benchmark::DoNotOptimize(o.bvh.size());
   }
 }

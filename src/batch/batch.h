@@ -77,85 +77,31 @@
 #include "bvh/bvh.h"
 #include "core/error.h"
 #include "edit/edit.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 
 namespace mwarp::batch {
-
-// ---- One edit from files ----
-
-struct EditJob {
-  std::string clip_path;         // BVH clip, "-" = standard input. Required.
-  std::string constraints_path;  // constraint JSON, "-" = standard input (not both). Required.
-  std::string output_path;       // edited BVH, "-" = standard output. Required.
-  std::string report_path;       // ".csv" (any case) gives CSV, anything else JSON; empty = none
-  std::string roles_path;        // roles overrides, applied after the file's skeleton.roles
-  std::string limits_path;       // joint limits (data/joint_limits.json format); empty = built-in
-  std::optional<int> k;          // radius of constraints that do not set their own k
-  std::string swivel = "keep";   // keep | relative | table
-  double soft_reach = 0.0;       // share of a limb, [0, 0.5]; 0 = off
-  bool strict = false;           // an unmet constraint: exit 4, nothing written
-  // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
-  std::optional<skeleton::PositionMode> position_channels;
-  std::string numbers = "input";  // input | shortest (edit::NumberFormat)
-};
-
-// SHA-256 (64 hex digits) of each input file's bytes; empty for a path not given.
-struct InputHashes {
-  std::string clip, constraints, roles, limits;
-};
-
-struct EditRun {
-  edit::Request request;  // what RunJob was given (its clip is `clip`)
-  edit::Outcome outcome;
-  std::shared_ptr<const bvh::Clip> clip;  // the clip read; outcome.bvh views its bytes
-  InputHashes inputs;                     // filled when RunEditJob was asked to hash
-};
-
-// The request both `mwarp edit` and `mwarp solve` send: the clip path, swivel, soft reach and
-// position channels of `job`, with its --roles and --limits files read and parsed (the library
-// opens no option files). When `hashes` is given, the SHA-256 of those files go there.
-edit::Request BaseRequest(const EditJob& job, InputHashes* hashes = nullptr);
-// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
-// the same normalised path (for files that do not exist yet). "-" is standard input or output.
-bool SamePath(const std::string& a, const std::string& b);
-// UsageError when an output (the BVH, the report, and each of `extra`: {flag, path}, empty paths
-// ignored) names an input (also through a symlink or another spelling), or two outputs name one
-// place; when clip and constraints both come from standard input.
-void CheckPaths(const EditJob& job,
-                const std::vector<std::pair<std::string, std::string>>& extra = {});
-// Reads the files and runs edit::RunJob (call CheckPaths first). Writes nothing. With
-// `full_values` the clip is decoded whole and the outcome keeps every edited value (for a page
-// of the edit); otherwise only what the edit reads is decoded. Throws what the readers and RunJob
-// throw.
-EditRun RunEditJob(const EditJob& job, bool hash_inputs, bool full_values = false);
-// Commits the outcome's BVH and report (when report_path is set), with `extra` outputs ({path,
-// bytes}), atomically, unless it holds nothing to write (strict and unmet). Throws IoError /
-// ResourceError / UsageError (io.h).
-void CommitEditJob(const EditJob& job, edit::Outcome* outcome,
-                   std::vector<std::pair<std::string, std::string>> extra = {});
-// Whether CommitEditJob writes anything for this outcome.
-bool HasOutputs(const EditJob& job, const edit::Outcome& outcome);
 
 // ---- A batch ----
 
 struct Job {
   std::string key;  // unique in the batch: shard and resume key (see above)
   int line = 0;     // manifest line, 1-based; 0 in the folder form
-  EditJob edit;     // paths as the job's edit sees them
+  load::EditFiles edit;  // paths as the job's edit sees them
 };
 
 // Jobs of the manifest at `path` ("-" = standard input, paths relative to the current folder).
 // Keys the manifest does not set take the values of `defaults` (whose path fields other than
 // roles and limits are ignored). Throws InputError (see above), IoError.
-std::vector<Job> ReadManifest(const std::string& path, const EditJob& defaults);
+std::vector<Job> ReadManifest(const std::string& path, const load::EditFiles& defaults);
 // Manifest jobs from text already read (`source` names it; paths relative to `base`).
 std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
-                               const std::string& base, const EditJob& defaults);
+                               const std::string& base, const load::EditFiles& defaults);
 // The folder form. `reports` empty = no reports. Throws IoError (a folder that cannot be
 // read), InputError (no clip found).
 std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
                             const std::string& out, const std::string& reports,
-                            const EditJob& defaults);
+                            const load::EditFiles& defaults);
 
 struct Shard {
   int index = 0;  // 0-based, < count
@@ -174,8 +120,8 @@ struct JobResult {
   int of = 0;     // the number of jobs in the batch (every shard)
   std::string key;
   Shard shard;
-  EditJob job;
-  InputHashes inputs;
+  load::EditFiles job;
+  load::InputHashes inputs;
   std::string fingerprint;        // empty when the inputs could not be read
   ExitCode exit = ExitCode::kOk;  // what `mwarp edit` would exit with for this job
   std::string error;              // the error message (exit not 0 or 4), else empty
@@ -199,7 +145,7 @@ struct JobResult {
 };
 
 // Fingerprint of a job (see above) from its input hashes.
-std::string Fingerprint(const EditJob& job, const InputHashes& inputs);
+std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs);
 
 struct BatchOptions {
   int threads = 1;           // --jobs N (>= 1)

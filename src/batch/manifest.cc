@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "batch/batch.h"
-#include "batch/text.h"
+#include "core/text.h"
 #include "hash/sha256.h"
 #include "io/io.h"
 #include "json/json.h"
@@ -23,17 +23,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using detail::EndsWithNoCase;
-
 // `path` as the job sees it: relative paths are taken from `base` (the manifest's folder).
 std::string Join(const std::string& base, const std::string& path) {
   if (path.empty() || path == "-" || fs::path(path).is_absolute() || base.empty()) return path;
   return (fs::path(base) / path).lexically_normal().generic_string();
 }
 
-constexpr std::string_view kSwivels[] = {"keep", "relative", "table"};
-constexpr std::string_view kPositionModes[] = {"add", "replace"};
-constexpr std::string_view kNumbers[] = {"input", "shortest"};
+constexpr auto kSwivels = Names(ik::kSwivelModes);
+constexpr auto kPositionModes = Names(skeleton::kPositionModes);
+constexpr auto kNumbers = Names(edit::kNumberFormats);
 
 // The keys of a manifest job, in the order they are checked.
 constexpr json_text::Key kJobKeys[] = {
@@ -52,40 +50,38 @@ constexpr json_text::Key kJobKeys[] = {
 };
 
 // The job from a checked JSON object.
-Job JobFromObject(const json_text::Object& o, const std::string& base, const EditJob& defaults,
+Job JobFromObject(const json_text::Object& o, const std::string& base, const load::EditFiles& defaults,
                   int line) {
   Job job;
   job.line = line;
   job.edit = defaults;
-  job.edit.clip_path = Join(base, o.String("clip"));
-  job.edit.constraints_path = Join(base, o.String("constraints"));
+  job.edit.clip = Join(base, o.String("clip"));
+  job.edit.constraints = Join(base, o.String("constraints"));
   const std::string output = o.String("output");
   if (output.empty()) o.FailAt("output", "expected a path, found an empty string");
-  job.edit.output_path = Join(base, output);
+  job.edit.output = Join(base, output);
   job.key = fs::path(output).lexically_normal().generic_string();
-  job.edit.report_path = o.Has("report") ? Join(base, o.String("report")) : "";
-  if (o.Has("roles")) job.edit.roles_path = Join(base, o.String("roles"));
-  if (o.Has("limits")) job.edit.limits_path = Join(base, o.String("limits"));
-  if (o.Has("k")) job.edit.k = static_cast<int>(o.Integer("k"));
-  if (o.Has("swivel")) job.edit.swivel = std::string(kSwivels[o.OneOf("swivel")]);
-  if (o.Has("soft_reach")) {
-    const double s = o.Number("soft_reach");
-    if (!(s >= 0.0 && s <= 0.5)) {
-      o.FailAt("soft_reach", fmt::format("expected a number from 0 to 0.5, found {}", s));
-    }
-    job.edit.soft_reach = s;
-  }
+  job.edit.report = o.Has("report") ? Join(base, o.String("report")) : "";
+  if (o.Has("roles")) job.edit.roles = Join(base, o.String("roles"));
+  if (o.Has("limits")) job.edit.limits = Join(base, o.String("limits"));
+  edit::Options& opt = job.edit.options;
+  if (o.Has("k")) opt.k = static_cast<int>(o.Integer("k"));
+  if (o.Has("swivel")) opt.swivel = ik::kSwivelModes[o.OneOf("swivel")].value;
+  if (o.Has("soft_reach")) opt.soft_reach = o.Number("soft_reach");
   if (o.Has("strict")) {
     const json_text::Value v = o.Get("strict");
     if (!v.is_boolean()) o.FailAt("strict", "expected true or false, found " + v.Describe());
-    job.edit.strict = v.ToNlohmann().get<bool>();
+    opt.strict = v.ToNlohmann().get<bool>();
   }
   if (o.Has("position_channels")) {
-    job.edit.position_channels = o.OneOf("position_channels") == 0
-                                     ? skeleton::PositionMode::kAdd
-                                     : skeleton::PositionMode::kReplace;
+    opt.position_channels = skeleton::kPositionModes[o.OneOf("position_channels")].value;
   }
-  if (o.Has("numbers")) job.edit.numbers = std::string(kNumbers[o.OneOf("numbers")]);
+  if (o.Has("numbers")) opt.numbers = edit::kNumberFormats[o.OneOf("numbers")].value;
+  // The ranges of edit::Options, in its words ("soft_reach: expected a number from 0 to 0.5").
+  if (const std::string m = opt.Validate(); !m.empty()) {
+    const std::size_t colon = m.find(": ");
+    o.FailAt(m.substr(0, colon), m.substr(colon + 2));
+  }
   return job;
 }
 
@@ -95,7 +91,7 @@ Job JobFromObject(const json_text::Object& o, const std::string& base, const Edi
 }
 
 std::vector<Job> ParseJsonLines(std::string_view text, const std::string& source,
-                                const std::string& base, const EditJob& defaults) {
+                                const std::string& base, const load::EditFiles& defaults) {
   std::vector<Job> jobs;
   int line = 0;
   std::size_t pos = 0;
@@ -183,7 +179,7 @@ std::vector<std::pair<int, std::vector<std::string>>> CsvRows(std::string_view t
 }
 
 std::vector<Job> ParseCsv(std::string_view text, const std::string& source, const std::string& base,
-                          const EditJob& defaults) {
+                          const load::EditFiles& defaults) {
   const auto rows = CsvRows(text, source);
   if (rows.empty()) throw InputError(source, 0, 0, "no header row (clip,constraints,output,...)");
   const std::vector<std::string>& header = rows[0].second;
@@ -241,7 +237,7 @@ std::vector<Job> ParseCsv(std::string_view text, const std::string& source, cons
 void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
   auto where = [&](std::size_t i) {
     const Job& j = jobs[i];
-    return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.clip_path;
+    return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.clip;
   };
   auto absolute = [](const std::string& p) {
     std::error_code ec;
@@ -257,7 +253,7 @@ void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
           source, j.line, 0,
           fmt::format("output '{}' is also the output of {}", j.key, where(k->second)));
     }
-    for (const std::string* p : {&j.edit.output_path, &j.edit.report_path}) {
+    for (const std::string* p : {&j.edit.output, &j.edit.report}) {
       if (p->empty() || *p == "-") continue;
       const auto [it, fresh] = written.emplace(absolute(*p), i);
       if (!fresh && it->second != i) {
@@ -270,7 +266,7 @@ void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const Job& j = jobs[i];
     for (const std::string* in :
-         {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.roles_path, &j.edit.limits_path}) {
+         {&j.edit.clip, &j.edit.constraints, &j.edit.roles, &j.edit.limits}) {
       if (in->empty() || *in == "-") continue;
       const auto it = written.find(absolute(*in));
       if (it != written.end() && it->second != i) {
@@ -284,7 +280,7 @@ void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
 }  // namespace
 
 std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
-                               const std::string& base, const EditJob& defaults) {
+                               const std::string& base, const load::EditFiles& defaults) {
   std::vector<Job> jobs = EndsWithNoCase(source, ".csv")
                               ? ParseCsv(text, source, base, defaults)
                               : ParseJsonLines(text, source, base, defaults);
@@ -292,14 +288,14 @@ std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
   return jobs;
 }
 
-std::vector<Job> ReadManifest(const std::string& path, const EditJob& defaults) {
+std::vector<Job> ReadManifest(const std::string& path, const load::EditFiles& defaults) {
   const std::string base = path == "-" ? "" : fs::path(path).parent_path().generic_string();
   return ParseManifest(io::ReadWholeFile(path), path, base, defaults);
 }
 
 std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
                             const std::string& out, const std::string& reports,
-                            const EditJob& defaults) {
+                            const load::EditFiles& defaults) {
   std::error_code ec;
   if (!fs::is_directory(clips, ec)) {
     throw IoError(clips + ": error: not a folder (--clips names the folder of the clips)");
@@ -336,11 +332,11 @@ std::vector<Job> FolderJobs(const std::string& clips, const std::string& constra
     Job job;
     job.key = rel;
     job.edit = defaults;
-    job.edit.clip_path = (fs::path(clips) / rel).generic_string();
-    job.edit.constraints_path = constraints;
-    job.edit.output_path = (fs::path(out) / rel).generic_string();
+    job.edit.clip = (fs::path(clips) / rel).generic_string();
+    job.edit.constraints = constraints;
+    job.edit.output = (fs::path(out) / rel).generic_string();
     if (!reports.empty()) {
-      job.edit.report_path =
+      job.edit.report =
           (fs::path(reports) / (rel.substr(0, rel.size() - 4) + ".report.json")).generic_string();
     }
     jobs.push_back(std::move(job));

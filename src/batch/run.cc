@@ -36,20 +36,21 @@ std::string PositionName(const std::optional<skeleton::PositionMode>& m) {
   return std::string(skeleton::PositionModeName(*m));
 }
 
-ordered_json Options(const EditJob& j) {
+ordered_json Options(const load::EditFiles& j) {
+  const edit::Options& e = j.options;
   ordered_json o;
-  o["k"] = j.k ? ordered_json(*j.k) : ordered_json(nullptr);
-  o["swivel"] = j.swivel;
-  o["soft_reach"] = j.soft_reach;
-  o["strict"] = j.strict;
-  o["roles"] = j.roles_path;
-  o["limits"] = j.limits_path;
-  o["position_channels"] = PositionName(j.position_channels);
-  o["numbers"] = j.numbers;
+  o["k"] = e.k ? ordered_json(*e.k) : ordered_json(nullptr);
+  o["swivel"] = ik::SwivelModeName(e.swivel);
+  o["soft_reach"] = e.soft_reach;
+  o["strict"] = e.strict;
+  o["roles"] = j.roles;
+  o["limits"] = j.limits;
+  o["position_channels"] = PositionName(e.position_channels);
+  o["numbers"] = NameOf(edit::kNumberFormats, e.numbers);
   return o;
 }
 
-ordered_json Inputs(const InputHashes& h) {
+ordered_json Inputs(const load::InputHashes& h) {
   return {
       {"clip", h.clip}, {"constraints", h.constraints}, {"roles", h.roles}, {"limits", h.limits}};
 }
@@ -65,12 +66,12 @@ std::string HashFile(const std::string& path) {
   }
 }
 
-// The input hashes of a job, as RunEditJob computes them; nullopt when a file cannot be read.
-std::optional<InputHashes> HashInputs(const EditJob& job) {
-  InputHashes h;
+// The input hashes of a job, as load::LoadEdit computes them; nullopt when a file cannot be read.
+std::optional<load::InputHashes> HashInputs(const load::EditFiles& job) {
+  load::InputHashes h;
   for (auto [path, out] :
-       {std::pair{&job.clip_path, &h.clip}, std::pair{&job.constraints_path, &h.constraints},
-        std::pair{&job.roles_path, &h.roles}, std::pair{&job.limits_path, &h.limits}}) {
+       {std::pair{&job.clip, &h.clip}, std::pair{&job.constraints, &h.constraints},
+        std::pair{&job.roles, &h.roles}, std::pair{&job.limits, &h.limits}}) {
     if (path->empty()) continue;
     *out = HashFile(*path);
     if (out->empty()) return std::nullopt;
@@ -109,11 +110,11 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
     r.error = std::move(message);
   };
   try {
-    CheckPaths(job.edit);
-    EditRun run = RunEditJob(job.edit, /*hash_inputs=*/record);
-    r.inputs = run.inputs;
-    if (record) r.fingerprint = Fingerprint(job.edit, run.inputs);
-    edit::Outcome& o = run.outcome;
+    load::CheckEditPaths(job.edit);
+    const load::LoadedEdit loaded = load::LoadEdit(job.edit, /*hash_inputs=*/record);
+    r.inputs = loaded.inputs;
+    if (record) r.fingerprint = Fingerprint(job.edit, loaded.inputs);
+    edit::Outcome o = edit::Run(loaded.request);
     const report::Report& rep = o.record;
     r.exit = o.exit;
     r.constraints = static_cast<int>(rep.constraint_records.size());
@@ -127,7 +128,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
     r.warnings = o.warnings;
     r.summary = edit::Summary(o);
     r.unmet_messages = edit::UnmetMessages(o);
-    if (HasOutputs(job.edit, o)) {
+    if (load::HasOutputs(job.edit, o)) {
       if (record && rep.output) {
         r.output_sha256 = rep.output->sha256;  // the report's hash of the BVH (edit.h)
       } else if (record) {
@@ -135,10 +136,10 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
         for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
         r.output_sha256 = hash::Hex(sha.Finish());
       }
-      if (record && !job.edit.report_path.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
-      MakeParent(job.edit.output_path);
-      MakeParent(job.edit.report_path);
-      CommitEditJob(job.edit, &o);
+      if (record && !job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
+      MakeParent(job.edit.output);
+      MakeParent(job.edit.report);
+      load::CommitEdit(job.edit, &o);
     }
   } catch (const InputError& e) {
     fail(ExitCode::kBadInput, e.what());
@@ -149,7 +150,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
   } catch (const ResourceError& e) {
     fail(ExitCode::kResource, e.what());
   } catch (const std::bad_alloc&) {
-    fail(ExitCode::kResource, job.edit.clip_path + ": error: out of memory");
+    fail(ExitCode::kResource, job.edit.clip + ": error: out of memory");
   } catch (const std::exception& e) {
     fail(ExitCode::kInternal, std::string("internal error: ") + e.what());
   }
@@ -201,12 +202,12 @@ class Appender {
 
 }  // namespace
 
-std::string Fingerprint(const EditJob& job, const InputHashes& inputs) {
+std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs) {
   const ordered_json j = {{"version", kVersion},
-                          {"clip", job.clip_path},
-                          {"constraints", job.constraints_path},
-                          {"output", job.output_path},
-                          {"report", job.report_path},
+                          {"clip", job.clip},
+                          {"constraints", job.constraints},
+                          {"output", job.output},
+                          {"report", job.report},
                           {"options", Options(job)},
                           {"inputs", Inputs(inputs)}};
   return hash::Sha256Hex(j.dump());
@@ -228,10 +229,10 @@ std::string JobResult::ToJson() const {
   j["of"] = of;
   j["key"] = key;
   j["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
-  j["clip"] = job.clip_path;
-  j["constraints"] = job.constraints_path;
-  j["output"] = job.output_path;
-  j["report"] = text_or_null(job.report_path);
+  j["clip"] = job.clip;
+  j["constraints"] = job.constraints;
+  j["output"] = job.output;
+  j["report"] = text_or_null(job.report);
   j["options"] = Options(job);
   j["status"] = kStatus[static_cast<int>(status())];
   j["exit"] = static_cast<int>(exit);
@@ -271,21 +272,27 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
     r.key = j.at("key").get<std::string>();
     const std::string shard = j.at("shard").get<std::string>();
     r.shard = ParseShard(shard);
-    r.job.clip_path = text("clip");
-    r.job.constraints_path = text("constraints");
-    r.job.output_path = text("output");
-    r.job.report_path = text("report");
+    r.job.clip = text("clip");
+    r.job.constraints = text("constraints");
+    r.job.output = text("output");
+    r.job.report = text("report");
     const auto& o = j.at("options");
-    if (!o.at("k").is_null()) r.job.k = o.at("k").get<int>();
-    r.job.swivel = o.at("swivel").get<std::string>();
-    r.job.soft_reach = o.at("soft_reach").get<double>();
-    r.job.strict = o.at("strict").get<bool>();
-    r.job.roles_path = o.at("roles").get<std::string>();
-    r.job.limits_path = o.at("limits").get<std::string>();
+    edit::Options& opt = r.job.options;
+    if (!o.at("k").is_null()) opt.k = o.at("k").get<int>();
+    const std::optional<ik::SwivelMode> swivel =
+        ValueOf(ik::kSwivelModes, o.at("swivel").get<std::string>());
+    if (!swivel) return std::nullopt;
+    opt.swivel = *swivel;
+    opt.soft_reach = o.at("soft_reach").get<double>();
+    opt.strict = o.at("strict").get<bool>();
+    r.job.roles = o.at("roles").get<std::string>();
+    r.job.limits = o.at("limits").get<std::string>();
     const std::string pc = o.at("position_channels").get<std::string>();
-    if (pc == "add") r.job.position_channels = skeleton::PositionMode::kAdd;
-    if (pc == "replace") r.job.position_channels = skeleton::PositionMode::kReplace;
-    r.job.numbers = o.value("numbers", std::string("input"));
+    opt.position_channels = ValueOf(skeleton::kPositionModes, pc);
+    const std::optional<edit::NumberFormat> numbers =
+        ValueOf(edit::kNumberFormats, o.value("numbers", std::string("input")));
+    if (!numbers) return std::nullopt;
+    opt.numbers = *numbers;
     r.exit = static_cast<ExitCode>(j.at("exit").get<int>());
     r.error = text("error");
     r.constraints = j.at("constraints_total").get<int>();
@@ -341,8 +348,8 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
   if (!options.results_path.empty()) {
     const std::string results = Absolute(options.results_path);
     for (const Job& j : jobs) {
-      for (const std::string* p : {&j.edit.clip_path, &j.edit.constraints_path, &j.edit.output_path,
-                                   &j.edit.report_path, &j.edit.roles_path, &j.edit.limits_path}) {
+      for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output,
+                                   &j.edit.report, &j.edit.roles, &j.edit.limits}) {
         if (!p->empty() && *p != "-" && Absolute(*p) == results) {
           throw UsageError("--results " + options.results_path + " is a file of job '" + j.key +
                            "'; choose another results file");
@@ -381,10 +388,10 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
       if (it == last.end()) continue;
       const JobResult& r = it->second;
       if (r.status() == JobStatus::kFailed || r.output_sha256.empty()) continue;
-      const std::optional<InputHashes> inputs = HashInputs(j.edit);
+      const std::optional<load::InputHashes> inputs = HashInputs(j.edit);
       if (!inputs || Fingerprint(j.edit, *inputs) != r.fingerprint) continue;
-      if (HashFile(j.edit.output_path) != r.output_sha256) continue;
-      if (!j.edit.report_path.empty() && HashFile(j.edit.report_path) != r.report_sha256) {
+      if (HashFile(j.edit.output) != r.output_sha256) continue;
+      if (!j.edit.report.empty() && HashFile(j.edit.report) != r.report_sha256) {
         continue;
       }
       JobResult carried = r;
@@ -413,10 +420,10 @@ std::vector<JobResult> RunPlan(
       // inside its own commit (after an output was deleted, say), leaving a commit record and
       // temporaries: finish or remove them as the job's own commit would (the bytes are the same,
       // the job being deterministic). A job whose targets cannot be recovered runs again.
-      const EditJob& e = plan.jobs[static_cast<std::size_t>(plan.indices[n])].edit;
+      const load::EditFiles& e = plan.jobs[static_cast<std::size_t>(plan.indices[n])].edit;
       try {
-        std::vector<std::string> targets{e.output_path};
-        if (!e.report_path.empty()) targets.push_back(e.report_path);
+        std::vector<std::string> targets{e.output};
+        if (!e.report.empty()) targets.push_back(e.report);
         io::Recover(targets);
       } catch (const IoError&) {
         todo.push_back(n);
@@ -438,7 +445,7 @@ std::vector<JobResult> RunPlan(
   for (std::size_t t = 0; t < todo.size(); ++t) {
     std::error_code ec;
     const std::uintmax_t s = fs::file_size(
-        plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip_path, ec);
+        plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip, ec);
     size[t] = ec ? 0 : s;
   }
   std::vector<std::size_t> order(todo.size());

@@ -1,1 +1,1 @@
-mwarp_module(bvh SOURCES bvh.cc parse.cc write.cc DEPS mwarp::core mwarp::io)
+mwarp_module(bvh SOURCES bvh.cc parse.cc write.cc DEPS mwarp::core fmt::fmt)

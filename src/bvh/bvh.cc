@@ -1,9 +1,11 @@
-// BVH: channel names, joint lookup and file reading. Parsing is in parse.cc, writing in write.cc.
+// BVH: channel names, joint lookup and structure comparison. Parsing is in parse.cc, writing in write.cc.
 #include "bvh/bvh.h"
 
-#include <string>
+#include <fmt/format.h>
 
-#include "io/io.h"
+#include <algorithm>
+#include <string>
+#include <vector>
 
 namespace mwarp::bvh {
 
@@ -32,8 +34,38 @@ int Clip::FindJoint(std::string_view name) const {
   return -1;
 }
 
-Clip ReadFile(const std::string& path, Decode decode) {
-  return Parse(io::ReadWholeFile(path), path, decode);
+std::string ChannelList(const bvh::Joint& j) {
+  std::string out;
+  for (const bvh::Channel c : j.channels) {
+    if (!out.empty()) out += ' ';
+    out += bvh::ChannelName(c);
+  }
+  return out;
+}
+
+std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b) {
+  std::vector<std::string> out;
+  if (a.joints.size() != b.joints.size()) {
+    out.push_back(fmt::format("joints: {} against {}", a.joints.size(), b.joints.size()));
+  }
+  for (std::size_t i = 0; i < std::min(a.joints.size(), b.joints.size()); ++i) {
+    const bvh::Joint& x = a.joints[i];
+    const bvh::Joint& y = b.joints[i];
+    if (x.name != y.name)
+      out.push_back(fmt::format("joint {}: '{}' against '{}'", i, x.name, y.name));
+    if (x.parent != y.parent) out.push_back(fmt::format("joint '{}': another parent", x.name));
+    if (x.channels != y.channels) {
+      out.push_back(fmt::format("joint '{}': channels {} against {}", x.name, ChannelList(x),
+                                ChannelList(y)));
+    }
+  }
+  if (a.num_frames != b.num_frames) {
+    out.push_back(fmt::format("frames: {} against {}", a.num_frames, b.num_frames));
+  }
+  if (a.frame_time != b.frame_time) {
+    out.push_back(fmt::format("frame time: {} s against {} s", a.frame_time, b.frame_time));
+  }
+  return out;
 }
 
 }  // namespace mwarp::bvh

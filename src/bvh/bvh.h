@@ -110,8 +110,12 @@ enum class Decode : std::uint8_t { kAll, kLazy };
 // kMaxDepth, fewer frame lines than declared.
 Clip Parse(std::string text, std::string source, Decode decode = Decode::kAll);
 
-// Reads a file ("-" = standard input) and parses it. Throws IoError if it cannot be read.
-Clip ReadFile(const std::string& path, Decode decode = Decode::kAll);
+// A joint's channel names, space-separated ("Zrotation Xrotation Yrotation").
+std::string ChannelList(const Joint& j);
+// Differences of structure between two clips (joints, parents, channels, frame count and time),
+// in words ("joint 3: 'LeftArm' against 'LeftShoulder'"); empty when the two can be compared
+// frame by frame.
+std::vector<std::string> StructureDifferences(const Clip& a, const Clip& b);
 
 // Frame f's values (num_channels of them), decoded from its line: the same doubles Frame(f)
 // holds in a decoded clip. Either mode; f in [0, num_frames).

@@ -1,4 +1,4 @@
-// `mwarp batch`: many edits from a manifest or a folder (cli.h, RunBatch; batch.h).
+// `mwarp batch`: many edits from a manifest or a folder (cli.h AddBatch; batch.h).
 #include "batch/batch.h"
 
 #include <spdlog/fmt/fmt.h>
@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <memory>
+#include <optional>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -13,11 +15,26 @@
 #include <vector>
 
 #include "cli/cli.h"
+#include "cli/common.h"
 #include "io/io.h"
 
 namespace mwarp::cli {
 
 namespace {
+
+struct Args {
+  // The jobs: a manifest (JSON Lines, or CSV when it ends ".csv"; batch.h), or the folder form
+  // --clips DIR --constraints FILE --out DIR [--reports DIR]; exactly one of the two.
+  std::string manifest;
+  std::string clips_dir, constraints_path, out_dir, reports_dir;
+  load::EditFiles defaults;        // --k, --swivel, --soft-reach, --strict, --roles, --limits, ...
+  std::optional<int> jobs;         // --jobs N; default: the cores
+  std::string shard;               // --shard I/N; empty = the whole batch
+  std::string results_path;        // --results FILE
+  bool resume = false;             // --resume
+  bool dry_run = false;            // --dry-run: list what would run on standard output, run nothing
+  std::vector<std::string> merge;  // --merge FILES: merge shards' results instead of running
+};
 
 // "75 jobs: 70 ok, 3 unmet, 2 failed (12 resumed)".
 std::string Counts(const batch::Totals& t) {
@@ -70,19 +87,19 @@ void LogJob(const batch::JobResult& r) {
       spdlog::error("{} (job {})", r.error, r.key);
       break;
     case batch::JobStatus::kUnmet:
-      spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.output_path, r.summary,
-                   r.job.strict ? " (--strict: nothing written)" : "", r.seconds * 1e3);
+      spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.output, r.summary,
+                   r.job.options.strict ? " (--strict: nothing written)" : "", r.seconds * 1e3);
       for (const std::string& m : r.unmet_messages) {
-        spdlog::debug("{}: warning: {}", r.job.constraints_path, m);
+        spdlog::debug("{}: warning: {}", r.job.constraints, m);
       }
       break;
     case batch::JobStatus::kOk:
-      spdlog::debug("{}: {}, {:.1f} ms", r.job.output_path, r.summary, r.seconds * 1e3);
+      spdlog::debug("{}: {}, {:.1f} ms", r.job.output, r.summary, r.seconds * 1e3);
       break;
   }
 }
 
-ExitCode Merge(const BatchOptions& o) {
+ExitCode Merge(const Args& o) {
   if (!o.manifest.empty() || !o.clips_dir.empty() || o.resume || o.dry_run || !o.shard.empty()) {
     throw UsageError(
         "--merge takes results files only (with --results FILE for the merged file); no "
@@ -106,10 +123,12 @@ ExitCode Merge(const BatchOptions& o) {
   return batch::BatchExit(t);
 }
 
-}  // namespace
-
-ExitCode RunBatch(const BatchOptions& o) {
+// Runs the jobs (batch.h), prints one summary line on standard error (and a progress bar when it
+// is a terminal and -q is not given), writes the results file. 0 / 4 / 8 (batch::BatchExit); with
+// --merge, the merged batch's. Errors of the batch itself throw as the other commands do.
+ExitCode Run(const Args& o) {
   if (!o.merge.empty()) return Merge(o);
+  ValidateEditOptions(o.defaults.options);
   const auto start = std::chrono::steady_clock::now();
   const bool folder = !o.clips_dir.empty() || !o.out_dir.empty() || !o.constraints_path.empty() ||
                       !o.reports_dir.empty();
@@ -144,7 +163,7 @@ ExitCode RunBatch(const BatchOptions& o) {
     for (std::size_t n = 0; n < plan.indices.size(); ++n) {
       const batch::Job& j = plan.jobs[static_cast<std::size_t>(plan.indices[n])];
       out += fmt::format("{}\t{}\t{}\t{}\t{}\n", plan.carried[n] ? "skip" : "run", j.key,
-                         j.edit.clip_path, j.edit.constraints_path, j.edit.output_path);
+                         j.edit.clip, j.edit.constraints, j.edit.output);
     }
     WriteStdout(out);
     spdlog::info("batch{}: dry run: {} job{} would run, {} done and unchanged (skipped)", scope,
@@ -170,6 +189,44 @@ ExitCode RunBatch(const BatchOptions& o) {
   spdlog::info("batch{}: {}; {:.1f} s, {:.1f} jobs/s", scope, Counts(t), seconds,
                seconds > 0 ? ran / seconds : 0.0);
   return batch::BatchExit(t);
+}
+
+}  // namespace
+
+void AddBatch(CLI::App& app, Commands* commands) {
+  auto options = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "batch",
+      "Edit many clips: a manifest (JSON Lines or CSV) or a folder, in threads, resumable, "
+      "shardable (exit 0 all met, 4 some unmet, 8 some jobs failed)");
+  cmd->add_option("manifest", options->manifest,
+                  "Jobs, one per line: JSON Lines {\"clip\", \"constraints\", \"output\", "
+                  "\"report\", ...} or CSV (*.csv) with those columns; paths relative to its "
+                  "folder");
+  cmd->add_option("--clips", options->clips_dir, "Folder form: every *.bvh under DIR (recursing)");
+  cmd->add_option("--constraints", options->constraints_path,
+                  "Folder form: the constraint file for every clip");
+  cmd->add_option("--out", options->out_dir, "Folder form: edited clips go to DIR/<same path>");
+  cmd->add_option("--reports", options->reports_dir,
+                  "Folder form: reports go to DIR/<same path>.report.json");
+  cmd->add_option("--jobs", options->jobs, "Jobs run at once, in threads (default: the cores)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--shard", options->shard,
+                  "Run only shard I of N (0-based, I/N): a job's shard is a hash of its key");
+  cmd->add_option("--results", options->results_path,
+                  "Results file, JSON Lines: one line per job (status, errors, hashes, time)");
+  cmd->add_flag("--resume", options->resume,
+                "Skip jobs the results file records as done whose inputs, options and outputs "
+                "are unchanged");
+  cmd->add_flag("--dry-run", options->dry_run, "List the jobs that would run (and skip); run none");
+  cmd->add_option("--merge", options->merge,
+                  "Merge the shards' results files into one summary (and --results FILE)")
+      ->expected(1, -1);
+  load::EditFiles& d = options->defaults;
+  cmd->add_option("--roles", d.roles, "Role overrides for every job (a job's \"roles\" wins)");
+  cmd->add_option("--limits", d.limits, "Joint limits file for every job");
+  AddEditOptions(cmd, &d.options);  // every job's default; a job's own keys win
+  commands->push_back({cmd, [options] { return Run(*options); }});
 }
 
 }  // namespace mwarp::cli

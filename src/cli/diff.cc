@@ -1,4 +1,4 @@
-// `mwarp diff`: two clips compared by structure and by world joint positions (cli.h, RunDiff).
+// `mwarp diff`: two clips compared by structure and by world joint positions (cli.h AddDiff).
 #include <spdlog/fmt/fmt.h>
 
 #include <algorithm>
@@ -8,27 +8,28 @@
 #include <vector>
 
 #include "cli/cli.h"
+#include "cli/common.h"
+#include "load/load.h"
 
 namespace mwarp::cli {
 
 namespace {
 
-std::string Channels(const bvh::Joint& j) {
-  std::string out;
-  for (const bvh::Channel c : j.channels) {
-    if (!out.empty()) out += ' ';
-    out += bvh::ChannelName(c);
-  }
-  return out;
-}
+struct Args {
+  std::string a, b;                 // the two clips. Required.
+  std::optional<double> tolerance;  // --tolerance T (file units); default 1e-9 x figure height
+  bool json = false;                // --json
+  std::optional<skeleton::PositionMode> position_channels;  // for both clips
+};
 
 // The figure's height where its roles map, else the extent of its frame-0 pose (a size to state
 // differences against; 1 for a clip without extent).
-double Height(const bvh::Clip& clip, const skeleton::Skeleton& skel) {
+double Height(const figure::Figure& figure) {
+  const bvh::Clip& clip = figure.clip();
+  const skeleton::Skeleton& skel = figure.skeleton();
   if (clip.num_frames == 0) return 1.0;
-  const figure::RoleMap map = figure::DetectRoles(skel);
-  if (map.Missing().empty()) {
-    const double h = figure::Measure(skel, map, clip.Frame(0)).height;
+  if (figure.roles().Missing().empty()) {
+    const double h = figure.measures().height;
     if (h > 0.0) return h;
   }
   skeleton::Pose pose;
@@ -48,44 +49,23 @@ struct FrameWorst {
   double distance = 0.0;
 };
 
-}  // namespace
-
-std::vector<std::string> StructureDifferences(const bvh::Clip& a, const bvh::Clip& b) {
-  std::vector<std::string> out;
-  if (a.joints.size() != b.joints.size()) {
-    out.push_back(fmt::format("joints: {} against {}", a.joints.size(), b.joints.size()));
-  }
-  for (std::size_t i = 0; i < std::min(a.joints.size(), b.joints.size()); ++i) {
-    const bvh::Joint& x = a.joints[i];
-    const bvh::Joint& y = b.joints[i];
-    if (x.name != y.name)
-      out.push_back(fmt::format("joint {}: '{}' against '{}'", i, x.name, y.name));
-    if (x.parent != y.parent) out.push_back(fmt::format("joint '{}': another parent", x.name));
-    if (x.channels != y.channels) {
-      out.push_back(
-          fmt::format("joint '{}': channels {} against {}", x.name, Channels(x), Channels(y)));
-    }
-  }
-  if (a.num_frames != b.num_frames) {
-    out.push_back(fmt::format("frames: {} against {}", a.num_frames, b.num_frames));
-  }
-  if (a.frame_time != b.frame_time) {
-    out.push_back(fmt::format("frame time: {} s against {} s", a.frame_time, b.frame_time));
-  }
-  return out;
-}
-
-ExitCode RunDiff(const DiffOptions& options) {
-  const bvh::Clip a = bvh::ReadFile(options.a_path);
-  const bvh::Clip b = bvh::ReadFile(options.b_path);
+// Compares two clips by structure (joints, parents, channels, frame count and time) and by the
+// world position of every joint on every frame, both read with A's position-channel policy.
+// Prints the frames that differ most (joint, distance in file units and as a share of the
+// figure's height). kOk when the structure is the same and no joint is farther apart than the
+// tolerance on any frame, kDifferent (1) otherwise.
+ExitCode Run(const Args& options) {
+  const bvh::Clip a = load::ReadClip(options.a);
+  const bvh::Clip b = load::ReadClip(options.b);
   LogClipWarnings(a);
   LogClipWarnings(b);
-  const std::vector<std::string> structure = StructureDifferences(a, b);
+  const std::vector<std::string> structure = bvh::StructureDifferences(a, b);
   // Both clips are read as the first one is (the same position-channel reading), so a difference
   // is one of motion, not of interpretation.
-  const skeleton::PositionPolicy policy = skeleton::ChoosePolicy(a, options.position_channels);
-  const skeleton::Skeleton sa(a, policy);
-  const double height = Height(a, sa);
+  const figure::Figure fa(a, FigureSpec(options.position_channels, {}, "", ""));
+  const skeleton::Skeleton& sa = fa.skeleton();
+  const skeleton::PositionPolicy& policy = sa.policy();
+  const double height = Height(fa);
   const double tolerance = options.tolerance.value_or(1e-9 * height);
   if (!(tolerance >= 0.0)) throw UsageError("--tolerance must be >= 0");
 
@@ -157,6 +137,23 @@ ExitCode RunDiff(const DiffOptions& options) {
     WriteStdout(out);
   }
   return same ? ExitCode::kOk : ExitCode::kDifferent;
+}
+
+}  // namespace
+
+void AddDiff(CLI::App& app, Commands* commands) {
+  auto options = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "diff", "Compare two clips by structure and joint positions (exit 0 same, 1 different)");
+  cmd->add_option("a", options->a, "First BVH clip")->required();
+  cmd->add_option("b", options->b, "Second BVH clip")->required();
+  cmd->add_option("--tolerance", options->tolerance,
+                  "Largest joint distance that counts as the same, file units (default: 1e-9 x "
+                  "the figure's height)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", options->json, "Print one JSON object");
+  AddPositionChannels(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return Run(*options); }});
 }
 
 }  // namespace mwarp::cli

@@ -1,4 +1,5 @@
-// `mwarp plot` and the page of `mwarp edit --plot` (cli.h, RunPlot; plot/plot.h draws).
+// `mwarp plot`: the page of an edit from its files, the page of `mwarp edit --plot`, and the
+// overview of a batch (cli.h AddPlot; plot/plot.h draws).
 #include "plot/plot.h"
 
 #include <spdlog/fmt/fmt.h>
@@ -11,111 +12,42 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include "cli/cli.h"
+#include "cli/common.h"
 #include "cli/plot_page.h"
-#include "constraints/constraints.h"
 #include "io/io.h"
+#include "load/load.h"
 
 namespace mwarp::cli {
 
-std::string EditPage(const EditOptions& options, const edit::Outcome& outcome) {
+std::string EditPage(const load::EditFiles& files, const edit::Outcome& outcome) {
   const figure::Figure& fig = *outcome.figure;
   const bvh::Clip& clip = fig.clip();
-  plot::Input input;
-  input.original_name = options.clip_path;
-  input.edited_name = options.output_path;
-  input.constraints_name = options.constraints_path;
-  input.report_name = options.report_path;
-  input.original = clip.values;
-  input.edited = outcome.values;
-  input.keys =
-      plot::KeysFromReport(outcome.record, fig.skeleton(), clip.num_frames, options.output_path);
-  input.report = outcome.record;
-  input.figure = &fig;
-  return plot::RenderHtml(input);
+  plot::Request request;
+  request.original_name = files.clip;
+  request.edited_name = files.output;
+  request.constraints_name = files.constraints;
+  request.report_name = files.report;
+  request.original = clip.values;
+  request.edited = outcome.values;
+  request.keys =
+      plot::KeysFromReport(outcome.record, fig.skeleton(), clip.num_frames, files.output);
+  request.report = outcome.record;
+  request.figure = &fig;
+  return plot::Run(request).html;
 }
 
 namespace {
 
-// An edit read from its files: both clips, the skeleton and roles, the page's input (which views
-// the clips: the object stays where it is made).
-struct LoadedEdit {
-  bvh::Clip original, edited;
-  std::unique_ptr<const figure::Figure> fig;
-  plot::Input input;
-
-  explicit LoadedEdit(const PlotOptions& options);
-  LoadedEdit(const LoadedEdit&) = delete;
-  LoadedEdit& operator=(const LoadedEdit&) = delete;
-  std::string Html() const { return plot::RenderHtml(input); }
+struct Args {
+  load::PlotFiles files;
+  std::string batch;   // --batch results.jsonl: the batch overview instead of one edit
+  std::string output;  // -o: the page, "-" = standard output. Required.
 };
-
-LoadedEdit::LoadedEdit(const PlotOptions& options)
-    : original(bvh::ReadFile(options.original_path)), edited(bvh::ReadFile(options.edited_path)) {
-  LogClipWarnings(original);
-  LogClipWarnings(edited);
-  const std::vector<std::string> structure = StructureDifferences(original, edited);
-  if (!structure.empty()) {
-    throw InputError(
-        options.edited_path, 0, 0,
-        fmt::format("not an edit of {}: {}{}", options.original_path, structure.front(),
-                    structure.size() > 1
-                        ? fmt::format(" (and {} more differences)", structure.size() - 1)
-                        : ""));
-  }
-  std::optional<constraints::ConstraintSet> set;
-  if (!options.constraints_path.empty()) set = constraints::ReadFile(options.constraints_path);
-  figure::Spec spec =
-      FigureSpec(options.position_channels, set ? set->role_overrides : figure::RoleOverrides{},
-                 options.constraints_path, options.roles_path);
-  if (!options.limits_path.empty()) {
-    spec.limits =
-        figure::ParseJointLimits(io::ReadWholeFile(options.limits_path), options.limits_path);
-  }
-  fig = std::make_unique<const figure::Figure>(original, spec);
-  const skeleton::Skeleton& skel = fig->skeleton();
-  const figure::RoleMap& roles = fig->roles();
-  input.original_name = options.original_path;
-  input.edited_name = options.edited_path;
-  input.constraints_name = options.constraints_path;
-  input.report_name = options.report_path;
-  input.figure = fig.get();
-  input.original = original.values;
-  input.edited = edited.values;
-  if (set) {
-    // Times, seconds and height units become frames and file units on this clip, as the edit
-    // resolved them.
-    constraints::ResolveOnClip(edit::ScaleOf(*fig), &*set);
-    constraints::CheckAgainstClip(*set, original.num_frames, roles, skel);
-  }
-  for (const std::string& name : options.paths) {
-    const auto info =
-        std::find_if(constraints::Effectors().begin(), constraints::Effectors().end(),
-                     [&](const constraints::EffectorInfo& e) { return e.name == name; });
-    if (info == constraints::Effectors().end()) {
-      throw UsageError("--paths: unknown effector '" + name + "'; expected " +
-                       constraints::EffectorNames([](const auto&) { return true; }));
-    }
-    const std::optional<figure::Role> role = constraints::EffectorRole(info->effector);
-    const int j = role ? roles[*role] : 0;
-    if (j < 0) {
-      throw InputError(options.original_path, 0, 0,
-                       "--paths: " + name + " needs the role " +
-                           std::string(figure::RoleKey(*role)) + ", which is not mapped");
-    }
-    input.paths.emplace_back(j, name);
-  }
-  if (!options.report_path.empty()) {
-    input.report = plot::ParseReport(io::ReadWholeFile(options.report_path), options.report_path);
-    input.keys =
-        plot::KeysFromReport(*input.report, skel, original.num_frames, options.report_path);
-  } else if (set) {
-    input.keys = plot::KeysFromConstraints(*set, skel, roles, original.num_frames, original.values,
-                                           edited.values);
-  }
-}
 
 // One line of a batch's results file (the batch module's JobResult::ToJson: src/batch/batch.h,
 // "Results"), the fields the overview shows.
@@ -151,9 +83,7 @@ std::optional<ResultLine> ReadResultLine(std::string_view line) {
     const nlohmann::json& o = j["options"];
     r.roles = text(o, "roles");
     r.limits = text(o, "limits");
-    const std::string p = text(o, "position_channels");
-    if (p == "add") r.position_channels = skeleton::PositionMode::kAdd;
-    if (p == "replace") r.position_channels = skeleton::PositionMode::kReplace;
+    r.position_channels = ValueOf(skeleton::kPositionModes, text(o, "position_channels"));
   }
   return r;
 }
@@ -171,12 +101,12 @@ std::string PageName(const ResultLine& r) {
 }
 
 // The overview of a batch (cli.h, RunPlot with --batch).
-ExitCode RunPlotBatch(const PlotOptions& options) {
-  if (!options.original_path.empty() || !options.edited_path.empty()) {
+ExitCode RunBatchPage(const Args& options) {
+  if (!options.files.original.empty() || !options.files.edited.empty()) {
     throw UsageError("mwarp plot --batch takes no clips (the results file names them)");
   }
   namespace fs = std::filesystem;
-  const std::string text = io::ReadWholeFile(options.batch_path);
+  const std::string text = load::ReadBytes(options.batch);
   // The last readable line per key (a results file being written appends; a line cut by a kill
   // does not parse), in batch order.
   std::map<std::string, ResultLine> by_key;
@@ -191,7 +121,7 @@ ExitCode RunPlotBatch(const PlotOptions& options) {
     if (std::optional<ResultLine> r = ReadResultLine(line)) {
       by_key[r->key] = std::move(*r);
     } else {
-      spdlog::warn("{}:{}: warning: not a result line, skipped", options.batch_path, number);
+      spdlog::warn("{}:{}: warning: not a result line, skipped", options.batch, number);
     }
   }
   std::vector<ResultLine> lines;
@@ -200,11 +130,11 @@ ExitCode RunPlotBatch(const PlotOptions& options) {
                    [](const ResultLine& a, const ResultLine& b) { return a.index < b.index; });
 
   // Job pages beside the overview, in <stem>_jobs/ (none when the overview goes to a descriptor).
-  const bool pages = options.output_path != "-" && !options.output_path.starts_with("/dev/") &&
-                     !options.output_path.starts_with("/proc/");
-  const fs::path index_path(options.output_path);
+  const bool pages = options.output != "-" && !options.output.starts_with("/dev/") &&
+                     !options.output.starts_with("/proc/");
+  const fs::path index_path(options.output);
   const std::string folder = index_path.stem().string() + "_jobs";
-  const fs::path base = fs::path(options.batch_path).parent_path();
+  const fs::path base = fs::path(options.batch).parent_path();
   // A path of the results file: as given when it exists from here, else relative to the results
   // file's folder (a batch run from there).
   const auto resolve = [&](const std::string& p) {
@@ -220,30 +150,32 @@ ExitCode RunPlotBatch(const PlotOptions& options) {
     row.status = r.status;
     row.detail = !r.error.empty() ? r.error : r.summary;
     if (r.status == "ok" || r.status == "unmet") {
-      PlotOptions job;
-      job.original_path = resolve(r.clip);
-      job.edited_path = resolve(r.output);
-      job.constraints_path = resolve(r.constraints);
+      load::PlotFiles job;
+      job.original = resolve(r.clip);
+      job.edited = resolve(r.output);
+      job.constraints = resolve(r.constraints);
       // A CSV report has no reader here: the rows then come from the constraint file.
       const bool json_report =
           !r.report.empty() && !r.report.ends_with(".csv") && !r.report.ends_with(".CSV");
-      if (json_report) job.report_path = resolve(r.report);
-      job.roles_path = resolve(r.roles);
-      job.limits_path = resolve(r.limits);
+      if (json_report) job.report = resolve(r.report);
+      job.roles = resolve(r.roles);
+      job.limits = resolve(r.limits);
       job.position_channels = r.position_channels;
       try {
-        const LoadedEdit edit(job);
-        plot::SetThumbnail(edit.input, &row);
+        const std::unique_ptr<const load::LoadedPlot> edit = load::LoadPlot(job);
+        LogClipWarnings(edit->original);
+        LogClipWarnings(edit->edited);
+        plot::SetThumbnail(edit->request, &row);
         if (pages) {
           const std::string name = folder + "/" + PageName(r);
           row.link = name;
-          out.Add((index_path.parent_path() / name).string(), edit.Html());
+          out.Add((index_path.parent_path() / name).string(), plot::Run(edit->request).html);
         }
       } catch (const std::runtime_error& e) {
         // A job whose files are gone or do not fit (InputError, IoError) costs its page only;
         // anything else is not a job's problem.
         if (!dynamic_cast<const InputError*>(&e) && !dynamic_cast<const IoError*>(&e)) throw;
-        spdlog::warn("{}: warning: job '{}' is not drawn: {}", options.batch_path, r.key, e.what());
+        spdlog::warn("{}: warning: job '{}' is not drawn: {}", options.batch, r.key, e.what());
         row.detail += (row.detail.empty() ? "" : "; ") + std::string("not drawn: ") + e.what();
       }
     }
@@ -257,35 +189,56 @@ ExitCode RunPlotBatch(const PlotOptions& options) {
                                 (index_path.parent_path() / folder).string(), ec.message()));
     }
   }
-  out.Add(options.output_path, plot::RenderOverviewHtml(options.batch_path, rows));
+  out.Add(options.output, plot::RenderOverviewHtml(options.batch, rows));
+  out.Commit();
+  return ExitCode::kOk;
+}
+
+// The page of one edit (plot/plot.h) from the original and the edited clip, with the rows of
+// --report or --constraints, written atomically to -o. With --batch (no clips): the overview of a
+// batch's results file and each drawable job's page in <-o's stem>_jobs/ beside it, all in one
+// atomic commit; a job whose files cannot be drawn is listed with the reason (a warning), not
+// drawn. kOk.
+ExitCode Run(const Args& args) {
+  load::CheckOutputs({args.batch}, {{"-o", args.output}});
+  load::CheckPlotPaths(args.files, args.output);
+  if (!args.batch.empty()) return RunBatchPage(args);
+  if (args.files.original.empty() || args.files.edited.empty()) {
+    throw UsageError("mwarp plot: give the original and the edited clip (or --batch FILE)");
+  }
+  const std::unique_ptr<const load::LoadedPlot> edit = load::LoadPlot(args.files);
+  LogClipWarnings(edit->original);
+  LogClipWarnings(edit->edited);
+  io::AtomicOutputs out;
+  out.Add(args.output, plot::Run(edit->request).html);
   out.Commit();
   return ExitCode::kOk;
 }
 
 }  // namespace
 
-ExitCode RunPlot(const PlotOptions& options) {
-  for (const std::string* in :
-       {&options.original_path, &options.edited_path, &options.constraints_path,
-        &options.report_path, &options.roles_path, &options.limits_path, &options.batch_path}) {
-    if (!in->empty() && *in != "-" && options.output_path != "-" &&
-        SamePath(options.output_path, *in)) {
-      throw UsageError("-o would overwrite the input '" + *in + "' (" + options.output_path +
-                       "); choose another output path");
-    }
-  }
-  if (!options.batch_path.empty()) return RunPlotBatch(options);
-  if (options.original_path.empty() || options.edited_path.empty()) {
-    throw UsageError("mwarp plot: give the original and the edited clip (or --batch FILE)");
-  }
-  if (options.original_path == "-" && options.edited_path == "-") {
-    throw UsageError("the original and the edited clip cannot both come from standard input");
-  }
-  const LoadedEdit edit(options);
-  io::AtomicOutputs out;
-  out.Add(options.output_path, edit.Html());
-  out.Commit();
-  return ExitCode::kOk;
+void AddPlot(CLI::App& app, Commands* commands) {
+  auto args = std::make_shared<Args>();
+  load::PlotFiles& f = args->files;
+  CLI::App* cmd = app.add_subcommand(
+      "plot", "Draw an edit (trajectories, curves, poses, speeds) as one self-contained HTML page");
+  cmd->add_option("original", f.original, "Original BVH clip ('-' = standard input)");
+  cmd->add_option("edited", f.edited, "Edited BVH clip");
+  cmd->add_option("--constraints", f.constraints,
+                  "Constraint file of the edit: rows, windows, targets");
+  cmd->add_option("--report", f.report,
+                  "JSON report of the edit (mwarp edit --report): rows with their status");
+  cmd->add_option("--roles", f.roles, "Role overrides file");
+  cmd->add_option("--limits", f.limits, "Joint limits file (the limits drawn)");
+  cmd->add_option("--batch", args->batch,
+                  "A batch's results file: draw the overview page of the batch instead");
+  cmd->add_option("--paths", f.paths,
+                  "Also draw these effectors' trajectories, e.g. left_foot,right_foot")
+      ->delimiter(',');
+  cmd->add_option("-o,--output", args->output, "The page, HTML ('-' = standard output)")
+      ->required();
+  AddPositionChannels(cmd, &f.position_channels);
+  commands->push_back({cmd, [args] { return Run(*args); }});
 }
 
 }  // namespace mwarp::cli

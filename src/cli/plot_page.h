@@ -1,16 +1,16 @@
-// Internal to src/cli: the page `mwarp edit --plot` writes (plot.cc), from the edit's own request
-// and outcome.
+// Internal to src/cli: the page `mwarp edit --plot` writes (plot.cc), from the edit's files and
+// outcome.
 #pragma once
 
 #include <string>
 
-#include "cli/cli.h"
 #include "edit/edit.h"
+#include "load/load.h"
 
 namespace mwarp::cli {
 
-// The page of an edit that RunJob ran on a decoded clip with keep_values (the outcome's figure
-// is the original clip's).
-std::string EditPage(const EditOptions& options, const edit::Outcome& outcome);
+// The page of an edit that edit::Run ran on a decoded clip with keep_values (the outcome's figure
+// is the original clip's); the files name the inputs in the page's header.
+std::string EditPage(const load::EditFiles& files, const edit::Outcome& outcome);
 
 }  // namespace mwarp::cli

@@ -1,4 +1,4 @@
-// `mwarp pose`: world positions and orientations of joints at frames (cli.h, RunPose).
+// `mwarp pose`: world positions and orientations of joints at frames (cli.h AddPose).
 #include <spdlog/fmt/fmt.h>
 
 #include <charconv>
@@ -9,12 +9,28 @@
 #include <vector>
 
 #include "cli/cli.h"
+#include "cli/common.h"
+#include "load/load.h"
 #include "constraints/constraints.h"
 #include "core/euler.h"
 
 namespace mwarp::cli {
 
 namespace {
+
+struct Args {
+  std::string clip;  // BVH clip, "-" = standard input. Required.
+  // Which frames (at most one of the three; none = frame 0): --frame F, --frames A:B (inclusive),
+  // --time T (seconds: the frame nearest T / frame time).
+  std::optional<int> frame;
+  std::optional<std::string> frames;
+  std::optional<double> time;
+  std::vector<std::string> joints;  // --joints A,B: these joints only (file names); empty = all
+  bool effectors = false;           // --effectors: one row per mapped effector instead of joints
+  std::string format = "text";      // --json, --csv: "json" | "csv" | "text"
+  std::string roles;                // --roles FILE (for --effectors)
+  std::optional<skeleton::PositionMode> position_channels;
+};
 
 struct Row {
   std::string effector;  // --effectors: its name; else empty
@@ -40,7 +56,7 @@ std::pair<int, int> ParseRange(const std::string& text, int frames) {
   return {a, b};
 }
 
-std::pair<int, int> ChosenFrames(const PoseOptions& o, const bvh::Clip& clip) {
+std::pair<int, int> ChosenFrames(const Args& o, const bvh::Clip& clip) {
   const int given = (o.frame ? 1 : 0) + (o.frames ? 1 : 0) + (o.time ? 1 : 0);
   if (given > 1) throw UsageError("mwarp pose: give at most one of --frame, --frames and --time");
   const int n = clip.num_frames;
@@ -63,7 +79,7 @@ std::pair<int, int> ChosenFrames(const PoseOptions& o, const bvh::Clip& clip) {
   return {f, f};
 }
 
-std::vector<Row> ChosenRows(const PoseOptions& o, const figure::Figure& fig) {
+std::vector<Row> ChosenRows(const Args& o, const figure::Figure& fig) {
   const skeleton::Skeleton& skel = fig.skeleton();
   std::vector<Row> rows;
   if (o.effectors && !o.joints.empty()) {
@@ -96,14 +112,16 @@ std::string CsvField(const std::string& s) {
   return out + "\"";
 }
 
-}  // namespace
-
-ExitCode RunPose(const PoseOptions& options) {
-  const bvh::Clip clip = bvh::ReadFile(options.clip_path);
+// The world position and orientation (quaternion w x y z, and Euler angles in the joint's own
+// channel order, degrees) of every joint, the chosen joints or the effectors' joints at the chosen
+// frames, by the FK the report uses (skeleton.h), in file units. Text, JSON or one CSV table on
+// standard output. kOk; a frame outside the clip or an unknown joint is a UsageError.
+ExitCode Run(const Args& options) {
+  const bvh::Clip clip = load::ReadClip(options.clip);
   LogClipWarnings(clip);
   // The --roles file is read only for --effectors (joint names need no roles).
   const figure::Figure fig(clip, FigureSpec(options.position_channels, {}, "",
-                                            options.effectors ? options.roles_path : ""));
+                                            options.effectors ? options.roles : ""));
   const skeleton::Skeleton& skel = fig.skeleton();
   const auto [first, last] = ChosenFrames(options, clip);
   const std::vector<Row> rows = ChosenRows(options, fig);
@@ -171,6 +189,30 @@ ExitCode RunPose(const PoseOptions& options) {
     WriteStdout(text);
   }
   return ExitCode::kOk;
+}
+
+}  // namespace
+
+void AddPose(CLI::App& app, Commands* commands) {
+  auto options = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "pose", "World position and orientation of joints at frames (for authoring targets)");
+  cmd->add_option("clip", options->clip, "BVH clip ('-' = standard input)")->required();
+  cmd->add_option("--frame", options->frame, "Frame, 0-based (default 0)");
+  cmd->add_option("--frames", options->frames, "Frames A:B, inclusive (a trajectory)");
+  cmd->add_option("--time", options->time, "Time in seconds: the nearest frame");
+  cmd->add_option("--joints", options->joints, "These joints only (names, comma-separated)")
+      ->delimiter(',');
+  cmd->add_flag("--effectors", options->effectors,
+                "One row per effector (left_hand ... root) on its joint, instead of joints");
+  cmd->add_flag_callback(
+      "--json", [options] { options->format = "json"; }, "Print JSON");
+  cmd->add_flag_callback(
+      "--csv", [options] { options->format = "csv"; },
+      "Print one CSV table (a row per frame and joint)");
+  cmd->add_option("--roles", options->roles, "Role overrides (for --effectors)");
+  AddPositionChannels(cmd, &options->position_channels);
+  commands->push_back({cmd, [options] { return Run(*options); }});
 }
 
 }  // namespace mwarp::cli

@@ -1,1 +1,1 @@
-mwarp_module(constraints SOURCES constraints.cc DEPS mwarp::figure mwarp::io mwarp::json fmt::fmt)
+mwarp_module(constraints SOURCES constraints.cc DEPS mwarp::figure mwarp::json fmt::fmt)

@@ -13,7 +13,6 @@
 
 #include "core/error.h"
 #include "core/euler.h"
-#include "io/io.h"
 #include "json/json.h"
 
 namespace mwarp::constraints {
@@ -427,11 +426,6 @@ ConstraintSet Parse(std::string_view text, const std::string& source) {
     ++entry;
   }
   return set;
-}
-
-ConstraintSet ReadFile(const std::string& path) {
-  const std::string text = io::ReadWholeFile(path);
-  return Parse(text, path);
 }
 
 std::optional<figure::Role> EffectorRole(Effector e) {

@@ -160,7 +160,6 @@ std::string PathOf(const Constraint& c, std::string_view key = "");
 // InputError(source, line, column, msg) for broken JSON and InputError(source, 0, 0,
 // "<json path>: ...") for everything else.
 ConstraintSet Parse(std::string_view text, const std::string& source);
-ConstraintSet ReadFile(const std::string& path);  // "-" = standard input
 
 // What resolving a file on a clip needs of the clip.
 struct ClipScale {

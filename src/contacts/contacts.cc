@@ -61,16 +61,16 @@ std::string_view PartName(Part p) { return kPartNames[static_cast<std::size_t>(p
 
 std::string Options::Validate() const {
   if (!(height_share > 0) || !std::isfinite(height_share)) {
-    return fmt::format("height threshold {} is not a number > 0", height_share);
+    return fmt::format("height_share: expected a number > 0, found {}", height_share);
   }
   if (!(speed_share > 0) || !std::isfinite(speed_share)) {
-    return fmt::format("speed threshold {} is not a number > 0", speed_share);
+    return fmt::format("speed_share: expected a number > 0, found {}", speed_share);
   }
   if (!(min_duration >= 0) || !std::isfinite(min_duration)) {
-    return fmt::format("minimum duration {} is not a number >= 0", min_duration);
+    return fmt::format("min_duration: expected a number of seconds >= 0, found {}", min_duration);
   }
   if (!(max_gap >= 0) || !std::isfinite(max_gap)) {
-    return fmt::format("maximum gap {} is not a number >= 0", max_gap);
+    return fmt::format("max_gap: expected a number of seconds >= 0, found {}", max_gap);
   }
   return "";
 }
@@ -270,6 +270,23 @@ std::string ToCsv(const Result& r, const skeleton::Skeleton& s) {
                        c.orientation.w(), c.orientation.x(), c.orientation.y(), c.orientation.z(),
                        c.ground_height, c.height_above_ground);
   }
+  return out;
+}
+
+std::string Request::Validate() const {
+  if (std::string m = options.Validate(); !m.empty()) return m;
+  if (!clip || !clip->decoded) return "contacts need a decoded clip (Request::clip)";
+  return "";
+}
+
+Outcome Run(const Request& request) {
+  if (const std::string m = request.Validate(); !m.empty()) throw UsageError(m);
+  figure::Spec spec;
+  spec.position_channels = request.position_channels;
+  if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
+  Outcome out;
+  out.figure = std::make_shared<const figure::Figure>(*request.clip, spec);
+  out.result = Find(*out.figure, request.options);
   return out;
 }
 

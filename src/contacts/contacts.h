@@ -38,6 +38,8 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -133,5 +135,25 @@ std::string ToJson(const Result& r, const skeleton::Skeleton& s, const std::stri
 // `--csv`: one row per contact with a header line (effector,joint,start,end,calm_frame,x,y,z,
 // qw,qx,qy,qz,ground_height,height_above_ground).
 std::string ToCsv(const Result& r, const skeleton::Skeleton& s);
+
+// ---- `mwarp contacts` as a job ----
+
+struct Request {
+  const bvh::Clip* clip = nullptr;             // decoded; not owned. Required.
+  std::optional<figure::RoleOverrides> roles;  // --roles; nullopt = none
+  std::string roles_source;
+  std::optional<skeleton::PositionMode> position_channels;  // nullopt = detected
+  Options options;
+  // The failure message, or "" when valid: options.Validate(), then a decoded clip is given.
+  std::string Validate() const;
+};
+
+struct Outcome {
+  std::shared_ptr<const figure::Figure> figure;  // the clip's (ToJson and ToCsv take its skeleton)
+  Result result;
+};
+
+// Validate() (a UsageError with its message when it fails), the clip's figure, then Find.
+Outcome Run(const Request& request);
 
 }  // namespace mwarp::contacts

@@ -49,6 +49,7 @@
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
+#include "core/names.h"
 #include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
@@ -72,6 +73,8 @@ inline constexpr double kLimitToleranceDeg = 0.5;
 // integers only, or a value of magnitude 1e15 or more, is written shortest. kShortest: the
 // shortest decimal that reads back as the exact double (up to 17 significant digits).
 enum class NumberFormat { kInput, kShortest };
+inline constexpr NameTable<NumberFormat, 2> kNumberFormats = {
+    {{NumberFormat::kInput, "input"}, {NumberFormat::kShortest, "shortest"}}};
 
 struct EditOptions {
   ik::SwivelMode swivel = ik::SwivelMode::kKeep;
@@ -102,36 +105,63 @@ EditResult Edit(const figure::Figure& figure, const constraints::ConstraintSet& 
                 const EditOptions& options);
 
 // ---------------------------------------------------------------------------------------------
-// `mwarp edit` as one library call (job.cc): a request (the clip, the constraints, the options)
-// in, the outcome (the edited BVH's bytes, the report's bytes, the unmet constraints, the exit
-// status) out. The command line (cli.h) only reads the arguments' files, calls RunJob, prints and
-// writes; a batch runner calls it once per job.
-//
-// Files: RunJob reads the clip (bvh::ReadFile: a path, "-" for standard input) unless the request
-// carries it, and writes nothing: committing the outcome (io::AtomicOutputs) is the caller's.
-// Threads: jobs share no state, so any number may run at once (tests/edit/job_test.cc runs 8
-// concurrently, also under ThreadSanitizer).
+// `mwarp edit` as one job (job.cc): a Request (the clip, the constraints, the options) in,
+// Validate(), Run(), the Outcome (the edited BVH's bytes, the report's bytes, the unmet
+// constraints, the exit status) out. The command line, a batch worker and a test all call Run;
+// the files behind a request are read, and its outcome committed, by src/load (load.h).
+// Files: none; the request carries the parsed inputs. Threads: jobs share no state, so any
+// number may run at once (tests/edit/job_test.cc runs 8 concurrently, also under ThreadSanitizer).
 // ---------------------------------------------------------------------------------------------
+
+// Largest soft reach (Options::soft_reach), share of a limb's length.
+inline constexpr double kMaxSoftReach = 0.5;
+
+// The options of an edit, each with its unit, default and range. The command line's flags
+// (`mwarp edit`, `solve`, `batch`) and a manifest's keys (batch.h) set these fields; their names
+// are the keys, with '-' for '_' and "--" before them on the command line.
+struct Options {
+  // "swivel": the elbow rule (ik/arm.h SwivelMode; names ik::kSwivelModes). Default keep (the
+  // captured elbow carried to the new arm).
+  ik::SwivelMode swivel = ik::SwivelMode::kKeep;
+  // "soft_reach": hands and feet ease into full reach within this share of the limb's length
+  // (ik/arm.h step 2), [0, kMaxSoftReach]; 0.05 of a 60 cm arm starts 3 cm short of straight.
+  // Default 0: off, every key exact.
+  double soft_reach = 0.0;
+  // "k": the influence radius, in frames (>= 0), of the constraints that do not set their own k
+  // (constraints::ApplyDefaultK). Default: none (the file's defaults.k).
+  std::optional<int> k;
+  // "strict": an unmet constraint is an error: Outcome::exit kUnreachable with nothing to write.
+  // Default false.
+  bool strict = false;
+  // "numbers": how changed values are written (NumberFormat; names kNumberFormats). Default input.
+  NumberFormat numbers = NumberFormat::kInput;
+  // "position_channels": the reading of position channels (skeleton.h; names
+  // skeleton::kPositionModes). Default: detected per clip (skeleton::DetectPositionPolicy).
+  std::optional<skeleton::PositionMode> position_channels;
+
+  // The failure message, or "" when valid. Rules: 1. soft_reach is a number from 0 to
+  // kMaxSoftReach ("soft_reach: expected a number from 0 to 0.5, found 0.7"); 2. k, when set, is
+  // >= 0 ("k: expected an integer from 0 to 2147483647, found -1"). The message starts with the
+  // option's key.
+  std::string Validate() const;
+};
 
 enum class ReportFormat { kNone, kJson, kCsv };
 
 struct Request {
-  // The clip: read from `clip_path` ("-" = standard input); or, when `clip_text` is set, parsed
-  // from it; or, when `clip` is set, that clip (not owned: it outlives the call). Messages and
-  // the report name it `clip_path` in every case.
-  std::string clip_path;
-  std::optional<std::string> clip_text;
+  // The clip, read with either bvh::Decode mode (lazily read clips are decoded where the edit
+  // reads them). Required unless `figure` is given. Not owned: it outlives Run().
   const bvh::Clip* clip = nullptr;
   // The figure of the clip, when the caller has built it (the terrain walk): used instead of
   // building one (its clip is the clip; its roles and limits stand for `roles` and `limits`, and
   // the constraints' skeleton.roles are not applied). Not owned.
   const figure::Figure* figure = nullptr;
-  // The constraints as read (constraints::Parse / ReadFile); `source` names them in messages and
-  // in the report. `k` (the command line's --k) replaces the default radius of every constraint
-  // that does not set its own (constraints::ApplyDefaultK).
+  // How messages and the report name the clip (the path the user gave, "-" for standard input).
+  std::string clip_name;
+  // The constraints as parsed (constraints::Parse); their `source` names them in messages and in
+  // the report. Resolved on the clip by Run (constraints::ResolveOnClip, then options.k).
   constraints::ConstraintSet constraints;
-  std::optional<int> k;
-  NumberFormat numbers = NumberFormat::kInput;  // --numbers
+  Options options;
   // Role overrides of a --roles file, applied after the constraint file's skeleton.roles (JSON
   // path "roles" in `roles_source`); nullopt = none.
   std::optional<figure::RoleOverrides> roles;
@@ -139,29 +169,26 @@ struct Request {
   // Joint limits of a --limits file named `limits_source`; nullopt = the built-in ones.
   std::optional<figure::JointLimits> limits;
   std::string limits_source;
-  ik::SwivelMode swivel = ik::SwivelMode::kKeep;
-  double soft_reach = 0.0;  // share of a limb, [0, 0.5]; 0 = off
-  bool strict = false;      // an unmet constraint: exit kUnreachable, nothing to write
-  // The position-channel reading; nullopt = detected per clip (skeleton::DetectPositionPolicy).
-  std::optional<skeleton::PositionMode> position_channels;
   ReportFormat report = ReportFormat::kNone;
   // How the report names the edited BVH (report::OutputRecord::path, with its SHA-256; both only
   // when a report is asked for).
   std::string output_name;
   bool keep_values = false;  // also return the edited values (Outcome::values)
+
+  // The failure message, or "" when valid: options.Validate(), then 3. a clip or a figure is
+  // given.
+  std::string Validate() const;
 };
 
 struct Outcome {
-  // kOk: every constraint met; kUnreachable: some were not (with `strict`, bvh and report are
-  // then empty: nothing is to be written).
+  // kOk: every constraint met; kUnreachable: some were not (with options.strict, bvh and report
+  // are then empty: nothing is to be written).
   ExitCode exit = ExitCode::kOk;
   // The edited clip, byte-exact where unchanged (bvh::WriteRows): pieces of the clip's own bytes
-  // and the rewritten lines, valid while `clip` (or the request's clip) lives; bvh.str() is the
-  // whole file.
+  // and the rewritten lines, valid while the request's clip lives; bvh.str() is the whole file.
   bvh::Output bvh;
-  std::shared_ptr<const bvh::Clip> clip;  // the clip RunJob read; null when the request had one
-  // The figure RunJob built on the clip (roles after every override, limits); null when the
-  // request brought its own.
+  // The figure Run built on the clip (roles after every override, limits); null when the request
+  // brought its own.
   std::shared_ptr<const figure::Figure> figure;
   std::string report;      // the report in the requested format; empty for ReportFormat::kNone
   report::Report record;   // the report's data (also without a report format)
@@ -175,11 +202,12 @@ struct Outcome {
 // (the figure's measures at frame 0, as `mwarp info` prints them).
 constraints::ClipScale ScaleOf(const figure::Figure& figure);
 
-// Runs one edit: resolves the constraints on the clip (constraints::ResolveOnClip), then --k,
-// then checks them against it. Throws InputError (bad clip, constraints that do not fit it, a chain
-// the rig cannot be solved on: the message names the clip and the joint), IoError (the clip cannot
-// be read) and ResourceError, as the readers do; an unmet constraint is not an error (Outcome).
-Outcome RunJob(const Request& request);
+// Runs one edit: Validate() (a UsageError with its message when it fails), resolves the
+// constraints on the clip (constraints::ResolveOnClip), then options.k, then checks them against
+// it. Throws InputError (constraints that do not fit the clip, a chain the rig cannot be solved
+// on: the message names the clip and the joint) and ResourceError; an unmet constraint is not an
+// error (Outcome).
+Outcome Run(const Request& request);
 
 // "5 of 5 constraints met, 0 unreachable, worst error 5.73e-14, 83 of 150 frames changed" (with
 // ", 2 limited" after "unreachable" when a limit held some off): the command line's summary

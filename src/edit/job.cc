@@ -1,4 +1,4 @@
-// `mwarp edit` as one library call (edit.h, "RunJob").
+// `mwarp edit` as one job (edit.h: Request, Validate, Run, Outcome).
 #include <fmt/format.h>
 
 #include <memory>
@@ -11,88 +11,90 @@
 
 namespace mwarp::edit {
 
-namespace {
-
-std::string_view SwivelName(ik::SwivelMode m) {
-  switch (m) {
-    case ik::SwivelMode::kKeep:
-      return "keep";
-    case ik::SwivelMode::kRelative:
-      return "relative";
-    case ik::SwivelMode::kTable:
-      return "table";
-  }
-  return "keep";
-}
-
-}  // namespace
 
 constraints::ClipScale ScaleOf(const figure::Figure& figure) {
   const bvh::Clip& clip = figure.clip();
   return {clip.num_frames, clip.frame_time, clip.num_frames > 0 ? figure.measures().height : 0.0};
 }
 
+std::string Options::Validate() const {
+  if (!(soft_reach >= 0.0 && soft_reach <= kMaxSoftReach)) {
+    return fmt::format("soft_reach: expected a number from 0 to {}, found {}", kMaxSoftReach,
+                       soft_reach);
+  }
+  if (k && *k < 0) return fmt::format("k: expected an integer from 0 to 2147483647, found {}", *k);
+  return "";
+}
+
+std::string Request::Validate() const {
+  if (std::string m = options.Validate(); !m.empty()) return m;
+  if (!clip && !figure) return "an edit needs a clip (Request::clip or Request::figure)";
+  return "";
+}
+
+namespace {
+
 figure::Spec FigureSpec(const Request& request, const constraints::ConstraintSet& set) {
   figure::Spec spec;
-  spec.position_channels = request.position_channels;
+  spec.position_channels = request.options.position_channels;
   spec.roles.push_back({set.role_overrides, set.source, "skeleton.roles"});
   if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
   if (request.limits) spec.limits = *request.limits;
   return spec;
 }
 
-Outcome RunJob(const Request& request) {
-  // A clip RunJob reads is checked whole but decoded only where the edit reads it (bvh::Decode).
-  std::shared_ptr<const bvh::Clip> read;
-  if (!request.clip && !request.figure) {
-    read = std::make_shared<const bvh::Clip>(
-        request.clip_text ? bvh::Parse(*request.clip_text, request.clip_path, bvh::Decode::kLazy)
-                          : bvh::ReadFile(request.clip_path, bvh::Decode::kLazy));
-  }
-  const bvh::Clip& clip = request.figure ? request.figure->clip()
-                          : request.clip ? *request.clip
-                                         : *read;
+// The report's record of the options (names from their tables).
+report::Options ReportOptions(const Request& request, const skeleton::Skeleton& skel) {
+  report::Options o;
+  o.swivel = ik::SwivelModeName(request.options.swivel);
+  o.soft_reach = request.options.soft_reach;
+  if (request.limits) o.limits = request.limits_source;
+  if (request.roles) o.roles = request.roles_source;
+  o.k = request.options.k;
+  o.strict = request.options.strict;
+  o.position_root = skeleton::PositionModeName(skel.policy().root);
+  o.position_others = skeleton::PositionModeName(skel.policy().others);
+  o.numbers = NameOf(kNumberFormats, request.options.numbers);
+  return o;
+}
+
+}  // namespace
+
+Outcome Run(const Request& request) {
+  if (const std::string m = request.Validate(); !m.empty()) throw UsageError(m);
+  const bvh::Clip& clip = request.figure ? request.figure->clip() : *request.clip;
   Outcome out;
-  out.clip = read;
   out.frames = clip.num_frames;
   for (const std::string& w : clip.warnings) {
     out.warnings.push_back(clip.source + ": warning: " + w);
   }
   constraints::ConstraintSet set = request.constraints;
-  if (!request.figure)
+  if (!request.figure) {
     out.figure = std::make_shared<const figure::Figure>(clip, FigureSpec(request, set));
+  }
   const figure::Figure& fig = request.figure ? *request.figure : *out.figure;
   const skeleton::Skeleton& skel = fig.skeleton();
   constraints::ResolveOnClip(ScaleOf(fig), &set);
-  constraints::ApplyDefaultK(request.k, &set);
+  constraints::ApplyDefaultK(request.options.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), skel);
 
   EditOptions options;
-  options.swivel = request.swivel;
-  options.soft_reach = request.soft_reach;
-  options.numbers = request.numbers;
+  options.swivel = request.options.swivel;
+  options.soft_reach = request.options.soft_reach;
+  options.numbers = request.options.numbers;
   options.full_values = request.keep_values;
   options.frame_records = request.report != ReportFormat::kNone;
   EditResult result = Edit(fig, set, options);
 
   report::Report& rep = result.report;
-  rep.clip = request.clip_path;
+  rep.clip = request.clip_name;
   rep.constraints = set.source;
-  report::Options& o = rep.options;
-  o.swivel = SwivelName(request.swivel);
-  o.soft_reach = request.soft_reach;
-  if (request.limits) o.limits = request.limits_source;
-  if (request.roles) o.roles = request.roles_source;
-  o.k = request.k;
-  o.strict = request.strict;
-  o.position_root = skeleton::PositionModeName(skel.policy().root);
-  o.position_others = skeleton::PositionModeName(skel.policy().others);
-  o.numbers = request.numbers == NumberFormat::kInput ? "input" : "shortest";
+  rep.options = ReportOptions(request, skel);
   for (const report::ConstraintRecord& r : rep.constraint_records) {
     if (!r.met) out.unmet.push_back(r.index);
   }
   out.exit = result.all_met ? ExitCode::kOk : ExitCode::kUnreachable;
-  if (!(request.strict && !result.all_met)) {
+  if (!(request.options.strict && !result.all_met)) {
     out.bvh = bvh::WriteRows(clip, result.changes);
     if (request.report != ReportFormat::kNone) {
       hash::Sha256 sha;

@@ -39,18 +39,6 @@ void ChainFk(const ArmFrame& f, const Mat3 (&local)[5], ChainPose* c, std::size_
 
 }  // namespace
 
-std::string_view SwivelModeName(SwivelMode m) {
-  switch (m) {
-    case SwivelMode::kKeep:
-      return "keep";
-    case SwivelMode::kRelative:
-      return "relative";
-    case SwivelMode::kTable:
-      return "table";
-  }
-  return "keep";
-}
-
 struct ArmSolver::State {
   Mat3 local[5];
   ChainPose cap, cur;

@@ -57,6 +57,7 @@
 #include <span>
 #include <string_view>
 
+#include "core/names.h"
 #include "core/types.h"
 #include "figure/anatomy.h"
 #include "figure/figure.h"
@@ -72,7 +73,11 @@ enum class SwivelMode {
   kRelative,  // kKeep turned by TablePhi(beta_new) - TablePhi(beta_captured)
   kTable,     // TablePhi(beta_new), the paper's absolute table
 };
-std::string_view SwivelModeName(SwivelMode m);  // "keep", "relative", "table"
+// The names of the command line, manifests and reports, in help order.
+inline constexpr NameTable<SwivelMode, 3> kSwivelModes = {{{SwivelMode::kKeep, "keep"},
+                                                          {SwivelMode::kRelative, "relative"},
+                                                          {SwivelMode::kTable, "table"}}};
+inline constexpr std::string_view SwivelModeName(SwivelMode m) { return NameOf(kSwivelModes, m); }
 
 struct ArmGoal {
   // Wrist target. World frame, file units. No default.

@@ -214,7 +214,7 @@ struct Measured {
   }
 };
 
-Measured Measure(const Input& in) {
+Measured Measure(const Request& in) {
   Measured m;
   const skeleton::Skeleton& sk = in.figure->skeleton();
   m.joints = sk.size();
@@ -342,7 +342,7 @@ void SetFrames(int a, int b, Chart* c) {
 
 class Page {
  public:
-  explicit Page(const Input& in) : in_(in), m_(Measure(in)) {
+  explicit Page(const Request& in) : in_(in), m_(Measure(in)) {
     for (const Key& k : in.keys) key_frames_.insert(k.record.frame);
     ChooseViews();
   }
@@ -364,7 +364,7 @@ class Page {
   }
 
  private:
-  const Input& in_;
+  const Request& in_;
   Measured m_;
   std::set<int> key_frames_;
   View top_, side_;
@@ -950,12 +950,20 @@ class Page {
 
 }  // namespace
 
-std::string RenderHtml(const Input& input) {
-  MWARP_ASSERT(input.figure, "plot::Input without a figure");
-  MWARP_ASSERT(input.original.size() == input.edited.size(),
-               "plot::Input: original and edited values differ in size");
-  Page page(input);
-  return page.Html();
+std::string Request::Validate() const {
+  if (!figure) return "a page needs the original clip's figure (Request::figure)";
+  const std::size_t frame = U(figure->skeleton().num_channels());
+  if (original.size() != edited.size() || (frame > 0 && original.size() % frame != 0)) {
+    return "the original and the edited values must be whole frames of the same count";
+  }
+  return "";
+}
+
+Outcome Run(const Request& request) {
+  const std::string m = request.Validate();
+  MWARP_ASSERT(m.empty(), m.c_str());
+  Page page(request);
+  return {page.Html()};
 }
 
 std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows) {
@@ -1010,7 +1018,7 @@ std::string RenderOverviewHtml(std::string_view title, const std::vector<Overvie
   return s;
 }
 
-void SetThumbnail(const Input& input, OverviewRow* row) {
+void SetThumbnail(const Request& input, OverviewRow* row) {
   const skeleton::Skeleton& sk = input.figure->skeleton();
   const auto n = U(sk.num_channels());
   if (n == 0 || input.original.empty()) return;

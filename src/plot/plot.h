@@ -7,7 +7,7 @@
 //     error, frames changed) and one row per constraint: frame, effector, joint, k and window,
 //     status, error, orientation error, adjustments, clamps, warnings.
 //  2. Trajectories (svg.trajectory): per constrained effector (first appearance order), then per
-//     joint of Input::paths not among them, its joint's world path over every frame, original and
+//     joint of Request::paths not among them, its joint's world path over every frame, original and
 //     edited, in a top view and a side view; windows shaded along the path, each key's original
 //     and edited position and its target marked.
 //  3. Displacement curves (svg.channel): one per channel that changed (|edited - original| >
@@ -72,8 +72,9 @@ struct Key {
   bool reported = false;
 };
 
-// Everything a page is drawn from. Views (spans, pointers) must outlive RenderHtml.
-struct Input {
+// Everything a page is drawn from: the page as a job's request. Views (spans, pointers) must
+// outlive Run.
+struct Request {
   // The inputs' names as given by the user, for the header ("" = not given).
   std::string original_name;
   std::string edited_name;
@@ -93,10 +94,18 @@ struct Input {
   std::vector<std::pair<int, std::string>> paths;
   // The report's summary (met, limited, unreachable, worst error) when there is a report.
   std::optional<report::Report> report;
+
+  // The failure message, or "" when valid: 1. figure is set; 2. original and edited hold the same
+  // whole number of the figure's frames (frames x channels values each).
+  std::string Validate() const;
 };
 
-// The page (UTF-8 HTML5, LF line endings, ending with a newline).
-std::string RenderHtml(const Input& input);
+struct Outcome {
+  std::string html;  // the page (UTF-8 HTML5, LF line endings, ending with a newline)
+};
+
+// Validate() (MWARP_ASSERT: callers build requests from clips checked to fit), then the page.
+Outcome Run(const Request& request);
 
 // The parts of a report (report.h's JSON form, as `mwarp edit --report` writes it) that a page
 // shows: constraints[] (index, frame, k, window, effector, joint, target, achieved, error,
@@ -142,6 +151,6 @@ struct OverviewRow {
 std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows);
 // Fills row->original_path, edited_path and up from an edit's input: the world path of the first
 // key's joint (the first ROOT when there is no key) over every frame, and the clip's up axis.
-void SetThumbnail(const Input& input, OverviewRow* row);
+void SetThumbnail(const Request& input, OverviewRow* row);
 
 }  // namespace mwarp::plot

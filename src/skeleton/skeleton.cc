@@ -68,10 +68,6 @@ PositionPolicy ChoosePolicy(const bvh::Clip& clip, std::optional<PositionMode> f
   return forced ? ForcedPolicy(*forced) : DetectPositionPolicy(clip);
 }
 
-std::string_view PositionModeName(PositionMode mode) {
-  return mode == PositionMode::kAdd ? "add" : "replace";
-}
-
 PositionPolicy ForcedPolicy(PositionMode mode) {
   PositionPolicy p;
   p.root = mode;

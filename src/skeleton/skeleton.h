@@ -41,6 +41,7 @@
 
 #include "bvh/bvh.h"
 #include "core/euler.h"
+#include "core/names.h"
 #include "core/types.h"
 
 namespace mwarp::skeleton {
@@ -64,7 +65,11 @@ PositionPolicy ForcedPolicy(PositionMode mode);
 // ForcedPolicy(*forced) when `forced` is set (--position-channels), else DetectPositionPolicy.
 PositionPolicy ChoosePolicy(const bvh::Clip& clip, std::optional<PositionMode> forced);
 // "add" or "replace", as the command line and the report spell them.
-std::string_view PositionModeName(PositionMode mode);
+inline constexpr NameTable<PositionMode, 2> kPositionModes = {
+    {{PositionMode::kAdd, "add"}, {PositionMode::kReplace, "replace"}}};
+inline constexpr std::string_view PositionModeName(PositionMode mode) {
+  return NameOf(kPositionModes, mode);
+}
 
 struct Joint {
   std::string name;

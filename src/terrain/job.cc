@@ -1,4 +1,5 @@
-// RunTerrain (terrain.h): plan -> constraints -> edit::RunJob -> per-contact report.
+// The terrain walk as a job (terrain.h Run): plan -> constraints -> edit::Run -> per-contact
+// report.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -58,10 +59,24 @@ std::vector<double> Vector(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-TerrainOutcome RunTerrain(const TerrainRequest& request) {
-  MWARP_ASSERT(request.clip && request.clip->decoded, "RunTerrain needs a decoded clip");
+std::string Options::Validate() const {
+  if (!(std::isfinite(hips_sigma) && hips_sigma > 0)) {
+    return fmt::format("hips_sigma: expected a number of seconds > 0, found {}", hips_sigma);
+  }
+  return "";
+}
+
+std::string Request::Validate() const {
+  if (std::string m = plan.Validate(); !m.empty()) return m;
+  if (std::string m = contacts.Validate(); !m.empty()) return "contacts: " + m;
+  if (!clip || !clip->decoded) return "the terrain walk needs a decoded clip (Request::clip)";
+  return "";
+}
+
+Outcome Run(const Request& request) {
+  if (const std::string m = request.Validate(); !m.empty()) throw UsageError(m);
   const bvh::Clip& clip = *request.clip;
-  TerrainOutcome out;
+  Outcome out;
   for (const std::string& w : clip.warnings)
     out.warnings.push_back(clip.source + ": warning: " + w);
   figure::Spec spec;
@@ -89,17 +104,17 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   } else {
     const int k = std::max(1, static_cast<int>(std::lround(kKeySeconds / clip.frame_time)));
     edit::Request r;
-    r.clip_path = clip.source;
+    r.clip_name = clip.source;
     r.figure = &fig;
     r.constraints = ToConstraints(out.plan, up, k, captured);
     r.roles = request.roles;
     r.roles_source = request.roles_source;
     r.limits = request.limits;
     r.limits_source = request.limits_source;
-    r.position_channels = request.position_channels;
+    r.options.position_channels = request.position_channels;
     r.keep_values = true;
     r.report = edit::ReportFormat::kNone;
-    out.edit = edit::RunJob(r);
+    out.edit = edit::Run(r);
     out.bvh = std::move(out.edit.bvh);
     out.exit = out.edit.exit;
     const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
@@ -160,7 +175,7 @@ TerrainOutcome RunTerrain(const TerrainRequest& request) {
   using J = nlohmann::ordered_json;
   J rep;
   rep["clip"] = clip.source;
-  rep["terrain"] = request.terrain_source;
+  rep["terrain"] = request.terrain_name;
   rep["output"] = request.output_name;
   rep["units"] = "file";
   rep["up_axis"] = out.found.ground.up_label;

@@ -1,7 +1,7 @@
 // The terrain walk (`mwarp terrain`): a plan of where a clip's feet and hips go on a new
 // ground, frame by frame, from its foot contacts (contacts.h) and a terrain (ground/ground.h)
 // (MakePlan: pure geometry on the captured motion), and the job that turns the plan into
-// constraints, edits the clip with them (edit::RunJob) and reports per contact (RunTerrain).
+// constraints, edits the clip with them (edit::Run) and reports per contact (Run).
 // Neither opens files.
 //
 // Frames and units: world frame of the clip, file units; heights along the contacts' up axis
@@ -63,9 +63,17 @@ inline constexpr double kLiftWindow = 0.1;
 // capture stretched it further at that frame.
 inline constexpr double kMaxReachShare = 0.97;
 
+// The options of a plan, with their units, defaults and ranges.
 struct Options {
-  bool align_feet = false;   // --align-feet: planted feet take the terrain's normal
-  double hips_sigma = 0.15;  // seconds, > 0: the hips height's smoothing
+  // "align_feet" (--align-feet): planted feet take the terrain's normal (step 1). Default false:
+  // feet keep their captured world orientation.
+  bool align_feet = false;
+  // The hips height's smoothing (step 3), seconds, finite and > 0. Default 0.15 (about a quarter
+  // of a walking step).
+  double hips_sigma = 0.15;
+  // The failure message, or "" when valid: 1. hips_sigma finite and > 0 ("hips_sigma: expected a
+  // number of seconds > 0, found 0").
+  std::string Validate() const;
 };
 
 struct ContactGoal {
@@ -106,10 +114,10 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
 // every key). An identity plan gives none.
 inline constexpr double kKeySeconds = 0.2;
 
-struct TerrainRequest {
+struct Request {
   const bvh::Clip* clip = nullptr;  // decoded; not owned. Required.
   ground::Terrain ground;
-  std::string terrain_source;  // the terrain file, for the report
+  std::string terrain_name;  // how the report names the terrain file
   Options plan;
   contacts::Options contacts;
   std::optional<figure::RoleOverrides> roles;  // --roles
@@ -118,6 +126,10 @@ struct TerrainRequest {
   std::string limits_source;
   std::optional<skeleton::PositionMode> position_channels;
   std::string output_name;  // how the report names the output
+
+  // The failure message, or "" when valid: plan.Validate(), contacts.Validate() (prefixed
+  // "contacts: "), then a decoded clip is given.
+  std::string Validate() const;
 };
 
 // Per contact, measured by FK of the written values.
@@ -130,7 +142,7 @@ struct ContactReport {
   std::vector<std::string> limited;  // joints a limit held in the span's keys ("clamped")
 };
 
-struct TerrainOutcome {
+struct Outcome {
   ExitCode exit = ExitCode::kOk;  // kUnreachable when some key was not met (output written)
   bvh::Output bvh;                // the written clip (the input's bytes for an identity plan)
   std::string report;             // JSON (ToJson below)
@@ -144,8 +156,9 @@ struct TerrainOutcome {
   std::string summary;
 };
 
-// Finds the contacts, plans, edits. Throws InputError for unmapped legs, as contacts::Find and
-// MakePlan do, and as edit::RunJob does.
-TerrainOutcome RunTerrain(const TerrainRequest& request);
+// Validate() (a UsageError with its message when it fails), then finds the contacts, plans and
+// edits. Throws InputError for unmapped legs, as contacts::Find and MakePlan do, and as edit::Run
+// does.
+Outcome Run(const Request& request);
 
 }  // namespace mwarp::terrain

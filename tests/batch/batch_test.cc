@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 std::string ErrorOf(const std::string& text, const std::string& source = "m.jsonl") {
   try {
-    ParseManifest(text, source, "lib", EditJob{});
+    ParseManifest(text, source, "lib", load::EditFiles{});
   } catch (const InputError& e) {
     return e.what();
   }
@@ -31,9 +31,9 @@ std::string ErrorOf(const std::string& text, const std::string& source = "m.json
 }
 
 TEST(BatchManifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
-  EditJob defaults;
-  defaults.k = 12;
-  defaults.swivel = "table";
+  load::EditFiles defaults;
+  defaults.options.k = 12;
+  defaults.options.swivel = ik::SwivelMode::kTable;
   const std::vector<Job> jobs = ParseManifest(
       "{\"clip\": \"a.bvh\", \"constraints\": \"/abs/c.json\", \"output\": \"out/./a.bvh\", "
       "\"report\": \"out/a.report.json\"}\n"
@@ -45,21 +45,21 @@ TEST(BatchManifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes
   ASSERT_EQ(jobs.size(), 2u);
   EXPECT_EQ(jobs[0].line, 1);
   EXPECT_EQ(jobs[0].key, "out/a.bvh");  // lexically normal, as the manifest writes it
-  EXPECT_EQ(jobs[0].edit.clip_path, "lib/a.bvh");
-  EXPECT_EQ(jobs[0].edit.constraints_path, "/abs/c.json");
-  EXPECT_EQ(jobs[0].edit.output_path, "lib/out/a.bvh");
-  EXPECT_EQ(jobs[0].edit.report_path, "lib/out/a.report.json");
-  EXPECT_EQ(jobs[0].edit.k, 12);  // the batch's defaults where the line says nothing
-  EXPECT_EQ(jobs[0].edit.swivel, "table");
+  EXPECT_EQ(jobs[0].edit.clip, "lib/a.bvh");
+  EXPECT_EQ(jobs[0].edit.constraints, "/abs/c.json");
+  EXPECT_EQ(jobs[0].edit.output, "lib/out/a.bvh");
+  EXPECT_EQ(jobs[0].edit.report, "lib/out/a.report.json");
+  EXPECT_EQ(jobs[0].edit.options.k, 12);  // the batch's defaults where the line says nothing
+  EXPECT_EQ(jobs[0].edit.options.swivel, ik::SwivelMode::kTable);
   EXPECT_EQ(jobs[1].line, 3);  // the blank line counts
-  EXPECT_EQ(jobs[1].edit.clip_path, "b.bvh");
-  EXPECT_EQ(jobs[1].edit.k, 3);
-  EXPECT_EQ(jobs[1].edit.swivel, "relative");
-  EXPECT_EQ(jobs[1].edit.soft_reach, 0.25);
-  EXPECT_TRUE(jobs[1].edit.strict);
-  EXPECT_EQ(jobs[1].edit.roles_path, "lib/r.json");
-  EXPECT_EQ(jobs[1].edit.position_channels, skeleton::PositionMode::kReplace);
-  EXPECT_TRUE(jobs[1].edit.report_path.empty());
+  EXPECT_EQ(jobs[1].edit.clip, "b.bvh");
+  EXPECT_EQ(jobs[1].edit.options.k, 3);
+  EXPECT_EQ(jobs[1].edit.options.swivel, ik::SwivelMode::kRelative);
+  EXPECT_EQ(jobs[1].edit.options.soft_reach, 0.25);
+  EXPECT_TRUE(jobs[1].edit.options.strict);
+  EXPECT_EQ(jobs[1].edit.roles, "lib/r.json");
+  EXPECT_EQ(jobs[1].edit.options.position_channels, skeleton::PositionMode::kReplace);
+  EXPECT_TRUE(jobs[1].edit.report.empty());
 }
 
 TEST(BatchManifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
@@ -67,15 +67,15 @@ TEST(BatchManifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
       "output,clip,constraints,k,strict\r\n"
       "\"out/a, \"\"x\"\".bvh\",a.bvh,c.json,,\r\n"
       "out/b.bvh,\"b\nb.bvh\",c.json,4,true\r\n",
-      "m.CSV", "", EditJob{});
+      "m.CSV", "", load::EditFiles{});
   ASSERT_EQ(jobs.size(), 2u);
   EXPECT_EQ(jobs[0].key, "out/a, \"x\".bvh");
-  EXPECT_FALSE(jobs[0].edit.k.has_value());
-  EXPECT_FALSE(jobs[0].edit.strict);
+  EXPECT_FALSE(jobs[0].edit.options.k.has_value());
+  EXPECT_FALSE(jobs[0].edit.options.strict);
   EXPECT_EQ(jobs[1].line, 3);
-  EXPECT_EQ(jobs[1].edit.clip_path, "b\nb.bvh");
-  EXPECT_EQ(jobs[1].edit.k, 4);
-  EXPECT_TRUE(jobs[1].edit.strict);
+  EXPECT_EQ(jobs[1].edit.clip, "b\nb.bvh");
+  EXPECT_EQ(jobs[1].edit.options.k, 4);
+  EXPECT_TRUE(jobs[1].edit.options.strict);
 }
 
 TEST(BatchManifest, ErrorsNameTheLineAndWhatWasExpected) {
@@ -126,14 +126,14 @@ JobResult Sample() {
   r.of = 9;
   r.key = "out/\"q\".bvh";
   r.shard = {1, 3};
-  r.job.clip_path = "a.bvh";
-  r.job.constraints_path = "c.json";
-  r.job.output_path = "lib/out/\"q\".bvh";
-  r.job.report_path = "lib/out/q.report.csv";
-  r.job.k = 5;
-  r.job.swivel = "table";
-  r.job.soft_reach = 0.125;
-  r.job.position_channels = skeleton::PositionMode::kAdd;
+  r.job.clip = "a.bvh";
+  r.job.constraints = "c.json";
+  r.job.output = "lib/out/\"q\".bvh";
+  r.job.report = "lib/out/q.report.csv";
+  r.job.options.k = 5;
+  r.job.options.swivel = ik::SwivelMode::kTable;
+  r.job.options.soft_reach = 0.125;
+  r.job.options.position_channels = skeleton::PositionMode::kAdd;
   r.inputs = {"aa", "bb", "", "cc"};
   r.fingerprint = "ff";
   r.exit = ExitCode::kUnreachable;
@@ -169,42 +169,42 @@ TEST(BatchResults, LinesRoundTrip) {
 }
 
 TEST(BatchResults, FingerprintChangesWithEveryInputAndOption) {
-  const EditJob base = Sample().job;
-  const InputHashes h = Sample().inputs;
+  const load::EditFiles base = Sample().job;
+  const load::InputHashes h = Sample().inputs;
   const std::string f = Fingerprint(base, h);
   EXPECT_EQ(f.size(), 64u);
   EXPECT_EQ(Fingerprint(base, h), f);
   std::vector<std::string> seen = {f};
-  auto differs = [&](const EditJob& j, const InputHashes& i) {
+  auto differs = [&](const load::EditFiles& j, const load::InputHashes& i) {
     const std::string g = Fingerprint(j, i);
     for (const std::string& s : seen) EXPECT_NE(g, s);
     seen.push_back(g);
   };
-  EditJob j = base;
-  j.k = 6;
+  load::EditFiles j = base;
+  j.options.k = 6;
   differs(j, h);
   j = base;
-  j.k.reset();
+  j.options.k.reset();
   differs(j, h);
   j = base;
-  j.swivel = "keep";
+  j.options.swivel = ik::SwivelMode::kKeep;
   differs(j, h);
   j = base;
-  j.soft_reach = 0.25;
+  j.options.soft_reach = 0.25;
   differs(j, h);
   j = base;
-  j.strict = true;
+  j.options.strict = true;
   differs(j, h);
   j = base;
-  j.position_channels.reset();
+  j.options.position_channels.reset();
   differs(j, h);
   j = base;
-  j.output_path = "x.bvh";
+  j.output = "x.bvh";
   differs(j, h);
   j = base;
-  j.report_path = "";
+  j.report = "";
   differs(j, h);
-  InputHashes i = h;
+  load::InputHashes i = h;
   i.clip = "ab";
   differs(base, i);
   i = h;
@@ -233,24 +233,24 @@ TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
     std::ofstream(dir / f) << "x";
   }
   const std::string clips = (dir).string();
-  const std::vector<Job> jobs = FolderJobs(clips, "c.json", "out", "rep", EditJob{});
+  const std::vector<Job> jobs = FolderJobs(clips, "c.json", "out", "rep", load::EditFiles{});
   ASSERT_EQ(jobs.size(), 3u);
   EXPECT_EQ(jobs[0].key, "a.BVH");
   EXPECT_EQ(jobs[1].key, "b/a/y.bvh");
   EXPECT_EQ(jobs[2].key, "b/z.bvh");
-  EXPECT_EQ(jobs[1].edit.clip_path, clips + "/b/a/y.bvh");
-  EXPECT_EQ(jobs[1].edit.output_path, "out/b/a/y.bvh");
-  EXPECT_EQ(jobs[1].edit.report_path, "rep/b/a/y.report.json");
-  EXPECT_EQ(jobs[0].edit.report_path, "rep/a.report.json");
-  EXPECT_EQ(jobs[0].edit.constraints_path, "c.json");
-  EXPECT_TRUE(FolderJobs(clips, "c.json", "out", "", EditJob{})[0].edit.report_path.empty());
+  EXPECT_EQ(jobs[1].edit.clip, clips + "/b/a/y.bvh");
+  EXPECT_EQ(jobs[1].edit.output, "out/b/a/y.bvh");
+  EXPECT_EQ(jobs[1].edit.report, "rep/b/a/y.report.json");
+  EXPECT_EQ(jobs[0].edit.report, "rep/a.report.json");
+  EXPECT_EQ(jobs[0].edit.constraints, "c.json");
+  EXPECT_TRUE(FolderJobs(clips, "c.json", "out", "", load::EditFiles{})[0].edit.report.empty());
   // Outputs of an earlier run inside the clips' folder are not clips.
-  EXPECT_EQ(FolderJobs(clips, "c.json", (dir / "b").string(), "", EditJob{}).size(), 1u);
-  EXPECT_EQ(FolderJobs(clips, "c.json", "out", (dir / "b" / "a").string(), EditJob{}).size(), 2u);
+  EXPECT_EQ(FolderJobs(clips, "c.json", (dir / "b").string(), "", load::EditFiles{}).size(), 1u);
+  EXPECT_EQ(FolderJobs(clips, "c.json", "out", (dir / "b" / "a").string(), load::EditFiles{}).size(), 2u);
   fs::remove_all(dir / "b");
   fs::remove(dir / "a.BVH");
-  EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", EditJob{}), InputError);
-  EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", EditJob{}), IoError);
+  EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", load::EditFiles{}), InputError);
+  EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", load::EditFiles{}), IoError);
   fs::remove_all(dir);
 }
 
@@ -269,10 +269,10 @@ TEST(BatchRun, EightThreadsGiveTheBytesOfSingleEdits) {
     for (int copy = 0; copy < 2; ++copy) {
       Job j;
       j.key = name + "." + std::to_string(copy);
-      j.edit.clip_path = (source / "data/walk.bvh").string();
-      j.edit.constraints_path = entry.path().string();
-      j.edit.output_path = (dir / (j.key + ".bvh")).string();
-      j.edit.report_path = (dir / (j.key + ".report.json")).string();
+      j.edit.clip = (source / "data/walk.bvh").string();
+      j.edit.constraints = entry.path().string();
+      j.edit.output = (dir / (j.key + ".bvh")).string();
+      j.edit.report = (dir / (j.key + ".report.json")).string();
       golden[j.key] = source / "tests/golden" / ("walk_" + name + ".bvh");
       jobs.push_back(j);
     }
@@ -290,7 +290,7 @@ TEST(BatchRun, EightThreadsGiveTheBytesOfSingleEdits) {
   };
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     EXPECT_NE(results[i].status(), JobStatus::kFailed) << jobs[i].key << results[i].error;
-    EXPECT_EQ(bytes(jobs[i].edit.output_path), bytes(golden[jobs[i].key])) << jobs[i].key;
+    EXPECT_EQ(bytes(jobs[i].edit.output), bytes(golden[jobs[i].key])) << jobs[i].key;
   }
   options.resume = true;
   EXPECT_EQ(MakePlan(jobs, options).to_run(), 0);

@@ -1,8 +1,9 @@
-// bvh::Parse / Write / ReadFile on the shared corpus and on hand-written files.
+// bvh::Parse / Write / load::ReadClip on the shared corpus and on hand-written files.
 //
 // All comparisons are exact (tolerance 0): the parser must return the correctly rounded double of
 // each decimal in the file, and the writer must give back the file's bytes.
 #include "bvh/bvh.h"
+#include "load/load.h"
 
 #include <gtest/gtest.h>
 
@@ -46,7 +47,7 @@ TEST(BvhCorpus, EveryClipRoundTripsByteIdentical) {
   EXPECT_GE(files.size(), 27u);
   for (const auto& path : files) {
     SCOPED_TRACE(path.string());
-    const Clip clip = ReadFile(path.string());
+    const Clip clip = load::ReadClip(path.string());
     EXPECT_GT(clip.num_frames, 0);
     EXPECT_EQ(clip.values.size(), static_cast<std::size_t>(clip.num_frames) *
                                       static_cast<std::size_t>(clip.num_channels));
@@ -321,7 +322,7 @@ TEST(BvhChannels, NamesAndAxes) {
 TEST(BvhReadFile, MissingFileIsAnIoError) {
   const std::string path = MocapDir().string() + "/no_such_clip.bvh";
   try {
-    ReadFile(path);
+    load::ReadClip(path);
     FAIL() << "expected IoError";
   } catch (const IoError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -331,7 +332,7 @@ TEST(BvhReadFile, MissingFileIsAnIoError) {
 
 TEST(BvhReadFile, DirectoryIsAnIoError) {
   try {
-    ReadFile(MocapDir().string());
+    load::ReadClip(MocapDir().string());
     FAIL() << "expected IoError";
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
@@ -345,7 +346,7 @@ TEST(BvhReadFile, ErrorsNameThePath) {
   std::fputs("HIERARCHY\nROOT A\n{\n  OFFSET 0 0\n}\n", f);
   std::fclose(f);
   try {
-    ReadFile(path);
+    load::ReadClip(path);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), path);

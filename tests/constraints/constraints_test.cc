@@ -4,6 +4,7 @@
 // is checked against products of single-axis rotations (core AxisRotation), not against the code
 // under test.
 #include "constraints/constraints.h"
+#include "load/load.h"
 
 #include <gtest/gtest.h>
 
@@ -382,11 +383,11 @@ TEST(Constraints, ReadFileReadsAndNamesTheFile) {
   const std::filesystem::path p =
       std::filesystem::temp_directory_path() / "mwarp_constraints_test_read.json";
   std::ofstream(p, std::ios::binary) << kExample;
-  const ConstraintSet set = ReadFile(p.string());
+  const ConstraintSet set = load::ReadConstraints(p.string());
   std::filesystem::remove(p);
   EXPECT_EQ(set.source, p.string());
   EXPECT_EQ(set.constraints.size(), 5u);
-  EXPECT_THROW(ReadFile("/nonexistent/dir/c.json"), IoError);
+  EXPECT_THROW(load::ReadConstraints("/nonexistent/dir/c.json"), IoError);
 }
 
 TEST(Constraints, TheEffectorTableNamesRolesChainsAndFields) {

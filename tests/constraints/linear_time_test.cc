@@ -34,6 +34,7 @@
 #include "ik/ik.h"
 #include "io/io.h"
 #include "json/generated_json.h"
+#include "load/load.h"
 
 namespace mwarp {
 namespace {
@@ -105,7 +106,7 @@ TEST_F(LinearTime, HundredThousandConstraints) {
   const std::string path = Write(text);
   const double read = ReadSeconds();
   const double validate = FastestSeconds(5, [&] {
-    const constraints::ConstraintSet set = constraints::ReadFile(path);
+    const constraints::ConstraintSet set = load::ReadConstraints(path);
     ASSERT_EQ(set.constraints.size(), 100'000u);
   });
   ExpectLinear(read, validate, text.size());
@@ -118,7 +119,7 @@ TEST_F(LinearTime, EmptyObjectsToTheFirstError) {
   const double read = ReadSeconds();
   const double validate = FastestSeconds(5, [&] {
     try {
-      constraints::ReadFile(path);
+      load::ReadConstraints(path);
       ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
       EXPECT_EQ(

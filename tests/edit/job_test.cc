@@ -1,4 +1,4 @@
-// edit::RunJob, the library form of `mwarp edit`: the same bytes as the command line's, the
+// edit::Run, the job of `mwarp edit`: the same bytes as the command line's, the
 // options it reports, and 8 jobs at once in one process (also run under ThreadSanitizer by
 // scripts/test.sh), each committing its outputs through io::AtomicOutputs, some onto one shared
 // destination.
@@ -15,6 +15,7 @@
 #include "edit/edit.h"
 #include "hash/sha256.h"
 #include "io/io.h"
+#include "support/clips.h"
 #include "support/paths.h"
 
 namespace mwarp::edit {
@@ -28,8 +29,8 @@ const std::string kGolden = testing::SourcePath("tests/golden/").string();
 
 Request Example(const std::string& name) {
   Request r;
-  r.clip_path = "data/walk.bvh";
-  r.clip_text = io::ReadWholeFile(kWalk);
+  r.clip = &testing::ClipAt(kWalk);
+  r.clip_name = "data/walk.bvh";
   const std::string path = "examples/constraints/" + name + ".json";
   r.constraints = constraints::Parse(io::ReadWholeFile(kExamples + name + ".json"), path);
   r.report = ReportFormat::kJson;
@@ -43,7 +44,7 @@ TEST(Job, GivesTheGoldenBytes) {
   for (const char* name : {"reach_and_wave", "several_effectors", "step_on_box"}) {
     Request r = Example(name);
     r.output_name = "walk_" + std::string(name) + ".bvh";
-    const Outcome o = RunJob(r);
+    const Outcome o = edit::Run(r);
     EXPECT_EQ(o.exit, ExitCode::kOk) << name;
     EXPECT_EQ(o.bvh.str(), io::ReadWholeFile(kGolden + "walk_" + name + ".bvh")) << name;
     EXPECT_EQ(o.report, io::ReadWholeFile(kGolden + "walk_" + name + ".report.json")) << name;
@@ -55,11 +56,11 @@ TEST(Job, GivesTheGoldenBytes) {
 // strict leaves nothing to write when a constraint is unmet.
 TEST(Job, OptionsStrictAndTheDefaultRadius) {
   Request r = Example("reach_and_wave");
-  r.k = 3;
-  r.swivel = ik::SwivelMode::kTable;
-  r.soft_reach = 0.05;
-  r.position_channels = skeleton::PositionMode::kAdd;
-  Outcome o = RunJob(r);
+  r.options.k = 3;
+  r.options.swivel = ik::SwivelMode::kTable;
+  r.options.soft_reach = 0.05;
+  r.options.position_channels = skeleton::PositionMode::kAdd;
+  Outcome o = edit::Run(r);
   const nlohmann::json j = nlohmann::json::parse(o.report);
   EXPECT_EQ(j["options"]["k"], 3);
   EXPECT_EQ(j["options"]["swivel"], "table");
@@ -71,8 +72,8 @@ TEST(Job, OptionsStrictAndTheDefaultRadius) {
 
   Request far = Example("reach_and_wave");
   far.constraints.constraints[1].target = Vec3(0, 1e4, 0);  // an offset far out of reach
-  far.strict = true;
-  o = RunJob(far);
+  far.options.strict = true;
+  o = edit::Run(far);
   EXPECT_EQ(o.exit, ExitCode::kUnreachable);
   EXPECT_EQ(o.bvh.size(), 0u);
   EXPECT_TRUE(o.report.empty());
@@ -96,7 +97,7 @@ TEST(Job, EightJobsRunAndCommitAtOnce) {
                                           "look_behind",        "several_effectors",  "step_on_box",
                                           "out_of_reach_chest", "root_step_up"};
   std::vector<Outcome> alone;
-  for (const std::string& n : names) alone.push_back(RunJob(Example(n)));
+  for (const std::string& n : names) alone.push_back(edit::Run(Example(n)));
   std::vector<Outcome> together(names.size());
   std::vector<std::thread> threads;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -105,7 +106,7 @@ TEST(Job, EightJobsRunAndCommitAtOnce) {
       const bool shared = i % 2 == 0;
       const std::string base = shared ? "shared" : names[i];
       r.output_name = base + ".bvh";
-      together[i] = RunJob(r);
+      together[i] = edit::Run(r);
       io::AtomicOutputs out;
       out.Add((dir / (base + ".bvh")).string(), together[i].bvh.str());
       out.Add((dir / (base + ".json")).string(), together[i].report);

@@ -20,7 +20,9 @@
 #include "edit/edit.h"
 #include "io/io.h"
 #include "skeleton/skeleton.h"
+#include "support/clips.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp::edit {
 namespace {
@@ -101,10 +103,11 @@ struct Edited {
 
 Edited EditWith(const std::string& clip, const std::string& constraints, NumberFormat numbers) {
   Request r;
-  r.clip_path = clip;
+  r.clip = &testing::ClipAt(clip);
+  r.clip_name = clip;
   r.constraints = constraints::Parse(constraints, "c.json");
-  r.numbers = numbers;
-  Edited e{r.constraints, RunJob(r), {}};
+  r.options.numbers = numbers;
+  Edited e{r.constraints, edit::Run(r), {}};
   e.written = bvh::Parse(e.outcome.bvh.str(), "written.bvh");
   return e;
 }
@@ -136,7 +139,7 @@ const std::string kExample =
 TEST(Numbers, InputStyleKeepsTheLinesDecimals) {
   const Edited input = EditWith(kWalk, kExample, NumberFormat::kInput);
   const Edited shortest = EditWith(kWalk, kExample, NumberFormat::kShortest);
-  const bvh::Clip original = bvh::ReadFile(kWalk);
+  const bvh::Clip original = load::ReadClip(kWalk);
   int changed = 0;
   for (int f = 0; f < original.num_frames; ++f) {
     for (int d : ChangedTokenDecimals(input.written, original, f)) {
@@ -171,7 +174,7 @@ TEST(Numbers, FourDecimalsOfACmuClip) {
   EXPECT_EQ(input.outcome.unmet, shortest.outcome.unmet);
   EXPECT_EQ(input.outcome.exit, ExitCode::kOk);
   ExpectReportIsTheWrittenFile(input);
-  const bvh::Clip original = bvh::ReadFile(clip);
+  const bvh::Clip original = load::ReadClip(clip);
   for (int f = 0; f < original.num_frames; ++f) {
     const bool key = f == 100 || f == 160 || f == 220;
     ASSERT_EQ(bvh::LineDecimals(original, f), 4);
@@ -185,7 +188,7 @@ TEST(Numbers, FourDecimalsOfACmuClip) {
 // a hand by some 4e-4 x arm, far beyond the 1e-6 x arm the report holds it to, so each key line
 // takes the decimals its constraints need, the other lines keep one.
 TEST(Numbers, AKeyTakesTheDecimalsItNeeds) {
-  const bvh::Clip walk = bvh::ReadFile(kWalk);
+  const bvh::Clip walk = load::ReadClip(kWalk);
   std::string text = walk.text.substr(0, walk.frame_lines[0].begin);
   const std::size_t nc = static_cast<std::size_t>(walk.num_channels);
   for (int f = 0; f < walk.num_frames; ++f) {
@@ -205,7 +208,7 @@ TEST(Numbers, AKeyTakesTheDecimalsItNeeds) {
   out.Commit();
   const Edited input = EditWith(path, kExample, NumberFormat::kInput);
   const Edited shortest = EditWith(path, kExample, NumberFormat::kShortest);
-  const bvh::Clip original = bvh::ReadFile(path);
+  const bvh::Clip original = load::ReadClip(path);
   std::filesystem::remove(path);
   EXPECT_EQ(input.outcome.exit, ExitCode::kOk);
   EXPECT_EQ(input.outcome.unmet, shortest.outcome.unmet);

@@ -34,7 +34,8 @@ const std::vector<std::string> kClips = {
 
 Request Library(const std::string& clip, const std::string& constraints_text) {
   Request r;
-  r.clip_path = clip;
+  r.clip = &testing::ClipAt(clip);
+  r.clip_name = clip;
   r.constraints = constraints::Parse(constraints_text, "library_reach.json");
   return r;
 }
@@ -48,7 +49,7 @@ TEST(ScaleFree, OneFileOnThreeConventions) {
     SCOPED_TRACE(path);
     const testing::Loaded c(path);
     const double height = figure::Measure(c.skeleton, c.roles, c.clip.Frame(0)).height;
-    const Outcome o = RunJob(Library(path, text));
+    const Outcome o = edit::Run(Library(path, text));
     EXPECT_EQ(o.exit, ExitCode::kOk);
     const auto& records = o.record.constraint_records;
     ASSERT_EQ(records.size(), 3u);
@@ -86,8 +87,8 @@ TEST(ScaleFree, MetresAt120FpsIsTheSameEdit) {
   Request cm = Library(testing::SourcePath("data/walk.bvh").string(), text);
   Request m = Library(testing::SourcePath("data/walk_m120.bvh").string(), text);
   cm.keep_values = m.keep_values = true;
-  const Outcome a = RunJob(cm);
-  const Outcome b = RunJob(m);
+  const Outcome a = edit::Run(cm);
+  const Outcome b = edit::Run(m);
   const testing::Loaded walk = testing::Walk();
   const std::size_t nc = static_cast<std::size_t>(walk.clip.num_channels);
   for (std::size_t i = 0; i < 3; ++i) {
@@ -117,7 +118,7 @@ TEST(ScaleFree, TheResolvedFileGivesTheSameBytes) {
     constraints::ResolveOnClip(ScaleOf(c.figure), &set);
     const std::string resolved = constraints::ToJson(set);
     EXPECT_EQ(resolved.find("time"), std::string::npos) << resolved;
-    EXPECT_EQ(RunJob(Library(path, text)).bvh.str(), RunJob(Library(path, resolved)).bvh.str());
+    EXPECT_EQ(edit::Run(Library(path, text)).bvh.str(), edit::Run(Library(path, resolved)).bvh.str());
   }
 }
 
@@ -131,7 +132,7 @@ TEST(ScaleFree, PositionRelativeToAnotherJoint) {
       {"frame": 200, "effector": "left_hand", "position": [0, 0, 0.1], "relative_to": "chest"},
       {"frame": 250, "effector": "left_foot", "position": [0, -0.2, 0.05], "relative_to": "left_knee"},
       {"frame": 300, "effector": "right_foot", "position": [0, -0.45, 0], "relative_to": "root"}]})";
-  const Outcome o = RunJob(Library(c.clip.source, text));
+  const Outcome o = edit::Run(Library(c.clip.source, text));
   skeleton::Pose pose;
   const std::pair<int, int> refs[] = {{c.roles[figure::Role::kHead], 100},
                                       {c.roles[figure::Role::kChest], 200},

@@ -63,9 +63,10 @@ TEST(Tracks, HoldKeepsPlantedFeetWhileTheHipsGoDown) {
       {"frames": [15, 65], "effector": "left_foot", "hold": true, "k": 10},
       {"frames": [15, 65], "effector": "right_foot", "hold": true, "k": 10}]})";
   Request r;
-  r.clip_path = walk.clip.source;
+  r.clip = &walk.clip;
+  r.clip_name = walk.clip.source;
   r.constraints = constraints::Parse(text, "hold.json");
-  const Outcome o = RunJob(r);
+  const Outcome o = edit::Run(r);
   for (const std::string& m : UnmetMessages(o)) ADD_FAILURE() << m;
   ASSERT_EQ(o.exit, ExitCode::kOk);
   EXPECT_EQ(o.record.constraint_records.size(), 1u + 2u * 51u);
@@ -116,9 +117,10 @@ TEST(Tracks, PositionsAreExactAtEveryFrameAndSmooth) {
       "effector": "right_foot", "k": 12, "positions": [)" +
                            positions + "]}]}";
   Request r;
-  r.clip_path = walk.clip.source;
+  r.clip = &walk.clip;
+  r.clip_name = walk.clip.source;
   r.constraints = constraints::Parse(text, "track.json");
-  const Outcome o = RunJob(r);
+  const Outcome o = edit::Run(r);
   ASSERT_EQ(o.exit, ExitCode::kOk);
   const Edited out(o, "track.bvh");
   const figure::BodyMeasures m = figure::Measure(walk.skeleton, walk.roles, walk.clip.Frame(0));

@@ -7,7 +7,7 @@ add_library(mwarp_fuzz_targets STATIC targets.cc)
 target_include_directories(mwarp_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mwarp_fuzz_targets PRIVATE MWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mwarp_fuzz_targets
-  PUBLIC mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::figure mwarp::skeleton
+  PUBLIC mwarp::load mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::figure mwarp::skeleton
   PRIVATE mwarp_warnings)
 foreach(harness bvh constraints edit json json_large)
   add_executable(fuzz_${harness} fuzz_${harness}.cc)

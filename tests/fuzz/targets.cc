@@ -19,6 +19,7 @@
 #include "json/json.h"
 #include "report/report.h"
 #include "skeleton/skeleton.h"
+#include "load/load.h"
 
 #ifndef MWARP_SOURCE_DIR
 #error "MWARP_SOURCE_DIR must name the source tree (for data/walk.bvh)"
@@ -248,7 +249,7 @@ int FuzzConstraints(const std::uint8_t* data, std::size_t size) {
 
 int FuzzEdit(const std::uint8_t* data, std::size_t size) {
   struct Walk {
-    bvh::Clip clip = bvh::ReadFile(std::string(MWARP_SOURCE_DIR) + "/data/walk.bvh");
+    bvh::Clip clip = load::ReadClip(std::string(MWARP_SOURCE_DIR) + "/data/walk.bvh");
     skeleton::Skeleton skeleton{clip, skeleton::DetectPositionPolicy(clip)};
   };
   static const Walk* walk = new Walk();  // read once; never freed (no leak report: reachable)

@@ -21,6 +21,7 @@
 #include "plot/svg.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp::plot {
 namespace {
@@ -56,9 +57,9 @@ struct Golden {
   double height = 0;
 
   explicit Golden(const std::string& name)
-      : original(bvh::ReadFile(SourcePath("data/walk.bvh").string())),
-        edited(bvh::ReadFile(SourcePath("tests/golden/walk_" + name + ".bvh").string())),
-        set(constraints::ReadFile(SourcePath("examples/constraints/" + name + ".json").string())) {
+      : original(load::ReadClip(SourcePath("data/walk.bvh").string())),
+        edited(load::ReadClip(SourcePath("tests/golden/walk_" + name + ".bvh").string())),
+        set(load::ReadConstraints(SourcePath("examples/constraints/" + name + ".json").string())) {
     skeleton =
         std::make_unique<skeleton::Skeleton>(original, skeleton::DetectPositionPolicy(original));
     roles = figure::DetectRoles(*skeleton);
@@ -69,8 +70,8 @@ struct Golden {
     height = figure::Measure(*skeleton, roles, original.Frame(0)).height;
     constraints::ResolveOnClip({original.num_frames, original.frame_time, height}, &set);
   }
-  Input MakeInput() const {
-    Input in;
+  Request MakeInput() const {
+    Request in;
     in.original_name = "data/walk.bvh";
     in.edited_name = "edited.bvh";
     in.figure = figure.get();
@@ -113,7 +114,7 @@ TEST(Plot, RowsFromConstraintFilesMatchTheEditsReports) {
 }
 
 // A target relative to another joint, at a frame whose root also moves: the page resolves it as
-// the edit does (RunJob's report), from the constraint file alone.
+// the edit does (edit::Run's report), from the constraint file alone.
 TEST(Plot, RelativeTargetsResolveAsTheEditResolvesThem) {
   const Golden g("kick_higher");
   constraints::ConstraintSet set = constraints::Parse(
@@ -124,11 +125,11 @@ TEST(Plot, RelativeTargetsResolveAsTheEditResolvesThem) {
            {"time": 2, "effector": "left_foot", "offset": [0, 4, 0], "k_seconds": 0.2}]})",
       "relative.json");
   edit::Request request;
-  request.clip_path = "data/walk.bvh";
+  request.clip_name = "data/walk.bvh";
   request.clip = &g.original;
   request.constraints = set;
   request.keep_values = true;
-  const edit::Outcome outcome = edit::RunJob(request);
+  const edit::Outcome outcome = edit::Run(request);
   constraints::ResolveOnClip({g.original.num_frames, g.original.frame_time, g.height}, &set);
   const std::vector<Key> keys = KeysFromConstraints(
       set, *g.skeleton, g.roles, g.original.num_frames, g.original.values, outcome.values);
@@ -149,7 +150,7 @@ TEST(Plot, PageHasOneFigurePerChangedChannelAndTwoPosesPerKeyFrame) {
   for (const std::string& name : Examples()) {
     SCOPED_TRACE(name);
     const Golden g(name);
-    const std::string page = RenderHtml(g.MakeInput());
+    const std::string page = plot::Run(g.MakeInput()).html;
     int changed = 0;
     for (int c = 0; c < g.original.num_channels; ++c) {
       for (int f = 0; f < g.original.num_frames; ++f) {
@@ -182,16 +183,16 @@ TEST(Plot, PageHasOneFigurePerChangedChannelAndTwoPosesPerKeyFrame) {
     EXPECT_EQ(Count(page, "url("), 0u);
     EXPECT_EQ(Count(page, "http"), Count(page, "xmlns=\"http://www.w3.org/2000/svg\""));
     EXPECT_TRUE(page.ends_with("</html>\n"));
-    EXPECT_EQ(page, RenderHtml(g.MakeInput())) << "the same input gives the same bytes";
+    EXPECT_EQ(page, plot::Run(g.MakeInput()).html) << "the same input gives the same bytes";
   }
 }
 
 // An edit that changed nothing: no curves, no speed; the rows and poses are still drawn.
 TEST(Plot, IdentityEditDrawsNoCurves) {
   const Golden g("kick_higher");
-  Input in = g.MakeInput();
+  Request in = g.MakeInput();
   in.edited = g.original.values;
-  const std::string page = RenderHtml(in);
+  const std::string page = plot::Run(in).html;
   EXPECT_EQ(Count(page, "<svg class=\"channel\""), 0u);
   EXPECT_EQ(Count(page, "<svg class=\"limit\""), 0u);
   EXPECT_EQ(Count(page, "<svg class=\"speed\""), 0u);

@@ -18,6 +18,7 @@
 #include "io/io.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp {
 namespace {
@@ -73,7 +74,7 @@ TEST(Pose, AgreesWithAnIndependentFkOnEverySharedClip) {
   const fs::path out = fs::path(::testing::TempDir()) / "mwarp_pose_test.json";
   int clips = 0;
   for (const fs::path& path : testing::AllMocapFiles()) {
-    const bvh::Clip clip = bvh::ReadFile(path.string());
+    const bvh::Clip clip = load::ReadClip(path.string());
     if (clip.num_frames == 0) continue;
     const skeleton::PositionPolicy policy = skeleton::DetectPositionPolicy(clip);
     const skeleton::Skeleton skel(clip, policy);

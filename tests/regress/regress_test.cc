@@ -34,6 +34,7 @@
 #include "io/io.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp {
 namespace {
@@ -83,7 +84,7 @@ struct Clip {
   figure::BodyMeasures body;
   explicit Clip(const fs::path& path)
       : name(path.filename().string()),
-        clip(bvh::ReadFile(path.string())),
+        clip(load::ReadClip(path.string())),
         skeleton(clip, skeleton::DetectPositionPolicy(clip)),
         roles(figure::DetectRoles(skeleton)),
         body(figure::Measure(skeleton, roles, clip.Frame(0))) {}

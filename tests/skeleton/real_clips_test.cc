@@ -14,6 +14,7 @@
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 #include "support/tolerances.h"
+#include "load/load.h"
 
 namespace mwarp::skeleton {
 namespace {
@@ -76,7 +77,7 @@ const std::vector<Loaded>& Clips() {
   static const std::vector<Loaded> clips = [] {
     std::vector<Loaded> out;
     for (const fs::path& p : testing::AllMocapFiles())
-      out.push_back({p.filename().string(), bvh::ReadFile(p)});
+      out.push_back({p.filename().string(), load::ReadClip(p)});
     return out;
   }();
   return clips;

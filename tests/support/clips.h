@@ -3,6 +3,9 @@
 // links mwarp::bvh, mwarp::skeleton and mwarp::figure.
 #pragma once
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "bvh/bvh.h"
@@ -10,12 +13,13 @@
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp::testing {
 
 // Reads and parses a shared clip by file name. ADD_FAILURE()s and throws when it is missing.
 inline bvh::Clip LoadMocap(const std::string& name) {
-  return bvh::ReadFile(MocapPath(name).string());
+  return load::ReadClip(MocapPath(name).string());
 }
 
 struct Loaded {
@@ -25,7 +29,7 @@ struct Loaded {
   figure::Figure figure;  // of `clip`, with `skeleton`, `roles` and the built-in limits
   // Reads `path` (a missing file throws IoError, failing the test).
   explicit Loaded(const std::string& path)
-      : clip(bvh::ReadFile(path)),
+      : clip(load::ReadClip(path)),
         skeleton(clip, skeleton::DetectPositionPolicy(clip)),
         roles(figure::DetectRoles(skeleton)),
         figure(clip, skeleton, roles) {}
@@ -34,6 +38,17 @@ struct Loaded {
   Loaded(const Loaded&) = delete;
   Loaded& operator=(const Loaded&) = delete;
 };
+
+// The clip at `path`, read lazily (bvh::Decode::kLazy, as `mwarp edit` reads) once per test
+// binary and kept: a request can point at it (edit::Request::clip) from any thread.
+inline const bvh::Clip& ClipAt(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<const bvh::Clip>> clips;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<const bvh::Clip>& c = clips[path];
+  if (!c) c = std::make_unique<const bvh::Clip>(load::ReadClip(path, bvh::Decode::kLazy));
+  return *c;
+}
 
 // The project's data/walk.bvh.
 inline Loaded Walk() { return Loaded(SourcePath("data/walk.bvh").string()); }

@@ -17,6 +17,7 @@
 #include "figure/roles.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
+#include "load/load.h"
 
 namespace mwarp::testing {
 
@@ -41,7 +42,7 @@ inline const std::vector<LoadedClip>& HumanClips() {
     for (const std::filesystem::path& p : AllMocapFiles()) {
       LoadedClip c;
       c.name = p.filename().string();
-      c.clip = bvh::ReadFile(p.string());
+      c.clip = load::ReadClip(p.string());
       c.skeleton =
           std::make_unique<skeleton::Skeleton>(c.clip, skeleton::DetectPositionPolicy(c.clip));
       c.roles = figure::DetectRoles(*c.skeleton);

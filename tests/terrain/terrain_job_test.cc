@@ -1,4 +1,4 @@
-// `mwarp terrain`'s job (terrain/terrain.h RunTerrain) on the shared walks and the project's
+// `mwarp terrain`'s job (terrain/terrain.h Run) on the shared walks and the project's
 // planted walk, over a 10-degree slope, steps of 9 % of the figure's height and a bumpy height map:
 // the measures, on FK of the written bytes (bvh::Parse of the output, a skeleton of its
 // own).
@@ -92,9 +92,9 @@ ground::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found) 
   return t;
 }
 
-struct Run {
+struct Walked {
   Loaded in;
-  TerrainOutcome out;
+  Outcome out;
   bvh::Clip written;
   std::unique_ptr<skeleton::Skeleton> skeleton;
   std::vector<skeleton::Pose> before, after;
@@ -102,16 +102,16 @@ struct Run {
 
 void Check(const std::string& path, Kind kind) {
   SCOPED_TRACE(path + " over " + Name(kind));
-  Run r{Loaded(path), {}, {}, nullptr, {}, {}};
+  Walked r{Loaded(path), {}, {}, nullptr, {}, {}};
   const contacts::Result found = contacts::Find(r.in.figure, contacts::Options{});
   const ground::Terrain ground = Make(kind, r.in, found);
-  TerrainRequest request;
+  Request request;
   request.clip = &r.in.clip;
   request.ground = ground;
   // A foot kept level on a 10-degree slope would put its toe 2.6 cm (of a 15 cm foot) into the
   // ground: the measures are of feet that take the ground's normal.
   request.plan.align_feet = true;
-  r.out = RunTerrain(request);
+  r.out = terrain::Run(request);
   ASSERT_FALSE(r.out.plan.identity);
   // An independent reading of the written bytes.
   r.written = bvh::Parse(r.out.bvh.str(), "written.bvh");
@@ -273,12 +273,12 @@ TEST(TerrainJob, RunsOnEverySharedHumanClip) {
       continue;
     }
     ++clips;
-    TerrainRequest request;
+    Request request;
     request.clip = &c.clip;
     request.ground.form = ground::Form::kSlope;
     request.ground.slope = std::tan(10 * kDegToRad);
     request.ground.height = found.ground.height;
-    const TerrainOutcome o = RunTerrain(request);
+    const Outcome o = terrain::Run(request);
     const bvh::Clip written = bvh::Parse(o.bvh.str(), "written.bvh");
     EXPECT_EQ(written.num_frames, c.clip.num_frames);
     EXPECT_EQ(written.num_channels, c.clip.num_channels);
@@ -295,11 +295,11 @@ TEST(TerrainJob, FlatTerrainAtTheClipsGroundWritesTheInputBytes) {
     SCOPED_TRACE(p);
     const Loaded l(p);
     const contacts::Result found = contacts::Find(l.figure, {});
-    TerrainRequest request;
+    Request request;
     request.clip = &l.clip;
     request.ground.form = ground::Form::kBox;
     request.ground.top = request.ground.height = found.ground.height;
-    const TerrainOutcome o = RunTerrain(request);
+    const Outcome o = terrain::Run(request);
     EXPECT_TRUE(o.plan.identity);
     EXPECT_EQ(o.bvh.str(), l.clip.text);
   }

@@ -1,10 +1,10 @@
-// Internal to src/batch: small text helpers shared by its sources.
+// Small text helpers: ASCII only, locale-free.
 #pragma once
 
 #include <cstddef>
 #include <string_view>
 
-namespace mwarp::batch::detail {
+namespace mwarp {
 
 // Whether `s` ends with `suffix` (lower case ASCII), in any case: REPORT.CSV is a CSV report,
 // a.BVH a clip.
@@ -17,4 +17,4 @@ inline bool EndsWithNoCase(std::string_view s, std::string_view suffix) {
   return true;
 }
 
-}  // namespace mwarp::batch::detail
+}  // namespace mwarp

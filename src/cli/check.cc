@@ -1,0 +1,127 @@
+// `mwarp check`: a constraint file resolved on a clip and checked, without solving (cli.h).
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli/cli.h"
+#include "cli/common.h"
+#include "constraints/constraints.h"
+#include "edit/edit.h"
+#include "load/load.h"
+
+namespace mwarp::cli {
+
+namespace {
+
+struct Args {
+  std::string clip;         // BVH file. Required.
+  std::string constraints;  // constraint JSON (version 1). Required.
+  std::string roles;        // --roles FILE, applied after the file's skeleton.roles
+  std::optional<skeleton::PositionMode> position_channels;
+  std::optional<int> k;  // --k, as edit takes it
+  bool json = false;     // --json: print the resolved constraint file instead
+};
+
+std::string VectorText(const Vec3& v) {
+  return fmt::format("{:.6g} {:.6g} {:.6g}", v.x(), v.y(), v.z());
+}
+
+// "constraints[0]: right_hand at frame 120 (1.5 s), k 24 (0.2 s), offset 17.1 0 0 from head,
+// orientation keep".
+std::string ResolvedLine(const constraints::Constraint& c) {
+  std::string s = fmt::format("{}: {} at frame {}", constraints::PathOf(c),
+                              constraints::EffectorName(c.effector), c.frame);
+  if (c.time) s += fmt::format(" ({:g} s)", *c.time);
+  s += fmt::format(", k {}", c.k);
+  if (c.k_seconds) s += fmt::format(" ({:g} s)", *c.k_seconds);
+  s += c.hold ? std::string(", hold (its captured position)")
+              : fmt::format(", {} {}", c.is_offset ? "offset" : "position", VectorText(c.target));
+  if (c.relative_to) s += " from " + c.relative_to->name;
+  if (c.orientation) {
+    const Quat& q = *c.orientation;
+    s += fmt::format(", orientation quaternion {:.6g} {:.6g} {:.6g} {:.6g}", q.w(), q.x(), q.y(),
+                     q.z());
+  } else if (c.relative) {
+    s += c.relative->rotation.isZero(0.0)
+             ? std::string(", orientation keep")
+             : fmt::format(", orientation turned {} deg ({})",
+                           VectorText(c.relative->rotation * kRadToDeg),
+                           c.relative->parent_frame ? "parent" : "world");
+  }
+  if (c.elbow) s += ", elbow " + VectorText(*c.elbow);
+  return s;
+}
+
+// Parses clip and constraints, applies skeleton.roles then --roles, resolves the file on the clip
+// as edit does (times, k_seconds, height units; then --k), runs constraints::CheckAgainstClip and
+// prints a summary line, the scale it resolved with and one line per constraint as resolved
+// (frame, k, target in file units); with --json the resolved file (constraints::ToJson) instead.
+ExitCode Run(const Args& options) {
+  const bvh::Clip clip = load::ReadClip(options.clip);
+  LogClipWarnings(clip);
+  constraints::ConstraintSet set = load::ReadConstraints(options.constraints);
+  const bool height_units = set.units == constraints::Units::kHeight;
+  const figure::Figure fig(clip, FigureSpec(options.position_channels, set.role_overrides,
+                                            options.constraints, options.roles));
+  const constraints::ClipScale scale = edit::ScaleOf(fig);
+  constraints::ResolveOnClip(scale, &set);
+  constraints::ApplyDefaultK(options.k, &set);
+  constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), fig.skeleton());
+  if (options.json) {
+    WriteStdout(constraints::ToJson(set));
+    return ExitCode::kOk;
+  }
+
+  std::map<constraints::Effector, int> per_effector;
+  int first = 0, last = 0;
+  for (std::size_t i = 0; i < set.constraints.size(); ++i) {
+    const constraints::Constraint& c = set.constraints[i];
+    ++per_effector[c.effector];
+    first = i == 0 ? c.frame : std::min(first, c.frame);
+    last = i == 0 ? c.frame : std::max(last, c.frame);
+  }
+  std::string effectors;
+  for (const auto& [e, n] : per_effector) {
+    effectors +=
+        fmt::format("{}{} {}", effectors.empty() ? "" : ", ", constraints::EffectorName(e), n);
+  }
+  std::string out =
+      fmt::format("{}: ok: {} constraint{} on {} ({} frames)", set.source, set.constraints.size(),
+                  set.constraints.size() == 1 ? "" : "s", clip.source, clip.num_frames);
+  if (!set.constraints.empty()) {
+    out += fmt::format(", frames {}..{}, effectors: {}", first, last, effectors);
+  }
+  out += fmt::format(
+      "\nresolved on {}: lengths {} (figure height {:.6g} file units), frame time {:g} s ({:.6g} "
+      "fps)\n",
+      clip.source, height_units ? "in heights, x the figure's height" : "in file units",
+      scale.height, clip.frame_time, 1.0 / clip.frame_time);
+  for (const constraints::Constraint& c : set.constraints) out += "  " + ResolvedLine(c) + "\n";
+  WriteStdout(out);
+  return ExitCode::kOk;
+}
+
+}  // namespace
+
+void AddCheck(CLI::App& app, Commands* commands) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd =
+      app.add_subcommand("check", "Validate a constraint file against a clip, without solving");
+  cmd->add_option("clip", args->clip, "BVH clip")->required();
+  cmd->add_option("constraints", args->constraints, "Constraint file (JSON, version 1)")
+      ->required();
+  cmd->add_option("--roles", args->roles,
+                  "Role overrides, applied after the constraint file's skeleton.roles");
+  cmd->add_option("--k", args->k, "Radius of constraints without their own k, as edit takes it")
+      ->check(NonNegativeInteger());
+  cmd->add_flag("--json", args->json,
+                "Print the file as resolved on the clip (frames, file units), a file edit takes");
+  AddPositionChannels(cmd, &args->position_channels);
+  commands->push_back({cmd, [args] { return Run(*args); }});
+}
+
+}  // namespace mwarp::cli

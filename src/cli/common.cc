@@ -1,0 +1,122 @@
+// What the command files share (common.h).
+#include "cli/common.h"
+
+#include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "core/error.h"
+#include "core/names.h"
+#include "load/load.h"
+
+namespace mwarp::cli {
+
+void WriteStdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("-: error: cannot write to standard output");
+  }
+}
+
+void LogClipWarnings(const bvh::Clip& clip) {
+  for (const std::string& w : clip.warnings) spdlog::warn("{}: warning: {}", clip.source, w);
+}
+
+void LogWarnings(const edit::Outcome& o) {
+  for (const std::string& w : o.warnings) spdlog::warn("{}", w);
+}
+
+figure::Spec FigureSpec(std::optional<skeleton::PositionMode> position_channels,
+                        const figure::RoleOverrides& file_overrides,
+                        const std::string& file_source, const std::string& roles_path) {
+  figure::Spec spec;
+  spec.position_channels = position_channels;
+  spec.roles.push_back({file_overrides, file_source, "skeleton.roles"});
+  if (!roles_path.empty()) spec.roles.push_back({load::ReadRoles(roles_path), roles_path, "roles"});
+  return spec;
+}
+
+namespace {
+
+// CLI11's IsMember over a name table.
+template <class E, std::size_t N>
+CLI::IsMember Member(const NameTable<E, N>& table) {
+  std::vector<std::string> names;
+  for (const Named<E>& n : table) names.emplace_back(n.name);
+  return CLI::IsMember(names);
+}
+
+}  // namespace
+
+void AddPositionChannels(CLI::App* cmd, std::optional<skeleton::PositionMode>* target) {
+  cmd->add_option_function<std::string>(
+         "--position-channels",
+         [target](const std::string& v) { *target = ValueOf(skeleton::kPositionModes, v); },
+         "Read position channels as added to OFFSET or replacing it, on every joint "
+         "(default: detected per clip, and reported by info)")
+      ->check(Member(skeleton::kPositionModes));
+}
+
+CLI::Validator NonNegativeInteger() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        std::size_t used = 0;
+        long long v = -1;
+        try {
+          v = std::stoll(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != value.size() || v < 0 || v > 2147483647) {
+          return "expected an integer from 0 to 2147483647, found " + value;
+        }
+        return "";
+      },
+      "INT>=0");
+}
+
+void AddEditOptions(CLI::App* cmd, edit::Options* o, bool solve_only) {
+  if (!solve_only) {
+    cmd->add_option("--k", o->k,
+                    "Influence radius in frames for constraints that do not set their own k")
+        ->check(NonNegativeInteger());
+  }
+  cmd->add_option_function<std::string>(
+         "--swivel", [o](const std::string& v) { o->swivel = *ValueOf(ik::kSwivelModes, v); },
+         "Elbow swivel: keep (default: the captured elbow), relative or table (the paper's "
+         "Table 1 from the hand's roll)")
+      ->check(Member(ik::kSwivelModes));
+  cmd->add_option("--soft-reach", o->soft_reach,
+                  fmt::format("Approach full reach smoothly within this share of a limb's length, "
+                              "0..{} (default 0: keys exact; the hand or foot stops up to 0.37 x "
+                              "that short)",
+                              edit::kMaxSoftReach));
+  if (!solve_only) {
+    cmd->add_flag("--strict", o->strict,
+                  "Treat an unmet constraint as an error: exit 4 and write nothing");
+    cmd->add_option_function<std::string>(
+           "--numbers",
+           [o](const std::string& v) { o->numbers = *ValueOf(edit::kNumberFormats, v); },
+           "Changed numbers: input (default: with the decimals of their line, more at a key "
+           "that needs them) or shortest (every digit of the exact value)")
+        ->check(Member(edit::kNumberFormats));
+  }
+  AddPositionChannels(cmd, &o->position_channels);
+}
+
+std::string AsFlagMessage(const std::string& message) {
+  const std::size_t colon = message.find(": ");
+  if (colon == std::string::npos) return message;
+  std::string flag = "--" + message.substr(0, colon);
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag + message.substr(colon);
+}
+
+void ValidateEditOptions(const edit::Options& options) {
+  if (const std::string m = options.Validate(); !m.empty()) throw UsageError(AsFlagMessage(m));
+}
+
+}  // namespace mwarp::cli
