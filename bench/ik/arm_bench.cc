@@ -17,9 +17,9 @@
 #include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
+#include "load/load.h"
 #include "numerical_reference.h"
 #include "skeleton/skeleton.h"
-#include "load/load.h"
 
 namespace mwarp::ik {
 namespace {

@@ -15,8 +15,8 @@
 #include "figure/figure.h"
 #include "figure/roles.h"
 #include "ik/ik.h"
-#include "skeleton/skeleton.h"
 #include "load/load.h"
+#include "skeleton/skeleton.h"
 
 namespace mwarp::ik {
 namespace {

@@ -51,8 +51,8 @@
 #include "figure/anatomy.h"
 #include "figure/limits.h"
 #include "figure/roles.h"
-#include "skeleton/skeleton.h"
 #include "load/load.h"
+#include "skeleton/skeleton.h"
 
 namespace mwarp::quality {
 namespace {

@@ -30,8 +30,8 @@
 #include "figure/roles.h"
 #include "ik/arm.h"
 #include "ik/swivel.h"
-#include "skeleton/skeleton.h"
 #include "load/load.h"
+#include "skeleton/skeleton.h"
 
 namespace mwarp::study {
 namespace {

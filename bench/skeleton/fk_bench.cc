@@ -7,8 +7,8 @@
 #include <string>
 
 #include "bvh/bvh.h"
-#include "skeleton/skeleton.h"
 #include "load/load.h"
+#include "skeleton/skeleton.h"
 
 namespace {
 

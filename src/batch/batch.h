@@ -85,8 +85,8 @@ namespace mwarp::batch {
 // ---- A batch ----
 
 struct Job {
-  std::string key;  // unique in the batch: shard and resume key (see above)
-  int line = 0;     // manifest line, 1-based; 0 in the folder form
+  std::string key;       // unique in the batch: shard and resume key (see above)
+  int line = 0;          // manifest line, 1-based; 0 in the folder form
   load::EditFiles edit;  // paths as the job's edit sees them
 };
 

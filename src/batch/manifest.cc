@@ -50,8 +50,8 @@ constexpr json_text::Key kJobKeys[] = {
 };
 
 // The job from a checked JSON object.
-Job JobFromObject(const json_text::Object& o, const std::string& base, const load::EditFiles& defaults,
-                  int line) {
+Job JobFromObject(const json_text::Object& o, const std::string& base,
+                  const load::EditFiles& defaults, int line) {
   Job job;
   job.line = line;
   job.edit = defaults;

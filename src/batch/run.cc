@@ -203,13 +203,10 @@ class Appender {
 }  // namespace
 
 std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs) {
-  const ordered_json j = {{"version", kVersion},
-                          {"clip", job.clip},
-                          {"constraints", job.constraints},
-                          {"output", job.output},
-                          {"report", job.report},
-                          {"options", Options(job)},
-                          {"inputs", Inputs(inputs)}};
+  const ordered_json j = {
+      {"version", kVersion},     {"clip", job.clip},     {"constraints", job.constraints},
+      {"output", job.output},    {"report", job.report}, {"options", Options(job)},
+      {"inputs", Inputs(inputs)}};
   return hash::Sha256Hex(j.dump());
 }
 
@@ -444,8 +441,8 @@ std::vector<JobResult> RunPlan(
   std::vector<std::uintmax_t> size(todo.size(), 0);
   for (std::size_t t = 0; t < todo.size(); ++t) {
     std::error_code ec;
-    const std::uintmax_t s = fs::file_size(
-        plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip, ec);
+    const std::uintmax_t s =
+        fs::file_size(plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip, ec);
     size[t] = ec ? 0 : s;
   }
   std::vector<std::size_t> order(todo.size());

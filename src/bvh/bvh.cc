@@ -1,4 +1,5 @@
-// BVH: channel names, joint lookup and structure comparison. Parsing is in parse.cc, writing in write.cc.
+// BVH: channel names, joint lookup and structure comparison. Parsing is in parse.cc, writing in
+// write.cc.
 #include "bvh/bvh.h"
 
 #include <fmt/format.h>

@@ -6,10 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <memory>
-#include <optional>
 #include <chrono>
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>

@@ -30,8 +30,8 @@ void LogWarnings(const edit::Outcome& o) {
 }
 
 figure::Spec FigureSpec(std::optional<skeleton::PositionMode> position_channels,
-                        const figure::RoleOverrides& file_overrides,
-                        const std::string& file_source, const std::string& roles_path) {
+                        const figure::RoleOverrides& file_overrides, const std::string& file_source,
+                        const std::string& roles_path) {
   figure::Spec spec;
   spec.position_channels = position_channels;
   spec.roles.push_back({file_overrides, file_source, "skeleton.roles"});

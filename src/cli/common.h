@@ -25,9 +25,8 @@ void LogWarnings(const edit::Outcome& outcome);
 // constraint file (`file_overrides`, JSON path "skeleton.roles" in `file_source`), then from
 // `roles_path` (JSON path "roles", read here) when non-empty; built-in limits.
 figure::Spec FigureSpec(std::optional<skeleton::PositionMode> position_channels,
-                        const figure::RoleOverrides& file_overrides,
-                        const std::string& file_source, const std::string& roles_path);
-
+                        const figure::RoleOverrides& file_overrides, const std::string& file_source,
+                        const std::string& roles_path);
 
 // --position-channels add|replace into `target` (nullopt = detected per clip).
 void AddPositionChannels(CLI::App* cmd, std::optional<skeleton::PositionMode>* target);

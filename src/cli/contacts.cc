@@ -32,8 +32,8 @@ std::string AsText(const bvh::Clip& clip, const contacts::Result& r) {
       r.height_threshold, r.speed_threshold, r.figure_height);
   for (const contacts::Contact& c : r.contacts) {
     text += fmt::format("  {:<10} frames {:>5}..{:<5} at {:.6g} {:.6g} {:.6g}  ground {:.6g}\n",
-                        contacts::PartName(c.part), c.start, c.end, c.position.x(),
-                        c.position.y(), c.position.z(), c.ground_height);
+                        contacts::PartName(c.part), c.start, c.end, c.position.x(), c.position.y(),
+                        c.position.z(), c.ground_height);
   }
   return text;
 }
@@ -83,8 +83,7 @@ void AddContacts(CLI::App& app, Commands* commands) {
                   "Height above the resting level, share of the figure's height (default 0.03)");
   cmd->add_option("--speed-share", args->speed_share,
                   "Speed, figure heights per second (default 0.5)");
-  cmd->add_option("--min-duration", args->min_duration,
-                  "Shortest contact, seconds (default 0.05)");
+  cmd->add_option("--min-duration", args->min_duration, "Shortest contact, seconds (default 0.05)");
   cmd->add_option("--max-gap", args->max_gap,
                   "Longest gap joined into one contact, seconds (default 0.04)");
   cmd->add_option("--roles", args->roles, "Role overrides {\"roles\": {...}}");

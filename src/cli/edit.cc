@@ -1,4 +1,6 @@
 // `mwarp edit`: one edit from files, written atomically with its report and page (cli.h).
+#include "edit/edit.h"
+
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
@@ -11,7 +13,6 @@
 #include "cli/cli.h"
 #include "cli/common.h"
 #include "cli/plot_page.h"
-#include "edit/edit.h"
 #include "load/load.h"
 
 namespace mwarp::cli {
@@ -35,7 +36,8 @@ ExitCode Run(const Args& args) {
   // The page needs every frame of both clips: the clip is decoded whole and the job keeps the
   // edited values.
   const bool plot = !args.plot.empty();
-  const load::LoadedEdit loaded = load::LoadEdit(files, /*hash_inputs=*/false, /*full_values=*/plot);
+  const load::LoadedEdit loaded =
+      load::LoadEdit(files, /*hash_inputs=*/false, /*full_values=*/plot);
   edit::Outcome outcome = edit::Run(loaded.request);
   LogWarnings(outcome);
 

@@ -78,7 +78,8 @@ std::string AsJson(const Described& d) {
   Json overridden = Json::array();
   for (int i = 0; i < figure::kNumRoles; ++i) {
     const Role role = static_cast<Role>(i);
-    if (map[role] >= 0) r[std::string(figure::RoleKey(role))] = d.figure.skeleton().joint(map[role]).name;
+    if (map[role] >= 0)
+      r[std::string(figure::RoleKey(role))] = d.figure.skeleton().joint(map[role]).name;
     if (map.overridden[static_cast<std::size_t>(i)]) overridden.push_back(figure::RoleKey(role));
   }
   j["roles"] = r;

@@ -10,9 +10,9 @@
 
 #include "cli/cli.h"
 #include "cli/common.h"
-#include "load/load.h"
 #include "constraints/constraints.h"
 #include "core/euler.h"
+#include "load/load.h"
 
 namespace mwarp::cli {
 
@@ -120,8 +120,8 @@ ExitCode Run(const Args& options) {
   const bvh::Clip clip = load::ReadClip(options.clip);
   LogClipWarnings(clip);
   // The --roles file is read only for --effectors (joint names need no roles).
-  const figure::Figure fig(clip, FigureSpec(options.position_channels, {}, "",
-                                            options.effectors ? options.roles : ""));
+  const figure::Figure fig(
+      clip, FigureSpec(options.position_channels, {}, "", options.effectors ? options.roles : ""));
   const skeleton::Skeleton& skel = fig.skeleton();
   const auto [first, last] = ChosenFrames(options, clip);
   const std::vector<Row> rows = ChosenRows(options, fig);

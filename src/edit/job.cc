@@ -11,7 +11,6 @@
 
 namespace mwarp::edit {
 
-
 constraints::ClipScale ScaleOf(const figure::Figure& figure) {
   const bvh::Clip& clip = figure.clip();
   return {clip.num_frames, clip.frame_time, clip.num_frames > 0 ? figure.measures().height : 0.0};

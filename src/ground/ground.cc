@@ -5,11 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 
 #include "core/error.h"
-#include "io/io.h"
 #include "json/json.h"
 
 namespace mwarp::ground {
@@ -342,6 +340,13 @@ Vec3 NormalUnder(const Terrain& t, const Axes& a, const Vec3& p) {
   return n.normalized();
 }
 
+std::string MapPath(const std::string& source, const std::string& name) {
+  if (name.starts_with('/')) return name;
+  const std::size_t slash = source.rfind('/');
+  if (slash == std::string::npos) return name;
+  return source.substr(0, slash + 1) + name;
+}
+
 Terrain Parse(std::string_view text, const std::string& source, const FileReader& read) {
   const json_text::Document doc = json_text::ParseJsonText(text, source);
   const json_text::Value top(doc);
@@ -370,10 +375,7 @@ Terrain Parse(std::string_view text, const std::string& source, const FileReader
     if (o.Has("height_offset")) t.height_offset = o.Number("height_offset");
     const std::string name = o.String("height_map");
     if (name.empty()) o.Get("height_map").FailExpected("a file name (PGM or PNG)");
-    const std::filesystem::path base = std::filesystem::path(source).parent_path();
-    t.map_path =
-        (std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : base / name)
-            .string();
+    t.map_path = MapPath(source, name);
     t.map = DecodeImage(read(t.map_path), t.map_path);
   } else if (o.Has("slope")) {
     t.form = Form::kSlope;
@@ -411,11 +413,6 @@ Terrain Parse(std::string_view text, const std::string& source, const FileReader
     if (s.Has("height")) t.height = s.Number("height");
   }
   return t;
-}
-
-Terrain ReadFile(const std::string& path) {
-  return Parse(io::ReadWholeFile(path), path,
-               [](const std::string& p) { return io::ReadWholeFile(p); });
 }
 
 }  // namespace mwarp::ground

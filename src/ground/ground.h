@@ -100,12 +100,13 @@ Axes AxesFor(const Vec3& up);
 double HeightUnder(const Terrain& t, const Axes& a, const Vec3& p_world);
 Vec3 NormalUnder(const Terrain& t, const Axes& a, const Vec3& p_world);
 
-// Reads a file's bytes (io::ReadWholeFile in ReadFile; a table in tests).
+// Reads a file's bytes (load::ReadTerrain's reader; a table in tests).
 using FileReader = std::function<std::string(const std::string& path)>;
+// The height map's path: `name` as written in the terrain file when absolute, else beside the
+// terrain file `source` (its folder, up to the last '/', joined with `name`).
+std::string MapPath(const std::string& source, const std::string& name);
 // Parses the JSON text of `source`; a height map's file is read with `read` at the path formed
 // from the folder of `source` and the file's name.
 Terrain Parse(std::string_view text, const std::string& source, const FileReader& read);
-// Reads the JSON file and its height map.
-Terrain ReadFile(const std::string& path);
 
 }  // namespace mwarp::ground

@@ -75,8 +75,8 @@ enum class SwivelMode {
 };
 // The names of the command line, manifests and reports, in help order.
 inline constexpr NameTable<SwivelMode, 3> kSwivelModes = {{{SwivelMode::kKeep, "keep"},
-                                                          {SwivelMode::kRelative, "relative"},
-                                                          {SwivelMode::kTable, "table"}}};
+                                                           {SwivelMode::kRelative, "relative"},
+                                                           {SwivelMode::kTable, "table"}}};
 inline constexpr std::string_view SwivelModeName(SwivelMode m) { return NameOf(kSwivelModes, m); }
 
 struct ArmGoal {

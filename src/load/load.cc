@@ -134,8 +134,7 @@ LoadedEdit LoadEdit(const EditFiles& files, bool hash_inputs, bool full_values) 
   request.clip_name = files.clip;
   request.options = files.options;
   LoadOptionFiles(files, &request, hashes);
-  request.constraints =
-      ReadConstraints(files.constraints, hashes ? &hashes->constraints : nullptr);
+  request.constraints = ReadConstraints(files.constraints, hashes ? &hashes->constraints : nullptr);
   if (!files.report.empty()) {
     request.report =
         EndsWithNoCase(files.report, ".csv") ? edit::ReportFormat::kCsv : edit::ReportFormat::kJson;
@@ -200,7 +199,8 @@ void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome) {
 // ---- The page of an edit ----
 
 void CheckPlotPaths(const PlotFiles& f, const std::string& output) {
-  CheckOutputs({f.original, f.edited, f.constraints, f.report, f.roles, f.limits}, {{"-o", output}});
+  CheckOutputs({f.original, f.edited, f.constraints, f.report, f.roles, f.limits},
+               {{"-o", output}});
   if (f.original == "-" && f.edited == "-") {
     throw UsageError("the original and the edited clip cannot both come from standard input");
   }
@@ -241,19 +241,18 @@ std::unique_ptr<const LoadedPlot> LoadPlot(const PlotFiles& files) {
   l.edited = ReadClip(files.edited);
   const std::vector<std::string> structure = bvh::StructureDifferences(l.original, l.edited);
   if (!structure.empty()) {
-    throw InputError(
-        files.edited, 0, 0,
-        fmt::format("not an edit of {}: {}{}", files.original, structure.front(),
-                    structure.size() > 1
-                        ? fmt::format(" (and {} more differences)", structure.size() - 1)
-                        : ""));
+    throw InputError(files.edited, 0, 0,
+                     fmt::format("not an edit of {}: {}{}", files.original, structure.front(),
+                                 structure.size() > 1 ? fmt::format(" (and {} more differences)",
+                                                                    structure.size() - 1)
+                                                      : ""));
   }
   std::optional<constraints::ConstraintSet> set;
   if (!files.constraints.empty()) set = ReadConstraints(files.constraints);
   figure::Spec spec;
   spec.position_channels = files.position_channels;
-  spec.roles.push_back({set ? set->role_overrides : figure::RoleOverrides{}, files.constraints,
-                        "skeleton.roles"});
+  spec.roles.push_back(
+      {set ? set->role_overrides : figure::RoleOverrides{}, files.constraints, "skeleton.roles"});
   if (!files.roles.empty()) spec.roles.push_back({ReadRoles(files.roles), files.roles, "roles"});
   if (!files.limits.empty()) spec.limits = ReadLimits(files.limits);
   l.figure = std::make_unique<const figure::Figure>(l.original, spec);

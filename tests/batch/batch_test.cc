@@ -246,11 +246,13 @@ TEST(BatchFolder, RecursesSortsAndKeepsRelativePaths) {
   EXPECT_TRUE(FolderJobs(clips, "c.json", "out", "", load::EditFiles{})[0].edit.report.empty());
   // Outputs of an earlier run inside the clips' folder are not clips.
   EXPECT_EQ(FolderJobs(clips, "c.json", (dir / "b").string(), "", load::EditFiles{}).size(), 1u);
-  EXPECT_EQ(FolderJobs(clips, "c.json", "out", (dir / "b" / "a").string(), load::EditFiles{}).size(), 2u);
+  EXPECT_EQ(
+      FolderJobs(clips, "c.json", "out", (dir / "b" / "a").string(), load::EditFiles{}).size(), 2u);
   fs::remove_all(dir / "b");
   fs::remove(dir / "a.BVH");
   EXPECT_THROW(FolderJobs(clips, "c.json", "out", "", load::EditFiles{}), InputError);
-  EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", load::EditFiles{}), IoError);
+  EXPECT_THROW(FolderJobs((dir / "none").string(), "c.json", "out", "", load::EditFiles{}),
+               IoError);
   fs::remove_all(dir);
 }
 

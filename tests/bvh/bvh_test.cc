@@ -3,7 +3,6 @@
 // All comparisons are exact (tolerance 0): the parser must return the correctly rounded double of
 // each decimal in the file, and the writer must give back the file's bytes.
 #include "bvh/bvh.h"
-#include "load/load.h"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "load/load.h"
 #include "support/clips.h"
 #include "support/paths.h"
 

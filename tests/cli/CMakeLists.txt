@@ -118,6 +118,16 @@ mwarp_cli_test(edit_numbers_must_be_input_or_shortest RC 2
   ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
        -o ${CMAKE_CURRENT_BINARY_DIR}/numbers_bad.bvh --numbers exact
   STDERR "--numbers: exact not in {input,shortest}")
+# Ranges are edit::Options::Validate()'s, the same words a library caller and a manifest get, with
+# the flag's name; nothing is written.
+mwarp_cli_test(edit_soft_reach_out_of_range_names_the_flag RC 2
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
+       -o ${CMAKE_CURRENT_BINARY_DIR}/soft_reach_bad.bvh --soft-reach 2
+  STDERR "^error: --soft-reach: expected a number from 0 to 0.5, found 2\n$")
+mwarp_cli_test(solve_soft_reach_out_of_range_names_the_flag RC 2
+  ARGS solve ${PROJECT_SOURCE_DIR}/data/walk.bvh --frame 40 --effector right_hand --offset 0,1,0
+       --soft-reach -0.1
+  STDERR "^error: --soft-reach: expected a number from 0 to 0.5, found -0.1\n$")
 mwarp_cli_test(edit_numbers_shortest_writes_the_exact_doubles RC 0
   ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
        -o - --numbers shortest -q

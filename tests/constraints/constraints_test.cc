@@ -4,7 +4,6 @@
 // is checked against products of single-axis rotations (core AxisRotation), not against the code
 // under test.
 #include "constraints/constraints.h"
-#include "load/load.h"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +18,7 @@
 #include "core/euler.h"
 #include "figure/roles.h"
 #include "io/io.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 

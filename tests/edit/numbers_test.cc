@@ -19,10 +19,10 @@
 #include "constraints/constraints.h"
 #include "edit/edit.h"
 #include "io/io.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/clips.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp::edit {
 namespace {

@@ -118,7 +118,8 @@ TEST(ScaleFree, TheResolvedFileGivesTheSameBytes) {
     constraints::ResolveOnClip(ScaleOf(c.figure), &set);
     const std::string resolved = constraints::ToJson(set);
     EXPECT_EQ(resolved.find("time"), std::string::npos) << resolved;
-    EXPECT_EQ(edit::Run(Library(path, text)).bvh.str(), edit::Run(Library(path, resolved)).bvh.str());
+    EXPECT_EQ(edit::Run(Library(path, text)).bvh.str(),
+              edit::Run(Library(path, resolved)).bvh.str());
   }
 }
 

@@ -17,9 +17,9 @@
 #include "figure/roles.h"
 #include "ik/ik.h"
 #include "json/json.h"
+#include "load/load.h"
 #include "report/report.h"
 #include "skeleton/skeleton.h"
-#include "load/load.h"
 
 #ifndef MWARP_SOURCE_DIR
 #error "MWARP_SOURCE_DIR must name the source tree (for data/walk.bvh)"

@@ -18,10 +18,10 @@
 #include "edit/edit.h"
 #include "figure/roles.h"
 #include "io/io.h"
+#include "load/load.h"
 #include "plot/svg.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp::plot {
 namespace {

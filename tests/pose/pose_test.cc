@@ -16,9 +16,9 @@
 #include "bvh/bvh.h"
 #include "figure/roles.h"
 #include "io/io.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp {
 namespace {

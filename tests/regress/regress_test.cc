@@ -32,9 +32,9 @@
 #include "figure/roles.h"
 #include "hash/sha256.h"
 #include "io/io.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp {
 namespace {

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "bvh/bvh.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
 #include "support/tolerances.h"
-#include "load/load.h"
 
 namespace mwarp::skeleton {
 namespace {

@@ -11,9 +11,9 @@
 #include "bvh/bvh.h"
 #include "figure/figure.h"
 #include "figure/roles.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp::testing {
 

@@ -15,9 +15,9 @@
 #include "figure/anatomy.h"
 #include "figure/figure.h"
 #include "figure/roles.h"
+#include "load/load.h"
 #include "skeleton/skeleton.h"
 #include "support/paths.h"
-#include "load/load.h"
 
 namespace mwarp::testing {
 
