@@ -403,14 +403,14 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
   return plan;
 }
 
-std::vector<JobResult> RunPlan(
-    const Plan& plan, const BatchOptions& options,
-    const std::function<void(const JobResult*, const Progress&)>& on_done) {
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<JobResult> results(plan.indices.size());
+namespace {
+
+// The carried jobs' records into `results` (and `progress`), their targets recovered; the entries
+// of plan.indices left to run, in plan order (a carried job whose targets cannot be recovered runs
+// again).
+std::vector<std::size_t> CarryOver(const Plan& plan, std::vector<JobResult>* results,
+                                   Progress* progress) {
   std::vector<std::size_t> todo;
-  Progress progress;
-  progress.total = static_cast<int>(plan.indices.size());
   for (std::size_t n = 0; n < plan.indices.size(); ++n) {
     if (plan.carried[n]) {
       // A carried job's outputs are complete, but a later run of the same job may have been killed
@@ -429,15 +429,19 @@ std::vector<JobResult> RunPlan(
         todo.push_back(n);
         continue;
       }
-      results[n] = *plan.carried[n];
-      ++progress.done;
-      if (results[n].status() == JobStatus::kUnmet) ++progress.unmet;
+      (*results)[n] = *plan.carried[n];
+      ++progress->done;
+      if ((*results)[n].status() == JobStatus::kUnmet) ++progress->unmet;
     } else {
       todo.push_back(n);
     }
   }
-  // Largest clips first, so that the batch does not end waiting on one long job (results and
-  // outputs do not depend on the order).
+  return todo;
+}
+
+// `todo` ordered largest clip first (by file size; ties in plan order), so that the batch does
+// not end waiting on one long job (results and outputs do not depend on the order).
+std::vector<std::size_t> LargestFirst(const Plan& plan, const std::vector<std::size_t>& todo) {
   std::vector<std::uintmax_t> size(todo.size(), 0);
   for (std::size_t t = 0; t < todo.size(); ++t) {
     std::error_code ec;
@@ -451,7 +455,19 @@ std::vector<JobResult> RunPlan(
                    [&](std::size_t a, std::size_t b) { return size[a] > size[b]; });
   std::vector<std::size_t> sorted;
   for (std::size_t t : order) sorted.push_back(todo[t]);
-  todo = std::move(sorted);
+  return sorted;
+}
+
+}  // namespace
+
+std::vector<JobResult> RunPlan(
+    const Plan& plan, const BatchOptions& options,
+    const std::function<void(const JobResult*, const Progress&)>& on_done) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<JobResult> results(plan.indices.size());
+  Progress progress;
+  progress.total = static_cast<int>(plan.indices.size());
+  const std::vector<std::size_t> todo = LargestFirst(plan, CarryOver(plan, &results, &progress));
   std::optional<Appender> appender;
   if (!options.results_path.empty()) appender.emplace(options.results_path, options.resume);
   if (on_done) on_done(nullptr, progress);

@@ -73,69 +73,50 @@ std::string Request::Validate() const {
   return "";
 }
 
-Outcome Run(const Request& request) {
-  if (const std::string m = request.Validate(); !m.empty()) throw UsageError(m);
-  const bvh::Clip& clip = *request.clip;
-  Outcome out;
-  for (const std::string& w : clip.warnings)
-    out.warnings.push_back(clip.source + ": warning: " + w);
-  figure::Spec spec;
-  spec.position_channels = request.position_channels;
-  if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
-  if (request.limits) spec.limits = *request.limits;
-  const figure::Figure fig(clip, spec);
-  const skeleton::Skeleton& skel = fig.skeleton();
-  const figure::RoleMap& map = fig.roles();
-  out.found = contacts::Find(fig, request.contacts);
-  out.plan = MakePlan(fig, out.found, request.ground, request.plan);
-  const Vec3 up = out.found.ground.up;
-  const int n = clip.num_frames;
+namespace {
 
-  // Captured ankles (the plan's reference) and the edit.
-  const figure::Role ankle_role[2] = {figure::Role::kLeftAnkle, figure::Role::kRightAnkle};
-  std::vector<Vec3> captured[2];
-  for (const skeleton::Pose& pose : fig.CapturedPoses()) {
-    for (int s = 0; s < 2; ++s) captured[s].push_back(pose.p_world[U(map[ankle_role[s]])]);
-  }
-  std::vector<Vec3> written[2] = {captured[0], captured[1]};
-  if (out.plan.identity) {
-    bvh::FrameRows none;
-    out.bvh = bvh::WriteRows(clip, none);
-  } else {
-    const int k = std::max(1, static_cast<int>(std::lround(kKeySeconds / clip.frame_time)));
-    edit::Request r;
-    r.clip_name = clip.source;
-    r.figure = &fig;
-    r.constraints = ToConstraints(out.plan, up, k, captured);
-    r.roles = request.roles;
-    r.roles_source = request.roles_source;
-    r.limits = request.limits;
-    r.limits_source = request.limits_source;
-    r.options.position_channels = request.position_channels;
-    r.keep_values = true;
-    r.report = edit::ReportFormat::kNone;
-    out.edit = edit::Run(r);
-    out.bvh = std::move(out.edit.bvh);
-    out.exit = out.edit.exit;
-    const std::size_t nc = static_cast<std::size_t>(clip.num_channels);
-    skeleton::Pose pose;
-    for (int f = 0; f < n; ++f) {
-      skeleton::ComputePose(skel, std::span<const double>(out.edit.values.data() + U(f) * nc, nc),
-                            &pose);
-      for (int s = 0; s < 2; ++s) written[s][U(f)] = pose.p_world[U(map[ankle_role[s]])];
-    }
-  }
+const figure::Role kAnkleRole[2] = {figure::Role::kLeftAnkle, figure::Role::kRightAnkle};
 
-  // Per contact: error and slide by FK of the written values; the keys' verdicts.
+// The ankles' world positions on every frame of `values` (Clip::values layout), [0] left.
+void AnklesOf(const figure::Figure& fig, std::span<const double> values, std::vector<Vec3> out[2]) {
+  const std::size_t nc = static_cast<std::size_t>(fig.clip().num_channels);
+  skeleton::Pose pose;
+  for (int f = 0; f < fig.clip().num_frames; ++f) {
+    skeleton::ComputePose(fig.skeleton(), values.subspan(U(f) * nc, nc), &pose);
+    for (int s = 0; s < 2; ++s) out[s][U(f)] = pose.p_world[U(fig.roles()[kAnkleRole[s]])];
+  }
+}
+
+// The plan's keys edited on the figure (edit::Run, every value kept).
+edit::Outcome EditPlan(const Request& request, const figure::Figure& fig, const Plan& plan,
+                       const Vec3& up, const std::vector<Vec3> captured[2]) {
+  const bvh::Clip& clip = fig.clip();
+  const int k = std::max(1, static_cast<int>(std::lround(kKeySeconds / clip.frame_time)));
+  edit::Request r;
+  r.clip_name = clip.source;
+  r.figure = &fig;
+  r.constraints = ToConstraints(plan, up, k, captured);
+  r.roles = request.roles;
+  r.roles_source = request.roles_source;
+  r.limits = request.limits;
+  r.limits_source = request.limits_source;
+  r.options.position_channels = request.position_channels;
+  r.keep_values = true;
+  r.report = edit::ReportFormat::kNone;
+  return edit::Run(r);
+}
+
+// Per contact: error and slide by FK of the written ankles; the keys' verdicts.
+std::vector<ContactReport> ContactReports(const Outcome& out, const Vec3& up, int frames,
+                                          const std::vector<Vec3> written[2]) {
   std::vector<const report::ConstraintRecord*> by_frame[2];
-  by_frame[0].assign(U(n), nullptr);
-  by_frame[1].assign(U(n), nullptr);
+  by_frame[0].assign(U(frames), nullptr);
+  by_frame[1].assign(U(frames), nullptr);
   for (const report::ConstraintRecord& rec : out.edit.record.constraint_records) {
     if (rec.effector == "left_foot") by_frame[0][U(rec.frame)] = &rec;
     if (rec.effector == "right_foot") by_frame[1][U(rec.frame)] = &rec;
   }
-  double worst = 0;
-  int limited = 0;
+  std::vector<ContactReport> reports;
   for (const ContactGoal& g : out.plan.contacts) {
     ContactReport cr;
     cr.goal = g;
@@ -156,22 +137,42 @@ Outcome Run(const Request& request) {
         }
       }
     }
-    worst = std::max(worst, cr.max_error);
-    limited += cr.limited.empty() ? 0 : 1;
-    out.contacts.push_back(std::move(cr));
+    reports.push_back(std::move(cr));
   }
-  const int changed = out.plan.identity ? 0 : out.edit.record.frames_changed;
-  out.summary =
-      out.plan.identity
-          ? fmt::format("terrain at the clip's own ground: {} contacts, clip written unchanged",
-                        out.contacts.size())
-          : fmt::format(
-                "{} contacts planted ({} with a joint held at a limit), {} of {} keys met, worst "
-                "error {:.3g}, {} of {} frames changed",
-                out.contacts.size(), limited,
-                out.edit.record.constraint_records.size() - out.edit.unmet.size(),
-                out.edit.record.constraint_records.size(), worst, changed, n);
+  return reports;
+}
 
+struct Totals {
+  double worst = 0;  // largest ContactReport::max_error
+  int limited = 0;   // contacts with a joint held at a limit
+  int changed = 0;   // frames the edit changed
+};
+
+Totals Count(const Outcome& out) {
+  Totals t;
+  for (const ContactReport& cr : out.contacts) {
+    t.worst = std::max(t.worst, cr.max_error);
+    t.limited += cr.limited.empty() ? 0 : 1;
+  }
+  t.changed = out.plan.identity ? 0 : out.edit.record.frames_changed;
+  return t;
+}
+
+std::string SummaryOf(const Outcome& out, const Totals& t, int frames) {
+  if (out.plan.identity) {
+    return fmt::format("terrain at the clip's own ground: {} contacts, clip written unchanged",
+                       out.contacts.size());
+  }
+  return fmt::format(
+      "{} contacts planted ({} with a joint held at a limit), {} of {} keys met, worst error "
+      "{:.3g}, {} of {} frames changed",
+      out.contacts.size(), t.limited,
+      out.edit.record.constraint_records.size() - out.edit.unmet.size(),
+      out.edit.record.constraint_records.size(), t.worst, t.changed, frames);
+}
+
+std::string ReportJson(const Request& request, const Outcome& out, const Totals& t, int frames) {
+  const bvh::Clip& clip = *request.clip;
   using J = nlohmann::ordered_json;
   J rep;
   rep["clip"] = clip.source;
@@ -181,9 +182,9 @@ Outcome Run(const Request& request) {
   rep["up_axis"] = out.found.ground.up_label;
   rep["old_ground"] = out.plan.old_ground;
   rep["identity"] = out.plan.identity;
-  rep["summary"] = {{"contacts", out.contacts.size()}, {"worst_error", worst},
-                    {"limited_contacts", limited},     {"unmet_keys", out.edit.unmet.size()},
-                    {"frames_changed", changed},       {"frames", n}};
+  rep["summary"] = {{"contacts", out.contacts.size()}, {"worst_error", t.worst},
+                    {"limited_contacts", t.limited},   {"unmet_keys", out.edit.unmet.size()},
+                    {"frames_changed", t.changed},     {"frames", frames}};
   J list = J::array();
   for (const ContactReport& cr : out.contacts) {
     J e;
@@ -205,7 +206,46 @@ Outcome Run(const Request& request) {
   J hips = J::array();
   for (double o : out.plan.root_offset) hips.push_back(o);
   rep["hips_offset"] = std::move(hips);
-  out.report = rep.dump(2, ' ', false, J::error_handler_t::replace) + "\n";
+  return rep.dump(2, ' ', false, J::error_handler_t::replace) + "\n";
+}
+
+}  // namespace
+
+Outcome Run(const Request& request) {
+  if (const std::string m = request.Validate(); !m.empty()) throw UsageError(m);
+  const bvh::Clip& clip = *request.clip;
+  Outcome out;
+  for (const std::string& w : clip.warnings)
+    out.warnings.push_back(clip.source + ": warning: " + w);
+  figure::Spec spec;
+  spec.position_channels = request.position_channels;
+  if (request.roles) spec.roles.push_back({*request.roles, request.roles_source, "roles"});
+  if (request.limits) spec.limits = *request.limits;
+  const figure::Figure fig(clip, spec);
+  out.found = contacts::Find(fig, request.contacts);
+  out.plan = MakePlan(fig, out.found, request.ground, request.plan);
+  const Vec3 up = out.found.ground.up;
+  const int n = clip.num_frames;
+
+  // Captured ankles (the plan's reference), then the edit and the ankles it wrote.
+  std::vector<Vec3> captured[2];
+  for (const skeleton::Pose& pose : fig.CapturedPoses()) {
+    for (int s = 0; s < 2; ++s) captured[s].push_back(pose.p_world[U(fig.roles()[kAnkleRole[s]])]);
+  }
+  std::vector<Vec3> written[2] = {captured[0], captured[1]};
+  if (out.plan.identity) {
+    bvh::FrameRows none;
+    out.bvh = bvh::WriteRows(clip, none);
+  } else {
+    out.edit = EditPlan(request, fig, out.plan, up, captured);
+    out.bvh = std::move(out.edit.bvh);
+    out.exit = out.edit.exit;
+    AnklesOf(fig, out.edit.values, written);
+  }
+  out.contacts = ContactReports(out, up, n, written);
+  const Totals totals = Count(out);
+  out.summary = SummaryOf(out, totals, n);
+  out.report = ReportJson(request, out, totals, n);
   return out;
 }
 
