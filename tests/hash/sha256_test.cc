@@ -1,16 +1,18 @@
-// hash: SHA-256 against the FIPS 180-4 examples and NIST CAVP (SHA256ShortMsg.rsp) vectors, both
-// implementations, every split of a message into Update() calls, and coreutils' sha256sum on the
-// shared mocap clips (an independent implementation).
+// hash: SHA-256 against the FIPS 180-4 examples and NIST CAVP (SHA256ShortMsg.rsp) vectors, every
+// split of a message into Update() calls, copies and moves, and coreutils' sha256sum on the shared
+// mocap clips (an independent implementation).
 #include "hash/sha256.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "support/paths.h"
@@ -47,49 +49,99 @@ std::vector<Vector> KnownVectors() {
   };
 }
 
-std::vector<Sha256Impl> Impls() {
-  std::vector<Sha256Impl> impls = {Sha256Impl::kPortable, Sha256Impl::kBest};
-  if (HasX86ShaNi()) impls.push_back(Sha256Impl::kX86ShaNi);
-  return impls;
+TEST(Sha256, KnownVectors) {
+  for (const Vector& v : KnownVectors()) {
+    EXPECT_EQ(Sha256Hex(v.message), v.digest) << "message of " << v.message.size() << " bytes";
+    Sha256 h;
+    h.Update(v.message);
+    EXPECT_EQ(Hex(h.Finish()), v.digest) << "message of " << v.message.size() << " bytes";
+  }
 }
 
-TEST(Sha256, KnownVectorsBothImplementations) {
-  for (Sha256Impl impl : Impls()) {
-    for (const Vector& v : KnownVectors()) {
-      EXPECT_EQ(Sha256Hex(v.message, impl), v.digest)
-          << "impl " << static_cast<int>(impl) << ", message of " << v.message.size() << " bytes";
+std::string RandomBytes(std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::string s(n, '\0');
+  for (char& c : s) c = static_cast<char>(rng() & 0xff);
+  return s;
+}
+
+// A message of 200 bytes (more than three 64-byte blocks) in two Update() calls, split at every
+// position from 0 to 200 (empty pieces included), and in three, split at every pair of positions.
+TEST(Sha256, EverySplitGivesTheOneShotDigest) {
+  const std::string message = RandomBytes(200, 20240601);
+  const std::string whole = Sha256Hex(message);
+  const std::string_view m = message;
+  Sha256 h;
+  for (std::size_t a = 0; a <= m.size(); ++a) {
+    h.Update(m.substr(0, a));
+    h.Update(m.substr(a));
+    ASSERT_EQ(Hex(h.Finish()), whole) << "split at " << a;
+    for (std::size_t b = a; b <= m.size(); ++b) {
+      h.Update(m.substr(0, a));
+      h.Update(m.substr(a, b - a));
+      h.Update(m.substr(b));
+      ASSERT_EQ(Hex(h.Finish()), whole) << "split at " << a << " and " << b;
     }
   }
 }
 
-TEST(Sha256, ImplementationReportsWhatItUses) {
-  EXPECT_EQ(Sha256(Sha256Impl::kPortable).impl(), Sha256Impl::kPortable);
-  const Sha256Impl best = Sha256(Sha256Impl::kBest).impl();
-  EXPECT_EQ(best, HasX86ShaNi() ? Sha256Impl::kX86ShaNi : Sha256Impl::kPortable);
-  // Asking for the SHA extensions without them falls back to the portable code.
-  EXPECT_EQ(Sha256(Sha256Impl::kX86ShaNi).impl(), best);
-}
-
-// Every length from 0 to 300 bytes (all padding cases: 55, 56, 63, 64, 119, 120 ...) and random
-// splits into Update() calls give the same digest in every implementation.
-TEST(Sha256, SplitsAndLengthsAgree) {
+// Every length from 0 to 300 bytes (all padding cases: 55, 56, 63, 64, 119, 120 ...) in random
+// pieces gives the digest of the whole, and one-byte pieces give it too.
+TEST(Sha256, RandomPiecesOfEveryLength) {
   std::mt19937 rng(20240601);
-  std::string message(300, '\0');
-  for (char& c : message) c = static_cast<char>(rng() & 0xff);
+  const std::string message = RandomBytes(300, 20240602);
   for (std::size_t len = 0; len <= message.size(); ++len) {
     const std::string_view m(message.data(), len);
-    const std::string whole = Sha256Hex(m, Sha256Impl::kPortable);
-    for (Sha256Impl impl : Impls()) {
-      Sha256 h(impl);
-      std::size_t at = 0;
-      while (at < len) {
-        const std::size_t piece = std::min<std::size_t>(len - at, rng() % 130);
-        h.Update(m.substr(at, piece));
-        at += piece;
-      }
-      ASSERT_EQ(Hex(h.Finish()), whole) << "length " << len << ", seed 20240601";
+    const std::string whole = Sha256Hex(m);
+    Sha256 h;
+    std::size_t at = 0;
+    while (at < len) {
+      const std::size_t piece = std::min<std::size_t>(len - at, rng() % 130);
+      h.Update(m.substr(at, piece));
+      at += piece;
     }
+    ASSERT_EQ(Hex(h.Finish()), whole) << "length " << len << ", seed 20240601";
+    for (char c : m) h.Update(std::string_view(&c, 1));
+    ASSERT_EQ(Hex(h.Finish()), whole) << "length " << len << " byte by byte";
   }
+}
+
+// A copy carries the message so far and then goes on alone; a moved-from object is a new one.
+TEST(Sha256, CopiesAndMovesAreValues) {
+  const char* abc = "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+  Sha256 h;
+  h.Update("ab");
+  Sha256 copy(h);
+  h.Update("c");
+  copy.Update("c");
+  EXPECT_EQ(Hex(copy.Finish()), abc);
+  EXPECT_EQ(Hex(h.Finish()), abc);
+  h.Update("a");
+  Sha256 assigned;
+  assigned.Update("garbage");
+  assigned = h;
+  const Sha256& self = assigned;
+  assigned = self;  // self-assignment keeps the message
+  assigned.Update("bc");
+  EXPECT_EQ(Hex(assigned.Finish()), abc);
+  Sha256 moved(std::move(h));
+  moved.Update("bc");
+  EXPECT_EQ(Hex(moved.Finish()), abc);
+  h.Update("abc");  // NOLINT(bugprone-use-after-move): a moved-from object starts a new message
+  EXPECT_EQ(Hex(h.Finish()), abc);
+  Sha256 moved_from;
+  moved_from.Update("xyz");
+  Sha256 target;
+  target = std::move(moved_from);
+  EXPECT_EQ(Hex(moved_from.Finish()), Sha256Hex(""));  // NOLINT(bugprone-use-after-move)
+  target.Update("");
+  EXPECT_EQ(Hex(target.Finish()), Sha256Hex("xyz"));
+  // A vector of hashers grows by moving them.
+  std::vector<Sha256> many(3);
+  many[1].Update("abc");
+  many.resize(100);
+  EXPECT_EQ(Hex(many[1].Finish()), abc);
+  EXPECT_EQ(Hex(many[99].Finish()), Sha256Hex(""));
 }
 
 TEST(Sha256, FinishStartsANewMessage) {
@@ -119,7 +171,7 @@ TEST(Sha256, AgreesWithSha256sumOnTheSharedClips) {
     ASSERT_EQ(std::fread(line, 1, 64, pipe), 64u) << command;
     ::pclose(pipe);
     const std::string bytes = Slurp(path);
-    for (Sha256Impl impl : Impls()) EXPECT_EQ(Sha256Hex(bytes, impl), line) << path;
+    EXPECT_EQ(Sha256Hex(bytes), line) << path;
     ++clips;
   }
   EXPECT_GE(clips, 20) << "the shared mocap folder " << testing::MocapDir();
