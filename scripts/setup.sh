@@ -10,6 +10,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake ninja-build libeigen3-dev nlohmann-json3-dev libcli11-dev
           libspdlog-dev libfmt-dev libgtest-dev libbenchmark-dev zlib1g-dev libssl-dev
+          libpng-dev
           python3
           clang libclang-rt-14-dev)  # clang + libFuzzer for scripts/fuzz.sh
 if [[ ${MWARP_INFRA_TESTS:-0} == 1 ]]; then  # tests/infra/run.sh (each self-test also checks its own)
