@@ -1,3 +1,4 @@
-# PNG height maps need zlib (inflate, crc32): Debian zlib1g-dev, installed by scripts/setup.sh.
-find_package(ZLIB REQUIRED)
-mwarp_module(ground SOURCES ground.cc DEPS mwarp::core mwarp::io mwarp::json ZLIB::ZLIB fmt::fmt)
+# PNG height maps are decoded by libpng (simplified API): Debian libpng-dev, installed by
+# scripts/setup.sh.
+find_package(PNG REQUIRED)
+mwarp_module(ground SOURCES ground.cc DEPS mwarp::core mwarp::io mwarp::json PNG::PNG fmt::fmt)

@@ -1,7 +1,7 @@
 #include "ground/ground.h"
 
 #include <fmt/format.h>
-#include <zlib.h>
+#include <png.h>
 
 #include <algorithm>
 #include <cmath>
@@ -97,8 +97,10 @@ std::int64_t HeaderNumber(std::string_view b, std::size_t* i, const std::string&
   return v;
 }
 
+// Before any allocation. Each side is compared first, so the product cannot overflow (a PNG header
+// may claim 4294967295 x 4294967295).
 void CheckSize(std::int64_t w, std::int64_t h, const std::string& source) {
-  if (w < 1 || h < 1 || w * h > kMaxSamples) {
+  if (w < 1 || h < 1 || w > kMaxSamples || h > kMaxSamples || w * h > kMaxSamples) {
     Bad(source, fmt::format("image size {} x {}: expected 1 to {} samples", w, h, kMaxSamples));
   }
 }
@@ -114,12 +116,89 @@ std::uint32_t Be32(std::string_view b, std::size_t i) {
 
 constexpr std::string_view kPngSignature = "\x89PNG\r\n\x1a\n";
 
-int Paeth(int a, int b, int c) {
-  const int p = a + b - c;
-  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  if (pa <= pb && pa <= pc) return a;
-  return pb <= pc ? b : c;
+// Ancillary chunks that libpng's simplified reader applies to the samples: gamma and colour space
+// (gAMA, cHRM, sRGB, iCCP; cICP for later libpng versions) convert them, transparency (tRNS)
+// composes them onto a background. A height map's samples are numbers, not light: these chunks
+// are removed before libpng reads the file, so that it returns the samples as stored.
+bool ChangesSamples(std::string_view type) {
+  return type == "gAMA" || type == "cHRM" || type == "sRGB" || type == "iCCP" || type == "cICP" ||
+         type == "tRNS";
 }
+
+// What DecodePng reads itself: the chunk framing (each chunk's length and type, from IHDR first
+// to IEND; libpng checks the CRCs and the contents) and the IHDR fields it decides on.
+struct PngLayout {
+  std::int64_t width = 0, height = 0;
+  int depth = 0, colour = 0;
+  std::string without;  // the file without the chunks of ChangesSamples; empty when it has none
+};
+
+// The IHDR fields DecodePng accepts: grayscale of any bit depth, at most kMaxSamples samples and
+// libpng's (compile-time) limit of columns and rows. Checked as IHDR is read, before any
+// allocation.
+void CheckPngHeader(const PngLayout& layout, const std::string& source) {
+  if (layout.colour != 0) {
+    Bad(source,
+        fmt::format("PNG: colour type {}: expected 0 (grayscale, no alpha)", layout.colour));
+  }
+  const int depth = layout.depth;
+  if (depth != 1 && depth != 2 && depth != 4 && depth != 8 && depth != 16) {
+    Bad(source, fmt::format("PNG: bit depth {}: expected 1, 2, 4, 8 or 16", depth));
+  }
+  const std::int64_t w = layout.width, h = layout.height;
+  CheckSize(w, h, source);
+  if (w > PNG_USER_WIDTH_MAX || h > PNG_USER_HEIGHT_MAX) {
+    Bad(source, fmt::format("PNG: image size {} x {}: expected at most {} columns and {} rows (the "
+                            "limit of libpng)",
+                            w, h, PNG_USER_WIDTH_MAX, PNG_USER_HEIGHT_MAX));
+  }
+}
+
+PngLayout ReadPngLayout(std::string_view b, const std::string& source) {
+  PngLayout layout;
+  std::size_t i = kPngSignature.size();
+  std::size_t copied = 0;  // b[0, copied) minus the removed chunks is in layout.without
+  bool header = false, end = false, removed = false;
+  while (!end) {
+    if (b.size() - i < 12) Bad(source, fmt::format("PNG: truncated chunk at byte {}", i));
+    const std::uint32_t len = Be32(b, i);
+    const std::string_view kind = b.substr(i + 4, 4);
+    if (len > b.size() - i - 12) {
+      Bad(source, fmt::format("PNG: chunk {} at byte {} runs past the end of the file",
+                              std::string(kind), i));
+    }
+    if (!header) {
+      if (kind != "IHDR") Bad(source, "PNG: expected the IHDR chunk first");
+      if (len != 13) Bad(source, "PNG: IHDR: expected 13 bytes");
+      layout.width = Be32(b, i + 8);
+      layout.height = Be32(b, i + 12);
+      layout.depth = static_cast<unsigned char>(b[i + 16]);
+      layout.colour = static_cast<unsigned char>(b[i + 17]);
+      CheckPngHeader(layout, source);
+      header = true;
+    }
+    end = kind == "IEND";
+    const std::size_t next = i + 12 + len;
+    if (ChangesSamples(kind)) {
+      layout.without.append(b.substr(copied, i - copied));
+      copied = next;
+      removed = true;
+    }
+    i = next;
+  }
+  if (removed) layout.without.append(b.substr(copied, i - copied));
+  return layout;
+}
+
+// A png_image that is freed however DecodePng leaves (libpng reports errors through its return
+// values and image.message; nothing longjmps through C++ frames).
+struct PngImage {
+  png_image image{};
+  PngImage() { image.version = PNG_IMAGE_VERSION; }
+  PngImage(const PngImage&) = delete;
+  PngImage& operator=(const PngImage&) = delete;
+  ~PngImage() { png_image_free(&image); }
+};
 
 // ---- Sampling ----
 
@@ -184,98 +263,38 @@ HeightMap DecodePgm(std::string_view b, const std::string& source) {
 
 HeightMap DecodePng(std::string_view b, const std::string& source) {
   if (!b.starts_with(kPngSignature)) Bad(source, "expected a PNG image (signature)");
-  std::size_t i = kPngSignature.size();
-  std::int64_t w = 0, h = 0;
-  int depth = 0;
-  bool header = false, end = false;
-  std::string idat;
-  while (!end) {
-    if (b.size() - i < 12) Bad(source, fmt::format("PNG: truncated chunk at byte {}", i));
-    const std::uint32_t len = Be32(b, i);
-    const std::string_view kind = b.substr(i + 4, 4);
-    if (len > b.size() - i - 12) {
-      Bad(source, fmt::format("PNG: chunk {} at byte {} runs past the end of the file",
-                              std::string(kind), i));
-    }
-    const std::string_view data = b.substr(i + 8, len);
-    const auto crc = static_cast<std::uint32_t>(
-        crc32(0, reinterpret_cast<const Bytef*>(b.data() + i + 4), static_cast<uInt>(len + 4)));
-    if (crc != Be32(b, i + 8 + len)) {
-      Bad(source, fmt::format("PNG: chunk {} at byte {}: CRC mismatch", std::string(kind), i));
-    }
-    if (!header && kind != "IHDR") Bad(source, "PNG: expected the IHDR chunk first");
-    if (kind == "IHDR") {
-      if (len != 13) Bad(source, "PNG: IHDR: expected 13 bytes");
-      w = Be32(data, 0);
-      h = Be32(data, 4);
-      depth = static_cast<unsigned char>(data[8]);
-      const int colour = static_cast<unsigned char>(data[9]);
-      if (colour != 0) {
-        Bad(source, fmt::format("PNG: colour type {}: expected 0 (grayscale, no alpha)", colour));
-      }
-      if (depth != 8 && depth != 16) {
-        Bad(source, fmt::format("PNG: bit depth {}: expected 8 or 16", depth));
-      }
-      if (data[10] != 0 || data[11] != 0) Bad(source, "PNG: unknown compression or filter method");
-      if (data[12] != 0) Bad(source, "PNG: interlaced (Adam7) images are not supported");
-      CheckSize(w, h, source);
-      header = true;
-    } else if (kind == "IDAT") {
-      idat.append(data);
-    } else if (kind == "IEND") {
-      end = true;
-    }
-    i += 12 + len;
-  }
-  const std::int64_t bpp = depth / 8;
-  const std::int64_t stride = w * bpp;
-  const std::int64_t raw_size = h * (stride + 1);
-  std::string raw(U(raw_size), '\0');
-  z_stream z{};
-  if (inflateInit(&z) != Z_OK) throw ResourceError(source + ": error: zlib inflateInit failed");
-  z.next_in = reinterpret_cast<Bytef*>(idat.data());
-  z.avail_in = static_cast<uInt>(idat.size());
-  z.next_out = reinterpret_cast<Bytef*>(raw.data());
-  z.avail_out = static_cast<uInt>(raw.size());
-  const int rc = inflate(&z, Z_FINISH);
-  const std::uint64_t produced = z.total_out;
-  inflateEnd(&z);
-  if (rc != Z_STREAM_END || produced != static_cast<std::uint64_t>(raw_size)) {
-    Bad(source, fmt::format("PNG: image data: expected {} bytes after inflating, {}", raw_size,
-                            rc == Z_STREAM_END ? fmt::format("found {}", produced)
-                                               : std::string("the stream is damaged or longer")));
-  }
-  // Unfilter in place (PNG filter types 0-4 per scanline; bpp bytes per pixel).
-  auto* p = reinterpret_cast<unsigned char*>(raw.data());
-  for (std::int64_t y = 0; y < h; ++y) {
-    unsigned char* line = p + U(y * (stride + 1));
-    const int filter = line[0];
-    unsigned char* cur = line + 1;
-    const unsigned char* prev = y > 0 ? p + U((y - 1) * (stride + 1)) + 1 : nullptr;
-    if (filter > 4) Bad(source, fmt::format("PNG: row {}: unknown filter type {}", y, filter));
-    for (std::int64_t x = 0; x < stride; ++x) {
-      const int a = x >= bpp ? cur[x - bpp] : 0;
-      const int up = prev ? prev[x] : 0;
-      const int c = prev && x >= bpp ? prev[x - bpp] : 0;
-      int add = 0;
-      if (filter == 1) add = a;
-      if (filter == 2) add = up;
-      if (filter == 3) add = (a + up) / 2;
-      if (filter == 4) add = Paeth(a, up, c);
-      cur[x] = static_cast<unsigned char>((cur[x] + add) & 0xFF);
-    }
-  }
+  const PngLayout layout = ReadPngLayout(b, source);  // checks the header (CheckPngHeader)
+  const int depth = layout.depth;
+  const std::int64_t w = layout.width, h = layout.height;
+  const std::string_view file = layout.without.empty() ? b : std::string_view(layout.without);
+  PngImage png;
+  png_image& image = png.image;
+  auto fail = [&] { Bad(source, std::string("PNG: ") + image.message); };
+  if (!png_image_begin_read_from_memory(&image, file.data(), file.size())) fail();
+  // Without the chunks of ChangesSamples libpng converts nothing: 16-bit samples are taken as
+  // linear and given as they are (PNG_FORMAT_LINEAR_Y), 8-bit ones as sRGB and given as they are
+  // (PNG_FORMAT_GRAY); 1-, 2- and 4-bit ones are scaled to 8 bits by repeating their bits
+  // (v x 255 / (2^depth - 1)), which the division below undoes exactly.
+  image.format = depth == 16 ? PNG_FORMAT_LINEAR_Y : PNG_FORMAT_GRAY;
+  const std::size_t n = U(w * h);
   HeightMap m;
   m.width = static_cast<int>(w);
   m.height = static_cast<int>(h);
-  m.max_value = depth == 16 ? 65535 : 255;
-  m.values.resize(U(w * h));
-  for (std::int64_t y = 0; y < h; ++y) {
-    const unsigned char* row = p + U(y * (stride + 1)) + 1;
-    for (std::int64_t x = 0; x < w; ++x) {
-      m.values[U(y * w + x)] = bpp == 2 ? (row[2 * x] << 8) | row[2 * x + 1] : row[x];
-    }
+  m.max_value = (1 << depth) - 1;
+  if (depth == 16) {
+    std::vector<std::uint16_t> samples(n);
+    if (!png_image_finish_read(&image, nullptr, samples.data(), 0, nullptr)) fail();
+    m.values.assign(samples.begin(), samples.end());
+  } else {
+    std::vector<std::uint8_t> samples(n);
+    if (!png_image_finish_read(&image, nullptr, samples.data(), 0, nullptr)) fail();
+    const int scale = 255 / m.max_value;
+    m.values.resize(n);
+    for (std::size_t k = 0; k < n; ++k) m.values[k] = samples[k] / scale;
   }
+  // A warning is damage libpng read past (a CRC error in an ancillary chunk, image data beyond
+  // the last row): a height map that is not exactly what was written is refused.
+  if (image.warning_or_error != 0) fail();
   return m;
 }
 

@@ -18,12 +18,17 @@
 //
 // Forms:
 // - height_map: a grayscale image, binary PGM (P5, maxval 1..65535: 8-bit samples up to 255,
-//   16-bit big-endian beyond) or PNG (colour type 0, bit depth 8 or 16, not interlaced). The file
-//   name is relative to the JSON file's folder. Sample (column i, row j) is the raw integer value
-//   (not divided by maxval); it is the height height_offset + height_scale x value at
-//   (u, v) = origin + (i, j) x cell_size. Between samples: bilinear; beyond the map: the nearest
-//   edge value (the position is clamped into the map). cell_size > 0; height_scale (default 1) and
-//   height_offset (default 0) any finite numbers.
+//   16-bit big-endian beyond) or PNG (colour type 0, bit depth 1, 2, 4, 8 or 16, interlaced or
+//   not; decoded by libpng). The file name is relative to the JSON file's folder. Sample (column
+//   i, row j) is the raw integer value as stored (not divided by maxval; a PNG's 0 .. 2^depth - 1,
+//   so 0 .. 255 at 8 bits and 0 .. 65535 at 16); it is the height height_offset + height_scale x
+//   value at (u, v) = origin + (i, j) x cell_size. Between samples: bilinear; beyond the map: the
+//   nearest edge value (the position is clamped into the map). cell_size > 0; height_scale
+//   (default 1) and height_offset (default 0) any finite numbers.
+//   A PNG's gamma, colour-space and transparency chunks (gAMA, cHRM, sRGB, iCCP, cICP, tRNS) are
+//   ignored: a height map is numbers, not light, and libpng would convert them. Colour and alpha
+//   (colour types 2, 3, 4 and 6) are refused rather than converted (a colour's luminance is not a
+//   height): save the map as grayscale. At most 1000000 columns and rows (libpng's limit).
 // - slope: height + tan(angle_deg) x ((u, v) - origin) . d, d = direction normalised (non-zero);
 //   |angle_deg| < 90.
 // - steps: s = ((u, v) - origin) . d; height for s < 0, else height + rise x min(count, floor(s /
@@ -34,8 +39,12 @@
 // and, by convention, on their edges).
 //
 // Errors: InputError(json, 0, 0, "<json path>: ...") for the JSON (json/json.h wording),
-// InputError(map file, 0, 0, "...") for a malformed image; an unreadable image is an IoError
-// naming it. Every number is finite and of magnitude at most 1e12.
+// InputError(map file, 0, 0, "...") for a malformed image: for a PNG the chunk framing, the header
+// and the size are checked first ("PNG: truncated chunk at byte 57", "PNG: colour type 2: ...",
+// "image size ..."), then whatever libpng finds is "PNG: <libpng's message>" ("PNG: IDAT: CRC
+// error", "PNG: Not enough image data"), its warnings too (a damaged ancillary chunk, image data
+// beyond the last row: the map is not what was written). An unreadable image is an IoError naming
+// it. Every number is finite and of magnitude at most 1e12.
 #pragma once
 
 #include <array>
@@ -52,11 +61,12 @@ namespace mwarp::ground {
 // Samples of a grayscale image, row-major: value(i, j) = values[j * width + i], raw integers.
 struct HeightMap {
   int width = 0, height = 0;
-  int max_value = 0;  // PGM maxval; PNG 255 or 65535
+  int max_value = 0;  // PGM maxval; PNG 2^bit depth - 1 (255 at 8 bits, 65535 at 16)
   std::vector<double> values;
 };
 
-// Largest image accepted (width x height), against hostile headers: 2^26 samples.
+// Largest image accepted (width x height), against hostile headers: 2^26 samples. Checked before
+// anything is allocated for the image.
 inline constexpr std::int64_t kMaxSamples = std::int64_t{1} << 26;
 
 // Decoders of the two formats (`source` names the file in messages).

@@ -4,8 +4,11 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <cstdint>
 #include <map>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -44,16 +47,23 @@ void Chunk(std::string* png, const std::string& type, const std::string& data) {
                                              static_cast<uInt>(body.size()))));
 }
 
-// A grayscale PNG from already-filtered scanlines (each row: filter byte + data).
-std::string Png(int w, int h, int depth, const std::string& scanlines, int colour = 0) {
+// Chunks written between IHDR and IDAT: (type, data).
+using Chunks = std::vector<std::pair<std::string, std::string>>;
+
+// A PNG from already-filtered scanlines (each row: filter byte + data; for an interlaced image the
+// rows of the seven passes one after the other), grayscale unless `colour` says otherwise.
+std::string Png(std::uint32_t w, std::uint32_t h, int depth, const std::string& scanlines,
+                int colour = 0, int interlace = 0, const Chunks& before_idat = {}) {
   std::string png = "\x89PNG\r\n\x1a\n";
   std::string ihdr;
-  Be32(&ihdr, static_cast<std::uint32_t>(w));
-  Be32(&ihdr, static_cast<std::uint32_t>(h));
+  Be32(&ihdr, w);
+  Be32(&ihdr, h);
   ihdr += static_cast<char>(depth);
   ihdr += static_cast<char>(colour);
-  ihdr += std::string(3, '\0');
+  ihdr += std::string(2, '\0');
+  ihdr += static_cast<char>(interlace);
   Chunk(&png, "IHDR", ihdr);
+  for (const auto& [type, data] : before_idat) Chunk(&png, type, data);
   uLongf size = compressBound(static_cast<uLong>(scanlines.size()));
   std::string z(size, '\0');
   compress(reinterpret_cast<Bytef*>(z.data()), &size,
@@ -70,6 +80,53 @@ std::string Bytes(std::initializer_list<int> v) {
   for (int x : v) s += static_cast<char>(x);
   return s;
 }
+
+// Samples of one row packed at `depth` bits (big-endian, the first sample in the high bits), after
+// a filter byte 0 (None).
+std::string Row(const std::vector<int>& samples, int depth) {
+  std::string row(1, '\0');
+  if (depth == 16) {
+    for (int v : samples) row += Bytes({v >> 8, v & 0xFF});
+    return row;
+  }
+  int bits = 0, byte = 0;
+  for (int v : samples) {
+    byte = (byte << depth) | v;
+    bits += depth;
+    if (bits == 8) {
+      row += static_cast<char>(byte);
+      bits = byte = 0;
+    }
+  }
+  if (bits > 0) row += static_cast<char>(byte << (8 - bits));
+  return row;
+}
+
+// The scanlines of a w x h image of `values` (row-major): plain, or in the seven passes of Adam7
+// (PNG specification 8.2: pass p takes the pixels at x0 + k dx, y0 + l dy; an empty pass has no
+// rows).
+std::string Scanlines(int w, int h, int depth, const std::vector<int>& values, bool adam7) {
+  std::string out;
+  if (!adam7) {
+    for (int y = 0; y < h; ++y) {
+      out += Row(std::vector<int>(values.begin() + y * w, values.begin() + (y + 1) * w), depth);
+    }
+    return out;
+  }
+  static constexpr int kPass[7][4] = {{0, 0, 8, 8}, {4, 0, 8, 8}, {0, 4, 4, 8}, {2, 0, 4, 4},
+                                      {0, 2, 2, 4}, {1, 0, 2, 2}, {0, 1, 1, 2}};
+  for (const auto& [x0, y0, dx, dy] : kPass) {
+    if (x0 >= w) continue;
+    for (int y = y0; y < h; y += dy) {
+      std::vector<int> row;
+      for (int x = x0; x < w; x += dx) row.push_back(values[static_cast<std::size_t>(y * w + x)]);
+      out += Row(row, depth);
+    }
+  }
+  return out;
+}
+
+std::vector<double> Doubles(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
 TEST(TerrainMap, Pgm8BitSamplesAtTheirPositions) {
   // 3 x 2 samples: row 0 = 10 20 40, row 1 = 30 50 80.
@@ -152,16 +209,117 @@ TEST(TerrainMap, ImageErrorsNameTheFileAndTheProblem) {
             std::string::npos);
   EXPECT_NE(message("P5 0 1 255\n").find("image size 0 x 1"), std::string::npos);
   EXPECT_NE(message("P5 x").find("expected the width"), std::string::npos);
-  EXPECT_NE(message(Png(1, 1, 8, Bytes({0, 7}), 2)).find("colour type 2"), std::string::npos);
-  EXPECT_NE(message(Png(1, 1, 4, Bytes({0, 7}))).find("bit depth 4"), std::string::npos);
-  std::string crc = Png(1, 1, 8, Bytes({0, 7}));
-  crc[20] ^= 1;  // inside IHDR's data
-  EXPECT_NE(message(crc).find("CRC mismatch"), std::string::npos);
-  EXPECT_NE(message(Png(2, 1, 8, Bytes({0, 7}))).find("expected 3 bytes after inflating"),
+  // Colour and alpha: RGB, palette, gray + alpha, RGBA.
+  for (int colour : {2, 3, 4, 6}) {
+    EXPECT_NE(message(Png(1, 1, 8, Bytes({0, 7, 7, 7, 7}), colour))
+                  .find("PNG: colour type " + std::to_string(colour) +
+                        ": expected 0 (grayscale, no alpha)"),
+              std::string::npos);
+  }
+  EXPECT_NE(message(Png(1, 1, 3, Bytes({0, 7}))).find("bit depth 3: expected 1, 2, 4, 8 or 16"),
             std::string::npos);
-  EXPECT_NE(message(Png(1, 1, 8, Bytes({9, 7}))).find("unknown filter type 9"), std::string::npos);
+  // What libpng finds, in its words after "PNG: ": damage to the header, the data or an
+  // ancillary chunk, too little or too much image data, a bad filter type.
+  std::string crc = Png(1, 1, 8, Bytes({0, 7}));
+  crc[29] ^= 1;  // IHDR's CRC (a changed field could fail the size or colour checks first)
+  EXPECT_NE(message(crc).find("PNG: IHDR: CRC error"), std::string::npos);
+  std::string text = Png(1, 1, 8, Bytes({0, 7}), 0, 0, {{"tEXt", std::string("k\0v", 3)}});
+  text[41] ^= 1;  // inside tEXt's data
+  EXPECT_NE(message(text).find("PNG: tEXt: CRC error"), std::string::npos);
+  EXPECT_NE(message(Png(2, 1, 8, Bytes({0, 7}))).find("PNG: Not enough image data"),
+            std::string::npos);
+  EXPECT_NE(message(Png(1, 1, 8, Bytes({0, 7, 0, 7}))).find("PNG: IDAT: Too much image data"),
+            std::string::npos);
+  EXPECT_NE(message(Png(1, 1, 8, Bytes({9, 7}))).find("PNG: bad adaptive filter value"),
+            std::string::npos);
+  // The chunk framing, read before libpng.
   const std::string good = Png(1, 1, 8, Bytes({0, 7}));
-  EXPECT_NE(message(good.substr(0, good.size() - 5)).find("PNG: truncated"), std::string::npos);
+  EXPECT_NE(message(good.substr(0, good.size() - 5)).find("PNG: truncated chunk at byte"),
+            std::string::npos);
+  EXPECT_NE(message(good.substr(0, 45)).find("PNG: chunk IDAT at byte 33 runs past the end"),
+            std::string::npos);
+  EXPECT_NE(message(good.substr(0, 8) + good.substr(33)).find("PNG: expected the IHDR chunk first"),
+            std::string::npos);
+}
+
+TEST(TerrainMap, PngSizeIsCheckedBeforeAnythingIsAllocated) {
+  auto message = [](std::uint32_t w, std::uint32_t h) {
+    try {
+      DecodePng(Png(w, h, 16, Bytes({0, 0, 7})), "big.png");  // one sample of data
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // The largest header a PNG can hold: width x height overflows 64-bit signed arithmetic.
+  EXPECT_EQ(message(4294967295u, 4294967295u),
+            "big.png: error: image size 4294967295 x 4294967295: expected 1 to 67108864 samples");
+  EXPECT_EQ(message(8193, 8192),
+            "big.png: error: image size 8193 x 8192: expected 1 to 67108864 samples");
+  EXPECT_EQ(message(0, 1), "big.png: error: image size 0 x 1: expected 1 to 67108864 samples");
+  EXPECT_EQ(message(1000001, 1),
+            "big.png: error: PNG: image size 1000001 x 1: expected at most 1000000 columns and "
+            "1000000 rows (the limit of libpng)");
+  // Within both limits the header passes and the missing data is what is wrong.
+  EXPECT_EQ(message(1000000, 1), "big.png: error: PNG: Not enough image data");
+}
+
+// Bit depths 1, 2 and 4: the raw integers 0 .. 2^depth - 1, interlaced (Adam7) or not.
+TEST(TerrainMap, PngEveryGrayscaleDepthAndInterlacingGivesTheStoredIntegers) {
+  std::mt19937 rng(20240620);
+  for (int depth : {1, 2, 4, 8, 16}) {
+    // Sizes with empty and partial Adam7 passes, and rows that end inside a byte.
+    for (const auto& [w, h] :
+         std::vector<std::pair<int, int>>{{1, 1}, {3, 2}, {5, 7}, {9, 9}, {17, 3}}) {
+      std::vector<int> values(static_cast<std::size_t>(w * h));
+      for (int& v : values) v = static_cast<int>(rng() % (1u << depth));
+      for (bool adam7 : {false, true}) {
+        SCOPED_TRACE("depth " + std::to_string(depth) + ", " + std::to_string(w) + " x " +
+                     std::to_string(h) + (adam7 ? ", interlaced" : "") + ", seed 20240620");
+        const HeightMap m =
+            DecodePng(Png(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), depth,
+                          Scanlines(w, h, depth, values, adam7), 0, adam7 ? 1 : 0),
+                      "m.png");
+        EXPECT_EQ(m.width, w);
+        EXPECT_EQ(m.height, h);
+        EXPECT_EQ(m.max_value, (1 << depth) - 1);
+        EXPECT_EQ(m.values, Doubles(values));
+      }
+    }
+  }
+}
+
+// Gamma, colour space and transparency chunks do not change a sample: every 8-bit value and a
+// spread of 16-bit ones come back as stored (libpng's simplified reader would convert them).
+TEST(TerrainMap, PngGammaColourSpaceAndTransparencyAreIgnored) {
+  const std::string gamma_1 = Bytes({0, 1, 0x86, 0xA0});     // gAMA 1.0 (100000)
+  const std::string gamma_srgb = Bytes({0, 0, 0xB1, 0x8F});  // gAMA 1/2.2 (45455)
+  const std::string chrm(32, '\x01');
+  const Chunks chunk_sets[] = {
+      {},
+      {{"gAMA", gamma_1}},
+      {{"gAMA", gamma_srgb}, {"cHRM", chrm}},
+      {{"sRGB", Bytes({0})}},
+      {{"gAMA", gamma_1}, {"tRNS", Bytes({0, 0})}},
+  };
+  std::vector<int> all8(256);
+  for (int v = 0; v < 256; ++v) all8[static_cast<std::size_t>(v)] = v;
+  std::vector<int> spread16;
+  for (int v = 0; v < 65536; v += 257) spread16.push_back(v);
+  spread16.push_back(1);
+  spread16.push_back(65534);
+  for (const Chunks& chunks : chunk_sets) {
+    SCOPED_TRACE(chunks.empty() ? std::string("no chunks") : chunks.front().first);
+    const HeightMap m8 =
+        DecodePng(Png(16, 16, 8, Scanlines(16, 16, 8, all8, false), 0, 0, chunks), "m.png");
+    EXPECT_EQ(m8.values, Doubles(all8));
+    const int n = static_cast<int>(spread16.size());
+    const HeightMap m16 = DecodePng(Png(static_cast<std::uint32_t>(n), 1, 16,
+                                        Scanlines(n, 1, 16, spread16, true), 0, 1, chunks),
+                                    "m.png");
+    EXPECT_EQ(m16.values, Doubles(spread16));
+    EXPECT_EQ(m16.max_value, 65535);
+  }
 }
 
 TEST(TerrainForms, SlopeStepsAndBox) {
