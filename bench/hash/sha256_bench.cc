@@ -1,7 +1,9 @@
-// SHA-256 throughput (bytes/s) of both implementations, on messages the size of a report line,
-// a small clip and an edited 3.4 MB clip (the largest shared one).
+// SHA-256 throughput (bytes/s) of hash::Sha256Hex (OpenSSL's libcrypto underneath), on messages
+// the size of a report line (64 B), a page (4 KiB), a large clip (1 MiB) and a batch input
+// (100 MiB):
 //
-//   hash_bench --benchmark_min_time=1
+//   hash_bench --benchmark_min_time=0.5 --benchmark_repetitions=5
+//              --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -10,26 +12,14 @@
 
 namespace {
 
-void BM_Sha256(benchmark::State& state, mwarp::hash::Sha256Impl impl) {
+void BM_Sha256Hex(benchmark::State& state) {
   const std::string message(static_cast<std::size_t>(state.range(0)), 'm');
-  if (mwarp::hash::Sha256(impl).impl() != impl && impl != mwarp::hash::Sha256Impl::kBest) {
-    state.SkipWithError("this processor has no SHA extensions");
-    return;
-  }
   for (auto _ : state) {
-    benchmark::DoNotOptimize(mwarp::hash::Sha256Hex(message, impl));
+    benchmark::DoNotOptimize(mwarp::hash::Sha256Hex(message));
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * state.range(0));
 }
-
-BENCHMARK_CAPTURE(BM_Sha256, portable, mwarp::hash::Sha256Impl::kPortable)
-    ->Arg(64)
-    ->Arg(100 << 10)
-    ->Arg(3400 << 10);
-BENCHMARK_CAPTURE(BM_Sha256, x86_sha_ni, mwarp::hash::Sha256Impl::kX86ShaNi)
-    ->Arg(64)
-    ->Arg(100 << 10)
-    ->Arg(3400 << 10);
+BENCHMARK(BM_Sha256Hex)->Arg(64)->Arg(4 << 10)->Arg(1 << 20)->Arg(100 << 20);
 
 }  // namespace
 
