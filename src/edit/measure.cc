@@ -1,0 +1,217 @@
+// The report's measurement: FK of the edited values at every constraint, the warnings of moved
+// feet and held limits, and the per-frame records.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "edit/pipeline.h"
+
+namespace mwarp::edit::internal {
+
+using constraints::Chain;
+using constraints::Constraint;
+using constraints::Effector;
+using figure::Role;
+
+Pipeline::Evaluation Pipeline::Evaluate(const Constraint& c, std::span<const double> frame,
+                                        skeleton::Pose* pose, const figure::BodyMeasures& body) {
+  Evaluation e;
+  skeleton::ComputePose(skeleton_, frame, pose);
+  double scale = body.height;
+  double allowance = 0.0;  // soft reach: how far short of the target the joint may stop
+  if (ChainOf(c.effector) == Chain::kRoot) {
+    e.achieved = skeleton_.LocalTranslation(0, frame);
+    e.target = Record(c).target;  // WarpRoot's
+  } else {
+    const Solved& s = solved_[static_cast<std::size_t>(c.index)];
+    e.achieved = pose->p_world[static_cast<std::size_t>(roles_[TargetRole(c.effector)])];
+    e.target = s.target;
+    if (std::find(s.result.warnings.begin(), s.result.warnings.end(),
+                  ik::SolveWarning::kSoftReach) != s.result.warnings.end()) {
+      allowance = s.result.soft_shortfall;
+    }
+    scale = s.result.chain_length;
+  }
+  e.error = (e.achieved - e.target).norm();
+  bool met = true;
+  if (c.orientation) {
+    const auto j = static_cast<std::size_t>(roles_[TargetRole(c.effector)]);
+    e.orientation_error_deg =
+        AngleBetweenDeg(c.orientation->toRotationMatrix(), pose->world_R_joint[j]);
+    met = *e.orientation_error_deg <= kOrientationToleranceDeg;
+  }
+  if (scale <= 0.0) scale = 1.0;
+  e.position_tolerance = allowance + kPositionTolerance * scale;
+  e.met = met && e.error <= e.position_tolerance;
+  return e;
+}
+
+// The report: FK of the edited values at every constrained frame, warnings, per-frame changes.
+void Pipeline::Measure() {
+  report::Report& rep = result_.report;
+  skeleton::Pose pose;
+  const figure::BodyMeasures& body = figure_.measures();
+  for (const Constraint& c : set_.constraints) {
+    report::ConstraintRecord& r = Record(c);
+    const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
+    r.achieved = e.achieved;
+    r.target = e.target;
+    r.error = e.error;
+    r.orientation_error_deg = e.orientation_error_deg;
+    r.position_tolerance = e.position_tolerance;
+    r.met = e.met;
+    if (ChainOf(c.effector) == Chain::kRoot) {
+      r.status = e.met ? "reached" : "unreachable";
+    } else {
+      const Solved& s = solved_[static_cast<std::size_t>(c.index)];
+      const ik::ChainResult& res = s.result;
+      r.joint = skeleton_.joint(roles_[TargetRole(c.effector)]).name;
+      r.status = std::string(ik::StatusName(res.status));
+      r.adjustments.clear();
+      if (res.collar_moved) r.adjustments.push_back("collar");
+      if (res.chest_moved) r.adjustments.push_back("chest");
+      if (s.hips_adjusted && IsFoot(c.effector)) r.adjustments.push_back("root");
+      r.clamped.clear();
+      for (Role role : res.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
+      if (IsHand(c.effector)) {
+        r.phi_deg = res.phi_deg;
+        r.beta_deg = res.beta_deg;
+      }
+      for (ik::SolveWarning w : res.warnings) {
+        r.warnings.push_back(
+            w == ik::SolveWarning::kSoftReach
+                ? fmt::format("soft reach: the joint stops {:.6g} short of the target",
+                              res.soft_shortfall)
+                : std::string(ik::WarningText(w)));
+      }
+      r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
+    }
+    if (e.met) {
+      ++rep.met;
+    } else {
+      ++(r.status == "unreachable" || r.status == "degenerate" ? rep.unreachable : rep.limited);
+      result_.all_met = false;
+    }
+    rep.worst_error = std::max(rep.worst_error, r.error);
+  }
+  WarnMovedFeet();
+  WarnLimitCorrections();
+  std::vector<bool> rotation(nc_, false);
+  for (const skeleton::Joint& j : skeleton_.joints()) {
+    for (const auto& [axis, ch] : j.rotation_channels) {
+      (void)axis;
+      rotation[static_cast<std::size_t>(ch)] = true;
+    }
+  }
+  // Frames the store does not hold are unchanged, without a limit correction: their records
+  // are the default ones.
+  if (options_.frame_records) {
+    rep.frame_records.resize(static_cast<std::size_t>(nf_));
+    for (std::int64_t f = 0; f < nf_; ++f) {
+      rep.frame_records[static_cast<std::size_t>(f)].frame = static_cast<int>(f);
+    }
+  }
+  for (const std::int64_t f : store_.Frames()) {
+    report::FrameRecord fr;
+    fr.frame = static_cast<int>(f);
+    const std::span<const double> before = Original(f);
+    const std::span<double> after = Current(f);
+    for (std::size_t c = 0; c < nc_; ++c) {
+      if (SameBits(before[c], after[c])) continue;
+      ++fr.channels_changed;
+      if (rotation[c]) {
+        fr.max_angle_change_deg = std::max(fr.max_angle_change_deg, std::abs(after[c] - before[c]));
+      }
+    }
+    fr.changed = fr.channels_changed > 0;
+    if (fr.changed) {
+      ++rep.frames_changed;
+      fr.root_displacement =
+          skeleton_.LocalTranslation(0, after) - skeleton_.LocalTranslation(0, before);
+    }
+    if (auto it = corrected_.find(f); it != corrected_.end()) {
+      fr.limit_corrections.assign(it->second.begin(), it->second.end());
+      ++rep.frames_limit_corrected;
+    }
+    if (options_.frame_records) rep.frame_records[static_cast<std::size_t>(f)] = std::move(fr);
+  }
+}
+
+// A foot goal that moved the hips moves every foot the frame does not hold: say so when an
+// unconstrained foot moves by more than 1e-3 of its leg.
+void Pipeline::WarnMovedFeet() {
+  if (hips_windows_.empty()) return;
+  skeleton::Pose before, after;
+  const figure::BodyMeasures& body = figure_.measures();
+  for (const constraints::EffectorInfo& info : constraints::Effectors()) {
+    if (info.chain != Chain::kLeg) continue;
+    const Effector foot = info.effector;
+    const int ankle = roles_[TargetRole(foot)];
+    if (ankle < 0) continue;
+    std::set<int> held;
+    for (const Constraint& c : set_.constraints) {
+      if (c.effector == foot) held.insert(c.frame);
+    }
+    const auto side = static_cast<std::size_t>(info.side);
+    const double leg = body.upper_leg[side] + body.lower_leg[side];
+    for (const auto& [a, b] : hips_windows_) {
+      double worst = 0.0;
+      std::int64_t first = -1, last = -1;
+      for (std::int64_t f = a; f <= b; ++f) {
+        if (held.contains(static_cast<int>(f))) continue;
+        skeleton::ComputePose(skeleton_, Original(f), &before);
+        skeleton::ComputePose(skeleton_, Current(f), &after);
+        const double d = (after.p_world[static_cast<std::size_t>(ankle)] -
+                          before.p_world[static_cast<std::size_t>(ankle)])
+                             .norm();
+        if (d > 1e-3 * leg) {
+          if (first < 0) first = f;
+          last = f;
+        }
+        worst = std::max(worst, d);
+      }
+      if (first < 0) continue;
+      // On the foot constraints whose hips adjustment lies in this window.
+      for (Solved& s : solved_) {
+        if (!s.constraint || !s.hips_adjusted || s.constraint->frame < a ||
+            s.constraint->frame > b || !IsFoot(s.constraint->effector)) {
+          continue;
+        }
+        Record(*s.constraint)
+            .warnings.push_back(fmt::format(
+                "the hips move to reach it, and the unconstrained {} moves by up to {:.6g} "
+                "(frames {}..{}); constrain it to keep it planted",
+                constraints::EffectorName(foot), worst, first, last));
+      }
+    }
+  }
+}
+
+void Pipeline::WarnLimitCorrections() {
+  if (corrected_.empty()) return;
+  for (const Constraint& c : set_.constraints) {
+    std::int64_t first = -1, last = -1;
+    int count = 0;
+    for (const auto& [f, what] : corrected_) {
+      if (f < c.frame - c.k || f > c.frame + c.k) continue;
+      if (first < 0) first = f;
+      last = f;
+      ++count;
+    }
+    if (count == 0) continue;
+    Record(c).warnings.push_back(fmt::format(
+        "joint limits held at {} frame{} of its window ({}..{}; frames[].limit_corrections)", count,
+        count == 1 ? "" : "s", first, last));
+  }
+}
+
+}  // namespace mwarp::edit::internal
