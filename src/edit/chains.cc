@@ -56,19 +56,38 @@ void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
 }
 
 // Solves every chain at frame m on the current values and records the points of the joints the
-// solves changed. `on_top`: layer 4 (see the header); returns the channels whose points changed.
+// solves changed. `on_top`: layer 4 (see edit.h); returns the joints whose points changed.
 std::set<int> Pipeline::SolveFrame(int m, bool on_top) {
-  std::vector<Solved*>& list = by_frame_[m];
   std::vector<double> frame(Current(m).begin(), Current(m).end());
+  const std::vector<int> joints = SolveFrameChains(m, on_top, frame);
+  std::map<int, int> radius = ChangedJointRadii(m);
+  if (on_top) {
+    PinChainJoints(m, joints, frame, &radius);
+  } else {
+    // What layer 3 changed at m is m's own: layer 4 does not hold it (SolveFrameChains).
+    owned_[m].clear();
+    for (const auto& [j, k] : radius) owned_[m].insert(j);
+  }
+  std::set<int> changed;
+  for (const auto& [j, k] : radius) {
+    RotationTrack(j).points[m] = RotationPoint(j, frame, m, k);
+    changed.insert(j);
+  }
+  return changed;
+}
+
+// SolveFrame's solves, in file order, into `frame`; returns the joints of the frame's chains.
+std::vector<int> Pipeline::SolveFrameChains(int m, bool on_top, std::span<double> frame) {
+  std::vector<Solved*>& list = by_frame_[m];
   std::vector<int> joints;
   bool has_head = false;
   for (Solved* s : list) {
     for (int j : ChainJoints(*s->constraint)) joints.push_back(j);
     has_head = has_head || ChainOf(s->constraint->effector) == Chain::kHead;
   }
-  // Solves write into the frame on the branch of its current values; the points below take only
-  // the rotations.
-  const std::vector<double> ref = frame;
+  // Solves write into the frame on the branch of its current values; the points take only the
+  // rotations.
+  const std::vector<double> ref(frame.begin(), frame.end());
   const int chest = roles_[Role::kChest];
   // Layer 4 holds the chest for hands unless a chain of this frame moved it in layer 3.
   const bool chest_owned = owned_[m].contains(chest);
@@ -85,9 +104,14 @@ std::set<int> Pipeline::SolveFrame(int m, bool on_top) {
       }
     }
   }
-  // The joints changed at m, each with the largest k of the constraints that changed it.
+  return joints;
+}
+
+// The joints the solves at m changed, each with the largest k of the constraints that changed it.
+std::map<int, int> Pipeline::ChangedJointRadii(int m) {
+  const int chest = roles_[Role::kChest];
   std::map<int, int> radius;
-  for (const Solved* s : list) {
+  for (const Solved* s : by_frame_[m]) {
     const Constraint& c = *s->constraint;
     const std::vector<const Constraint*> same =
         ConstraintsOn([&](Effector e) { return e == c.effector; });
@@ -99,30 +123,24 @@ std::set<int> Pipeline::SolveFrame(int m, bool on_top) {
       k = std::max(k, adjustment ? SpanRadius(m, c.k, same) : c.k);
     }
   }
-  if (on_top) {
-    // Pin the frame's other chain joints where other keys' curves put them: the solves stand
-    // on them. A pin has radius 0: it holds its frame inside the curve's existing window and
-    // widens it nowhere (a wider pin would carry the change onto the next key, and so on).
-    for (int j : joints) {
-      if (radius.contains(j)) continue;
-      bool moved = false;
-      for (const auto& [axis, ch] : skeleton_.joint(j).rotation_channels) {
-        (void)axis;
-        moved = moved || !SameBits(frame[static_cast<std::size_t>(ch)],
-                                   Original(m)[static_cast<std::size_t>(ch)]);
-      }
-      if (moved) radius.emplace(j, 0);
+  return radius;
+}
+
+// Layer 4: pins the frame's other chain joints where other keys' curves put them, since the
+// solves stand on them. A pin has radius 0: it holds its frame inside the curve's existing window
+// and widens it nowhere (a wider pin would carry the change onto the next key, and so on).
+void Pipeline::PinChainJoints(int m, const std::vector<int>& joints, std::span<const double> frame,
+                              std::map<int, int>* radius) {
+  for (int j : joints) {
+    if (radius->contains(j)) continue;
+    bool moved = false;
+    for (const auto& [axis, ch] : skeleton_.joint(j).rotation_channels) {
+      (void)axis;
+      moved = moved || !SameBits(frame[static_cast<std::size_t>(ch)],
+                                 Original(m)[static_cast<std::size_t>(ch)]);
     }
-  } else {
-    owned_[m].clear();
-    for (const auto& [j, k] : radius) owned_[m].insert(j);
+    if (moved) radius->emplace(j, 0);
   }
-  std::set<int> changed;
-  for (const auto& [j, k] : radius) {
-    RotationTrack(j).points[m] = RotationPoint(j, frame, m, k);
-    changed.insert(j);
-  }
-  return changed;
 }
 
 // Layer 3.

@@ -46,54 +46,64 @@ bool Pipeline::AdjustFrame(int m, std::span<double> frame) {
 
 // Layer 2. Hips adjustments where foot goals are out of reach: one smooth displacement.
 void Pipeline::AdjustHips() {
-  const int hips = HipsJoint();
-  const std::vector<int> channels = HipsPositionChannels();
-  // The position channels after layer 1, at the frames it may have changed (the others are
-  // the original's).
-  std::map<int, std::map<std::int64_t, double>> base;
-  std::map<int, Track> moves;
-  const std::vector<std::int64_t> held = store_.Frames();
-  for (int ch : channels) {
-    std::map<std::int64_t, double>& col = base[ch];
-    for (const std::int64_t f : held) col[f] = Value(f, static_cast<std::size_t>(ch));
-    moves[ch].channel = static_cast<std::size_t>(ch);
-  }
-  auto base_at = [&](int ch, std::int64_t f) {
-    const auto it = base[ch].find(f);
-    return it != base[ch].end() ? it->second : Original(f)[static_cast<std::size_t>(ch)];
-  };
-  Track turn;  // the hips' rotation (layer 1 turns nothing: its base is the original)
-  turn.joint = skeleton_.joint(hips).euler_order ? hips : -1;
+  HipsTracks hips = StartHipsTracks();
   const std::vector<const Constraint*> foot_keys = ConstraintsOn(IsFoot);
   bool any = false;
+  // Rounds: the curves through this round's points may carry other foot goals out of reach.
   for (int round = 0; round < 4; ++round) {
     bool added = false;
     for (const auto& [m, list] : by_frame_) {
-      int k = 0;
-      bool feet = false;
-      for (const Solved* s : list) {
-        k = std::max(k, s->constraint->k);
-        feet = feet || IsFoot(s->constraint->effector);
-      }
-      if (!feet) continue;
-      std::vector<double> frame(Current(m).begin(), Current(m).end());
-      if (!AdjustFrame(m, frame)) continue;
-      k = SpanRadius(m, k, foot_keys);
-      for (int ch : channels) {
-        const std::size_t c = static_cast<std::size_t>(ch);
-        moves[ch].points[m] = {Vec3(frame[c] - base_at(ch, m), 0, 0), k};
-      }
-      if (turn.joint >= 0) turn.points[m] = RotationPoint(hips, frame, m, k);
-      for (Solved* s : by_frame_[m]) s->hips_adjusted = true;
-      added = any = true;
+      if (AddHipsPoints(m, list, foot_keys, &hips)) added = any = true;
     }
     if (!added) break;
-    for (int ch : channels) Fit(&moves[ch], &base[ch]);
-    if (turn.joint >= 0) Fit(&turn);
+    for (int ch : hips.channels) Fit(&hips.moves[ch], &hips.base[ch]);
+    if (hips.turn.joint >= 0) Fit(&hips.turn);
   }
+  // The frames the hips' curves changed, for WarnMovedFeet.
   hips_windows_.clear();
-  if (any && !moves.empty()) hips_windows_ = moves.begin()->second.written;
-  if (any && hips_windows_.empty()) hips_windows_ = turn.written;
+  if (any && !hips.moves.empty()) hips_windows_ = hips.moves.begin()->second.written;
+  if (any && hips_windows_.empty()) hips_windows_ = hips.turn.written;
+}
+
+// Layer 2's tracks, empty, on top of layer 1: its position channels' values at the frames it may
+// have changed (the frames the store holds; the others are the original's).
+HipsTracks Pipeline::StartHipsTracks() {
+  HipsTracks t;
+  t.channels = HipsPositionChannels();
+  const std::vector<std::int64_t> held = store_.Frames();
+  for (int ch : t.channels) {
+    std::map<std::int64_t, double>& col = t.base[ch];
+    for (const std::int64_t f : held) col[f] = Value(f, static_cast<std::size_t>(ch));
+    t.moves[ch].channel = static_cast<std::size_t>(ch);
+  }
+  // The hips' rotation (layer 1 turns nothing: its base is the original).
+  const int hips = HipsJoint();
+  t.turn.joint = skeleton_.joint(hips).euler_order ? hips : -1;
+  return t;
+}
+
+// The points of frame m when a foot goal there is out of reach: the hips' move that brings every
+// foot goal of m into reach, with the widest radius the foot keys' windows allow (one smooth
+// displacement over their span). Returns whether m got points.
+bool Pipeline::AddHipsPoints(int m, const std::vector<Solved*>& list,
+                             const std::vector<const Constraint*>& foot_keys, HipsTracks* hips) {
+  int k = 0;
+  bool feet = false;
+  for (const Solved* s : list) {
+    k = std::max(k, s->constraint->k);
+    feet = feet || IsFoot(s->constraint->effector);
+  }
+  if (!feet) return false;
+  std::vector<double> frame(Current(m).begin(), Current(m).end());
+  if (!AdjustFrame(m, frame)) return false;
+  k = SpanRadius(m, k, foot_keys);
+  for (int ch : hips->channels) {
+    const std::size_t c = static_cast<std::size_t>(ch);
+    hips->moves[ch].points[m] = {Vec3(frame[c] - BaseAt(&hips->base[ch], m, c), 0, 0), k};
+  }
+  if (hips->turn.joint >= 0) hips->turn.points[m] = RotationPoint(HipsJoint(), frame, m, k);
+  for (Solved* s : list) s->hips_adjusted = true;
+  return true;
 }
 
 }  // namespace mwarp::edit::internal

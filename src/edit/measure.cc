@@ -57,54 +57,73 @@ Pipeline::Evaluation Pipeline::Evaluate(const Constraint& c, std::span<const dou
 
 // The report: FK of the edited values at every constrained frame, warnings, per-frame changes.
 void Pipeline::Measure() {
-  report::Report& rep = result_.report;
   skeleton::Pose pose;
   const figure::BodyMeasures& body = figure_.measures();
-  for (const Constraint& c : set_.constraints) {
-    report::ConstraintRecord& r = Record(c);
-    const Evaluation e = Evaluate(c, Current(c.frame), &pose, body);
-    r.achieved = e.achieved;
-    r.target = e.target;
-    r.error = e.error;
-    r.orientation_error_deg = e.orientation_error_deg;
-    r.position_tolerance = e.position_tolerance;
-    r.met = e.met;
-    if (ChainOf(c.effector) == Chain::kRoot) {
-      r.status = e.met ? "reached" : "unreachable";
-    } else {
-      const Solved& s = solved_[static_cast<std::size_t>(c.index)];
-      const ik::ChainResult& res = s.result;
-      r.joint = skeleton_.joint(roles_[TargetRole(c.effector)]).name;
-      r.status = std::string(ik::StatusName(res.status));
-      r.adjustments.clear();
-      if (res.collar_moved) r.adjustments.push_back("collar");
-      if (res.chest_moved) r.adjustments.push_back("chest");
-      if (s.hips_adjusted && IsFoot(c.effector)) r.adjustments.push_back("root");
-      r.clamped.clear();
-      for (Role role : res.clamped) r.clamped.push_back(skeleton_.joint(roles_[role]).name);
-      if (IsHand(c.effector)) {
-        r.phi_deg = res.phi_deg;
-        r.beta_deg = res.beta_deg;
-      }
-      for (ik::SolveWarning w : res.warnings) {
-        r.warnings.push_back(
-            w == ik::SolveWarning::kSoftReach
-                ? fmt::format("soft reach: the joint stops {:.6g} short of the target",
-                              res.soft_shortfall)
-                : std::string(ik::WarningText(w)));
-      }
-      r.warnings.insert(r.warnings.end(), s.warnings.begin(), s.warnings.end());
-    }
-    if (e.met) {
-      ++rep.met;
-    } else {
-      ++(r.status == "unreachable" || r.status == "degenerate" ? rep.unreachable : rep.limited);
-      result_.all_met = false;
-    }
-    rep.worst_error = std::max(rep.worst_error, r.error);
-  }
+  for (const Constraint& c : set_.constraints) MeasureConstraint(c, &pose, body);
   WarnMovedFeet();
   WarnLimitCorrections();
+  RecordFrames();
+}
+
+// Constraint c's record (where its effector is against its target, its solve's status, changes
+// and warnings) and its share of the summary's counts.
+void Pipeline::MeasureConstraint(const Constraint& c, skeleton::Pose* pose,
+                                 const figure::BodyMeasures& body) {
+  report::Report& rep = result_.report;
+  report::ConstraintRecord& r = Record(c);
+  const Evaluation e = Evaluate(c, Current(c.frame), pose, body);
+  r.achieved = e.achieved;
+  r.target = e.target;
+  r.error = e.error;
+  r.orientation_error_deg = e.orientation_error_deg;
+  r.position_tolerance = e.position_tolerance;
+  r.met = e.met;
+  if (ChainOf(c.effector) == Chain::kRoot) {
+    r.status = e.met ? "reached" : "unreachable";
+  } else {
+    RecordSolve(solved_[static_cast<std::size_t>(c.index)], &r);
+  }
+  if (e.met) {
+    ++rep.met;
+  } else {
+    ++(r.status == "unreachable" || r.status == "degenerate" ? rep.unreachable : rep.limited);
+    result_.all_met = false;
+  }
+  rep.worst_error = std::max(rep.worst_error, r.error);
+}
+
+// What the last solve of a chain constraint says: its joint, status, adjustments, clamped joints,
+// swivel (hands) and warnings.
+void Pipeline::RecordSolve(const Solved& s, report::ConstraintRecord* r) {
+  const Constraint& c = *s.constraint;
+  const ik::ChainResult& res = s.result;
+  r->joint = skeleton_.joint(roles_[TargetRole(c.effector)]).name;
+  r->status = std::string(ik::StatusName(res.status));
+  r->adjustments.clear();
+  if (res.collar_moved) r->adjustments.push_back("collar");
+  if (res.chest_moved) r->adjustments.push_back("chest");
+  if (s.hips_adjusted && IsFoot(c.effector)) r->adjustments.push_back("root");
+  r->clamped.clear();
+  for (Role role : res.clamped) r->clamped.push_back(skeleton_.joint(roles_[role]).name);
+  if (IsHand(c.effector)) {
+    r->phi_deg = res.phi_deg;
+    r->beta_deg = res.beta_deg;
+  }
+  for (ik::SolveWarning w : res.warnings) {
+    r->warnings.push_back(
+        w == ik::SolveWarning::kSoftReach
+            ? fmt::format("soft reach: the joint stops {:.6g} short of the target",
+                          res.soft_shortfall)
+            : std::string(ik::WarningText(w)));
+  }
+  r->warnings.insert(r->warnings.end(), s.warnings.begin(), s.warnings.end());
+}
+
+// The report's frame records: per frame the store holds, its changed channels, largest angle
+// change, root displacement and the limits held there. Frames the store does not hold are
+// unchanged, without a limit correction: their records are the default ones.
+void Pipeline::RecordFrames() {
+  report::Report& rep = result_.report;
   std::vector<bool> rotation(nc_, false);
   for (const skeleton::Joint& j : skeleton_.joints()) {
     for (const auto& [axis, ch] : j.rotation_channels) {
@@ -112,8 +131,6 @@ void Pipeline::Measure() {
       rotation[static_cast<std::size_t>(ch)] = true;
     }
   }
-  // Frames the store does not hold are unchanged, without a limit correction: their records
-  // are the default ones.
   if (options_.frame_records) {
     rep.frame_records.resize(static_cast<std::size_t>(nf_));
     for (std::int64_t f = 0; f < nf_; ++f) {

@@ -113,46 +113,23 @@ std::vector<int> Pipeline::ChainJoints(const Constraint& c) {
   return {};
 }
 
-// Fits a track's points and writes base + displacement into values_ (base: the original, or
-// `base` for a position channel on top of another layer); frames the previous fit wrote and
-// this one does not go back to the base. A rotation track writes each frame's rotation
+// Fits a track's points and writes base + displacement into the current values (base: the
+// original, or `base` for a position channel on top of another layer); frames the previous fit
+// wrote and this one does not go back to the base. A rotation track writes each frame's rotation
 // original x exp(d) in the joint's channel order, on the branch and wraps of the frame before
 // (moved as the capture moves), so its channels follow the capture's own continuity.
 void Pipeline::Fit(Track* t, const std::map<std::int64_t, double>* base) {
-  std::vector<std::size_t> channels;
-  if (t->joint >= 0) {
-    for (const auto& [axis, ch] : skeleton_.joint(t->joint).rotation_channels) {
-      (void)axis;
-      channels.push_back(static_cast<std::size_t>(ch));
-    }
-  } else {
-    channels.push_back(t->channel);
-  }
-  auto base_at = [&](std::int64_t f, std::size_t c) {
-    if (base) {
-      if (const auto it = base->find(f); it != base->end()) return it->second;
-    }
-    return Original(f)[c];
-  };
+  const std::vector<std::size_t> channels = TrackChannels(*t);
+  // Back to the base first: this fit's windows may be narrower than the last one's.
   for (const auto& [a, b] : t->written) {
     for (std::int64_t f = a; f <= b; ++f) {
-      for (std::size_t c : channels) Value(f, c) = base_at(f, c);
+      for (std::size_t c : channels) Value(f, c) = BaseAt(base, f, c);
     }
   }
   t->written.clear();
   if (t->points.empty()) return;
-  const int components = t->joint >= 0 ? 3 : 1;
-  std::vector<warp::ChannelDisplacement> d;
-  for (int k = 0; k < components; ++k) {
-    std::vector<warp::WindowedPoint> pts;
-    pts.reserve(t->points.size());
-    for (const auto& [f, p] : t->points) pts.push_back({f, p.d[k], p.radius});
-    d.push_back(warp::FitChannelDisplacement(pts, nf_, options_.fit));
-    report::Report& rep = result_.report;
-    rep.max_fit_levels = std::max(rep.max_fit_levels, d.back().max_levels);
-    rep.max_fit_residual = std::max(rep.max_fit_residual, d.back().max_residual);
-    rep.fit_tolerance_met = rep.fit_tolerance_met && d.back().tolerance_met;
-  }
+  const std::vector<warp::ChannelDisplacement> d = FitComponents(*t);
+  // Every component has the same points, so the same windows: the first one's say where to write.
   for (const warp::WindowGroup& g : d[0].groups) {
     t->written.emplace_back(g.first, g.last);
     for (std::int64_t f = g.first; f <= g.last; ++f) {
@@ -161,22 +138,71 @@ void Pipeline::Fit(Track* t, const std::map<std::int64_t, double>* base) {
         const double delta = d[0].per_frame[i];
         // Adding +0.0 would turn a -0.0 into +0.0: only real changes touch a value.
         Value(f, t->channel) =
-            delta != 0.0 ? base_at(f, t->channel) + delta : base_at(f, t->channel);
+            delta != 0.0 ? BaseAt(base, f, t->channel) + delta : BaseAt(base, f, t->channel);
         continue;
       }
       const Vec3 v(d[0].per_frame[i], d[1].per_frame[i], d[2].per_frame[i]);
       if (v.isZero(0.0)) continue;  // the original values, bit for bit
-      const std::span<const double> orig = Original(f);
-      std::vector<double>& ref = reference_;
-      ref.assign(orig.begin(), orig.end());
-      if (f > g.first) {
-        const std::span<const double> prev_orig = Original(f - 1);
-        for (std::size_t c : channels) ref[c] = Value(f - 1, c) + (orig[c] - prev_orig[c]);
-      }
-      skeleton_.SetLocalRotation(t->joint, skeleton_.LocalRotation(t->joint, orig) * Exp(v), ref,
-                                 Current(f));
+      WriteRotation(t->joint, channels, v, f, /*follows=*/f > g.first);
     }
   }
+}
+
+// The channels a track writes: a rotation track its joint's rotation channels (in CHANNELS
+// order), a position track its one channel.
+std::vector<std::size_t> Pipeline::TrackChannels(const Track& t) const {
+  std::vector<std::size_t> channels;
+  if (t.joint >= 0) {
+    for (const auto& [axis, ch] : skeleton_.joint(t.joint).rotation_channels) {
+      (void)axis;
+      channels.push_back(static_cast<std::size_t>(ch));
+    }
+  } else {
+    channels.push_back(t.channel);
+  }
+  return channels;
+}
+
+// What a displacement adds to at frame f, channel c: `base`'s value where it has one, else the
+// original's.
+double Pipeline::BaseAt(const std::map<std::int64_t, double>* base, std::int64_t f, std::size_t c) {
+  if (base) {
+    if (const auto it = base->find(f); it != base->end()) return it->second;
+  }
+  return Original(f)[c];
+}
+
+// The track's curves, one per component (three for a rotation vector, one for a position), each
+// fitted to the same points; the report keeps the worst fit of the edit.
+std::vector<warp::ChannelDisplacement> Pipeline::FitComponents(const Track& t) {
+  const int components = t.joint >= 0 ? 3 : 1;
+  std::vector<warp::ChannelDisplacement> d;
+  for (int k = 0; k < components; ++k) {
+    std::vector<warp::WindowedPoint> pts;
+    pts.reserve(t.points.size());
+    for (const auto& [f, p] : t.points) pts.push_back({f, p.d[k], p.radius});
+    d.push_back(warp::FitChannelDisplacement(pts, nf_, options_.fit));
+    report::Report& rep = result_.report;
+    rep.max_fit_levels = std::max(rep.max_fit_levels, d.back().max_levels);
+    rep.max_fit_residual = std::max(rep.max_fit_residual, d.back().max_residual);
+    rep.fit_tolerance_met = rep.fit_tolerance_met && d.back().tolerance_met;
+  }
+  return d;
+}
+
+// Writes joint j's rotation original x exp(v) at frame f. Its Euler branch and wraps are those of
+// a reference frame: the original, or, when f `follows` a frame this fit wrote, that frame's
+// written values moved as the capture moves from it to f.
+void Pipeline::WriteRotation(int joint, const std::vector<std::size_t>& channels, const Vec3& v,
+                             std::int64_t f, bool follows) {
+  const std::span<const double> orig = Original(f);
+  std::vector<double>& ref = reference_;
+  ref.assign(orig.begin(), orig.end());
+  if (follows) {
+    const std::span<const double> prev_orig = Original(f - 1);
+    for (std::size_t c : channels) ref[c] = Value(f - 1, c) + (orig[c] - prev_orig[c]);
+  }
+  skeleton_.SetLocalRotation(joint, skeleton_.LocalRotation(joint, orig) * Exp(v), ref, Current(f));
 }
 
 // The displacement point that gives joint j the rotation it has in `frame` (rotation tracks).

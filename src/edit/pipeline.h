@@ -37,6 +37,7 @@
 #include "ik/ik.h"
 #include "report/report.h"
 #include "skeleton/skeleton.h"
+#include "warp/warp.h"
 
 namespace mwarp::edit::internal {
 
@@ -154,6 +155,20 @@ class FrameStore {
   std::size_t count_ = 0;
 };
 
+// Layer 2's tracks (hips.cc): one per position channel of the hips, added to the channel's
+// values after layer 1 (`base`: at the frames the store held then; elsewhere the original's),
+// and the hips' rotation (joint -1 when the hips have no rotation channels).
+struct HipsTracks {
+  std::vector<int> channels;
+  std::map<int, std::map<std::int64_t, double>> base;
+  std::map<int, Track> moves;
+  Track turn;
+};
+
+// Layer 5 (limits.cc): a frame and the limit it breaks; and the frames' limit measurements.
+using LimitPick = std::pair<std::int64_t, figure::LimitViolation>;
+class LimitCheck;
+
 // One edit of one clip: the layers of edit.h, in order, on a FrameStore; each layer's file
 // defines its member functions (the file list above).
 class Pipeline {
@@ -200,6 +215,11 @@ class Pipeline {
   std::vector<int> ChainJoints(const constraints::Constraint& c);
   int HipsJoint() const { return anatomy_.hips_joint(); }
   void Fit(Track* t, const std::map<std::int64_t, double>* base = nullptr);
+  std::vector<std::size_t> TrackChannels(const Track& t) const;
+  double BaseAt(const std::map<std::int64_t, double>* base, std::int64_t f, std::size_t c);
+  std::vector<warp::ChannelDisplacement> FitComponents(const Track& t);
+  void WriteRotation(int joint, const std::vector<std::size_t>& channels, const Vec3& v,
+                     std::int64_t f, bool follows);
   Track::Point RotationPoint(int j, std::span<const double> frame, std::int64_t f, int radius);
   // Joint j's rotation track (layers 3-5).
   Track& RotationTrack(int joint);
@@ -220,19 +240,30 @@ class Pipeline {
   void ResolveTargets();
 
   // --- hips.cc: layer 2.
+  void AdjustHips();
+  HipsTracks StartHipsTracks();
+  bool AddHipsPoints(int m, const std::vector<Solved*>& list,
+                     const std::vector<const constraints::Constraint*>& foot_keys,
+                     HipsTracks* hips);
   std::vector<int> HipsPositionChannels() const;
   bool AdjustFrame(int m, std::span<double> frame);
-  void AdjustHips();
 
   // --- chains.cc: layers 3 (SolveChains) and 4 (SolveOnTop).
-  void SolveOne(Solved* s, bool hold_chest, std::span<const double> ref, std::span<double> frame);
-  std::set<int> SolveFrame(int m, bool on_top);
   void SolveChains();
-  bool HoldsAsSolved(const Solved& s, const skeleton::Pose& pose);
   void SolveOnTop();
+  bool HoldsAsSolved(const Solved& s, const skeleton::Pose& pose);
+  std::set<int> SolveFrame(int m, bool on_top);
+  std::vector<int> SolveFrameChains(int m, bool on_top, std::span<double> frame);
+  void SolveOne(Solved* s, bool hold_chest, std::span<const double> ref, std::span<double> frame);
+  std::map<int, int> ChangedJointRadii(int m);
+  void PinChainJoints(int m, const std::vector<int>& joints, std::span<const double> frame,
+                      std::map<int, int>* radius);
 
   // --- limits.cc: layer 5.
   void HoldLimits();
+  std::vector<LimitPick> WorstOfRuns(const std::vector<std::int64_t>& frames, LimitCheck* check);
+  void HoldAtPoints(const std::vector<LimitPick>& picks, LimitCheck* check);
+  void NoteLimitHeld(std::int64_t f, const figure::LimitViolation& v);
 
   // --- numbers.cc: layer 6.
   void RoundToInput();
@@ -241,6 +272,10 @@ class Pipeline {
   Evaluation Evaluate(const constraints::Constraint& c, std::span<const double> frame,
                       skeleton::Pose* pose, const figure::BodyMeasures& body);
   void Measure();
+  void MeasureConstraint(const constraints::Constraint& c, skeleton::Pose* pose,
+                         const figure::BodyMeasures& body);
+  void RecordSolve(const Solved& s, report::ConstraintRecord* r);
+  void RecordFrames();
   void WarnMovedFeet();
   void WarnLimitCorrections();
 
