@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <span>
@@ -231,6 +232,25 @@ inline SolveStatus StatusOf(bool unreachable, bool met) {
   if (unreachable) return SolveStatus::kUnreachable;
   if (!met) return SolveStatus::kLimited;
   return SolveStatus::kReached;
+}
+
+// Soft reach (arm.h step 2, leg.h): a goal farther than reach - band from `p_world_root`, band =
+// soft_reach x reach, is pulled towards the root to knee + band (1 - exp(-(d - knee) / band)),
+// knee = reach - band, so the chain approaches full reach smoothly and never snaps straight.
+// Nothing for soft_reach = 0 or a goal within `min_distance` of the root. Returns whether the goal
+// was pulled (`shortfall`: by how much; set only then).
+inline bool SoftenGoal(const Vec3& p_world_root, double soft_reach, double reach,
+                       double min_distance, Vec3* p_world_goal, double* shortfall) {
+  const Vec3 g = *p_world_goal - p_world_root;
+  const double d = g.norm();
+  if (!(soft_reach > 0.0 && d > min_distance)) return false;
+  const double band = soft_reach * reach;
+  const double knee = reach - band;
+  if (!(d > knee)) return false;
+  const double soft = knee + band * (1.0 - std::exp(-(d - knee) / band));
+  *p_world_goal = p_world_root + g * (soft / d);
+  *shortfall = d - soft;
+  return true;
 }
 
 // Sorts a clamped list into role order.

@@ -63,6 +63,165 @@ TwoBoneChain BaseChain(TwoBoneChain tb, const LegFrame& f) {
   return tb;
 }
 
+// One LegSolver::Solve (leg.h), over a prepared frame: the chain's local rotations and world
+// pose as its steps change them, the solver's constants by reference. Allocates nothing.
+class LegSolve {
+ public:
+  LegSolve(const figure::Anatomy& anatomy, figure::Side side, double mirror,
+           const std::array<figure::Role, 3>& roles, const Vec3& hip_axis_p, const LegFrame& f,
+           const LegGoal& goal, ChainResult* out)
+      : local{f.parent_R_joint[0], f.parent_R_joint[1], f.parent_R_joint[2]},
+        cur(internal::CapturedPose<3>(f)),
+        anatomy_(anatomy),
+        side_(side),
+        mirror_(mirror),
+        roles_(roles),
+        hip_axis_p_(hip_axis_p),
+        f_(f),
+        goal_(goal),
+        out_(out),
+        target_R_(internal::TargetRotation(goal.world_R_ankle, f.world_R_joint[kAnkle])) {}
+
+  // Hip and knee for the ankle goal (`goal_p`, softened here by soft_reach), within the hip's
+  // twist limit and cone; returns whether the goal was out of reach.
+  bool PlaceHipAndKnee(double scale, Vec3* goal_p);
+  // The ankle: the wanted foot orientation, within the ankle's flexion range.
+  void OrientAnkle();
+  // The result's errors of the current pose.
+  void FinishErrors();
+
+  Mat3 local[3];
+  internal::ChainPose<3> cur;
+
+ private:
+  void Fk() { internal::ChainFk(f_, f_.world_R_hip_parent, f_.p_world_joint[kHip], local, &cur); }
+  double HipTwist() const {
+    return anatomy_.HipTwist(side_, f_.world_R_hips, cur.world_R[kHip], cur.p_world[kHip],
+                             cur.p_world[kKnee]);
+  }
+  // The two-bone solve of hip and knee with the knee towards `pole_world`; returns the hip's
+  // twist there.
+  double SolveWith(const TwoBoneChain& tb, const Vec3& goal_p, const Vec3& pole_world,
+                   double min_interior, TwoBoneSolution* sol);
+  void HoldHipCone();
+  void HoldHipTwist();
+
+  const figure::Anatomy& anatomy_;
+  figure::Side side_;
+  double mirror_;
+  const std::array<figure::Role, 3>& roles_;
+  const Vec3& hip_axis_p_;
+  const LegFrame& f_;
+  const LegGoal& goal_;
+  ChainResult* out_;
+  Mat3 target_R_;
+};
+
+bool LegSolve::PlaceHipAndKnee(double scale, Vec3* goal_p) {
+  const figure::JointLimits& lim = f_.limits;
+  const double min_interior = KneeInteriorMin(lim, f_);
+  TwoBoneChain tb = internal::TwoBoneAt(f_, kKnee, f_.p_world_joint[kHip], f_.world_R_joint[kHip]);
+  tb.rig_hinge = anatomy_.knee_hinge(side_);
+  tb = BaseChain(tb, f_);
+  if (internal::SoftenGoal(f_.p_world_joint[kHip], goal_.soft_reach, scale, kTiny * scale, goal_p,
+                           &out_->soft_shortfall)) {
+    out_->warnings.push_back(SolveWarning::kSoftReach);
+  }
+  const Vec3 u = NormalizedOr(*goal_p - f_.p_world_joint[kHip], f_.axis);
+  Vec3 pole = CarryPole(f_.axis, u, f_.pole);
+  if (pole.norm() < 0.5) pole = f_.pole;
+  TwoBoneSolution sol;
+  // The hip's twist limit: swivel the knee about the hip -> ankle axis by the least angle that
+  // brings the twist within it (the ankle stays on its goal), as the arm does for the upper
+  // arm (arm.h step 4); the hip is turned about the femur below only when no swivel can.
+  auto excess = [&](double t) { return std::max(t - lim.hip_twist_max, lim.hip_twist_min - t); };
+  if (excess(SolveWith(tb, *goal_p, pole, min_interior, &sol)) > kLimitSlack) {
+    auto turned = [&](double delta) { return Vec3(Eigen::AngleAxisd(-mirror_ * delta, u) * pole); };
+    const std::optional<double> delta = internal::LeastAdmissibleSwivel([&](double t) {
+      return excess(SolveWith(tb, *goal_p, turned(t), min_interior, &sol)) <= 0.0;
+    });
+    if (delta) {
+      pole = turned(*delta);
+      AddClamped(roles_[kHip], &out_->clamped);
+    }
+    SolveWith(tb, *goal_p, pole, min_interior, &sol);
+  }
+  bool unreachable = false;
+  if (!sol.in_reach) {
+    unreachable = true;
+    if ((*goal_p - f_.p_world_joint[kHip]).norm() < scale * 0.5) {
+      AddClamped(roles_[kKnee], &out_->clamped);
+    }
+  }
+  HoldHipCone();
+  HoldHipTwist();
+  return unreachable;
+}
+
+double LegSolve::SolveWith(const TwoBoneChain& tb, const Vec3& goal_p, const Vec3& pole_world,
+                           double min_interior, TwoBoneSolution* sol) {
+  *sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
+  local[kHip] = f_.world_R_hip_parent.transpose() * sol->world_R_root;
+  local[kKnee] = f_.knee_base * sol->mid_R_bend;
+  Fk();
+  return HipTwist();
+}
+
+// Hip cone: hold the femur on the cone's boundary (the ankle then misses the goal).
+void LegSolve::HoldHipCone() {
+  const figure::JointLimits& lim = f_.limits;
+  const Vec3 cone_w = f_.world_R_hips * hip_axis_p_;
+  const Vec3 femur = cur.p_world[kKnee] - cur.p_world[kHip];
+  if (AngleBetween(femur, cone_w) > lim.hip.swing_max + kLimitSlack) {
+    const Vec3 on_cone = ClampToCone(femur.normalized(), cone_w, lim.hip.swing_max);
+    local[kHip] =
+        f_.world_R_hip_parent.transpose() * MinimalRotation(femur, on_cone) * cur.world_R[kHip];
+    AddClamped(roles_[kHip], &out_->clamped);
+    Fk();
+  }
+}
+
+// Hip twist about the femur: turn the thigh about it back to the limit.
+void LegSolve::HoldHipTwist() {
+  const figure::JointLimits& lim = f_.limits;
+  const double twist = HipTwist();
+  const double t = std::clamp(twist, lim.hip_twist_min, lim.hip_twist_max);
+  if (std::abs(t - twist) > kLimitSlack) {
+    const Vec3 axis = (cur.p_world[kKnee] - cur.p_world[kHip]).normalized();
+    local[kHip] = f_.world_R_hip_parent.transpose() *
+                  Eigen::AngleAxisd(mirror_ * (t - twist), axis).toRotationMatrix() *
+                  cur.world_R[kHip];
+    AddClamped(roles_[kHip], &out_->clamped);
+    Fk();
+  }
+}
+
+void LegSolve::OrientAnkle() {
+  const figure::JointLimits& lim = f_.limits;
+  Mat3 want = target_R_;
+  const double dorsi =
+      anatomy_.AnkleDorsiflexion(side_, cur.world_R[kHip], cur.world_R[kKnee], want);
+  const double clamped_dorsi =
+      std::clamp(dorsi, -lim.ankle_plantarflexion_max, lim.ankle_dorsiflexion_max);
+  if (std::abs(clamped_dorsi - dorsi) > kLimitSlack) {
+    const Vec3 axis_w =
+        cur.world_R[kKnee] * anatomy_.AnkleAxis(side_, cur.world_R[kHip], cur.world_R[kKnee]);
+    want = Eigen::AngleAxisd(dorsi - clamped_dorsi, axis_w).toRotationMatrix() * want;
+    AddClamped(roles_[kAnkle], &out_->clamped);
+  }
+  internal::OrientJoint(cur.world_R[kKnee] * f_.prev_R_parent[kAnkle], want, &local[kAnkle],
+                        &cur.world_R[kAnkle]);
+}
+
+void LegSolve::FinishErrors() {
+  out_->p_world_end = cur.p_world[kAnkle];
+  out_->position_error = (cur.p_world[kAnkle] - goal_.p_world_ankle).norm();
+  out_->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kAnkle], target_R_);
+  out_->knee_interior_deg = AngleBetween(cur.p_world[kHip] - cur.p_world[kKnee],
+                                         cur.p_world[kAnkle] - cur.p_world[kKnee]) *
+                            kRadToDeg;
+}
+
 }  // namespace
 
 LegSolver::LegSolver(const figure::Figure& figure, figure::Side side)
@@ -138,139 +297,38 @@ ChainResult LegSolver::Solve(std::span<const double> frame, const LegGoal& goal)
 
 void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, ChainResult* out) const {
   *out = ChainResult{};
-  Mat3 local[3] = {f.parent_R_joint[0], f.parent_R_joint[1], f.parent_R_joint[2]};
-  internal::ChainPose<3> cur = internal::CapturedPose<3>(f);
-  auto fk = [&]() {
-    internal::ChainFk(f, f.world_R_hip_parent, f.p_world_joint[kHip], local, &cur);
-  };
-  const Mat3 target_R = internal::TargetRotation(goal.world_R_ankle, f.world_R_joint[kAnkle]);
+  LegSolve leg(*anatomy_, side_, mirror_, chain_roles_, hip_axis_p_, f, goal, out);
   const double lu = f.prev_p_joint[kKnee].norm();
   const double ll = f.prev_p_joint[kAnkle].norm();
   const double scale = lu + ll;
   out->chain_length = scale;
-  auto finish_errors = [&]() {
-    out->p_world_end = cur.p_world[kAnkle];
-    out->position_error = (cur.p_world[kAnkle] - goal.p_world_ankle).norm();
-    out->orientation_error_deg = internal::OrientationErrorDeg(cur.world_R[kAnkle], target_R);
-    out->knee_interior_deg = AngleBetween(cur.p_world[kHip] - cur.p_world[kKnee],
-                                          cur.p_world[kAnkle] - cur.p_world[kKnee]) *
-                             kRadToDeg;
-  };
   if (internal::IsDegenerate(lu, ll)) {
     out->status = SolveStatus::kDegenerate;
-    finish_errors();
+    leg.FinishErrors();
     return;
   }
-  const figure::JointLimits& lim = f.limits;
-  const double min_interior = KneeInteriorMin(lim, f);
-  FixedList<figure::Role, 8>& clamped = out->clamped;
   bool unreachable = false;
   bool hip_knee_changed = false;
   Vec3 goal_p = goal.p_world_ankle;  // softened by soft_reach
   // The captured ankle is the captured leg: keep hip and knee exactly (re-deriving them near a
   // straight knee would turn rounding into sqrt(eps) bends).
   if ((goal.p_world_ankle - f.p_world_joint[kAnkle]).norm() > 1e-12 * scale) {
-    TwoBoneChain tb = internal::TwoBoneAt(f, kKnee, f.p_world_joint[kHip], f.world_R_joint[kHip]);
-    tb.rig_hinge = anatomy_->knee_hinge(side_);
-    tb = BaseChain(tb, f);
-    const Vec3 g = goal_p - f.p_world_joint[kHip];
-    const double d = g.norm();
-    if (goal.soft_reach > 0.0 && d > kTiny * scale) {
-      const double band = goal.soft_reach * scale;
-      const double knee = scale - band;
-      if (d > knee) {
-        const double soft = knee + band * (1.0 - std::exp(-(d - knee) / band));
-        goal_p = f.p_world_joint[kHip] + g * (soft / d);
-        out->soft_shortfall = d - soft;
-        out->warnings.push_back(SolveWarning::kSoftReach);
-      }
-    }
-    const Vec3 u = NormalizedOr(goal_p - f.p_world_joint[kHip], f.axis);
-    Vec3 pole = CarryPole(f.axis, u, f.pole);
-    if (pole.norm() < 0.5) pole = f.pole;
-    TwoBoneSolution sol;
-    auto solve_with = [&](const Vec3& pole_world) {
-      sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
-      local[kHip] = f.world_R_hip_parent.transpose() * sol.world_R_root;
-      local[kKnee] = f.knee_base * sol.mid_R_bend;
-      fk();
-      return anatomy_->HipTwist(side_, f.world_R_hips, cur.world_R[kHip], cur.p_world[kHip],
-                                cur.p_world[kKnee]);
-    };
-    // The hip's twist limit: swivel the knee about the hip -> ankle axis by the least angle that
-    // brings the twist within it (the ankle stays on its goal), as the arm does for the upper
-    // arm (arm.h step 4); the hip is turned about the femur below only when no swivel can.
-    auto excess = [&](double t) { return std::max(t - lim.hip_twist_max, lim.hip_twist_min - t); };
-    if (excess(solve_with(pole)) > kLimitSlack) {
-      auto turned = [&](double delta) {
-        return Vec3(Eigen::AngleAxisd(-mirror_ * delta, u) * pole);
-      };
-      const std::optional<double> delta = internal::LeastAdmissibleSwivel(
-          [&](double t) { return excess(solve_with(turned(t))) <= 0.0; });
-      if (delta) {
-        pole = turned(*delta);
-        AddClamped(chain_roles_[kHip], &clamped);
-      }
-      solve_with(pole);
-    }
+    unreachable = leg.PlaceHipAndKnee(scale, &goal_p);
     hip_knee_changed = true;
-    if (!sol.in_reach) {
-      unreachable = true;
-      if ((goal_p - f.p_world_joint[kHip]).norm() < scale * 0.5) {
-        AddClamped(chain_roles_[kKnee], &clamped);
-      }
-    }
-    // Hip cone: hold the femur on the cone's boundary (the ankle then misses the goal).
-    const Vec3 cone_w = f.world_R_hips * hip_axis_p_;
-    const Vec3 femur = cur.p_world[kKnee] - cur.p_world[kHip];
-    if (AngleBetween(femur, cone_w) > lim.hip.swing_max + kLimitSlack) {
-      const Vec3 on_cone = ClampToCone(femur.normalized(), cone_w, lim.hip.swing_max);
-      local[kHip] =
-          f.world_R_hip_parent.transpose() * MinimalRotation(femur, on_cone) * cur.world_R[kHip];
-      AddClamped(chain_roles_[kHip], &clamped);
-      fk();
-    }
-    // Hip twist about the femur: turn the thigh about it back to the limit.
-    const double twist = anatomy_->HipTwist(side_, f.world_R_hips, cur.world_R[kHip],
-                                            cur.p_world[kHip], cur.p_world[kKnee]);
-    const double t = std::clamp(twist, lim.hip_twist_min, lim.hip_twist_max);
-    if (std::abs(t - twist) > kLimitSlack) {
-      const Vec3 axis = (cur.p_world[kKnee] - cur.p_world[kHip]).normalized();
-      local[kHip] = f.world_R_hip_parent.transpose() *
-                    Eigen::AngleAxisd(mirror_ * (t - twist), axis).toRotationMatrix() *
-                    cur.world_R[kHip];
-      AddClamped(chain_roles_[kHip], &clamped);
-      fk();
-    }
   }
-  // Ankle: the wanted foot orientation, within the ankle's flexion range.
   const bool keep_ankle = !hip_knee_changed && !goal.world_R_ankle;
-  if (!keep_ankle) {
-    Mat3 want = target_R;
-    const double dorsi =
-        anatomy_->AnkleDorsiflexion(side_, cur.world_R[kHip], cur.world_R[kKnee], want);
-    const double clamped_dorsi =
-        std::clamp(dorsi, -lim.ankle_plantarflexion_max, lim.ankle_dorsiflexion_max);
-    if (std::abs(clamped_dorsi - dorsi) > kLimitSlack) {
-      const Vec3 axis_w =
-          cur.world_R[kKnee] * anatomy_->AnkleAxis(side_, cur.world_R[kHip], cur.world_R[kKnee]);
-      want = Eigen::AngleAxisd(dorsi - clamped_dorsi, axis_w).toRotationMatrix() * want;
-      AddClamped(chain_roles_[kAnkle], &clamped);
-    }
-    internal::OrientJoint(cur.world_R[kKnee] * f.prev_R_parent[kAnkle], want, &local[kAnkle],
-                          &cur.world_R[kAnkle]);
-  }
+  if (!keep_ankle) leg.OrientAnkle();
   if (hip_knee_changed) {
-    out->rotations.push_back({chain_[kHip], local[kHip]});
-    out->rotations.push_back({chain_[kKnee], local[kKnee]});
+    out->rotations.push_back({chain_[kHip], leg.local[kHip]});
+    out->rotations.push_back({chain_[kKnee], leg.local[kKnee]});
   }
-  if (!keep_ankle) out->rotations.push_back({chain_[kAnkle], local[kAnkle]});
-  finish_errors();
-  const double error = (cur.p_world[kAnkle] - goal_p).norm();
+  if (!keep_ankle) out->rotations.push_back({chain_[kAnkle], leg.local[kAnkle]});
+  leg.FinishErrors();
+  const double error = (leg.cur.p_world[kAnkle] - goal_p).norm();
   out->status = internal::StatusOf(
       unreachable,
       internal::GoalMet(error, scale, goal.world_R_ankle.has_value(), out->orientation_error_deg));
-  internal::SortClamped(&clamped);
+  internal::SortClamped(&out->clamped);
 }
 
 }  // namespace mwarp::ik
