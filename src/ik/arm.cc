@@ -37,6 +37,102 @@ void ChainFk(const ArmFrame& f, const Mat3 (&local)[5], ChainPose* c, std::size_
   internal::ChainFk(f, f.world_R_chest_parent, f.p_world_joint[kChest], local, c, first);
 }
 
+// Step 3 (arm.h): the elbow's direction from the shoulder-wrist axis (unit, perpendicular to
+// it): towards the goal's elbow when it lies off the axis (`from_goal`; on it, `ignored`), else
+// by the swivel mode, on the current chest and collar `cur`.
+Vec3 ElbowPole(const ArmSolver& solver, const ArmFrame& f, const ArmGoal& goal,
+               const ChainPose& cur, const Mat3& target_R, const Vec3& axis, const SwivelFrame& sf,
+               const Vec3& captured_pole, double scale, bool* from_goal, bool* ignored) {
+  const Vec3& S = cur.p_world[kShoulder];
+  // The table's swivel for the target hand's roll on the current chest (only when asked for).
+  auto table_phi = [&] { return TablePhi(solver.HandRollOf(target_R, cur.world_R[kChest])); };
+  Vec3 pole = Vec3::Zero();
+  if (goal.p_world_elbow) {
+    Vec3 v = *goal.p_world_elbow - S;
+    v -= v.dot(axis) * axis;
+    if (v.norm() > 1e-9 * scale) {
+      pole = v.normalized();
+      *from_goal = true;
+    } else {
+      *ignored = true;
+    }
+  }
+  if (!*from_goal) {
+    if (goal.swivel == SwivelMode::kTable) {
+      pole = SwivelDirection(sf, table_phi());
+    } else {
+      pole = CarryPole(cur.world_R[kCollar] * f.collar_axis, axis, captured_pole);
+      if (pole.norm() < 0.5) pole = SwivelDirection(sf, table_phi());
+      if (goal.swivel == SwivelMode::kRelative) {
+        const double delta = table_phi() - TablePhi(f.beta);
+        pole = SwivelDirection(sf, SwivelAngle(sf, pole) + delta);
+      }
+    }
+  }
+  return pole;
+}
+
+// Step 4 (arm.h) for one elbow direction: the shoulder and elbow rotations that put the wrist on
+// the goal with the elbow towards `pole_world`, into the chain's local rotations and pose (from
+// the shoulder down); returns the upper arm's twist there (limits.h, humeral twist).
+struct ShoulderSolve {
+  const ArmFrame& f;
+  const figure::Anatomy& anatomy;
+  figure::Side side;
+  const TwoBoneChain& tb;
+  const Vec3& goal_p;
+  double min_interior;
+  Mat3 (&local)[5];
+  ChainPose& cur;
+  TwoBoneSolution& sol;
+
+  double operator()(const Vec3& pole_world) const {
+    sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
+    local[kShoulder] =
+        (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * sol.world_R_root;
+    local[kElbow] = f.parent_R_joint[kElbow] * sol.mid_R_bend;
+    ChainFk(f, local, &cur, kShoulder);
+    return anatomy.HumeralTwist(side, cur.world_R[kChest], cur.world_R[kShoulder],
+                                cur.p_world[kShoulder], cur.p_world[kElbow]);
+  }
+};
+
+// Step 4 within the upper arm's twist limit: solves with `pole`; if the twist leaves its limit,
+// swivels the elbow back by the least angle that brings it within (the wrist stays exact), or,
+// when no swivel can, holds the upper arm at the limit by turning it about its own axis (the
+// wrist then misses the goal). `pole` becomes the elbow direction used; returns whether the
+// twist had left its limit.
+bool HoldHumeralTwist(const ShoulderSolve& solve, const figure::JointLimits& limits, double mirror,
+                      const Vec3& axis, Vec3* pole) {
+  // excess > 0 when the twist is outside.
+  const double lo = limits.humeral_twist_min;
+  const double hi = limits.humeral_twist_max;
+  auto excess = [&](double t) { return std::max(t - hi, lo - t); };
+  double twist = solve(*pole);
+  if (!(excess(twist) > kLimitSlack)) return false;
+  const Vec3 p0 = *pole;
+  // delta in the swivel's sense (swivel.h: +phi turns about the axis by -mirror * phi), so the
+  // left arm searches the mirror image of the right arm's path.
+  auto turned = [&](double delta) { return Vec3(Eigen::AngleAxisd(-mirror * delta, axis) * p0); };
+  const std::optional<double> delta =
+      internal::LeastAdmissibleSwivel([&](double t) { return excess(solve(turned(t))) <= 0.0; });
+  if (delta) {
+    *pole = turned(*delta);
+    solve(*pole);
+    return true;
+  }
+  twist = solve(p0);
+  *pole = p0;
+  const double t = std::clamp(twist, lo, hi);
+  ChainPose& cur = solve.cur;
+  const Vec3 hum = (cur.p_world[kElbow] - cur.p_world[kShoulder]).normalized();
+  const Mat3 turn = Eigen::AngleAxisd(-mirror * (twist - t), hum).toRotationMatrix();
+  solve.local[kShoulder] = (cur.world_R[kCollar] * solve.f.prev_R_parent[kShoulder]).transpose() *
+                           turn * cur.world_R[kShoulder];
+  ChainFk(solve.f, solve.local, &cur, kShoulder);
+  return true;
+}
+
 }  // namespace
 
 std::string_view SwivelModeName(SwivelMode m) {
@@ -255,54 +351,21 @@ void ArmSolver::PlaceElbow(const ArmFrame& f, const ArmGoal& goal, State* st) co
 
   // Step 2's soft reach: the target distance d approaches Lmax without reaching it.
   Vec3 goal_p = goal.p_world_wrist;
-  Vec3 g = goal_p - S;
-  const double d = g.norm();
   st->soft_shortfall = 0.0;
-  if (goal.soft_reach > 0.0 && d > kTiny * st->scale) {
-    const double band = goal.soft_reach * st->d_max;
-    const double knee = st->d_max - band;
-    if (d > knee) {
-      const double soft = knee + band * (1.0 - std::exp(-(d - knee) / band));
-      goal_p = S + g * (soft / d);
-      st->soft_shortfall = d - soft;
-      g = goal_p - S;
-    }
-  }
+  internal::SoftenGoal(S, goal.soft_reach, st->d_max, kTiny * st->scale, &goal_p,
+                       &st->soft_shortfall);
+  const Vec3 g = goal_p - S;
   st->soft_goal = goal_p;
   const Vec3 axis = g.norm() > kTiny * st->scale
                         ? Vec3(g.normalized())
                         : NormalizedOr(cur.p_world[kWrist] - S, -basis.up, 0.0);
-  // The table's swivel for the target hand's roll on the current chest (only when asked for).
-  auto table_phi = [&] { return TablePhi(HandRollOf(st->target_R, cur.world_R[kChest])); };
 
   // Step 3: the elbow's direction from the shoulder-wrist axis.
   const SwivelFrame sf = MakeSwivelFrame(axis, basis);
-  const Mat3& collar_R = cur.world_R[kCollar];
-  const Vec3 captured_pole = collar_R * f.collar_pole;
-  Vec3 pole = Vec3::Zero();
+  const Vec3 captured_pole = cur.world_R[kCollar] * f.collar_pole;
   st->elbow_from_goal = false;
-  if (goal.p_world_elbow) {
-    Vec3 v = *goal.p_world_elbow - S;
-    v -= v.dot(axis) * axis;
-    if (v.norm() > 1e-9 * st->scale) {
-      pole = v.normalized();
-      st->elbow_from_goal = true;
-    } else {
-      st->elbow_ignored = true;
-    }
-  }
-  if (!st->elbow_from_goal) {
-    if (goal.swivel == SwivelMode::kTable) {
-      pole = SwivelDirection(sf, table_phi());
-    } else {
-      pole = CarryPole(collar_R * f.collar_axis, axis, captured_pole);
-      if (pole.norm() < 0.5) pole = SwivelDirection(sf, table_phi());
-      if (goal.swivel == SwivelMode::kRelative) {
-        const double delta = table_phi() - TablePhi(f.beta);
-        pole = SwivelDirection(sf, SwivelAngle(sf, pole) + delta);
-      }
-    }
-  }
+  Vec3 pole = ElbowPole(*this, f, goal, cur, st->target_R, axis, sf, captured_pole, st->scale,
+                        &st->elbow_from_goal, &st->elbow_ignored);
   // The captured wrist with the captured elbow direction is the captured arm. Near a straight
   // elbow the law of cosines turns rounding of |goal - shoulder| (1e-16) into bends of
   // sqrt(1e-16), so that case keeps the captured shoulder and elbow exactly. (The elbow direction
@@ -317,47 +380,11 @@ void ArmSolver::PlaceElbow(const ArmFrame& f, const ArmGoal& goal, State* st) co
     st->phi = f.phi;
     return;
   }
-  const double min_interior = f.limits.elbow_interior_min;
-  auto solve_with = [&](const Vec3& pole_world) {
-    st->sol = SolveTwoBone(tb, goal_p, pole_world, min_interior);
-    st->local[kShoulder] =
-        (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() * st->sol.world_R_root;
-    st->local[kElbow] = f.parent_R_joint[kElbow] * st->sol.mid_R_bend;
-    ChainFk(f, st->local, &cur, kShoulder);
-    return anatomy_->HumeralTwist(side_, cur.world_R[kChest], cur.world_R[kShoulder],
-                                  cur.p_world[kShoulder], cur.p_world[kElbow]);
-  };
   st->arm_changed = true;
-  // Step 4 with the upper arm's twist limit: excess > 0 when the twist is outside.
-  const double lo = f.limits.humeral_twist_min;
-  const double hi = f.limits.humeral_twist_max;
-  auto excess = [&](double t) { return std::max(t - hi, lo - t); };
-  double twist = solve_with(pole);
-  if (excess(twist) > kLimitSlack) {
-    // Swivel back by the least angle that brings the twist within its limit.
-    const Vec3 p0 = pole;
-    // delta in the swivel's sense (swivel.h: +phi turns about the axis by -mirror * phi), so the
-    // left arm searches the mirror image of the right arm's path.
-    auto turned = [&](double delta) {
-      return Vec3(Eigen::AngleAxisd(-mirror_ * delta, axis) * p0);
-    };
-    const std::optional<double> delta = internal::LeastAdmissibleSwivel(
-        [&](double t) { return excess(solve_with(turned(t))) <= 0.0; });
-    if (delta) {
-      pole = turned(*delta);
-      twist = solve_with(pole);
-    } else {
-      // No swivel admits the twist: hold the upper arm at the limit by turning it about its own
-      // axis (the wrist then misses the goal).
-      twist = solve_with(p0);
-      pole = p0;
-      const double t = std::clamp(twist, lo, hi);
-      const Vec3 hum = (cur.p_world[kElbow] - cur.p_world[kShoulder]).normalized();
-      const Mat3 turn = Eigen::AngleAxisd(-mirror_ * (twist - t), hum).toRotationMatrix();
-      st->local[kShoulder] = (cur.world_R[kCollar] * f.prev_R_parent[kShoulder]).transpose() *
-                             turn * cur.world_R[kShoulder];
-      ChainFk(f, st->local, &cur, kShoulder);
-    }
+  // Step 4 with the upper arm's twist limit.
+  const ShoulderSolve solve{f,         *anatomy_, side_,  tb, goal_p, f.limits.elbow_interior_min,
+                            st->local, cur,       st->sol};
+  if (HoldHumeralTwist(solve, f.limits, mirror_, axis, &pole)) {
     AddClamped(chain_roles_[kShoulder], &st->clamped);
   }
   st->phi = SwivelAngle(sf, pole);
