@@ -12,6 +12,51 @@ using internal::AnyPerpendicular;
 using internal::kTiny;
 using internal::MinimalRotation;
 
+namespace {
+
+// The root -> goal axis (unit) of goal offset g = goal - root, |g| = dist. A goal on the root
+// joint has no direction: the captured one (root -> end, else the upper bone) is kept.
+Vec3 GoalAxis(const TwoBoneChain& chain, const Vec3& a, const Vec3& b, const Vec3& g, double dist,
+              double scale) {
+  if (dist > kTiny * scale) return g / dist;
+  const Vec3 c0 = chain.world_R_root * (a + b);
+  return c0.norm() > kTiny * scale ? Vec3(c0.normalized())
+                                   : Vec3(chain.world_R_root * a).normalized();
+}
+
+// A straight (or folded) captured limb has no hinge of its own: the one the circle's tangent
+// would give, carried back into the root frame by the least rotation that brings the upper bone
+// (length lu) into place along e_dir; u and pole are orthonormal.
+Vec3 StraightLimbHinge(const TwoBoneChain& chain, const Vec3& u, const Vec3& pole,
+                       const Vec3& e_dir, double lu) {
+  const Vec3& a = chain.root_p_mid;
+  const Vec3 n_target = pole.cross(u);  // unit: u and pole are orthonormal
+  const Mat3 q = MinimalRotation(chain.world_R_root * a, e_dir) * chain.world_R_root;
+  Vec3 n = q.transpose() * n_target;
+  const Vec3 ua = a / lu;
+  n -= n.dot(ua) * ua;
+  return n.norm() > 1e-9 ? Vec3(n.normalized()) : AnyPerpendicular(ua);
+}
+
+// The root's world orientation that aligns the source frame (c = root -> end after the bend,
+// elbow side) in the root frame with (u, pole) in the world. The elbow lies on the side c x n of
+// the axis (n = a x b / |a x b|).
+Mat3 AlignRoot(const Vec3& a, const Vec3& c, const Vec3& n, const Vec3& u, const Vec3& pole,
+               double scale) {
+  Vec3 xs = c.norm() > kTiny * scale ? Vec3(c.normalized()) : Vec3(n.cross(a).normalized());
+  Vec3 ys = xs.cross(n);
+  ys = ys.norm() > kTiny ? Vec3(ys.normalized()) : AnyPerpendicular(xs);
+  const Vec3 zs = xs.cross(ys);
+  const Vec3 zt = u.cross(pole);  // image of -n: zs = xs x (xs x n) = -n
+  Mat3 fs;
+  fs << xs, ys, zs;
+  Mat3 ft;
+  ft << u, pole, zt;
+  return ft * fs.transpose();
+}
+
+}  // namespace
+
 TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal,
                              const Vec3& pole_world, double min_interior) {
   TwoBoneSolution out;
@@ -21,17 +66,9 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
   const double ll = b.norm();
   const double scale = lu + ll;
 
-  // Root -> goal axis. A goal on the root joint has no direction: keep the captured one.
   const Vec3 g = p_world_goal - chain.p_world_root;
   const double dist = g.norm();
-  Vec3 u;
-  if (dist > kTiny * scale) {
-    u = g / dist;
-  } else {
-    const Vec3 c0 = chain.world_R_root * (a + b);
-    u = c0.norm() > kTiny * scale ? Vec3(c0.normalized())
-                                  : Vec3(chain.world_R_root * a).normalized();
-  }
+  const Vec3 u = GoalAxis(chain, a, b, g, dist, scale);
 
   const double d_max = lu + ll;
   const double cos_min = std::cos(std::clamp(min_interior, 0.0, kPi));
@@ -58,16 +95,7 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
 
   // Hinge axis in the root frame.
   Vec3 n = HingeAxis(chain);
-  if (n.isZero()) {
-    // Straight (or folded) captured limb: the hinge the circle's tangent would give, carried
-    // back into the root frame by the least rotation that brings the upper bone into place.
-    const Vec3 n_target = pole.cross(u);  // unit: u and pole are orthonormal
-    const Mat3 q = MinimalRotation(chain.world_R_root * a, e_dir) * chain.world_R_root;
-    n = q.transpose() * n_target;
-    const Vec3 ua = a / lu;
-    n -= n.dot(ua) * ua;
-    n = n.norm() > 1e-9 ? Vec3(n.normalized()) : AnyPerpendicular(ua);
-  }
+  if (n.isZero()) n = StraightLimbHinge(chain, u, pole, e_dir, lu);
 
   // Bend: turning b about n by +t opens the angle between a and b by t, so the interior angle
   // (between -a and b) falls by t.
@@ -77,20 +105,7 @@ TwoBoneSolution SolveTwoBone(const TwoBoneChain& chain, const Vec3& p_world_goal
   const double sin_bend = std::sin(bend);
   const Mat3 bend_root = internal::RotationFromCosSin(n, cos_bend, sin_bend);
   const Vec3 b_new = bend_root * b;
-  const Vec3 c = a + b_new;
-
-  // Align the source frame (c, elbow side) in the root frame with (u, pole) in the world. The
-  // elbow lies on the side c x n of the axis (n = a x b / |a x b|).
-  Vec3 xs = c.norm() > kTiny * scale ? Vec3(c.normalized()) : Vec3(n.cross(a).normalized());
-  Vec3 ys = xs.cross(n);
-  ys = ys.norm() > kTiny ? Vec3(ys.normalized()) : AnyPerpendicular(xs);
-  const Vec3 zs = xs.cross(ys);
-  const Vec3 zt = u.cross(pole);  // image of -n: zs = xs x (xs x n) = -n
-  Mat3 fs;
-  fs << xs, ys, zs;
-  Mat3 ft;
-  ft << u, pole, zt;
-  out.world_R_root = ft * fs.transpose();
+  out.world_R_root = AlignRoot(a, a + b_new, n, u, pole, scale);
 
   out.hinge_root = n;
   out.bend = bend;
