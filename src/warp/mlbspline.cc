@@ -11,6 +11,9 @@
 namespace mwarp::warp {
 namespace {
 
+// Lattices beyond 2^24 intervals (128 MiB of controls) are not built: the level cap binds first.
+constexpr std::int64_t kMaxIntervals = std::int64_t{1} << 24;
+
 // Uniform cubic B-spline basis B_0..B_3 at s in [0, 1].
 inline void Basis(double s, double w[4]) {
   const double s2 = s * s;
@@ -31,6 +34,112 @@ inline void Locate(double u, int n, int* i, double* s) {
   *s = u - fl;
 }
 
+// Fit's preconditions (asserted): a finite domain lo <= hi, a tolerance > 0, a level cap in
+// [1, 40], an automatic or finite positive coarsest spacing, and finite points inside the domain.
+void CheckFitArguments(double lo, double hi, std::span<const DisplacementPoint> points,
+                       const FitOptions& options) {
+  MWARP_ASSERT(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, "domain must be finite, lo<=hi");
+  MWARP_ASSERT(options.tolerance > 0.0, "tolerance must be > 0");
+  MWARP_ASSERT(options.max_levels >= 1 && options.max_levels <= 40, "max_levels in [1, 40]");
+  MWARP_ASSERT(options.coarsest_spacing == 0.0 ||
+                   (std::isfinite(options.coarsest_spacing) && options.coarsest_spacing > 0.0),
+               "coarsest_spacing must be 0 (automatic) or finite and > 0");
+  for (const DisplacementPoint& p : points) {
+    MWARP_ASSERT(std::isfinite(p.t) && std::isfinite(p.d), "point must be finite");
+    MWARP_ASSERT(p.t >= lo && p.t <= hi, "point outside the domain");
+  }
+}
+
+// The points sorted by t, exact duplicates merged into their mean: their t in `t`, their d in
+// `residual` (what the levels are still to fit). Returns how many points were merged away.
+int MergedPoints(std::span<const DisplacementPoint> points, std::vector<double>* t,
+                 std::vector<double>* residual) {
+  std::vector<DisplacementPoint> pts(points.begin(), points.end());
+  std::stable_sort(
+      pts.begin(), pts.end(),
+      [](const DisplacementPoint& a, const DisplacementPoint& b) { return a.t < b.t; });
+  t->reserve(pts.size());
+  residual->reserve(pts.size());
+  int merged = 0;
+  for (std::size_t a = 0; a < pts.size();) {
+    std::size_t b = a;
+    double sum = 0.0;
+    while (b < pts.size() && pts[b].t == pts[a].t) sum += pts[b++].d;
+    merged += static_cast<int>(b - a) - 1;
+    t->push_back(pts[a].t);
+    residual->push_back(sum / static_cast<double>(b - a));
+    a = b;
+  }
+  return merged;
+}
+
+double MaxAbs(const std::vector<double>& residual) {
+  double m = 0.0;
+  for (double r : residual) m = std::max(m, std::abs(r));
+  return m;
+}
+
+// The coarsest lattice's interval count n_0 = ceil(L / s_0), at least 1. (1 - 1e-12): L / (L / 5)
+// may round to 5 + ulp, which must not become 6 intervals.
+int CoarsestIntervals(double length, double s0) {
+  return std::max(1, static_cast<int>(std::ceil(length / s0 * (1.0 - 1e-12))));
+}
+
+// Whether every t is a whole frame (then the fine levels are frame-local, warp.h).
+bool AllIntegers(const std::vector<double>& t) {
+  bool all_integer = true;
+  for (double x : t) all_integer = all_integer && x == std::floor(x);
+  return all_integer;
+}
+
+// One level's controls (eq. 19) on the lattice of `intervals` intervals of `spacing` from
+// `origin`: each point proposes phi_a = w_a d / sum_b w_b^2 to the four controls around it; each
+// control takes the w_a^2-weighted mean of the proposals it received (0 without any). `delta` and
+// `omega` are scratch.
+std::vector<double> LevelControls(const std::vector<double>& t, const std::vector<double>& residual,
+                                  double origin, double spacing, int intervals,
+                                  std::vector<double>* delta, std::vector<double>* omega) {
+  const std::size_t nc = static_cast<std::size_t>(intervals) + 4;
+  delta->assign(nc, 0.0);
+  omega->assign(nc, 0.0);
+  for (std::size_t p = 0; p < t.size(); ++p) {
+    int i = 0;
+    double s = 0.0;
+    Locate((t[p] - origin) / spacing, intervals, &i, &s);
+    double w[4];
+    Basis(s, w);
+    const double sw2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3];
+    for (int k = 0; k < 4; ++k) {
+      const double w2 = w[k] * w[k];
+      const double phi = w[k] * residual[p] / sw2;
+      (*delta)[static_cast<std::size_t>(i + k)] += w2 * phi;
+      (*omega)[static_cast<std::size_t>(i + k)] += w2;
+    }
+  }
+  std::vector<double> controls(nc, 0.0);
+  for (std::size_t j = 0; j + 1 < nc; ++j) {
+    if ((*omega)[j] > 0.0) controls[j] = (*delta)[j] / (*omega)[j];
+  }
+  return controls;
+}
+
+// What a level leaves for the finer ones: its value (`value_at(t)`) subtracted from each point's
+// residual; a frame-local level lists its non-zero values at the points (EvaluateFrames adds them
+// there).
+template <class ValueAt>
+void SubtractLevel(const std::vector<double>& t, ValueAt value_at, bool frame_local,
+                   std::vector<double>* residual, std::vector<std::int64_t>* local_frames,
+                   std::vector<double>* local_values) {
+  for (std::size_t p = 0; p < t.size(); ++p) {
+    const double v = value_at(t[p]);
+    (*residual)[p] -= v;
+    if (frame_local && v != 0.0) {
+      local_frames->push_back(static_cast<std::int64_t>(t[p]));
+      local_values->push_back(v);
+    }
+  }
+}
+
 }  // namespace
 
 double CoarsestSpacing(double domain_length) { return std::max(domain_length / 5.0, 0.25); }
@@ -48,40 +157,13 @@ double MultilevelBSpline::EvaluateLevel(const Level& level, double origin, doubl
 MultilevelBSpline MultilevelBSpline::Fit(double lo, double hi,
                                          std::span<const DisplacementPoint> points,
                                          const FitOptions& options) {
-  MWARP_ASSERT(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, "domain must be finite, lo<=hi");
-  MWARP_ASSERT(options.tolerance > 0.0, "tolerance must be > 0");
-  MWARP_ASSERT(options.max_levels >= 1 && options.max_levels <= 40, "max_levels in [1, 40]");
-  MWARP_ASSERT(options.coarsest_spacing == 0.0 ||
-                   (std::isfinite(options.coarsest_spacing) && options.coarsest_spacing > 0.0),
-               "coarsest_spacing must be 0 (automatic) or finite and > 0");
-
+  CheckFitArguments(lo, hi, points, options);
   MultilevelBSpline curve;
   curve.lo_ = lo;
   curve.hi_ = hi;
-
-  // Sort by t and merge exact duplicates into their mean.
-  std::vector<DisplacementPoint> pts(points.begin(), points.end());
-  for (const DisplacementPoint& p : pts) {
-    MWARP_ASSERT(std::isfinite(p.t) && std::isfinite(p.d), "point must be finite");
-    MWARP_ASSERT(p.t >= lo && p.t <= hi, "point outside the domain");
-  }
-  std::stable_sort(
-      pts.begin(), pts.end(),
-      [](const DisplacementPoint& a, const DisplacementPoint& b) { return a.t < b.t; });
   std::vector<double> t;
   std::vector<double> residual;
-  t.reserve(pts.size());
-  residual.reserve(pts.size());
-  int merged = 0;
-  for (std::size_t a = 0; a < pts.size();) {
-    std::size_t b = a;
-    double sum = 0.0;
-    while (b < pts.size() && pts[b].t == pts[a].t) sum += pts[b++].d;
-    merged += static_cast<int>(b - a) - 1;
-    t.push_back(pts[a].t);
-    residual.push_back(sum / static_cast<double>(b - a));
-    a = b;
-  }
+  const int merged = MergedPoints(points, &t, &residual);
 
   FitStats& st = curve.stats_;
   st.points = static_cast<int>(t.size());
@@ -92,71 +174,37 @@ MultilevelBSpline MultilevelBSpline::Fit(double lo, double hi,
   st.coarsest_spacing = s0;
   if (t.empty()) return curve;
 
+  // The tolerance is relative to the largest displacement (at least 1).
   double scale = 1.0;
   for (double r : residual) scale = std::max(scale, std::abs(r));
   const double tol = options.tolerance * scale;
-  auto max_abs = [&residual] {
-    double m = 0.0;
-    for (double r : residual) m = std::max(m, std::abs(r));
-    return m;
-  };
-  st.max_residual = max_abs();
+  st.max_residual = MaxAbs(residual);
   st.residual_before_subframe = st.max_residual;
   // The lattice spans n_0 * s_0 >= hi - lo frames, centred on [lo, hi], so that data symmetric
-  // about the domain's centre gives a symmetric curve. (1 - 1e-12): L / (L / 5) may round to 5 +
-  // ulp, which must not become 6 intervals.
-  const int n0 = std::max(1, static_cast<int>(std::ceil(length / s0 * (1.0 - 1e-12))));
+  // about the domain's centre gives a symmetric curve.
+  const int n0 = CoarsestIntervals(length, s0);
   const double extra = static_cast<double>(n0) * s0 - length;
   curve.origin_ = lo - extra / 2.0;
-  bool all_integer = true;
-  for (double x : t) all_integer = all_integer && x == std::floor(x);
+  const bool all_integer = AllIntegers(t);
 
   std::vector<double> delta;
   std::vector<double> omega;
   double spacing = s0;
-  // Lattices beyond 2^24 intervals (128 MiB of controls) are not built: the level cap binds first.
-  constexpr std::int64_t kMaxIntervals = std::int64_t{1} << 24;
   while (st.max_residual > tol && st.levels < options.max_levels &&
          (static_cast<std::int64_t>(n0) << st.levels) <= kMaxIntervals) {
     Level level;
     level.spacing = spacing;
     level.intervals = n0 << st.levels;
-    const std::size_t nc = static_cast<std::size_t>(level.intervals) + 4;
-    delta.assign(nc, 0.0);
-    omega.assign(nc, 0.0);
-    // Eq. 19: each point proposes phi_a = w_a d / sum_b w_b^2 to the four controls around it; each
-    // control takes the w_a^2-weighted mean of the proposals it received.
-    for (std::size_t p = 0; p < t.size(); ++p) {
-      int i = 0;
-      double s = 0.0;
-      Locate((t[p] - curve.origin_) / spacing, level.intervals, &i, &s);
-      double w[4];
-      Basis(s, w);
-      const double sw2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3];
-      for (int k = 0; k < 4; ++k) {
-        const double w2 = w[k] * w[k];
-        const double phi = w[k] * residual[p] / sw2;
-        delta[static_cast<std::size_t>(i + k)] += w2 * phi;
-        omega[static_cast<std::size_t>(i + k)] += w2;
-      }
-    }
-    level.controls.assign(nc, 0.0);
-    for (std::size_t j = 0; j + 1 < nc; ++j) {
-      if (omega[j] > 0.0) level.controls[j] = delta[j] / omega[j];
-    }
+    level.controls =
+        LevelControls(t, residual, curve.origin_, spacing, level.intervals, &delta, &omega);
     level.frame_local = all_integer && spacing <= 0.25;
-    for (std::size_t p = 0; p < t.size(); ++p) {
-      const double v = EvaluateLevel(level, curve.origin_, t[p]);
-      residual[p] -= v;
-      if (level.frame_local && v != 0.0) {
-        level.local_frames.push_back(static_cast<std::int64_t>(t[p]));
-        level.local_values.push_back(v);
-      }
-    }
+    SubtractLevel(
+        t, [&](double x) { return EvaluateLevel(level, curve.origin_, x); }, level.frame_local,
+        &residual, &level.local_frames, &level.local_values);
     const bool frame_local = level.frame_local;
     curve.levels_.push_back(std::move(level));
     ++st.levels;
-    st.max_residual = max_abs();
+    st.max_residual = MaxAbs(residual);
     if (!frame_local) st.residual_before_subframe = st.max_residual;
     spacing *= 0.5;
   }
