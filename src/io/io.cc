@@ -1101,174 +1101,220 @@ void AtomicOutputs::Add(const std::string& path, std::vector<std::string_view> p
 
 void AtomicOutputs::Abandon() { pending_.clear(); }
 
+namespace {
+
+// Commit, first: where each output goes; two outputs to one place is a caller's mistake.
+void ResolveOutputs(const std::vector<std::unique_ptr<Pending>>& pending) {
+  for (auto& p : pending) p->target = Resolve(p->path);
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      const Target& a = pending[i]->target;
+      const Target& b = pending[j]->target;
+      const bool same = a.kind == b.kind && (a.kind == Target::Kind::kDescriptor
+                                                 ? a.descriptor == b.descriptor
+                                                 : a.dir_path == b.dir_path && a.name == b.name);
+      if (same) {
+        throw UsageError("two outputs name the same file: '" + pending[j]->path + "' and '" +
+                         pending[i]->path + "'");
+      }
+    }
+  }
+}
+
+// A new temporary file beside p's target, open for writing: a fresh name per attempt (O_EXCL),
+// its node linked for the signal handler before the file can exist and unlinked when the attempt
+// fails. 0600 while an existing file's mode is not yet copied; else 0666 minus the umask.
+UniqueFd CreateTemporary(Pending* p, const Owner& self) {
+  const Target& t = p->target;
+  const bool keep_mode = t.exists;
+  UniqueFd fd;
+  for (int attempt = 0;; ++attempt) {
+    std::string temp = TempName(t.name, self, g_sequence.fetch_add(1), t.name_max);
+    if (temp.empty()) {
+      throw IoError(p->path + ": error: cannot create a temporary file in " + t.dir_path + ": " +
+                    Reason(ENAMETOOLONG));
+    }
+    p->temp_node =
+        std::make_unique<CleanupNode>(CleanupNode::Kind::kTemp, t.dir.get(), temp, t.name);
+    p->temp = std::move(temp);
+    Link(p->temp_node.get());
+    fd.Reset(::openat(t.dir.get(), p->temp.c_str(),
+                      O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW,
+                      keep_mode ? 0600 : 0666));
+    if (fd.get() >= 0) return fd;
+    const int err = errno;
+    Unlink(p->temp_node.get());
+    p->temp_node.reset();
+    p->temp.clear();
+    if (err != EEXIST || attempt >= 100) {
+      throw IoError(p->path + ": error: cannot create a temporary file in " + t.dir_path + ": " +
+                    Reason(err));
+    }
+  }
+}
+
+// A replaced output's bytes in its temporary file, with the existing target's mode (and owner
+// and group, where permitted), fsync()ed and closed: complete and on disk before any rename.
+void WriteTemporary(Pending* p, const Owner& self) {
+  const Target& t = p->target;
+  const bool keep_mode = t.exists;
+  UniqueFd fd = CreateTemporary(p, self);
+  if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
+  if (keep_mode) {
+    // Owner and group first (changing them clears set-id bits), where permitted.
+    if ((t.st.st_uid != ::geteuid() || t.st.st_gid != ::getegid()) &&
+        ::fchown(fd.get(), t.st.st_uid, t.st.st_gid) != 0) {
+      [[maybe_unused]] const int ignored = ::fchown(fd.get(), static_cast<uid_t>(-1), t.st.st_gid);
+    }
+    if (::fchmod(fd.get(), t.st.st_mode & 07777) != 0) {
+      throw IoError(p->path + ": error: cannot set the file mode: " + Reason(errno));
+    }
+  }
+  if (::fsync(fd.get()) != 0) ThrowWriteError(p->path, errno);
+  if (const int err = fd.Close()) ThrowWriteError(p->path, err);
+}
+
+// An output that is not replaced, written where it is: a descriptor whole under the process-wide
+// mutex, a device or FIFO opened without O_CREAT (and refused if it became a regular file).
+void WriteInPlace(Pending* p) {
+  const Target& t = p->target;
+  if (t.kind == Target::Kind::kDescriptor) {
+    std::lock_guard<std::mutex> lock(g_descriptor_mutex);
+    if (const int err = p->Write(t.descriptor)) ThrowWriteError(p->path, err);
+  } else if (t.kind == Target::Kind::kInPlace) {
+    UniqueFd fd(
+        ::openat(t.dir.get(), t.name.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NOFOLLOW));
+    if (fd.get() < 0) {
+      throw IoError(p->path + ": error: cannot open for writing: " + Reason(errno));
+    }
+    struct stat now {};
+    if (::fstat(fd.get(), &now) != 0 || S_ISREG(now.st_mode)) {
+      throw IoError(p->path + ": error: changed into a regular file while being written");
+    }
+    if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
+    if (const int err = fd.Close()) ThrowWriteError(p->path, err);
+  }
+}
+
+// Removes a commit's records when it goes out of scope (after the renames, or on an error), the
+// commit point last: they were written in the opposite order.
+struct RecordsGuard {
+  std::vector<RecordFile>* records;
+  ~RecordsGuard() {
+    for (RecordFile& r : *records) {
+      if (!r.node) continue;
+      ::unlinkat(r.dirfd, r.name.c_str(), 0);
+      Unlink(r.node.get());
+    }
+  }
+};
+
+// With two or more renames: the commit record, in every folder involved, the one beside the
+// first target (the commit point) last; each is in `records` (for RecordsGuard) before it is
+// written. Past the commit point a signal finishes the renames rather than undoing them.
+void WriteCommitRecords(const std::vector<Pending*>& replaced, const Owner& self,
+                        std::vector<RecordFile>* records) {
+  Record record;
+  std::vector<const Target*> record_dirs;
+  std::size_t name_max = NAME_MAX;
+  for (Pending* p : replaced) {
+    const Target& t = p->target;
+    auto at = std::find(record.folders.begin(), record.folders.end(), t.dir_path);
+    if (at == record.folders.end()) {
+      record.folders.push_back(t.dir_path);
+      record_dirs.push_back(&t);
+      at = record.folders.end() - 1;
+      name_max = std::min(name_max, t.name_max);
+    }
+    record.entries.push_back({static_cast<std::size_t>(at - record.folders.begin()), p->temp,
+                              t.name, Identity(t.dir.get(), t.name)});
+  }
+  const std::string name =
+      RecordName(replaced.front()->target.name, self, g_sequence.fetch_add(1), name_max);
+  if (name.empty()) {
+    throw IoError(replaced.front()->path +
+                  ": error: cannot write a commit record: " + Reason(ENAMETOOLONG));
+  }
+  const std::string text = Serialize(record);
+  for (std::size_t k = record_dirs.size(); k-- > 0;) {  // [0], the commit point, last
+    const Target& t = *record_dirs[k];
+    RecordFile r;
+    r.dirfd = t.dir.get();
+    r.name = name;
+    r.node = std::make_unique<CleanupNode>(CleanupNode::Kind::kRecord, r.dirfd, name);
+    Link(r.node.get());
+    records->push_back(std::move(r));
+    if (const int err = WriteRecord(t.dir.get(), name, text)) {
+      throw IoError(t.dir_path + "/" + name +
+                    ": error: cannot write a commit record: " + Reason(err));
+    }
+  }
+  ListGuard guard;  // past the commit point: a signal finishes the renames
+  for (Pending* p : replaced) p->temp_node->rename_on_signal = true;
+}
+
+// Renames every temporary file over its target, in order. A failed rename stops the signal
+// handler from finishing the others and names the targets already replaced.
+void RenameTemporaries(const std::vector<Pending*>& replaced) {
+  std::string done;
+  for (Pending* p : replaced) {
+    Target& t = p->target;
+    if (::renameat(t.dir.get(), p->temp.c_str(), t.dir.get(), t.name.c_str()) != 0) {
+      const int err = errno;
+      {
+        ListGuard guard;
+        for (Pending* q : replaced) {
+          if (q->temp_node) q->temp_node->rename_on_signal = false;
+        }
+      }
+      throw IoError(p->path + ": error: cannot replace the file: " + Reason(err) +
+                    (done.empty() ? "" : " (already replaced: " + done + ")"));
+    }
+    Unlink(p->temp_node.get());
+    p->temp_node.reset();
+    p->temp.clear();
+    done += (done.empty() ? "" : ", ") + p->path;
+  }
+}
+
+// The renames of the replaced outputs, holding every target's lock (interrupted commits to them
+// finished and their stale temporaries removed first), between the commit records (two or more
+// renames), then the folders fsync()ed. Leaving, the records go first, then the locks.
+void RenameIntoPlace(const std::vector<Pending*>& replaced, const Owner& self) {
+  std::vector<const Target*> targets;
+  for (Pending* p : replaced) targets.push_back(&p->target);
+  CommitLocks held;
+  std::vector<std::pair<std::string, int>> folders;
+  LockRecoverAndClean(targets, &held, &folders);
+  std::vector<RecordFile> records;
+  RecordsGuard records_guard{&records};
+  if (replaced.size() >= 2) WriteCommitRecords(replaced, self, &records);
+  RenameTemporaries(replaced);
+  for (const auto& [path, dirfd] : folders) ::fsync(dirfd);
+  // records_guard removes the records (the commit point last), then `held` unlocks.
+}
+
+}  // namespace
+
 void AtomicOutputs::Commit() {
   InstallSignalHandlers();
   try {
-    // 1. Where each output goes; two outputs to one place is a caller's mistake.
-    for (auto& p : pending_) p->target = Resolve(p->path);
-    for (std::size_t i = 0; i < pending_.size(); ++i) {
-      for (std::size_t j = 0; j < i; ++j) {
-        const Target& a = pending_[i]->target;
-        const Target& b = pending_[j]->target;
-        const bool same = a.kind == b.kind && (a.kind == Target::Kind::kDescriptor
-                                                   ? a.descriptor == b.descriptor
-                                                   : a.dir_path == b.dir_path && a.name == b.name);
-        if (same) {
-          throw UsageError("two outputs name the same file: '" + pending_[j]->path + "' and '" +
-                           pending_[i]->path + "'");
-        }
-      }
-    }
-    // 2. Every replaced output to its temporary file, complete and on disk.
+    ResolveOutputs(pending_);
+    // Every replaced output to its temporary file, complete and on disk, before anything else.
     const Owner self = Self();
     for (auto& p : pending_) {
-      Target& t = p->target;
-      if (t.kind != Target::Kind::kReplace) continue;
-      const bool keep_mode = t.exists;
-      UniqueFd fd;
-      for (int attempt = 0;; ++attempt) {
-        std::string temp = TempName(t.name, self, g_sequence.fetch_add(1), t.name_max);
-        if (temp.empty()) {
-          throw IoError(p->path + ": error: cannot create a temporary file in " + t.dir_path +
-                        ": " + Reason(ENAMETOOLONG));
-        }
-        p->temp_node =
-            std::make_unique<CleanupNode>(CleanupNode::Kind::kTemp, t.dir.get(), temp, t.name);
-        p->temp = std::move(temp);
-        Link(p->temp_node.get());
-        // 0600 while an existing file's mode is not yet copied; else 0666 minus the umask.
-        fd.Reset(::openat(t.dir.get(), p->temp.c_str(),
-                          O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW,
-                          keep_mode ? 0600 : 0666));
-        if (fd.get() >= 0) break;
-        const int err = errno;
-        Unlink(p->temp_node.get());
-        p->temp_node.reset();
-        p->temp.clear();
-        if (err != EEXIST || attempt >= 100) {
-          throw IoError(p->path + ": error: cannot create a temporary file in " + t.dir_path +
-                        ": " + Reason(err));
-        }
-      }
-      if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
-      if (keep_mode) {
-        // Owner and group first (changing them clears set-id bits), where permitted.
-        if ((t.st.st_uid != ::geteuid() || t.st.st_gid != ::getegid()) &&
-            ::fchown(fd.get(), t.st.st_uid, t.st.st_gid) != 0) {
-          [[maybe_unused]] const int ignored =
-              ::fchown(fd.get(), static_cast<uid_t>(-1), t.st.st_gid);
-        }
-        if (::fchmod(fd.get(), t.st.st_mode & 07777) != 0) {
-          throw IoError(p->path + ": error: cannot set the file mode: " + Reason(errno));
-        }
-      }
-      if (::fsync(fd.get()) != 0) ThrowWriteError(p->path, errno);
-      if (const int err = fd.Close()) ThrowWriteError(p->path, err);
+      if (p->target.kind == Target::Kind::kReplace) WriteTemporary(p.get(), self);
     }
-    // 3. Outputs that are not replaced: descriptors and devices/FIFOs, written in place.
+    // Then the outputs that are not replaced: descriptors and devices/FIFOs, written in place.
     for (auto& p : pending_) {
-      Target& t = p->target;
-      if (t.kind == Target::Kind::kDescriptor) {
-        std::lock_guard<std::mutex> lock(g_descriptor_mutex);
-        if (const int err = p->Write(t.descriptor)) ThrowWriteError(p->path, err);
-      } else if (t.kind == Target::Kind::kInPlace) {
-        UniqueFd fd(
-            ::openat(t.dir.get(), t.name.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NOFOLLOW));
-        if (fd.get() < 0) {
-          throw IoError(p->path + ": error: cannot open for writing: " + Reason(errno));
-        }
-        struct stat now {};
-        if (::fstat(fd.get(), &now) != 0 || S_ISREG(now.st_mode)) {
-          throw IoError(p->path + ": error: changed into a regular file while being written");
-        }
-        if (const int err = p->Write(fd.get())) ThrowWriteError(p->path, err);
-        if (const int err = fd.Close()) ThrowWriteError(p->path, err);
-      }
+      if (p->target.kind != Target::Kind::kReplace) WriteInPlace(p.get());
     }
-    // 4. The renames, holding every target's lock.
+    // Last the renames, holding every target's lock.
     std::vector<Pending*> replaced;
     for (auto& p : pending_) {
       if (p->target.kind == Target::Kind::kReplace) replaced.push_back(p.get());
     }
-    if (!replaced.empty()) {
-      std::vector<const Target*> targets;
-      for (Pending* p : replaced) targets.push_back(&p->target);
-      CommitLocks held;
-      std::vector<std::pair<std::string, int>> folders;
-      LockRecoverAndClean(targets, &held, &folders);
-      // With two or more renames: the commit records, the commit point last.
-      std::vector<RecordFile> records;
-      struct RecordsGuard {
-        std::vector<RecordFile>* records;
-        ~RecordsGuard() {
-          for (RecordFile& r : *records) {
-            if (!r.node) continue;
-            ::unlinkat(r.dirfd, r.name.c_str(), 0);
-            Unlink(r.node.get());
-          }
-        }
-      } records_guard{&records};
-      if (replaced.size() >= 2) {
-        Record record;
-        std::vector<const Target*> record_dirs;
-        std::size_t name_max = NAME_MAX;
-        for (Pending* p : replaced) {
-          const Target& t = p->target;
-          auto at = std::find(record.folders.begin(), record.folders.end(), t.dir_path);
-          if (at == record.folders.end()) {
-            record.folders.push_back(t.dir_path);
-            record_dirs.push_back(&t);
-            at = record.folders.end() - 1;
-            name_max = std::min(name_max, t.name_max);
-          }
-          record.entries.push_back({static_cast<std::size_t>(at - record.folders.begin()), p->temp,
-                                    t.name, Identity(t.dir.get(), t.name)});
-        }
-        const std::string name =
-            RecordName(replaced.front()->target.name, self, g_sequence.fetch_add(1), name_max);
-        if (name.empty()) {
-          throw IoError(replaced.front()->path +
-                        ": error: cannot write a commit record: " + Reason(ENAMETOOLONG));
-        }
-        const std::string text = Serialize(record);
-        for (std::size_t k = record_dirs.size(); k-- > 0;) {  // [0], the commit point, last
-          const Target& t = *record_dirs[k];
-          RecordFile r;
-          r.dirfd = t.dir.get();
-          r.name = name;
-          r.node = std::make_unique<CleanupNode>(CleanupNode::Kind::kRecord, r.dirfd, name);
-          Link(r.node.get());
-          records.push_back(std::move(r));
-          if (const int err = WriteRecord(t.dir.get(), name, text)) {
-            throw IoError(t.dir_path + "/" + name +
-                          ": error: cannot write a commit record: " + Reason(err));
-          }
-        }
-        ListGuard guard;  // past the commit point: a signal finishes the renames
-        for (Pending* p : replaced) p->temp_node->rename_on_signal = true;
-      }
-      std::string done;
-      for (Pending* p : replaced) {
-        Target& t = p->target;
-        if (::renameat(t.dir.get(), p->temp.c_str(), t.dir.get(), t.name.c_str()) != 0) {
-          const int err = errno;
-          {
-            ListGuard guard;
-            for (Pending* q : replaced) {
-              if (q->temp_node) q->temp_node->rename_on_signal = false;
-            }
-          }
-          throw IoError(p->path + ": error: cannot replace the file: " + Reason(err) +
-                        (done.empty() ? "" : " (already replaced: " + done + ")"));
-        }
-        Unlink(p->temp_node.get());
-        p->temp_node.reset();
-        p->temp.clear();
-        done += (done.empty() ? "" : ", ") + p->path;
-      }
-      for (const auto& [path, dirfd] : folders) ::fsync(dirfd);
-      // records_guard removes the records (the commit point last), then `held` unlocks.
-    }
+    if (!replaced.empty()) RenameIntoPlace(replaced, self);
   } catch (...) {
     Abandon();
     throw;
