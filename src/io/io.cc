@@ -506,80 +506,88 @@ std::optional<std::string_view> SystemFolder(const std::string& p) {
   return std::nullopt;
 }
 
-Target Resolve(const std::string& path) {
-  Target t;
-  if (path == "-") {
-    t.kind = Target::Kind::kDescriptor;
-    t.descriptor = STDOUT_FILENO;
-    return t;
+// The next hop of a symbolic link found at `t` (absolute, or relative to its folder), unless the
+// link lies in a sticky world-writable folder and belongs to neither this user nor the folder's
+// owner.
+std::string ReadLinkHop(const std::string& path, const Target& t) {
+  struct stat dir_st {};
+  if (::fstat(t.dir.get(), &dir_st) == 0 && (dir_st.st_mode & S_ISVTX) &&
+      (dir_st.st_mode & S_IWOTH) && t.st.st_uid != ::geteuid() && t.st.st_uid != dir_st.st_uid) {
+    throw IoError(path + ": error: refusing to follow the symbolic link " + t.dir_path + "/" +
+                  t.name +
+                  ": it lies in a sticky world-writable folder and belongs to "
+                  "another user");
   }
-  const std::string spelt = LexicalAbsolute(path);
+  std::string link(PATH_MAX, '\0');
+  const ssize_t n = ::readlinkat(t.dir.get(), t.name.c_str(), link.data(), link.size());
+  if (n < 0) throw IoError(path + ": error: cannot read the symbolic link: " + Reason(errno));
+  link.resize(static_cast<std::size_t>(n));
+  return link.front() == '/' ? link : t.dir_path + "/" + link;
+}
+
+// Resolve's walk to the final name: opens its folder into `t` (name, folder, its path, NAME_MAX,
+// the name's lstat) and follows symbolic links by hand, at most 40 (the link stays; its target
+// is what is written), but not one planted in a sticky world-writable folder by a third user
+// (fs.protected_symlinks). Returns false when a hop is a descriptor path (`t` then says which).
+bool FollowToFinalName(const std::string& path, Target* t) {
   std::string current = path;
   for (int hops = 0;; ++hops) {
     if (hops > 40) {
       throw IoError(path + ": error: cannot resolve: " + Reason(ELOOP));
     }
     if (const std::optional<int> fd = DescriptorPath(LexicalAbsolute(current))) {
-      t.kind = Target::Kind::kDescriptor;
-      t.descriptor = *fd;
-      return t;
+      t->kind = Target::Kind::kDescriptor;
+      t->descriptor = *fd;
+      return false;
     }
     const fs::path p(current);
-    t.name = p.filename().string();
+    t->name = p.filename().string();
     const std::string folder = p.has_parent_path() ? p.parent_path().string() : ".";
-    if (t.name.empty() || t.name == "." || t.name == "..") {
+    if (t->name.empty() || t->name == "." || t->name == "..") {
       throw IoError(path + ": error: is a directory, expected a file");
     }
-    t.dir = OpenFolder(folder, &t.dir_readable);
-    if (t.dir.get() < 0) {
+    t->dir = OpenFolder(folder, &t->dir_readable);
+    if (t->dir.get() < 0) {
       throw IoError(path + ": error: cannot create a temporary file in " + folder + ": " +
                     Reason(errno));
     }
-    t.dir_path = FolderPath(t.dir.get(), folder);
-    t.name_max = NameMax(t.dir.get());
-    if (::fstatat(t.dir.get(), t.name.c_str(), &t.st, AT_SYMLINK_NOFOLLOW) != 0) {
+    t->dir_path = FolderPath(t->dir.get(), folder);
+    t->name_max = NameMax(t->dir.get());
+    if (::fstatat(t->dir.get(), t->name.c_str(), &t->st, AT_SYMLINK_NOFOLLOW) != 0) {
       if (errno != ENOENT) throw IoError(path + ": error: cannot write: " + Reason(errno));
-      t.exists = false;
-      break;
+      t->exists = false;
+      return true;
     }
-    t.exists = true;
-    if (!S_ISLNK(t.st.st_mode)) break;
-    // A symbolic link: follow it by hand (the link stays; its target is what is written), but
-    // not one planted in a sticky world-writable folder by a third user (fs.protected_symlinks).
-    struct stat dir_st {};
-    if (::fstat(t.dir.get(), &dir_st) == 0 && (dir_st.st_mode & S_ISVTX) &&
-        (dir_st.st_mode & S_IWOTH) && t.st.st_uid != ::geteuid() && t.st.st_uid != dir_st.st_uid) {
-      throw IoError(path + ": error: refusing to follow the symbolic link " + t.dir_path + "/" +
-                    t.name +
-                    ": it lies in a sticky world-writable folder and belongs to "
-                    "another user");
-    }
-    std::string link(PATH_MAX, '\0');
-    const ssize_t n = ::readlinkat(t.dir.get(), t.name.c_str(), link.data(), link.size());
-    if (n < 0) throw IoError(path + ": error: cannot read the symbolic link: " + Reason(errno));
-    link.resize(static_cast<std::size_t>(n));
-    current = link.front() == '/' ? link : t.dir_path + "/" + link;
+    t->exists = true;
+    if (!S_ISLNK(t->st.st_mode)) return true;
+    current = ReadLinkHop(path, *t);
   }
-  const std::string full = t.dir_path == "/" ? "/" + t.name : t.dir_path + "/" + t.name;
-  if (t.exists) {
-    const mode_t type = t.st.st_mode & S_IFMT;
-    if (type == S_IFDIR) throw IoError(path + ": error: is a directory, expected a file");
-    if (type == S_IFBLK) {
-      throw IoError(path + ": error: " + full + " is a block device; refusing to write to it");
-    }
-    if (type == S_IFCHR) {
-      const unsigned minor_id = minor(t.st.st_rdev);
-      if (major(t.st.st_rdev) == 1 && minor_id != 3 && minor_id != 5 && minor_id != 7 &&
-          minor_id != 8 && minor_id != 9) {
-        throw IoError(path + ": error: " + full +
-                      " is a memory or kernel-log device; refusing to write to it");
-      }
-    }
-    if (type != S_IFREG) {
-      t.kind = Target::Kind::kInPlace;  // character device, FIFO, socket
-      return t;
+}
+
+// What an existing final name `full` may be: a regular file (false: replaced), a character
+// device other than the memory and kernel-log ones, a FIFO or a socket (true: written in place);
+// a directory or a block device is an IoError.
+bool WrittenInPlace(const std::string& path, const std::string& full, const Target& t) {
+  const mode_t type = t.st.st_mode & S_IFMT;
+  if (type == S_IFDIR) throw IoError(path + ": error: is a directory, expected a file");
+  if (type == S_IFBLK) {
+    throw IoError(path + ": error: " + full + " is a block device; refusing to write to it");
+  }
+  if (type == S_IFCHR) {
+    const unsigned minor_id = minor(t.st.st_rdev);
+    if (major(t.st.st_rdev) == 1 && minor_id != 3 && minor_id != 5 && minor_id != 7 &&
+        minor_id != 8 && minor_id != 9) {
+      throw IoError(path + ": error: " + full +
+                    " is a memory or kernel-log device; refusing to write to it");
     }
   }
+  return type != S_IFREG;
+}
+
+// Where a regular file may not be created or replaced: inside a kernel file system (by its
+// spelling `spelt` or where it resolves, `full`), or in a system folder reached only through a
+// symbolic link.
+void CheckReplaceable(const std::string& path, const std::string& full, const std::string& spelt) {
   if (InKernelFolder(full) || InKernelFolder(spelt)) {
     throw IoError(path + ": error: refusing to create or replace the regular file " + full +
                   ": inside /dev, /proc and /sys only devices, FIFOs and descriptor paths "
@@ -595,6 +603,23 @@ Target Resolve(const std::string& path) {
                     "to mean it)");
     }
   }
+}
+
+Target Resolve(const std::string& path) {
+  Target t;
+  if (path == "-") {
+    t.kind = Target::Kind::kDescriptor;
+    t.descriptor = STDOUT_FILENO;
+    return t;
+  }
+  const std::string spelt = LexicalAbsolute(path);
+  if (!FollowToFinalName(path, &t)) return t;
+  const std::string full = t.dir_path == "/" ? "/" + t.name : t.dir_path + "/" + t.name;
+  if (t.exists && WrittenInPlace(path, full, t)) {
+    t.kind = Target::Kind::kInPlace;  // character device, FIFO, socket
+    return t;
+  }
+  CheckReplaceable(path, full, spelt);
   t.kind = Target::Kind::kReplace;
   return t;
 }
