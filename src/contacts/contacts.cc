@@ -83,10 +83,10 @@ int PartJoint(const skeleton::Skeleton& s, const figure::RoleMap& map, Part p) {
   return children.empty() ? -1 : children.front();
 }
 
-Result Find(const figure::Figure& figure, const Options& options) {
-  const bvh::Clip& clip = figure.clip();
-  const skeleton::Skeleton& s = figure.skeleton();
-  const figure::RoleMap& map = figure.roles();
+namespace {
+
+// Find's preconditions on the input: valid options, both ankles mapped, some frames.
+void CheckFindable(const bvh::Clip& clip, const figure::RoleMap& map, const Options& options) {
   if (const std::string m = options.Validate(); !m.empty()) {
     throw InputError(clip.source, 0, 0, "contacts: " + m);
   }
@@ -95,8 +95,118 @@ Result Find(const figure::Figure& figure, const Options& options) {
                      "contacts: the ankles are not mapped (roles left_ankle and right_ankle; map "
                      "them with --roles FILE)");
   }
-  const int n = clip.num_frames;
-  if (n == 0) throw InputError(clip.source, 0, 0, "contacts: the clip has no frames");
+  if (clip.num_frames == 0) throw InputError(clip.source, 0, 0, "contacts: the clip has no frames");
+}
+
+// FK of every frame: per part its joint's position and orientation (parts the rig has, `joint`
+// >= 0), and per foot (0 left, 1 right) its lowest point along up.
+struct PartTracks {
+  std::vector<Vec3> position[kNumParts];
+  std::vector<Mat3> rotation[kNumParts];
+  std::vector<double> lowest[2];
+};
+
+PartTracks TrackParts(const figure::Figure& figure, const int (&joint)[kNumParts]) {
+  const skeleton::Skeleton& s = figure.skeleton();
+  const figure::RoleMap& map = figure.roles();
+  const Vec3 up = figure.measures().up;
+  PartTracks t;
+  const std::vector<skeleton::Pose>& poses = figure.CapturedPoses();
+  for (int f = 0; f < figure.clip().num_frames; ++f) {
+    const skeleton::Pose& pose = poses[U(f)];
+    for (int p = 0; p < kNumParts; ++p) {
+      if (joint[p] < 0) continue;
+      t.position[p].push_back(pose.p_world[U(joint[p])]);
+      t.rotation[p].push_back(pose.world_R_joint[U(joint[p])]);
+    }
+    for (int side = 0; side < 2; ++side) {
+      double low = std::numeric_limits<double>::infinity();
+      for (const Vec3& q :
+           FootPoints(s, map[side == 0 ? Role::kLeftAnkle : Role::kRightAnkle], pose)) {
+        low = std::min(low, up.dot(q));
+      }
+      t.lowest[side].push_back(low);
+    }
+  }
+  return t;
+}
+
+// One part's contacts, appended to r->contacts: runs of frames near its resting level and slow
+// (speed over kSpeedWindow seconds), gaps of at most max_gap joined, at least min_duration long;
+// each at its calmest frame, with the lowest foot point of the run as its ground height.
+void FindPartContacts(Part part, int joint, const PartTracks& tracks, Result* r) {
+  const int p = static_cast<int>(part);
+  const double frame_time = r->frame_time;
+  const Vec3& up = r->ground.up;
+  const std::vector<Vec3>& x = tracks.position[p];
+  const int n = static_cast<int>(x.size());
+  const int w = std::max(1, static_cast<int>(std::lround(kSpeedWindow / frame_time)));
+  const int max_gap = static_cast<int>(std::floor(r->options.max_gap / frame_time + 1e-9));
+  const int min_frames =
+      std::max(1, static_cast<int>(std::ceil(r->options.min_duration / frame_time - 1e-9)));
+  std::vector<double> speed(U(n));
+  std::vector<bool> on(U(n));
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - w), b = std::min(n - 1, f + w);
+    speed[U(f)] = b > a ? (x[U(b)] - x[U(a)]).norm() / ((b - a) * frame_time) : 0.0;
+    on[U(f)] = up.dot(x[U(f)]) - r->rest[p][U(f)] <= r->height_threshold &&
+               speed[U(f)] <= r->speed_threshold;
+  }
+  // Runs of contact frames, gaps of at most max_gap frames joined.
+  std::vector<std::pair<int, int>> runs;
+  for (int f = 0; f < n; ++f) {
+    if (!on[U(f)]) continue;
+    if (!runs.empty() && f - runs.back().second - 1 <= max_gap) {
+      runs.back().second = f;
+    } else {
+      runs.push_back({f, f});
+    }
+  }
+  const int side = p % 2;
+  for (const auto& [start, end] : runs) {
+    if (end - start + 1 < min_frames) continue;
+    Contact c;
+    c.part = part;
+    c.joint = joint;
+    c.start = start;
+    c.end = end;
+    c.calm_frame = start;
+    c.ground_height = std::numeric_limits<double>::infinity();
+    for (int f = start; f <= end; ++f) {
+      if (speed[U(f)] < speed[U(c.calm_frame)]) c.calm_frame = f;
+      c.ground_height = std::min(c.ground_height, tracks.lowest[side][U(f)]);
+    }
+    c.position = x[U(c.calm_frame)];
+    c.orientation = Quat(tracks.rotation[p][U(c.calm_frame)]).normalized();
+    if (c.orientation.w() < 0) c.orientation.coeffs() = -c.orientation.coeffs();
+    c.height_above_ground = up.dot(c.position) - c.ground_height;
+    r->contacts.push_back(c);
+  }
+}
+
+// The ground: the median of the contacts' ground heights (and their spread); without contacts,
+// the feet's low percentile over the whole clip.
+void EstimateGround(const PartTracks& tracks, Result* r) {
+  if (r->contacts.empty()) {
+    std::vector<double> low = tracks.lowest[0];
+    low.insert(low.end(), tracks.lowest[1].begin(), tracks.lowest[1].end());
+    r->ground.height = Percentile(std::move(low), kRestPercentile);
+  } else {
+    std::vector<double> g;
+    for (const Contact& c : r->contacts) g.push_back(c.ground_height);
+    const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
+    r->ground.spread = *hi - *lo;
+    r->ground.height = Percentile(std::move(g), 50.0);
+  }
+}
+
+}  // namespace
+
+Result Find(const figure::Figure& figure, const Options& options) {
+  const bvh::Clip& clip = figure.clip();
+  const skeleton::Skeleton& s = figure.skeleton();
+  const figure::RoleMap& map = figure.roles();
+  CheckFindable(clip, map, options);
 
   Result r;
   r.options = options;
@@ -113,102 +223,25 @@ Result Find(const figure::Figure& figure, const Options& options) {
     joint[p] = PartJoint(s, map, static_cast<Part>(p));
     if (joint[p] >= 0) r.parts.push_back(static_cast<Part>(p));
   }
-
-  // FK of every frame: the parts' positions and orientations, each foot's lowest point.
-  std::vector<Vec3> position[kNumParts];
-  std::vector<Mat3> rotation[kNumParts];
-  std::vector<double> lowest[2];
-  const std::vector<skeleton::Pose>& poses = figure.CapturedPoses();
-  for (int f = 0; f < n; ++f) {
-    const skeleton::Pose& pose = poses[U(f)];
-    for (int p = 0; p < kNumParts; ++p) {
-      if (joint[p] < 0) continue;
-      position[p].push_back(pose.p_world[U(joint[p])]);
-      rotation[p].push_back(pose.world_R_joint[U(joint[p])]);
-    }
-    for (int side = 0; side < 2; ++side) {
-      double low = std::numeric_limits<double>::infinity();
-      for (const Vec3& q :
-           FootPoints(s, map[side == 0 ? Role::kLeftAnkle : Role::kRightAnkle], pose)) {
-        low = std::min(low, m.up.dot(q));
-      }
-      lowest[side].push_back(low);
-    }
-  }
+  const PartTracks tracks = TrackParts(figure, joint);
 
   // Resting levels per frame: the part's low percentile of heights within kRestWindow seconds, so
   // that a floor that is not level (capture floors tilt by a few cm over a walk) is followed, and
   // each side keeps its own level (markers sit differently on the two feet).
+  const int n = clip.num_frames;
   const int window = std::max(1, static_cast<int>(std::lround(kRestWindow / clip.frame_time)));
-  std::vector<double>* rest = r.rest;
   for (const Part part : r.parts) {
     const int p = static_cast<int>(part);
     std::vector<double> h(U(n));
-    for (int f = 0; f < n; ++f) h[U(f)] = m.up.dot(position[p][U(f)]);
-    rest[p] = WindowPercentile(h, window, kRestPercentile);
+    for (int f = 0; f < n; ++f) h[U(f)] = m.up.dot(tracks.position[p][U(f)]);
+    r.rest[p] = WindowPercentile(h, window, kRestPercentile);
   }
 
-  const int w = std::max(1, static_cast<int>(std::lround(kSpeedWindow / clip.frame_time)));
-  const int max_gap = static_cast<int>(std::floor(options.max_gap / clip.frame_time + 1e-9));
-  const int min_frames =
-      std::max(1, static_cast<int>(std::ceil(options.min_duration / clip.frame_time - 1e-9)));
-  for (const Part part : r.parts) {
-    const int p = static_cast<int>(part);
-    const std::vector<Vec3>& x = position[p];
-    std::vector<double> speed(U(n));
-    std::vector<bool> on(U(n));
-    for (int f = 0; f < n; ++f) {
-      const int a = std::max(0, f - w), b = std::min(n - 1, f + w);
-      speed[U(f)] = b > a ? (x[U(b)] - x[U(a)]).norm() / ((b - a) * clip.frame_time) : 0.0;
-      on[U(f)] = m.up.dot(x[U(f)]) - rest[p][U(f)] <= r.height_threshold &&
-                 speed[U(f)] <= r.speed_threshold;
-    }
-    // Runs of contact frames, gaps of at most max_gap frames joined.
-    std::vector<std::pair<int, int>> runs;
-    for (int f = 0; f < n; ++f) {
-      if (!on[U(f)]) continue;
-      if (!runs.empty() && f - runs.back().second - 1 <= max_gap) {
-        runs.back().second = f;
-      } else {
-        runs.push_back({f, f});
-      }
-    }
-    const int side = p % 2;
-    for (const auto& [start, end] : runs) {
-      if (end - start + 1 < min_frames) continue;
-      Contact c;
-      c.part = part;
-      c.joint = joint[p];
-      c.start = start;
-      c.end = end;
-      c.calm_frame = start;
-      c.ground_height = std::numeric_limits<double>::infinity();
-      for (int f = start; f <= end; ++f) {
-        if (speed[U(f)] < speed[U(c.calm_frame)]) c.calm_frame = f;
-        c.ground_height = std::min(c.ground_height, lowest[side][U(f)]);
-      }
-      c.position = x[U(c.calm_frame)];
-      c.orientation = Quat(rotation[p][U(c.calm_frame)]).normalized();
-      if (c.orientation.w() < 0) c.orientation.coeffs() = -c.orientation.coeffs();
-      c.height_above_ground = m.up.dot(c.position) - c.ground_height;
-      r.contacts.push_back(c);
-    }
-  }
+  for (const Part part : r.parts) FindPartContacts(part, joint[static_cast<int>(part)], tracks, &r);
   std::stable_sort(r.contacts.begin(), r.contacts.end(), [](const Contact& a, const Contact& b) {
     return a.start != b.start ? a.start < b.start : a.part < b.part;
   });
-
-  if (r.contacts.empty()) {
-    std::vector<double> low = lowest[0];
-    low.insert(low.end(), lowest[1].begin(), lowest[1].end());
-    r.ground.height = Percentile(std::move(low), kRestPercentile);
-  } else {
-    std::vector<double> g;
-    for (const Contact& c : r.contacts) g.push_back(c.ground_height);
-    const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
-    r.ground.spread = *hi - *lo;
-    r.ground.height = Percentile(std::move(g), 50.0);
-  }
+  EstimateGround(tracks, &r);
   return r;
 }
 
