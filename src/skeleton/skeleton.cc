@@ -84,12 +84,39 @@ PositionPolicy ForcedPolicy(PositionMode mode) {
   return p;
 }
 
-PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
-  PositionPolicy policy;
-  std::string root_reason;
-  std::string others_reason;
+namespace {
 
-  // Roots: each position channel's mean and spread over all frames.
+// Whether a root's position channel means sit nearer to its OFFSET than to the origin, weighing
+// each axis by its spread over all frames: the evidence of an axis is how much nearer (in squared
+// distance) its mean lies to the OFFSET than to the origin, in units of its variance. Travelling
+// axes (a walk crossing the room) vary a lot and weigh little; the steady height axis weighs much.
+// The floor (1e-3 |OFFSET|)^2 keeps still clips (1 or 2 frames) finite. `mean` and `spread`
+// receive the axes' statistics (zero where the root has no channel).
+bool RootNearOffset(const bvh::Clip& clip, const bvh::Joint& j, const std::array<int, 3>& index,
+                    Vec3* mean, Vec3* spread) {
+  double score = 0.0;
+  const double floor = 1e-6 * j.offset.squaredNorm();
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (index[a] < 0) continue;
+    const auto e = static_cast<Eigen::Index>(a);
+    double sum = 0.0;
+    double sum_sq = 0.0;
+    for (const double v : bvh::ChannelValues(clip, index[a])) {
+      sum += v;
+      sum_sq += v * v;
+    }
+    (*mean)[e] = sum / clip.num_frames;
+    const double variance = std::max(0.0, sum_sq / clip.num_frames - (*mean)[e] * (*mean)[e]);
+    (*spread)[e] = std::sqrt(variance);
+    const double o = j.offset[e];
+    score += (((*mean)[e] - o) * ((*mean)[e] - o) - (*mean)[e] * (*mean)[e]) / (variance + floor);
+  }
+  return score < 0.0;
+}
+
+// The roots' reading: replace when every root with position channels and a non-zero OFFSET
+// averages nearer to its OFFSET than to the origin, else add; `reason` says why.
+PositionMode DetectRootMode(const bvh::Clip& clip, std::string* reason) {
   int roots_with_positions = 0;
   int roots_informative = 0;
   int roots_near_offset = 0;
@@ -101,31 +128,9 @@ PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
     ++roots_with_positions;
     if (j.offset.isZero(0.0) || clip.num_frames == 0) continue;
     ++roots_informative;
-    // Per axis: mean and spread over all frames; the evidence of an axis is how much nearer (in
-    // squared distance) its mean lies to the OFFSET than to the origin, in units of its variance.
-    // Travelling axes (a walk crossing the room) vary a lot and weigh little; the steady height
-    // axis weighs much. The floor (1e-3 |OFFSET|)^2 keeps still clips (1 or 2 frames) finite.
     Vec3 mean = Vec3::Zero();
     Vec3 spread = Vec3::Zero();
-    double score = 0.0;
-    const double floor = 1e-6 * j.offset.squaredNorm();
-    for (std::size_t a = 0; a < 3; ++a) {
-      if (index[a] < 0) continue;
-      const auto e = static_cast<Eigen::Index>(a);
-      double sum = 0.0;
-      double sum_sq = 0.0;
-      for (const double v : bvh::ChannelValues(clip, index[a])) {
-        sum += v;
-        sum_sq += v * v;
-      }
-      mean[e] = sum / clip.num_frames;
-      const double variance = std::max(0.0, sum_sq / clip.num_frames - mean[e] * mean[e]);
-      spread[e] = std::sqrt(variance);
-      const double o = j.offset[e];
-      score += ((mean[e] - o) * (mean[e] - o) - mean[e] * mean[e]) / (variance + floor);
-    }
-    const bool near_offset = score < 0.0;
-    if (near_offset) ++roots_near_offset;
+    if (RootNearOffset(clip, j, index, &mean, &spread)) ++roots_near_offset;
     if (example.empty()) {
       example = "ROOT " + j.name + " has OFFSET " + FormatVec(j.offset) +
                 " and its position channels average " + FormatVec(mean) + " (spread " +
@@ -133,22 +138,26 @@ PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
     }
   }
   if (roots_with_positions == 0) {
-    root_reason = "root: no position channels";
+    *reason = "root: no position channels";
   } else if (roots_informative == 0) {
-    root_reason = "root: position channels added to a zero OFFSET (both readings agree)";
+    *reason = "root: position channels added to a zero OFFSET (both readings agree)";
   } else if (roots_near_offset == roots_informative) {
-    policy.root = PositionMode::kReplace;
-    root_reason = "root: position channels replace OFFSET, because " + example +
-                  ", nearer to the OFFSET than to the origin on the steady axes (absolute "
-                  "positions; adding would "
-                  "count the OFFSET twice)";
+    *reason = "root: position channels replace OFFSET, because " + example +
+              ", nearer to the OFFSET than to the origin on the steady axes (absolute "
+              "positions; adding would "
+              "count the OFFSET twice)";
+    return PositionMode::kReplace;
   } else {
-    root_reason = "root: position channels added to OFFSET (the BVH reading), because " + example +
-                  ", nearer to the origin than to the OFFSET on the steady axes";
+    *reason = "root: position channels added to OFFSET (the BVH reading), because " + example +
+              ", nearer to the origin than to the OFFSET on the steady axes";
   }
+  return PositionMode::kAdd;
+}
 
-  // Other joints: frame 0 only (the rest pose in most exports; the values of every such joint are
-  // compared with its own OFFSET).
+// The other joints' reading, from frame 0 only (the rest pose in most exports; the values of
+// every such joint are compared with its own OFFSET): replace when some lie nearer to their
+// OFFSET and none nearer to the origin, else add; `reason` says why.
+PositionMode DetectOthersMode(const bvh::Clip& clip, std::string* reason) {
   int near_offset = 0;
   int near_origin = 0;
   int with_positions = 0;
@@ -177,15 +186,26 @@ PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
                              "to their OFFSET than to the origin, " +
                              std::to_string(near_origin) + " nearer to the origin";
   if (with_positions == 0) {
-    others_reason = "other joints: no position channels";
+    *reason = "other joints: no position channels";
   } else if (near_offset > 0 && near_origin == 0) {
-    policy.others = PositionMode::kReplace;
-    others_reason = "other joints: position channels replace OFFSET, because " + counts +
-                    " (adding would double every bone)";
+    *reason = "other joints: position channels replace OFFSET, because " + counts +
+              " (adding would double every bone)";
+    return PositionMode::kReplace;
   } else {
-    others_reason =
+    *reason =
         "other joints: position channels added to OFFSET (the BVH reading), because " + counts;
   }
+  return PositionMode::kAdd;
+}
+
+}  // namespace
+
+PositionPolicy DetectPositionPolicy(const bvh::Clip& clip) {
+  PositionPolicy policy;
+  std::string root_reason;
+  std::string others_reason;
+  policy.root = DetectRootMode(clip, &root_reason);
+  policy.others = DetectOthersMode(clip, &others_reason);
   policy.reason = root_reason + "; " + others_reason + ".";
   return policy;
 }
