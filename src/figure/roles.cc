@@ -158,53 +158,61 @@ class Detector {
                Role::kLeftKnee, Role::kLeftHip, std::nullopt, &map);
     DetectLimb(Side::kRight, {kAnkleWords}, {kKneeWords}, {kLegHipWords}, {}, Role::kRightAnkle,
                Role::kRightKnee, Role::kRightHip, std::nullopt, &map);
+    int chest = ArmsAttachment(map);
+    const int head = DetectHead(chest);
+    if (chest < 0 && head >= 0) chest = SpineAbove(head);
+    map[Role::kChest] = chest;
+    map[Role::kHead] = head;
+    if (head >= 0 && chest >= 0 && head != chest) map[Role::kNeck] = DetectNeck(chest, head);
+    map[Role::kHips] = DetectHips(chest, map);
+    return map;
+  }
 
-    // Chest: the joint the arms hang from (nearest common ancestor of the arm chains' parents).
+ private:
+  // Chest: the joint the arms hang from (nearest common ancestor of the arm chains' parents).
+  int ArmsAttachment(const RoleMap& map) const {
     const int left_arm = LimbAttachment(
         map, {Role::kLeftCollar, Role::kLeftShoulder, Role::kLeftElbow, Role::kLeftWrist});
     const int right_arm = LimbAttachment(
         map, {Role::kRightCollar, Role::kRightShoulder, Role::kRightElbow, Role::kRightWrist});
-    int chest = -1;
-    if (left_arm >= 0 && right_arm >= 0) {
-      chest = CommonAncestor(left_arm, right_arm);
-    } else {
-      chest = left_arm >= 0 ? left_arm : right_arm;
-    }
+    if (left_arm >= 0 && right_arm >= 0) return CommonAncestor(left_arm, right_arm);
+    return left_arm >= 0 ? left_arm : right_arm;
+  }
 
-    // Head: an unsided "head" joint, below the chest when there is one; the topmost such joint.
-    int head = Topmost([&](int j) {
+  // Head: an unsided "head" joint, below the chest when there is one; the topmost such joint.
+  int DetectHead(int chest) const {
+    return Topmost([&](int j) {
       return parts_[U(j)].side == Side::kNone && In(parts_[U(j)].base, kHeadWords) &&
              (chest < 0 || IsAncestor(chest, j));
     });
-    if (chest < 0 && head >= 0) {
-      // No arms: the nearest spine-named ancestor of the head.
-      for (int a = s_.joint(head).parent; a != kNoParent; a = s_.joint(a).parent) {
-        if (parts_[U(a)].side == Side::kNone && In(parts_[U(a)].base, kSpineWords)) {
-          chest = a;
-          break;
-        }
-      }
-    }
-    map[Role::kChest] = chest;
-    map[Role::kHead] = head;
+  }
 
-    // Neck: strictly between chest and head; a joint named exactly "neck" (digits aside) wins over
-    // "lowerneck"-like names; among equals the one nearest the chest.
-    if (head >= 0 && chest >= 0 && head != chest) {
-      int exact = -1, partial = -1;
-      for (int a = s_.joint(head).parent; a != chest && a != kNoParent; a = s_.joint(a).parent) {
-        const std::string& b = parts_[U(a)].base;
-        if (parts_[U(a)].side != Side::kNone) continue;
-        if (b == "neck")
-          exact = a;
-        else if (b.find("neck") != std::string::npos)
-          partial = a;
-      }
-      map[Role::kNeck] = exact >= 0 ? exact : partial;
+  // A chest without arms: the nearest spine-named ancestor of the head; -1 when none.
+  int SpineAbove(int head) const {
+    for (int a = s_.joint(head).parent; a != kNoParent; a = s_.joint(a).parent) {
+      if (parts_[U(a)].side == Side::kNone && In(parts_[U(a)].base, kSpineWords)) return a;
     }
+    return -1;
+  }
 
-    // Hips: an unsided hips-named joint that is an ancestor of the chest and of both leg chains;
-    // otherwise their nearest common ancestor.
+  // Neck: strictly between chest and head; a joint named exactly "neck" (digits aside) wins over
+  // "lowerneck"-like names; among equals the one nearest the chest.
+  int DetectNeck(int chest, int head) const {
+    int exact = -1, partial = -1;
+    for (int a = s_.joint(head).parent; a != chest && a != kNoParent; a = s_.joint(a).parent) {
+      const std::string& b = parts_[U(a)].base;
+      if (parts_[U(a)].side != Side::kNone) continue;
+      if (b == "neck")
+        exact = a;
+      else if (b.find("neck") != std::string::npos)
+        partial = a;
+    }
+    return exact >= 0 ? exact : partial;
+  }
+
+  // Hips: an unsided hips-named joint that is an ancestor of the chest and of both leg chains;
+  // otherwise their nearest common ancestor (none when that is the chest: the legs hang from it).
+  int DetectHips(int chest, const RoleMap& map) const {
     std::vector<int> below;
     if (chest >= 0) below.push_back(chest);
     for (Role r : {Role::kLeftHip, Role::kLeftKnee, Role::kLeftAnkle}) {
@@ -235,11 +243,9 @@ class Detector {
       for (std::size_t i = 1; i < below.size(); ++i) hips = CommonAncestor(hips, below[i]);
       if (hips == chest) hips = -1;  // the legs hang from the chest: no separate hips joint
     }
-    map[Role::kHips] = hips;
-    return map;
+    return hips;
   }
 
- private:
   static std::size_t U(int j) { return static_cast<std::size_t>(j); }
 
   bool IsAncestor(int a, int j) const {  // a is a strict ancestor of j
