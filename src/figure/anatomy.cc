@@ -57,6 +57,316 @@ Vec3 PerpendicularOr(const Vec3& v, const Vec3& u, const Vec3& fallback) {
   return NormalizedOr(v - v.dot(u) * u, fallback, 1e-9 * std::max(1.0, v.norm()));
 }
 
+// The rest pose's joint positions, by joint index or role (Diff: zero when either is unmapped).
+struct RestPose {
+  const std::vector<Vec3>& p;
+  const figure::RoleMap& roles;
+  Vec3 At(int j) const { return p[static_cast<std::size_t>(j)]; }
+  int Joint(Role r) const { return roles[r]; }
+  Vec3 Diff(int to, int from) const {
+    return to >= 0 && from >= 0 ? Vec3(At(to) - At(from)) : Vec3::Zero();
+  }
+};
+
+// One side's limb joints (-1 where a role is unmapped).
+struct LimbJoints {
+  int shoulder, elbow, wrist, hip, knee, ankle;
+};
+LimbJoints LimbJointsOf(const figure::RoleMap& roles, Side side) {
+  const bool right = side == Side::kRight;
+  return {roles[right ? Role::kRightShoulder : Role::kLeftShoulder],
+          roles[right ? Role::kRightElbow : Role::kLeftElbow],
+          roles[right ? Role::kRightWrist : Role::kLeftWrist],
+          roles[right ? Role::kRightHip : Role::kLeftHip],
+          roles[right ? Role::kRightKnee : Role::kLeftKnee],
+          roles[right ? Role::kRightAnkle : Role::kLeftAnkle]};
+}
+
+// The neutral pose's world positions and orientations, by joint index.
+struct NeutralPose {
+  const skeleton::Pose& np;
+  Vec3 P(int j) const { return np.p_world[static_cast<std::size_t>(j)]; }
+  Mat3 R(int j) const { return np.world_R_joint[static_cast<std::size_t>(j)]; }
+};
+
+// One side's hand axis (elbow -> wrist, else shoulder -> elbow, else the chest's right) and side
+// axis, and foot axis (ankle -> its end, else the pelvis's forward), at rest.
+void HandAndFootAxes(const skeleton::Skeleton& s, const RestPose& rest,
+                     std::span<const double> reference_frame, const LimbJoints& l,
+                     const Vec3& chest_right, const Vec3& chest_forward, const Vec3& chest_up,
+                     const Vec3& pelvis_forward, Vec3* hand_axis, Vec3* hand_side,
+                     Vec3* foot_axis) {
+  *hand_axis = NormalizedOr(rest.Diff(l.wrist, l.elbow),
+                            NormalizedOr(rest.Diff(l.elbow, l.shoulder), chest_right, 0.0), 0.0);
+  *hand_side = PerpendicularOr(chest_forward, *hand_axis,
+                               PerpendicularOr(chest_up, *hand_axis, AnyPerpendicular(*hand_axis)));
+  *foot_axis = l.ankle >= 0
+                   ? NormalizedOr(EndBoneOffset(s, l.ankle, reference_frame), pelvis_forward)
+                   : pelvis_forward;
+}
+
+// The neck hinge's interior angle (chest -> neck -> head) in the neutral pose; pi when a joint
+// is unmapped or the angle is not positive.
+double NeckRestInterior(const NeutralPose& n, int chest, int neck, int head) {
+  if (chest < 0 || head < 0 || neck < 0) return kPi;
+  const double interior = AngleBetween(n.P(chest) - n.P(neck), n.P(head) - n.P(neck));
+  return interior > 0.0 ? interior : kPi;
+}
+
+// The chest's anatomical axes at rest: up towards the neck (else the head), right from the left
+// shoulder to the right one (else from the chest to the right shoulder, the left shoulder to the
+// chest, the left hip to the right one).
+void ChestAxes(const RestPose& rest, int chest, Vec3* right_out, Vec3* forward_out, Vec3* up_out) {
+  Vec3 up = Vec3::Zero();
+  for (Role r : {Role::kNeck, Role::kHead}) {
+    if (up.norm() < kTiny) up = rest.Diff(rest.Joint(r), chest);
+  }
+  up = NormalizedOr(up, Vec3::UnitY());
+  Vec3 right = rest.Diff(rest.Joint(Role::kRightShoulder), rest.Joint(Role::kLeftShoulder));
+  if (right.norm() < kTiny) right = rest.Diff(rest.Joint(Role::kRightShoulder), chest);
+  if (right.norm() < kTiny) right = rest.Diff(chest, rest.Joint(Role::kLeftShoulder));
+  if (right.norm() < kTiny) {
+    right = rest.Diff(rest.Joint(Role::kRightHip), rest.Joint(Role::kLeftHip));
+  }
+  AnatomicalAxes(up, right, right_out, forward_out, up_out);
+}
+
+// The pelvis joint: the hips role when it is above the legs, else the legs' nearest ancestor that
+// is (the root when none is).
+int PelvisJoint(const skeleton::Skeleton& s, const figure::RoleMap& roles) {
+  const int lh = roles[Role::kLeftHip];
+  const int rh = roles[Role::kRightHip];
+  auto above_legs = [&](int j) {
+    return j >= 0 && (lh < 0 || (j != lh && skeleton::IsAncestor(s, j, lh))) &&
+           (rh < 0 || (j != rh && skeleton::IsAncestor(s, j, rh)));
+  };
+  if (above_legs(roles[Role::kHips])) return roles[Role::kHips];
+  for (int j = lh >= 0 ? s.joint(lh).parent : (rh >= 0 ? s.joint(rh).parent : kNoParent);
+       j != kNoParent; j = s.joint(j).parent) {
+    if (above_legs(j)) return j;
+  }
+  return 0;
+}
+
+// The pelvis's anatomical axes at rest: up towards the chest (else the neck, the head, from a
+// knee to its hip, the chest's up), right from the left hip to the right one (else through the
+// hips joint, else the chest's right).
+void PelvisAxes(const RestPose& rest, int hips, const Vec3& chest_up, const Vec3& chest_right,
+                Vec3* right_out, Vec3* forward_out, Vec3* up_out) {
+  const int lh = rest.Joint(Role::kLeftHip);
+  const int rh = rest.Joint(Role::kRightHip);
+  Vec3 up = Vec3::Zero();
+  for (Role r : {Role::kChest, Role::kNeck, Role::kHead}) {
+    if (up.norm() < kTiny) up = rest.Diff(rest.Joint(r), hips);
+  }
+  if (up.norm() < kTiny)
+    up = rest.Diff(lh >= 0 ? lh : rh, rest.Joint(lh >= 0 ? Role::kLeftKnee : Role::kRightKnee));
+  up = NormalizedOr(up, chest_up);
+  Vec3 right = rest.Diff(rh, lh);
+  if (right.norm() < kTiny) right = rest.Diff(rh, hips);
+  if (right.norm() < kTiny) right = rest.Diff(hips, lh);
+  if (right.norm() < kTiny) right = chest_right;
+  AnatomicalAxes(up, right, right_out, forward_out, up_out);
+}
+
+// The neck's hinge joint: the neck role, unless it sits on the chest at rest; then the topmost
+// joint between it and the head away from the chest with three rotation channels.
+int NeckJoint(const skeleton::Skeleton& s, const RestPose& rest, int chest, int head) {
+  int neck = rest.Joint(Role::kNeck);
+  if (chest < 0 || head < 0 || neck < 0) return neck;
+  const double reach = (rest.At(head) - rest.At(chest)).norm();
+  if ((rest.At(neck) - rest.At(chest)).norm() > 1e-6 * reach) return neck;
+  std::vector<int> path;
+  for (int j = s.joint(head).parent; j != neck && j != kNoParent; j = s.joint(j).parent) {
+    path.push_back(j);
+  }
+  for (auto it = path.rbegin(); it != path.rend(); ++it) {
+    if ((rest.At(*it) - rest.At(chest)).norm() > 1e-6 * reach && s.joint(*it).euler_order) {
+      return *it;
+    }
+  }
+  return neck;
+}
+
+// The neutral pose's channel values: the rest pose (every rotation 0), unless the rig rests with
+// its arms raised along the spine (Bandai Namco's bone-aligned +X rest pose), which no twist can
+// be measured from: then the reference frame (the clip's first). `anatomical_rest` says which.
+std::vector<double> NeutralFrame(const skeleton::Skeleton& s, const RestPose& rest,
+                                 std::span<const double> reference_frame, const Vec3& chest_up,
+                                 bool* anatomical_rest) {
+  std::vector<double> neutral(reference_frame.begin(), reference_frame.begin() + s.num_channels());
+  *anatomical_rest = true;
+  const int chest = rest.Joint(Role::kChest);
+  for (Role r : {Role::kLeftShoulder, Role::kRightShoulder}) {
+    const int sh = rest.Joint(r);
+    const int el = rest.Joint(r == Role::kLeftShoulder ? Role::kLeftElbow : Role::kRightElbow);
+    const Vec3 arm = rest.Diff(el, sh);
+    if (chest >= 0 && arm.norm() > kTiny && AngleBetween(arm, chest_up) < 45.0 * kDegToRad) {
+      *anatomical_rest = false;
+    }
+  }
+  if (*anatomical_rest) {
+    for (const skeleton::Joint& jt : s.joints()) {
+      for (const auto& rc : jt.rotation_channels) neutral[static_cast<std::size_t>(rc[1])] = 0.0;
+    }
+  }
+  return neutral;
+}
+
+// The hinge of the neutral elbow flexing its forearm forwards (`fwd`, world), in the upper arm's
+// frame; `trunk` is the joint whose frame the chest's up `chest_up` is in (chest, else hips).
+Vec3 NeutralElbowHinge(const NeutralPose& n, int shoulder, int elbow, int trunk, const Vec3& fwd,
+                       const Vec3& chest_up) {
+  const Vec3 upper = NormalizedOr(n.P(elbow) - n.P(shoulder), fwd.cross(n.R(trunk) * chest_up));
+  return PerpendicularOr(n.R(shoulder).transpose() * upper.cross(fwd),
+                         n.R(shoulder).transpose() * upper, chest_up);
+}
+
+// The hinge of the neutral knee flexing its shank backwards, in the thigh's frame.
+Vec3 NeutralKneeHinge(const NeutralPose& n, int hips, int hip, int knee, const Vec3& pelvis_forward,
+                      const Vec3& pelvis_up, const Vec3& pelvis_right) {
+  const Vec3 pfwd = n.R(hips) * pelvis_forward;
+  const Vec3 thigh = NormalizedOr(n.P(knee) - n.P(hip), n.R(hips) * -pelvis_up);
+  return PerpendicularOr(n.R(hip).transpose() * thigh.cross(-pfwd), n.R(hip).transpose() * thigh,
+                         -pelvis_right);
+}
+
+// HoldLimit's turns of one joint on a pose, each written into the correction `c`: its joint and
+// its new world orientation.
+struct LimitHold {
+  const skeleton::Pose& pose;
+  Anatomy::Correction* c;
+
+  Vec3 P(int j) const { return pose.p_world[static_cast<std::size_t>(j)]; }
+  Mat3 R(int j) const { return pose.world_R_joint[static_cast<std::size_t>(j)]; }
+  // Turns `joint` so that direction `from` (world, from the joint) becomes `to`.
+  void Swing(int joint, const Vec3& from, const Vec3& to) const {
+    c->joint = joint;
+    c->world_R_joint = rotation::MinimalRotation(from, to) * R(joint);
+  }
+  // Turns `joint` about unit world axis `axis` by `t`.
+  void Turn(int joint, const Vec3& axis, double t) const {
+    c->joint = joint;
+    c->world_R_joint = Eigen::AngleAxisd(t, axis).toRotationMatrix() * R(joint);
+  }
+  // Opens a hinge (elbow, knee, neck) whose interior angle must be at least `min_interior`.
+  void Open(int root, int mid, int end, double min_interior) const {
+    const Vec3 a = P(mid) - P(root);
+    const Vec3 b = P(end) - P(mid);
+    const double interior = AngleBetween(-a, b);
+    Vec3 n = a.cross(b);
+    if (n.norm() < kTiny || interior >= min_interior) return;
+    Turn(mid, n.normalized(), -(min_interior - interior));
+  }
+};
+
+// HoldLimit for the spine's swing and twist, the head's, and the neck's bend.
+void HoldTrunkLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_view angle,
+                    const LimitHold& hold) {
+  const int chest = anatomy.roles()[Role::kChest];
+  const int head = anatomy.roles()[Role::kHead];
+  const int neck = anatomy.neck_joint();
+  if (angle == "spine_swing" || angle == "spine_twist") {
+    if (chest < 0) return;
+    Mat3 r = hold.R(chest);
+    anatomy.ClampSpine(lim, hold.R(anatomy.hips_joint()), &r);
+    hold.c->joint = chest;
+    hold.c->world_R_joint = r;
+  } else if (angle == "head_swing" || angle == "head_twist") {
+    if (chest < 0 || head < 0) return;
+    Mat3 r = hold.R(head);
+    anatomy.ClampHead(lim, hold.R(chest), &r);
+    hold.c->joint = head;
+    hold.c->world_R_joint = r;
+  } else if (angle == "neck") {
+    if (chest < 0 || head < 0 || neck < 0) return;
+    hold.Open(chest, neck, head, anatomy.neck_rest_interior() - lim.neck_bend_max);
+  }
+}
+
+// HoldLimit for one arm's collar and shoulder cones, humeral and forearm twists, elbow bend and
+// wrist cone.
+void HoldArmLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_view angle, Side side,
+                  const LimitHold& hold) {
+  const figure::RoleMap& roles = anatomy.roles();
+  const bool right = side == Side::kRight;
+  const double mirror = Mirror(side);
+  const int chest = roles[Role::kChest];
+  const int collar = roles[right ? Role::kRightCollar : Role::kLeftCollar];
+  const int shoulder = roles[right ? Role::kRightShoulder : Role::kLeftShoulder];
+  const int elbow = roles[right ? Role::kRightElbow : Role::kLeftElbow];
+  const int wrist = roles[right ? Role::kRightWrist : Role::kLeftWrist];
+  auto P = [&](int j) { return hold.P(j); };
+  auto R = [&](int j) { return hold.R(j); };
+  if (angle == "collar") {
+    if (chest < 0 || collar < 0 || shoulder < 0) return;
+    const Vec3 clav = (P(shoulder) - P(collar)).normalized();
+    hold.Swing(collar, clav,
+               rotation::ClampToCone(clav, R(chest) * anatomy.ChestDirection(lim.collar.axis, side),
+                                     lim.collar.swing_max));
+  } else if (angle == "shoulder") {
+    if (chest < 0 || shoulder < 0 || elbow < 0) return;
+    const Vec3 hum = (P(elbow) - P(shoulder)).normalized();
+    hold.Swing(
+        shoulder, hum,
+        rotation::ClampToCone(hum, R(chest) * anatomy.ChestDirection(lim.shoulder.axis, side),
+                              lim.shoulder.swing_max));
+  } else if (angle == "humeral_twist") {
+    if (chest < 0 || shoulder < 0 || elbow < 0) return;
+    const double t = anatomy.HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow));
+    hold.Turn(shoulder, (P(elbow) - P(shoulder)).normalized(),
+              mirror * (std::clamp(t, lim.humeral_twist_min, lim.humeral_twist_max) - t));
+  } else if (angle == "elbow") {
+    if (shoulder < 0 || elbow < 0 || wrist < 0) return;
+    hold.Open(shoulder, elbow, wrist, lim.elbow_interior_min);
+  } else if (angle == "forearm_twist") {
+    if (shoulder < 0 || elbow < 0 || wrist < 0) return;
+    const double t =
+        anatomy.ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist));
+    hold.Turn(wrist, (P(wrist) - P(elbow)).normalized(),
+              mirror * (std::clamp(t, lim.forearm_twist_min, lim.forearm_twist_max) - t));
+  } else if (angle == "wrist") {
+    if (elbow < 0 || wrist < 0) return;
+    const Vec3 h = R(wrist) * anatomy.hand_axis(side);
+    hold.Swing(wrist, h,
+               rotation::ClampToCone(h, (P(wrist) - P(elbow)).normalized(), lim.wrist_swing_max));
+  }
+}
+
+// HoldLimit for one leg's hip cone and twist, knee bend and ankle flexion.
+void HoldLegLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_view angle, Side side,
+                  const LimitHold& hold) {
+  const figure::RoleMap& roles = anatomy.roles();
+  const bool right = side == Side::kRight;
+  const double mirror = Mirror(side);
+  const int hips = anatomy.hips_joint();
+  const int hip = roles[right ? Role::kRightHip : Role::kLeftHip];
+  const int knee = roles[right ? Role::kRightKnee : Role::kLeftKnee];
+  const int ankle = roles[right ? Role::kRightAnkle : Role::kLeftAnkle];
+  auto P = [&](int j) { return hold.P(j); };
+  auto R = [&](int j) { return hold.R(j); };
+  if (angle == "hip") {
+    if (hip < 0 || knee < 0) return;
+    const Vec3 fem = (P(knee) - P(hip)).normalized();
+    hold.Swing(hip, fem,
+               rotation::ClampToCone(fem, R(hips) * anatomy.PelvisDirection(lim.hip.axis, side),
+                                     lim.hip.swing_max));
+  } else if (angle == "hip_twist") {
+    if (hip < 0 || knee < 0) return;
+    const double t = anatomy.HipTwist(side, R(hips), R(hip), P(hip), P(knee));
+    hold.Turn(hip, (P(knee) - P(hip)).normalized(),
+              mirror * (std::clamp(t, lim.hip_twist_min, lim.hip_twist_max) - t));
+  } else if (angle == "knee") {
+    if (hip < 0 || knee < 0 || ankle < 0) return;
+    hold.Open(hip, knee, ankle, lim.knee_interior_min);
+  } else if (angle == "ankle") {
+    if (hip < 0 || knee < 0 || ankle < 0) return;
+    const double d = anatomy.AnkleDorsiflexion(side, R(hip), R(knee), R(ankle));
+    const double dc = std::clamp(d, -lim.ankle_plantarflexion_max, lim.ankle_dorsiflexion_max);
+    hold.Turn(ankle, R(knee) * anatomy.AnkleAxis(side, R(hip), R(knee)), d - dc);
+  }
+}
+
 constexpr double kHingeMinBend = 20.0 * kDegToRad;
 constexpr int kHingeSamples = 1000;
 
@@ -74,27 +384,11 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const figure::RoleMap& role
                  std::span<const double> reference_frame, std::span<const double> motion)
     : skeleton_(&skeleton), roles_(roles) {
   const skeleton::Skeleton& s = skeleton;
-  const std::vector<Vec3> rest = skeleton::RestPositions(s, reference_frame);
-  auto at = [&](int j) { return rest[static_cast<std::size_t>(j)]; };
-  auto joint = [&](Role r) { return roles[r]; };
-  auto diff = [&](int to, int from) {
-    return to >= 0 && from >= 0 ? Vec3(at(to) - at(from)) : Vec3::Zero();
-  };
-
-  // Chest frame.
-  const int chest = joint(Role::kChest);
-  if (chest >= 0) {
-    Vec3 up = Vec3::Zero();
-    for (Role r : {Role::kNeck, Role::kHead}) {
-      if (up.norm() < kTiny) up = diff(joint(r), chest);
-    }
-    up = NormalizedOr(up, Vec3::UnitY());
-    Vec3 right = diff(joint(Role::kRightShoulder), joint(Role::kLeftShoulder));
-    if (right.norm() < kTiny) right = diff(joint(Role::kRightShoulder), chest);
-    if (right.norm() < kTiny) right = diff(chest, joint(Role::kLeftShoulder));
-    if (right.norm() < kTiny) right = diff(joint(Role::kRightHip), joint(Role::kLeftHip));
-    AnatomicalAxes(up, right, &chest_right_, &chest_forward_, &chest_up_);
-  }
+  const std::vector<Vec3> rest_positions = skeleton::RestPositions(s, reference_frame);
+  const RestPose rest{rest_positions, roles};
+  // Chest frame; the chest's swivel reference and the upper arm's twist zero at it.
+  const int chest = rest.Joint(Role::kChest);
+  if (chest >= 0) ChestAxes(rest, chest, &chest_right_, &chest_forward_, &chest_up_);
   for (Side side : {Side::kLeft, Side::kRight}) {
     const auto i = static_cast<std::size_t>(SideIndex(side));
     const Vec3 r = ChestDirection(Vec3(1, 0, 1), side);
@@ -102,152 +396,63 @@ Anatomy::Anatomy(const skeleton::Skeleton& skeleton, const figure::RoleMap& role
     humeral_zero_[i] =
         PerpendicularOr(CarryByLeastRotation(-chest_up_, r, chest_right_), r, chest_right_);
   }
-
-  // Pelvis frame: the hips role when it is above the legs, else the legs' common ancestor.
-  hips_ = joint(Role::kHips);
-  const int lh = joint(Role::kLeftHip);
-  const int rh = joint(Role::kRightHip);
-  auto above_legs = [&](int j) {
-    return j >= 0 && (lh < 0 || (j != lh && skeleton::IsAncestor(s, j, lh))) &&
-           (rh < 0 || (j != rh && skeleton::IsAncestor(s, j, rh)));
-  };
-  if (!above_legs(hips_)) {
-    hips_ = -1;
-    for (int j = lh >= 0 ? s.joint(lh).parent : (rh >= 0 ? s.joint(rh).parent : kNoParent);
-         j != kNoParent; j = s.joint(j).parent) {
-      if (above_legs(j)) {
-        hips_ = j;
-        break;
-      }
-    }
-    if (hips_ < 0) hips_ = 0;
-  }
-  {
-    Vec3 up = Vec3::Zero();
-    for (Role r : {Role::kChest, Role::kNeck, Role::kHead}) {
-      if (up.norm() < kTiny) up = diff(joint(r), hips_);
-    }
-    if (up.norm() < kTiny)
-      up = diff(lh >= 0 ? lh : rh, joint(lh >= 0 ? Role::kLeftKnee : Role::kRightKnee));
-    up = NormalizedOr(up, chest_up_);
-    Vec3 right = diff(rh, lh);
-    if (right.norm() < kTiny) right = diff(rh, hips_);
-    if (right.norm() < kTiny) right = diff(hips_, lh);
-    if (right.norm() < kTiny) right = chest_right_;
-    AnatomicalAxes(up, right, &pelvis_right_, &pelvis_forward_, &pelvis_up_);
-  }
+  hips_ = PelvisJoint(s, roles);
+  PelvisAxes(rest, hips_, chest_up_, chest_right_, &pelvis_right_, &pelvis_forward_, &pelvis_up_);
 
   // Hands and feet, per side.
   for (Side side : {Side::kLeft, Side::kRight}) {
     const auto i = static_cast<std::size_t>(SideIndex(side));
-    const bool right = side == Side::kRight;
-    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
-    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
-    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
-    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
-    hand_axis_[i] = NormalizedOr(diff(wrist, elbow),
-                                 NormalizedOr(diff(elbow, shoulder), chest_right_, 0.0), 0.0);
-    hand_side_[i] =
-        PerpendicularOr(chest_forward_, hand_axis_[i],
-                        PerpendicularOr(chest_up_, hand_axis_[i], AnyPerpendicular(hand_axis_[i])));
-    foot_axis_[i] = ankle >= 0
-                        ? NormalizedOr(EndBoneOffset(s, ankle, reference_frame), pelvis_forward_)
-                        : pelvis_forward_;
+    HandAndFootAxes(s, rest, reference_frame, LimbJointsOf(roles, side), chest_right_,
+                    chest_forward_, chest_up_, pelvis_forward_, &hand_axis_[i], &hand_side_[i],
+                    &foot_axis_[i]);
   }
 
   // Head chain: the neck hinge joint and the head's end.
-  const int head = joint(Role::kHead);
-  neck_ = joint(Role::kNeck);
-  if (chest >= 0 && head >= 0 && neck_ >= 0) {
-    const double reach = (at(head) - at(chest)).norm();
-    if ((at(neck_) - at(chest)).norm() <= 1e-6 * reach) {
-      std::vector<int> path;
-      for (int j = s.joint(head).parent; j != neck_ && j != kNoParent; j = s.joint(j).parent) {
-        path.push_back(j);
-      }
-      for (auto it = path.rbegin(); it != path.rend(); ++it) {
-        if ((at(*it) - at(chest)).norm() > 1e-6 * reach && s.joint(*it).euler_order) {
-          neck_ = *it;
-          break;
-        }
-      }
-    }
-  }
+  const int head = rest.Joint(Role::kHead);
+  neck_ = NeckJoint(s, rest, chest, head);
   if (head >= 0) {
     head_end_axis_ = NormalizedOr(EndBoneOffset(s, head, reference_frame), chest_up_);
   }
 
-  // The neutral pose: the rest pose, unless the rig rests with its arms raised along the spine
-  // (Bandai Namco's bone-aligned +X rest pose), which no twist can be measured from: then the
-  // reference frame (the clip's first).
-  std::vector<double> neutral(reference_frame.begin(), reference_frame.begin() + s.num_channels());
-  anatomical_rest_ = true;
-  for (Role r : {Role::kLeftShoulder, Role::kRightShoulder}) {
-    const int sh = joint(r);
-    const int el = joint(r == Role::kLeftShoulder ? Role::kLeftElbow : Role::kRightElbow);
-    const Vec3 arm = diff(el, sh);
-    if (chest >= 0 && arm.norm() > kTiny && AngleBetween(arm, chest_up_) < 45.0 * kDegToRad) {
-      anatomical_rest_ = false;
-    }
-  }
-  if (anatomical_rest_) {
-    for (const skeleton::Joint& jt : s.joints()) {
-      for (const auto& rc : jt.rotation_channels) neutral[static_cast<std::size_t>(rc[1])] = 0.0;
-    }
-  }
+  // The neutral pose's relative rotations and hinges (header comment), then the motion's hinges
+  // where it bends, then the neutral hand and foot (they need the final hinges).
   skeleton::Pose np;
-  skeleton::ComputePose(s, neutral, &np);
-  auto NP = [&](int j) { return np.p_world[static_cast<std::size_t>(j)]; };
-  auto NR = [&](int j) { return np.world_R_joint[static_cast<std::size_t>(j)]; };
-  if (chest >= 0 && hips_ != chest) spine_neutral_ = NR(hips_).transpose() * NR(chest);
-  if (chest >= 0 && head >= 0) head_neutral_ = NR(chest).transpose() * NR(head);
-  if (chest >= 0 && head >= 0 && neck_ >= 0) {
-    neck_rest_interior_ = AngleBetween(NP(chest) - NP(neck_), NP(head) - NP(neck_));
-    if (!(neck_rest_interior_ > 0.0)) neck_rest_interior_ = kPi;
+  skeleton::ComputePose(s, NeutralFrame(s, rest, reference_frame, chest_up_, &anatomical_rest_),
+                        &np);
+  const NeutralPose neutral{np};
+  if (chest >= 0 && hips_ != chest) {
+    spine_neutral_ = neutral.R(hips_).transpose() * neutral.R(chest);
   }
+  if (chest >= 0 && head >= 0) head_neutral_ = neutral.R(chest).transpose() * neutral.R(head);
+  neck_rest_interior_ = NeckRestInterior(neutral, chest, neck_, head);
   for (Side side : {Side::kLeft, Side::kRight}) {
     const auto i = static_cast<std::size_t>(SideIndex(side));
-    const bool right = side == Side::kRight;
-    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
-    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
-    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
-    const int hip = joint(right ? Role::kRightHip : Role::kLeftHip);
-    const int knee = joint(right ? Role::kRightKnee : Role::kLeftKnee);
-    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
+    const LimbJoints l = LimbJointsOf(roles, side);
     // Hinges of the neutral limb flexing its lower bone forwards (elbow) or backwards (knee);
-    // replaced below by the motion's when it bends.
-    const Vec3 fwd =
-        chest >= 0 ? Vec3(NR(chest) * chest_forward_) : Vec3(NR(hips_) * pelvis_forward_);
-    if (shoulder >= 0 && elbow >= 0) {
-      const Vec3 upper = NormalizedOr(NP(elbow) - NP(shoulder),
-                                      fwd.cross(NR(chest >= 0 ? chest : hips_) * chest_up_));
-      elbow_hinge_[i] = PerpendicularOr(NR(shoulder).transpose() * upper.cross(fwd),
-                                        NR(shoulder).transpose() * upper, chest_up_);
+    // replaced by MeasureHinges with the motion's where it bends.
+    const Vec3 fwd = chest >= 0 ? Vec3(neutral.R(chest) * chest_forward_)
+                                : Vec3(neutral.R(hips_) * pelvis_forward_);
+    if (l.shoulder >= 0 && l.elbow >= 0) {
+      elbow_hinge_[i] = NeutralElbowHinge(neutral, l.shoulder, l.elbow, chest >= 0 ? chest : hips_,
+                                          fwd, chest_up_);
     }
-    if (hip >= 0 && knee >= 0) {
-      const Vec3 pfwd = NR(hips_) * pelvis_forward_;
-      const Vec3 thigh = NormalizedOr(NP(knee) - NP(hip), NR(hips_) * -pelvis_up_);
-      knee_hinge_[i] = PerpendicularOr(NR(hip).transpose() * thigh.cross(-pfwd),
-                                       NR(hip).transpose() * thigh, -pelvis_right_);
+    if (l.hip >= 0 && l.knee >= 0) {
+      knee_hinge_[i] = NeutralKneeHinge(neutral, hips_, l.hip, l.knee, pelvis_forward_, pelvis_up_,
+                                        pelvis_right_);
     }
-    (void)wrist;
-    (void)ankle;
   }
   MeasureHinges(motion);
-  // The neutral pose's relative rotations of hand and foot (needs the final hinges).
   for (Side side : {Side::kLeft, Side::kRight}) {
     const std::size_t i = static_cast<std::size_t>(SideIndex(side));
-    const bool right = side == Side::kRight;
-    const int shoulder = joint(right ? Role::kRightShoulder : Role::kLeftShoulder);
-    const int elbow = joint(right ? Role::kRightElbow : Role::kLeftElbow);
-    const int wrist = joint(right ? Role::kRightWrist : Role::kLeftWrist);
-    const int knee = joint(right ? Role::kRightKnee : Role::kLeftKnee);
-    const int ankle = joint(right ? Role::kRightAnkle : Role::kLeftAnkle);
-    if (shoulder >= 0 && elbow >= 0 && wrist >= 0) {
+    const LimbJoints l = LimbJointsOf(roles, side);
+    if (l.shoulder >= 0 && l.elbow >= 0 && l.wrist >= 0) {
       forearm_neutral_[i] =
-          ForearmRelative(side, NR(shoulder), NR(wrist), NP(shoulder), NP(elbow), NP(wrist));
+          ForearmRelative(side, neutral.R(l.shoulder), neutral.R(l.wrist), neutral.P(l.shoulder),
+                          neutral.P(l.elbow), neutral.P(l.wrist));
     }
-    if (knee >= 0 && ankle >= 0) ankle_neutral_[i] = NR(knee).transpose() * NR(ankle);
+    if (l.knee >= 0 && l.ankle >= 0) {
+      ankle_neutral_[i] = neutral.R(l.knee).transpose() * neutral.R(l.ankle);
+    }
   }
   MarkGroups();
 }
@@ -582,103 +787,15 @@ LimitAngles Anatomy::Measure(const skeleton::Pose& pose, const JointLimits& limi
 Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view angle,
                                        int side_index, const skeleton::Pose& pose) const {
   Correction c;
-  auto P = [&](int j) { return pose.p_world[static_cast<std::size_t>(j)]; };
-  auto R = [&](int j) { return pose.world_R_joint[static_cast<std::size_t>(j)]; };
+  const LimitHold hold{pose, &c};
   const Side side = side_index == 0 ? Side::kLeft : Side::kRight;
-  const bool right = side == Side::kRight;
-  const double mirror = Mirror(side);
-  const int chest = roles_[Role::kChest];
-  const int head = roles_[Role::kHead];
-  const int collar = roles_[right ? Role::kRightCollar : Role::kLeftCollar];
-  const int shoulder = roles_[right ? Role::kRightShoulder : Role::kLeftShoulder];
-  const int elbow = roles_[right ? Role::kRightElbow : Role::kLeftElbow];
-  const int wrist = roles_[right ? Role::kRightWrist : Role::kLeftWrist];
-  const int hip = roles_[right ? Role::kRightHip : Role::kLeftHip];
-  const int knee = roles_[right ? Role::kRightKnee : Role::kLeftKnee];
-  const int ankle = roles_[right ? Role::kRightAnkle : Role::kLeftAnkle];
-  // Turn `joint` so that direction `from` (world, from the joint) becomes `to`.
-  auto swing = [&](int joint, const Vec3& from, const Vec3& to) {
-    c.joint = joint;
-    c.world_R_joint = rotation::MinimalRotation(from, to) * R(joint);
-  };
-  // Turn `joint` about unit world axis `axis` by `t`.
-  auto turn = [&](int joint, const Vec3& axis, double t) {
-    c.joint = joint;
-    c.world_R_joint = Eigen::AngleAxisd(t, axis).toRotationMatrix() * R(joint);
-  };
-  // Open a hinge (elbow, knee, neck) whose interior angle must be at least `min_interior`.
-  auto open = [&](int root, int mid, int end, double min_interior) {
-    const Vec3 a = P(mid) - P(root);
-    const Vec3 b = P(end) - P(mid);
-    const double interior = AngleBetween(-a, b);
-    Vec3 n = a.cross(b);
-    if (n.norm() < kTiny || interior >= min_interior) return;
-    turn(mid, n.normalized(), -(min_interior - interior));
-  };
-  if (angle == "spine_swing" || angle == "spine_twist") {
-    if (chest < 0) return c;
-    Mat3 r = R(chest);
-    ClampSpine(lim, R(hips_), &r);
-    c.joint = chest;
-    c.world_R_joint = r;
-  } else if (angle == "head_swing" || angle == "head_twist") {
-    if (chest < 0 || head < 0) return c;
-    Mat3 r = R(head);
-    ClampHead(lim, R(chest), &r);
-    c.joint = head;
-    c.world_R_joint = r;
-  } else if (angle == "neck") {
-    if (chest < 0 || head < 0 || neck_ < 0) return c;
-    open(chest, neck_, head, neck_rest_interior_ - lim.neck_bend_max);
-  } else if (angle == "collar") {
-    if (chest < 0 || collar < 0 || shoulder < 0) return c;
-    const Vec3 clav = (P(shoulder) - P(collar)).normalized();
-    swing(collar, clav,
-          rotation::ClampToCone(clav, R(chest) * ChestDirection(lim.collar.axis, side),
-                                lim.collar.swing_max));
-  } else if (angle == "shoulder") {
-    if (chest < 0 || shoulder < 0 || elbow < 0) return c;
-    const Vec3 hum = (P(elbow) - P(shoulder)).normalized();
-    swing(shoulder, hum,
-          rotation::ClampToCone(hum, R(chest) * ChestDirection(lim.shoulder.axis, side),
-                                lim.shoulder.swing_max));
-  } else if (angle == "humeral_twist") {
-    if (chest < 0 || shoulder < 0 || elbow < 0) return c;
-    const double t = HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow));
-    turn(shoulder, (P(elbow) - P(shoulder)).normalized(),
-         mirror * (std::clamp(t, lim.humeral_twist_min, lim.humeral_twist_max) - t));
-  } else if (angle == "elbow") {
-    if (shoulder < 0 || elbow < 0 || wrist < 0) return c;
-    open(shoulder, elbow, wrist, lim.elbow_interior_min);
-  } else if (angle == "forearm_twist") {
-    if (shoulder < 0 || elbow < 0 || wrist < 0) return c;
-    const double t = ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist));
-    turn(wrist, (P(wrist) - P(elbow)).normalized(),
-         mirror * (std::clamp(t, lim.forearm_twist_min, lim.forearm_twist_max) - t));
-  } else if (angle == "wrist") {
-    if (elbow < 0 || wrist < 0) return c;
-    const Vec3 h = R(wrist) * hand_axis(side);
-    swing(wrist, h,
-          rotation::ClampToCone(h, (P(wrist) - P(elbow)).normalized(), lim.wrist_swing_max));
-  } else if (angle == "hip") {
-    if (hip < 0 || knee < 0) return c;
-    const Vec3 fem = (P(knee) - P(hip)).normalized();
-    swing(hip, fem,
-          rotation::ClampToCone(fem, R(hips_) * PelvisDirection(lim.hip.axis, side),
-                                lim.hip.swing_max));
-  } else if (angle == "hip_twist") {
-    if (hip < 0 || knee < 0) return c;
-    const double t = HipTwist(side, R(hips_), R(hip), P(hip), P(knee));
-    turn(hip, (P(knee) - P(hip)).normalized(),
-         mirror * (std::clamp(t, lim.hip_twist_min, lim.hip_twist_max) - t));
-  } else if (angle == "knee") {
-    if (hip < 0 || knee < 0 || ankle < 0) return c;
-    open(hip, knee, ankle, lim.knee_interior_min);
-  } else if (angle == "ankle") {
-    if (hip < 0 || knee < 0 || ankle < 0) return c;
-    const double d = AnkleDorsiflexion(side, R(hip), R(knee), R(ankle));
-    const double dc = std::clamp(d, -lim.ankle_plantarflexion_max, lim.ankle_dorsiflexion_max);
-    turn(ankle, R(knee) * AnkleAxis(side, R(hip), R(knee)), d - dc);
+  if (angle == "spine_swing" || angle == "spine_twist" || angle == "head_swing" ||
+      angle == "head_twist" || angle == "neck") {
+    HoldTrunkLimit(*this, lim, angle, hold);
+  } else if (angle == "hip" || angle == "hip_twist" || angle == "knee" || angle == "ankle") {
+    HoldLegLimit(*this, lim, angle, side, hold);
+  } else {
+    HoldArmLimit(*this, lim, angle, side, hold);
   }
   return c;
 }
