@@ -18,7 +18,6 @@ using figure::Role;
 constexpr std::string_view kPartNames[kNumParts] = {"left_foot", "right_foot", "left_toe",
                                                     "right_toe"};
 
-std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
 // The p-th percentile (0..100) of `v` by the nearest rank on the sorted values; v non-empty.
 double Percentile(std::vector<double> v, double p) {

@@ -246,7 +246,6 @@ class Detector {
     return hips;
   }
 
-  static std::size_t U(int j) { return static_cast<std::size_t>(j); }
 
   bool IsAncestor(int a, int j) const {  // a is a strict ancestor of j
     for (int p = s_.joint(j).parent; p != kNoParent; p = s_.joint(p).parent) {

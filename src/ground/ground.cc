@@ -51,7 +51,6 @@ constexpr Key kBoxKeys[] = {{"min", kRequired, kPair},
                             {"top", kRequired, kNumber},
                             {"height", kOptional, kNumber}};
 
-std::size_t U(std::int64_t i) { return static_cast<std::size_t>(i); }
 
 [[noreturn]] void Bad(const std::string& source, const std::string& message) {
   throw InputError(source, 0, 0, message);

@@ -25,7 +25,6 @@ using svg::Num;
 using svg::Point;
 using svg::Px;
 
-std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
 constexpr std::string_view kStyle = R"(<style>
 body{font:13px/1.45 "DejaVu Sans",Verdana,sans-serif;color:#111;background:#fff;margin:16px auto;max-width:1200px;padding:0 14px}

@@ -15,7 +15,6 @@ namespace {
 using constraints::Constraint;
 using constraints::Effector;
 
-std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
 constraints::ConstraintSet ToConstraints(const Plan& plan, const Vec3& up, int k,
                                          const std::vector<Vec3> captured[2]) {

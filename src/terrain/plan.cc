@@ -11,7 +11,6 @@ namespace {
 
 using figure::Role;
 
-std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
 // Gaussian smoothing with standard deviation `sigma` frames (kernel to 3 sigma, weights
 // renormalised where the kernel leaves the clip). sigma <= 0: a copy.

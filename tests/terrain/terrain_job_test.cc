@@ -23,7 +23,6 @@ namespace {
 using figure::Role;
 using testing::Loaded;
 
-std::size_t U(int i) { return static_cast<std::size_t>(i); }
 
 // The walks of ../shared/mocap (SOURCES.md; it has no run) and data/walk_planted.bvh.
 std::vector<std::string> Walks() {
