@@ -5,3 +5,5 @@ target_compile_definitions(quality_bench PRIVATE MWARP_BINARY="$<TARGET_FILE:mwa
 add_dependencies(quality_bench mwarp)
 # Which elbow swivel rule predicts captured motion best (README "Elbow swivel").
 mwarp_bench(swivel_study SOURCES swivel_study.cc DEPS mwarp::ik mwarp::bvh)
+# Pops next to keys (issue 20): hard goals edited in process, joint speeds against the capture's.
+mwarp_bench(pops_bench SOURCES pops_bench.cc DEPS mwarp::edit mwarp::load)

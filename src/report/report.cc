@@ -127,6 +127,11 @@ std::string ToJson(const Report& r) {
            nlohmann::ordered_json(f.limit_corrections)
                .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
     }
+    if (!f.warnings.empty()) {
+      s += ", \"warnings\": " +
+           nlohmann::ordered_json(f.warnings)
+               .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+    }
     s += '}';
   }
   s += r.frame_records.empty() ? "]\n}\n" : "\n  ]\n}\n";
@@ -226,6 +231,7 @@ std::string ToCsv(const Report& r) {
     CsvRow row;
     row[0] = "frame";
     row[kCsvFrame] = std::to_string(f.frame);
+    row[kCsvFrameFirst - 1] = Field(Join(f.warnings));  // the "warnings" column
     Fill(row, kCsvFrameFirst,
          {f.changed ? "1" : "0", std::to_string(f.channels_changed), Num(f.max_angle_change_deg),
           Num(f.root_displacement.x()), Num(f.root_displacement.y()), Num(f.root_displacement.z()),

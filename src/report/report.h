@@ -60,6 +60,10 @@ struct FrameRecord {
   // Joint limits the warped frame broke and the edit held ("<joint> <angle>", limits.h names);
   // empty for almost every frame (the JSON form then leaves the key out).
   std::vector<std::string> limit_corrections;
+  // Motion the edit could not keep within its bound on this frame, one sentence each with the
+  // joint, its speed, the bound and the reason (edit.h "Speed"); empty for almost every frame
+  // (the JSON form then leaves the key out; CSV: the "warnings" column of the frame's row).
+  std::vector<std::string> warnings;
 };
 
 // The edited BVH a report belongs to; a reader checks that sha256sum of the file at `path` (taken
