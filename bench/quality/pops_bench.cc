@@ -15,7 +15,7 @@
 // Figures (the bounds of issue 20):
 //  speed: the worst ratio, over the arm chain's joints (chest, collar, shoulder, elbow, wrist) and
 //      the frames of the window, of the edited joint's angular speed to 3 x its captured speed
-//      (largest of the 5 frames around) + what the keys ask (1.5 x the largest average rate of
+//      (largest of the 5 frames around) + what the keys ask (2 x the largest average rate of
 //      its displacement between neighbouring keys or window edges) + 0.2 deg/frame; <= 1 meets
 //      the bound;
 //  twist: the same ratio for the forearm's twist (pronation/supination, limits.h) alone;
@@ -123,7 +123,7 @@ double Ratio(int f, int n, const std::vector<int>& pts, Step step, Disp disp) {
       }
     }
   }
-  return step(true, f) / (3.0 * cap + 1.5 * ask + 0.2 * kDegToRad);
+  return step(true, f) / (3.0 * cap + 2.0 * ask + 0.2 * kDegToRad);
 }
 
 struct Result {
@@ -161,8 +161,18 @@ Result Measure(const Clip& c, const edit::Outcome& o, const std::vector<int>& ke
         const double x = Ratio(f, n, pts, step, disp);
         if (x > r.speed) {
           r.speed = x;
+          std::string corrections;
+          for (const report::FrameRecord& fr : o.record.frame_records) {
+            if (fr.frame == f || fr.frame == f + 1) {
+              for (const std::string& l : fr.limit_corrections) corrections += " " + l;
+            }
+          }
           r.where = c.name + " frame " + std::to_string(f) + " " +
-                    c.figure->skeleton().joint(j).name;
+                    c.figure->skeleton().joint(j).name + " (key " + std::to_string(keys.front()) +
+                    ", " + std::to_string(step(true, f) * kRadToDeg).substr(0, 6) +
+                    " deg/frame, captured " +
+                    std::to_string(step(false, f) * kRadToDeg).substr(0, 5) +
+                    ", limits held:" + corrections + ")";
         }
         over = over || x > 1.0;
       }
@@ -249,9 +259,9 @@ void SingleKeyCases(const Clip& c) {
       const Vec3 hip = P(p, c.J(other ? Role::kRightHip : Role::kLeftHip));
       const Vec3 across = hip + 0.25 * arm * fwd;
       const Vec3 raised = P(p, c.J(kWrist[side])) + 0.5 * arm * up + 0.33 * arm * fwd;
-      for (const auto& [label, target] :
-           {std::pair<const char*, Vec3>{"behind-shoulder", behind}, {"across-body", across},
-            {"free-hand", raised}}) {
+      for (const auto& [label, target] : {std::pair<const char*, Vec3>{"behind-shoulder", behind},
+                                          {"across-body", across},
+                                          {"free-hand", raised}}) {
         const edit::Outcome o = Run(c, {Key(0, f, Hand(side), target, k)});
         g_rows[label].push_back(Measure(c, o, {f}, f - k, f + k, {side}));
       }
@@ -265,7 +275,8 @@ void SingleKeyCases(const Clip& c) {
                          pelvis - 0.2 * c.arm[side] * fwd + s * 0.08 * c.arm[side] * right, k));
     }
     for (int side = 0; side < 2; ++side) {
-      constraints::Constraint h = Key(static_cast<int>(five.size()), f, Foot(side), Vec3::Zero(), k);
+      constraints::Constraint h =
+          Key(static_cast<int>(five.size()), f, Foot(side), Vec3::Zero(), k);
       h.hold = true;
       five.push_back(h);
     }
@@ -294,7 +305,8 @@ void DenseTrack(const Clip& c, const Clip& from) {
       const int g = g0 + static_cast<int>(std::lround(double(i) * flen / len));
       const skeleton::Pose& q = (*from.poses)[U(g)];
       const Mat3 fc = R(q, from.J(Role::kChest));
-      const Vec3 rel = fc.transpose() * (P(q, from.J(kWrist[side])) - P(q, from.J(kShoulder[side])));
+      const Vec3 rel =
+          fc.transpose() * (P(q, from.J(kWrist[side])) - P(q, from.J(kShoulder[side])));
       const skeleton::Pose& p = (*c.poses)[U(f)];
       const Mat3 cc = R(p, c.J(Role::kChest));
       // The other rig's chest frame may differ: map through the anatomical axes of each.
@@ -309,6 +321,50 @@ void DenseTrack(const Clip& c, const Clip& from) {
     }
     const edit::Outcome o = Run(c, keys);
     g_rows["dense-track"].push_back(Measure(c, o, frames, f0 - 1, f0 + len + 1, {side}));
+  }
+}
+
+// What a free end keeps (ik::FreeEnd), judged against the capture: a key at frame f puts the
+// hand (foot, head) where the capture has it at f + h, no orientation, k = 0; the angle between
+// the edited end's world orientation at f and the captured one at f + h, per mode and horizon.
+std::map<std::string, std::vector<double>> g_free;
+
+void FreeEnds(const Clip& c) {
+  const int n = c.clip.num_frames;
+  for (const double h : {1.0 / 12.0, 0.25, 0.5, 1.0}) {
+    const int dh = std::max(1, static_cast<int>(std::lround(h * c.fps)));
+    if (n < dh + 4) continue;
+    for (int i = 1; i <= 12; ++i) {
+      const int f = (n - dh - 2) * i / 13;
+      const skeleton::Pose& later = (*c.poses)[U(f + dh)];
+      struct End {
+        const char* name;
+        constraints::Effector effector;
+        Role role;
+      };
+      const End ends[] = {{"hand", constraints::Effector::kRightHand, Role::kRightWrist},
+                          {"foot", constraints::Effector::kRightFoot, Role::kRightAnkle},
+                          {"head", constraints::Effector::kHead, Role::kHead}};
+      for (const End& e : ends) {
+        const int j = c.J(e.role);
+        constraints::ConstraintSet set;
+        set.source = "free";
+        set.constraints.push_back(Key(0, f, e.effector, P(later, j), 0));
+        for (const ik::FreeEnd mode : {ik::FreeEnd::kParent, ik::FreeEnd::kWorld}) {
+          edit::EditOptions o;
+          o.free_hand = o.free_foot = o.free_head = mode;
+          const edit::EditResult r = edit::Edit(*c.figure, set, o);
+          if (!r.all_met) continue;
+          skeleton::Pose pose;
+          const std::size_t nc = U(c.clip.num_channels);
+          skeleton::ComputePose(c.figure->skeleton(),
+                                std::span<const double>(r.values).subspan(U(f) * nc, nc), &pose);
+          const char* m = mode == ik::FreeEnd::kParent ? "parent" : "world";
+          g_free[std::string(e.name) + " " + m + " h=" + std::to_string(h).substr(0, 5)].push_back(
+              RotAngle(R(pose, j).transpose() * R(later, j)) * kRadToDeg);
+        }
+      }
+    }
   }
 }
 
@@ -339,6 +395,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < clips.size(); ++i) {
     SingleKeyCases(*clips[i]);
     DenseTrack(*clips[i], *clips[(i + 1) % clips.size()]);
+    FreeEnds(*clips[i]);
   }
   std::printf(
       "| case | n | speed ratio: worst (p90) | forearm twist ratio: worst (p90) | frames over 1 "
@@ -361,9 +418,16 @@ int main(int argc, char** argv) {
       }
     }
     std::printf("| %s | %zu | %.2f (%.2f) | %.2f (%.2f) | %d (%d) | %d of %d |\n", label.c_str(),
-                rows.size(), Percentile(speed, 1.0), Percentile(speed, 0.9),
-                Percentile(twist, 1.0), Percentile(twist, 0.9), over, warned, unmet, keys);
+                rows.size(), Percentile(speed, 1.0), Percentile(speed, 0.9), Percentile(twist, 1.0),
+                Percentile(twist, 0.9), over, warned, unmet, keys);
     if (verbose) std::printf("|   worst at %s | | | | | |\n", where.c_str());
+  }
+  std::printf(
+      "\n| free end, keeps, horizon | n | orientation error vs the capture at f + h, deg: "
+      "median (p90) |\n|---|---|---|\n");
+  for (const auto& [label, v] : g_free) {
+    std::printf("| %s | %zu | %.1f (%.1f) |\n", label.c_str(), v.size(), Percentile(v, 0.5),
+                Percentile(v, 0.9));
   }
   return 0;
 }

@@ -29,6 +29,7 @@ void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
       goal.swivel = options_.swivel;
       goal.hold_chest = hold_chest;
       goal.soft_reach = options_.soft_reach;
+      goal.free_hand = options_.free_hand;
       s->result = Arm(SideOf(c.effector)).Solve(frame, goal);
       break;
     }
@@ -37,6 +38,7 @@ void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
       goal.p_world_ankle = s->target;
       goal.world_R_ankle = c.orientation;
       goal.soft_reach = options_.soft_reach;
+      goal.free_foot = options_.free_foot;
       s->result = Leg(SideOf(c.effector)).Solve(frame, goal);
       break;
     }
@@ -44,6 +46,7 @@ void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
       ik::HeadGoal goal;
       goal.p_world_head = s->target;
       goal.world_R_head = c.orientation;
+      goal.free_head = options_.free_head;
       s->result = Head().Solve(frame, goal);
       break;
     }

@@ -86,6 +86,11 @@ struct EditOptions {
   // record for every frame in the report (else none; the summary's counts are kept either way).
   bool full_values = true;
   bool frame_records = true;
+  // What a hand, foot or head keeps of its orientation when its key asks none (ik/chain.h
+  // FreeEnd); the defaults are the solvers' (README "Free hands, feet and head" measures them).
+  ik::FreeEnd free_hand = ik::ArmGoal{}.free_hand;
+  ik::FreeEnd free_foot = ik::LegGoal{}.free_foot;
+  ik::FreeEnd free_head = ik::HeadGoal{}.free_head;
   NumberFormat numbers = NumberFormat::kInput;
 };
 

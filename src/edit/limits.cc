@@ -73,10 +73,11 @@ std::vector<figure::LimitViolation> LimitCheck::Violations(std::int64_t f) {
 }
 
 int LimitCheck::Hold(std::int64_t f, const figure::LimitViolation& v, std::span<double> frame) {
-  const figure::JointLimits widened =
-      figure::WidenedLimits(limits_, OriginalAngles(f, figure::Anatomy::kAllGroups), v.side);
+  const figure::LimitAngles& original = OriginalAngles(f, figure::Anatomy::kAllGroups);
+  const figure::JointLimits widened = figure::WidenedLimits(limits_, original, v.side);
   skeleton::ComputePose(skeleton_, frame, &pose_);
-  const figure::Anatomy::Correction c = anatomy_.HoldLimit(widened, v.angle, v.side, pose_);
+  const figure::Anatomy::Correction c =
+      anatomy_.HoldLimit(widened, v.angle, v.side, pose_, original);
   if (c.joint < 0 || !skeleton_.joint(c.joint).euler_order) return -1;
   const int parent = skeleton_.joint(c.joint).parent;
   const Mat3 parent_R = parent == kNoParent ? Mat3::Identity()

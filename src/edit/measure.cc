@@ -1,11 +1,13 @@
 // The report's measurement: FK of the edited values at every constraint, the warnings of moved
-// feet and held limits, and the per-frame records.
+// feet, held limits and joint speeds over their bound, and the per-frame records.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
+#include <map>
 #include <optional>
 #include <set>
 #include <span>
@@ -62,7 +64,9 @@ void Pipeline::Measure() {
   for (const Constraint& c : set_.constraints) MeasureConstraint(c, &pose, body);
   WarnMovedFeet();
   WarnLimitCorrections();
-  RecordFrames();
+  const std::vector<std::int64_t> held = store_.Frames();  // before WarnSpeeds reads neighbours
+  RecordFrames(held);
+  WarnSpeeds(held);
 }
 
 // Constraint c's record (where its effector is against its target, its solve's status, changes
@@ -122,7 +126,7 @@ void Pipeline::RecordSolve(const Solved& s, report::ConstraintRecord* r) {
 // The report's frame records: per frame the store holds, its changed channels, largest angle
 // change, root displacement and the limits held there. Frames the store does not hold are
 // unchanged, without a limit correction: their records are the default ones.
-void Pipeline::RecordFrames() {
+void Pipeline::RecordFrames(const std::vector<std::int64_t>& held) {
   report::Report& rep = result_.report;
   std::vector<bool> rotation(nc_, false);
   for (const skeleton::Joint& j : skeleton_.joints()) {
@@ -137,7 +141,7 @@ void Pipeline::RecordFrames() {
       rep.frame_records[static_cast<std::size_t>(f)].frame = static_cast<int>(f);
     }
   }
-  for (const std::int64_t f : store_.Frames()) {
+  for (const std::int64_t f : held) {
     report::FrameRecord fr;
     fr.frame = static_cast<int>(f);
     const std::span<const double> before = Original(f);
@@ -228,6 +232,123 @@ void Pipeline::WarnLimitCorrections() {
     Record(c).warnings.push_back(fmt::format(
         "joint limits held at {} frame{} of its window ({}..{}; frames[].limit_corrections)", count,
         count == 1 ? "" : "s", first, last));
+  }
+}
+
+// The speed post-condition (edit.h "Speed"): per frame step f -> f + 1 the store changed and per
+// joint with rotation channels, the edited local rotation's turn against 3 x the largest captured
+// turn of the five steps around, plus 2 x what the keys ask (the largest average rate of the
+// joint's displacement between neighbouring points: keys and window edges; a smooth ease between
+// two points peaks at up to twice its average) plus 0.2 deg. Over it,
+// the frame's record says so with the reason, and so does every constraint whose window holds it.
+void Pipeline::WarnSpeeds(const std::vector<std::int64_t>& held) {
+  std::vector<int> joints;
+  for (int j = 0; j < static_cast<int>(skeleton_.joints().size()); ++j) {
+    if (!skeleton_.joint(j).rotation_channels.empty()) joints.push_back(j);
+  }
+  std::set<std::int64_t> changed;
+  for (const std::int64_t f : held) {
+    const std::span<const double> a = Original(f), b = Current(f);
+    if (!std::equal(a.begin(), a.end(), b.begin(), SameBits)) changed.insert(f);
+  }
+  if (changed.empty() || joints.empty()) return;
+  // Local rotations of `joints` at frame f, original (0) or edited (1), cached.
+  std::map<std::int64_t, std::vector<Mat3>> cache[2];
+  std::vector<double> scratch(nc_);
+  auto locals = [&](std::int64_t f, int which) -> const std::vector<Mat3>& {
+    auto [it, fresh] = cache[which].try_emplace(f);
+    if (fresh) {
+      std::span<const double> frame;
+      if (std::binary_search(held.begin(), held.end(), f)) {
+        frame = which ? std::span<const double>(Current(f)) : Original(f);
+      } else {
+        bvh::DecodeFrame(clip_, static_cast<int>(f), scratch);
+        frame = scratch;
+      }
+      it->second.reserve(joints.size());
+      for (const int j : joints) it->second.push_back(skeleton_.LocalRotation(j, frame));
+    }
+    return it->second;
+  };
+  auto turn = [](const Mat3& a, const Mat3& b) { return AngleBetweenDeg(a, b) * kDegToRad; };
+  std::map<std::int64_t, std::vector<double>> captured_turns;  // per step g -> g + 1, per joint
+  auto captured_turn = [&](std::int64_t g, std::size_t i) {
+    auto [it, fresh] = captured_turns.try_emplace(g);
+    if (fresh) {
+      for (std::size_t k = 0; k < joints.size(); ++k) {
+        it->second.push_back(turn(locals(g, 0)[k], locals(g + 1, 0)[k]));
+      }
+    }
+    return it->second[i];
+  };
+  // The points between which the keys ask a displacement to change.
+  std::vector<std::int64_t> points;
+  for (const Constraint& c : set_.constraints) {
+    for (const std::int64_t p : {std::int64_t{c.frame} - c.k - 1, std::int64_t{c.frame},
+                                 std::int64_t{c.frame} + c.k + 1}) {
+      points.push_back(std::clamp<std::int64_t>(p, 0, nf_ - 1));
+    }
+  }
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  auto disp = [&](std::size_t i, std::int64_t a, std::int64_t b) {
+    const Mat3 da = locals(a, 1)[i] * locals(a, 0)[i].transpose();
+    const Mat3 db = locals(b, 1)[i] * locals(b, 0)[i].transpose();
+    return turn(da, db) / static_cast<double>(std::max<std::int64_t>(1, b - a));
+  };
+  std::map<std::int64_t, std::vector<std::string>> warned;
+  std::set<std::int64_t> steps;  // a step f -> f + 1 touching a changed frame
+  for (const std::int64_t f : changed) {
+    if (f > 0) steps.insert(f - 1);
+    if (f + 1 < nf_) steps.insert(f);
+  }
+  for (const std::int64_t f : steps) {
+    const auto at = std::upper_bound(points.begin(), points.end(), f);
+    const std::size_t seg = static_cast<std::size_t>(at - points.begin());  // points[seg-1] <= f
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const double edited = turn(locals(f, 1)[i], locals(f + 1, 1)[i]);
+      if (edited <= 0.2 * kDegToRad) continue;
+      double captured = 0.0;
+      for (std::int64_t g = std::max<std::int64_t>(0, f - 2); g <= f + 2 && g + 1 < nf_; ++g) {
+        captured = std::max(captured, captured_turn(g, i));
+      }
+      double ask = 0.0;
+      for (std::size_t s = seg >= 2 ? seg - 2 : 0; s <= seg && s + 1 < points.size(); ++s) {
+        ask = std::max(ask, disp(i, points[s], points[s + 1]));
+      }
+      const double bound = 3.0 * captured + 2.0 * ask + 0.2 * kDegToRad;
+      if (edited <= bound) continue;
+      std::string why;
+      for (const std::int64_t g : {f, f + 1}) {
+        if (auto it = corrected_.find(g); it != corrected_.end()) {
+          for (const std::string& l : it->second) {
+            if (why.find(l) == std::string::npos) why += (why.empty() ? "" : ", ") + l;
+          }
+        }
+      }
+      why = why.empty() ? "no limit holds here: the displacement is steeper than its keys ask"
+                        : "a joint limit holds here (" + why + ")";
+      warned[f].push_back(fmt::format(
+          "{} turns {:.4g} deg to the next frame, over its bound {:.4g} (3 x the captured {:.4g} "
+          "+ 2 x the keys' {:.4g} + 0.2); {}",
+          skeleton_.joint(joints[i]).name, edited * kRadToDeg, bound * kRadToDeg,
+          captured * kRadToDeg, ask * kRadToDeg, why));
+    }
+  }
+  if (warned.empty()) return;
+  report::Report& rep = result_.report;
+  if (options_.frame_records) {
+    for (auto& [f, w] : warned) rep.frame_records[static_cast<std::size_t>(f)].warnings = w;
+  }
+  for (const Constraint& c : set_.constraints) {
+    const auto lo = warned.lower_bound(std::int64_t{c.frame} - c.k - 1);
+    const auto hi = warned.upper_bound(std::int64_t{c.frame} + c.k);
+    if (lo == hi) continue;
+    Record(c).warnings.push_back(fmt::format(
+        "joints turn faster than 3 x the capture plus what the keys ask at {} frame{} of its "
+        "window ({}..{}; frames[].warnings)",
+        std::distance(lo, hi), std::distance(lo, hi) == 1 ? "" : "s", lo->first,
+        std::prev(hi)->first));
   }
 }
 

@@ -275,7 +275,8 @@ class Pipeline {
   void MeasureConstraint(const constraints::Constraint& c, skeleton::Pose* pose,
                          const figure::BodyMeasures& body);
   void RecordSolve(const Solved& s, report::ConstraintRecord* r);
-  void RecordFrames();
+  void RecordFrames(const std::vector<std::int64_t>& held);
+  void WarnSpeeds(const std::vector<std::int64_t>& held);
   void WarnMovedFeet();
   void WarnLimitCorrections();
 

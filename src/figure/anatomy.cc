@@ -236,6 +236,7 @@ Vec3 NeutralKneeHinge(const NeutralPose& n, int hips, int hip, int knee, const V
 struct LimitHold {
   const skeleton::Pose& pose;
   Anatomy::Correction* c;
+  const LimitAngles& near;  // the original frame's angles: twists are read on their turn
 
   Vec3 P(int j) const { return pose.p_world[static_cast<std::size_t>(j)]; }
   Mat3 R(int j) const { return pose.world_R_joint[static_cast<std::size_t>(j)]; }
@@ -313,7 +314,9 @@ void HoldArmLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_vi
                               lim.shoulder.swing_max));
   } else if (angle == "humeral_twist") {
     if (chest < 0 || shoulder < 0 || elbow < 0) return;
-    const double t = anatomy.HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow));
+    const double t = TwistReading(
+        anatomy.HumeralTwist(side, R(chest), R(shoulder), P(shoulder), P(elbow)),
+        hold.near.arm[SideIndex(side)].humeral_twist, lim.humeral_twist_min, lim.humeral_twist_max);
     hold.Turn(shoulder, (P(elbow) - P(shoulder)).normalized(),
               mirror * (std::clamp(t, lim.humeral_twist_min, lim.humeral_twist_max) - t));
   } else if (angle == "elbow") {
@@ -321,8 +324,9 @@ void HoldArmLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_vi
     hold.Open(shoulder, elbow, wrist, lim.elbow_interior_min);
   } else if (angle == "forearm_twist") {
     if (shoulder < 0 || elbow < 0 || wrist < 0) return;
-    const double t =
-        anatomy.ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist));
+    const double t = TwistReading(
+        anatomy.ForearmTwist(side, R(shoulder), R(wrist), P(shoulder), P(elbow), P(wrist)),
+        hold.near.arm[SideIndex(side)].forearm_twist, lim.forearm_twist_min, lim.forearm_twist_max);
     hold.Turn(wrist, (P(wrist) - P(elbow)).normalized(),
               mirror * (std::clamp(t, lim.forearm_twist_min, lim.forearm_twist_max) - t));
   } else if (angle == "wrist") {
@@ -353,7 +357,9 @@ void HoldLegLimit(const Anatomy& anatomy, const JointLimits& lim, std::string_vi
                                      lim.hip.swing_max));
   } else if (angle == "hip_twist") {
     if (hip < 0 || knee < 0) return;
-    const double t = anatomy.HipTwist(side, R(hips), R(hip), P(hip), P(knee));
+    const double t = TwistReading(anatomy.HipTwist(side, R(hips), R(hip), P(hip), P(knee)),
+                                  hold.near.leg[SideIndex(side)].hip_twist, lim.hip_twist_min,
+                                  lim.hip_twist_max);
     hold.Turn(hip, (P(knee) - P(hip)).normalized(),
               mirror * (std::clamp(t, lim.hip_twist_min, lim.hip_twist_max) - t));
   } else if (angle == "knee") {
@@ -785,9 +791,10 @@ LimitAngles Anatomy::Measure(const skeleton::Pose& pose, const JointLimits& limi
 }
 
 Anatomy::Correction Anatomy::HoldLimit(const JointLimits& lim, std::string_view angle,
-                                       int side_index, const skeleton::Pose& pose) const {
+                                       int side_index, const skeleton::Pose& pose,
+                                       const LimitAngles& near) const {
   Correction c;
-  const LimitHold hold{pose, &c};
+  const LimitHold hold{pose, &c, near};
   const Side side = side_index == 0 ? Side::kLeft : Side::kRight;
   if (angle == "spine_swing" || angle == "spine_twist" || angle == "head_swing" ||
       angle == "head_twist" || angle == "neck") {

@@ -135,8 +135,10 @@ class Anatomy {
     int joint = -1;
     Mat3 world_R_joint = Mat3::Identity();
   };
+  // Twists are read by TwistReading near `near`'s (the original frame's angles), as CheckLimits
+  // reads them, so a twist warped past +-180 degrees is held at the end of its range it crossed.
   Correction HoldLimit(const JointLimits& widened, std::string_view angle, int side,
-                       const skeleton::Pose& pose) const;
+                       const skeleton::Pose& pose, const LimitAngles& near) const;
   // Whether the rig's rest pose is the neutral pose (else the reference frame is: header comment).
   bool anatomical_rest() const { return anatomical_rest_; }
 

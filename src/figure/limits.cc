@@ -220,6 +220,14 @@ JointLimits WidenedLimits(const JointLimits& limits, const LimitAngles& c, int s
   return l;
 }
 
+double TwistNear(double t, double near) {
+  return std::abs(t - near) > kPi ? near + std::remainder(t - near, 2.0 * kPi) : t;
+}
+
+double TwistReading(double t, double near, double lo, double hi) {
+  return t >= lo && t <= hi ? t : TwistNear(t, near);
+}
+
 std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAngles& original,
                                         const LimitAngles& edited, double tolerance) {
   std::vector<LimitViolation> out;
@@ -229,6 +237,12 @@ std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAn
   // Beyond [lo, hi] widened by the original value o.
   auto range = [&](std::string_view angle, int side, double lo, double hi, double o, double v) {
     add(angle, side, std::max(v - std::max(hi, o), std::min(lo, o) - v));
+  };
+  // A twist: within the range as read, or on the turn nearest the original's (a warped twist
+  // carried past +-180 degrees is beyond the end it crossed, not the opposite one).
+  auto twist = [&](std::string_view angle, int side, double lo, double hi, double o, double v) {
+    range(angle, side, lo, hi, o,
+          TwistReading(v, o, std::min(lo, o) - tolerance, std::max(hi, o) + tolerance));
   };
   auto max_only = [&](std::string_view angle, int side, double hi, double o, double v) {
     add(angle, side, v - std::max(hi, o));
@@ -245,14 +259,14 @@ std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAn
     const double swing = std::hypot(e.flexion, e.lateral);
     if (ratio > allowed && std::isfinite(ratio))
       add("spine_swing", -1, swing * (1.0 - allowed / ratio));
-    range("spine_twist", -1, -limits.spine_twist_max, limits.spine_twist_max, o.twist, e.twist);
+    twist("spine_twist", -1, -limits.spine_twist_max, limits.spine_twist_max, o.twist, e.twist);
   }
   if (original.head.present && edited.head.present) {
     const HeadAngles& o = original.head;
     const HeadAngles& e = edited.head;
     max_only("neck", -1, limits.neck_bend_max, o.neck_bend, e.neck_bend);
     max_only("head_swing", -1, limits.head_swing_max, o.head_swing, e.head_swing);
-    range("head_twist", -1, limits.head_twist_min, limits.head_twist_max, o.head_twist,
+    twist("head_twist", -1, limits.head_twist_min, limits.head_twist_max, o.head_twist,
           e.head_twist);
   }
   for (int s = 0; s < 2; ++s) {
@@ -261,10 +275,10 @@ std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAn
     if (o.present && e.present) {
       max_only("collar", s, limits.collar.swing_max, o.collar_swing, e.collar_swing);
       max_only("shoulder", s, limits.shoulder.swing_max, o.shoulder_swing, e.shoulder_swing);
-      range("humeral_twist", s, limits.humeral_twist_min, limits.humeral_twist_max, o.humeral_twist,
+      twist("humeral_twist", s, limits.humeral_twist_min, limits.humeral_twist_max, o.humeral_twist,
             e.humeral_twist);
       min_only("elbow", s, limits.elbow_interior_min, o.elbow_interior, e.elbow_interior);
-      range("forearm_twist", s, limits.forearm_twist_min, limits.forearm_twist_max, o.forearm_twist,
+      twist("forearm_twist", s, limits.forearm_twist_min, limits.forearm_twist_max, o.forearm_twist,
             e.forearm_twist);
       max_only("wrist", s, limits.wrist_swing_max, o.wrist_swing, e.wrist_swing);
     }
@@ -272,7 +286,7 @@ std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAn
     const LegAngles& le = edited.leg[s];
     if (lo.present && le.present) {
       max_only("hip", s, limits.hip.swing_max, lo.hip_swing, le.hip_swing);
-      range("hip_twist", s, limits.hip_twist_min, limits.hip_twist_max, lo.hip_twist, le.hip_twist);
+      twist("hip_twist", s, limits.hip_twist_min, limits.hip_twist_max, lo.hip_twist, le.hip_twist);
       min_only("knee", s, limits.knee_interior_min, lo.knee_interior, le.knee_interior);
       range("ankle", s, -limits.ankle_plantarflexion_max, limits.ankle_dorsiflexion_max,
             lo.ankle_dorsiflexion, le.ankle_dorsiflexion);

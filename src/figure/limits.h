@@ -158,8 +158,17 @@ struct LimitViolation {
   int side = -1;           // 0 left, 1 right, -1 for spine, neck and head
   double excess = 0.0;     // radians beyond the widened limit, > tolerance
 };
+// A twist read on the turn nearest `near`: t itself unless they lie more than a half turn apart
+// (a twist carried past +-180 degrees from `near` keeps going, it does not jump to the other end of
+// its range).
+double TwistNear(double t, double near);
+// Twist t as read when it lies in [lo, hi], else TwistNear(t, near): a twist warped past +-180
+// degrees from `near` is beyond the end of the range it crossed, not the opposite one.
+double TwistReading(double t, double near, double lo, double hi);
+
 // Every angle of `edited` outside the limits widened by `original` by more than `tolerance`
-// radians (both measured on the same skeleton). Empty when all hold.
+// radians (both measured on the same skeleton). Twists are read by TwistReading near the
+// original's (as read within the widened range plus `tolerance`). Empty when all hold.
 std::vector<LimitViolation> CheckLimits(const JointLimits& limits, const LimitAngles& original,
                                         const LimitAngles& edited, double tolerance);
 

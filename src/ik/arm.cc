@@ -414,11 +414,14 @@ void ArmSolver::HoldShoulderCone(const ArmFrame& f, const ArmGoal& goal, State* 
 // wrist's cone around the forearm.
 void ArmSolver::OrientHand(const ArmFrame& f, const ArmGoal& goal, State* st) const {
   ChainPose& cur = st->cur;
-  // The captured arm keeping its captured hand: nothing to do (bit for bit).
+  // The captured arm keeping its captured hand: nothing to do (bit for bit). A free hand riding on
+  // its forearm keeps its captured local rotation (bit for bit) unless a limit below holds it.
   if (!st->arm_changed && !goal.world_R_wrist) {
     st->hand_changed = false;
     return;
   }
+  const bool ride = !goal.world_R_wrist && goal.free_hand == FreeEnd::kParent;
+  if (ride) st->target_R = cur.world_R[kWrist];
   Mat3 want = st->target_R;
   const Vec3& S = cur.p_world[kShoulder];
   const Vec3& E = cur.p_world[kElbow];
@@ -456,6 +459,10 @@ void ArmSolver::OrientHand(const ArmFrame& f, const ArmGoal& goal, State* st) co
     }
     want = Eigen::AngleAxisd(b, forearm).toRotationMatrix() * want;
     clamped = true;
+  }
+  if (ride && !clamped) {
+    st->hand_changed = false;
+    return;
   }
   if (clamped) AddClamped(chain_roles_[kWrist], &st->clamped);
   const Mat3 parent = cur.world_R[kElbow] * f.prev_R_parent[kWrist];

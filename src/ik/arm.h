@@ -82,9 +82,13 @@ inline constexpr std::string_view SwivelModeName(SwivelMode m) { return NameOf(k
 struct ArmGoal {
   // Wrist target. World frame, file units. No default.
   Vec3 p_world_wrist = Vec3::Zero();
-  // Hand (wrist joint) world orientation world_R_wrist, unit quaternion. nullopt: keep the
-  // captured world orientation of the hand (a preference, not a goal: see ChainResult::status).
+  // Hand (wrist joint) world orientation world_R_wrist, unit quaternion. nullopt: `free_hand`
+  // (a preference, not a goal: see ChainResult::status).
   std::optional<Quat> world_R_wrist;
+  // Without world_R_wrist: the hand keeps its orientation relative to the forearm (kParent: the
+  // wrist's captured local rotation, the default, measured in README "Free hands, feet and head")
+  // or its captured world orientation (kWorld).
+  FreeEnd free_hand = FreeEnd::kParent;
   // Elbow position to swivel towards (world, file units). nullopt: from `swivel`. On the
   // shoulder-wrist axis it cannot give a swivel: `swivel` is used and the result warns.
   std::optional<Vec3> p_world_elbow;

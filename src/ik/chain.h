@@ -67,6 +67,14 @@ class FixedList {
   std::size_t size_ = 0;
 };
 
+// What an end joint (hand, foot, head) keeps of its orientation when its goal asks none.
+enum class FreeEnd {
+  kParent,  // its orientation relative to its parent (the captured local rotation): the hand
+            // rides on the forearm, the foot on the shank, the head on the neck, as people carry
+            // them
+  kWorld,   // its captured world orientation (the end turns against its chain's move)
+};
+
 // Warnings a solve can raise (the report lists them per constraint).
 enum class SolveWarning {
   kElbowGoalOnAxis,  // the goal's elbow lies on the shoulder-wrist axis: swivel rule used

@@ -241,7 +241,8 @@ void HeadSolver::Solve(const HeadFrame& f, const HeadGoal& goal, ChainResult* ou
     unreachable = head.PlaceChestAndNeck(lu, ll);
     chest_neck_changed = true;
   }
-  const bool keep_head = !chest_neck_changed && !goal.world_R_head;
+  const bool keep_head =
+      !goal.world_R_head && (!chest_neck_changed || goal.free_head == FreeEnd::kParent);
   if (!keep_head) head.OrientHead();
   if (chest_neck_changed) {
     out->rotations.push_back({chain_[kChest], head.local[kChest]});

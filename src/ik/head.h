@@ -34,8 +34,11 @@ namespace mwarp::ik {
 struct HeadGoal {
   // Head joint target. World frame, file units. No default.
   Vec3 p_world_head = Vec3::Zero();
-  // Head world orientation world_R_head, unit quaternion. nullopt: captured (the gaze survives).
+  // Head world orientation world_R_head, unit quaternion. nullopt: `free_head`.
   std::optional<Quat> world_R_head;
+  // Without world_R_head: the head keeps its captured world orientation (kWorld, the default: the
+  // gaze survives) or its orientation relative to the neck (kParent).
+  FreeEnd free_head = FreeEnd::kWorld;
 };
 
 // The captured head chain at one frame. Index k: 0 chest, 1 neck, 2 head.

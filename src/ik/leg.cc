@@ -316,7 +316,8 @@ void LegSolver::Solve(const LegFrame& f, const LegGoal& goal, ChainResult* out) 
     unreachable = leg.PlaceHipAndKnee(scale, &goal_p);
     hip_knee_changed = true;
   }
-  const bool keep_ankle = !hip_knee_changed && !goal.world_R_ankle;
+  const bool keep_ankle =
+      !goal.world_R_ankle && (!hip_knee_changed || goal.free_foot == FreeEnd::kParent);
   if (!keep_ankle) leg.OrientAnkle();
   if (hip_knee_changed) {
     out->rotations.push_back({chain_[kHip], leg.local[kHip]});

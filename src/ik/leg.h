@@ -40,8 +40,11 @@ inline constexpr double kSettledKneeDeg = 15.0;
 struct LegGoal {
   // Ankle target. World frame, file units. No default.
   Vec3 p_world_ankle = Vec3::Zero();
-  // Foot (ankle joint) world orientation world_R_ankle, unit quaternion. nullopt: captured.
+  // Foot (ankle joint) world orientation world_R_ankle, unit quaternion. nullopt: `free_foot`.
   std::optional<Quat> world_R_ankle;
+  // Without world_R_ankle: the foot keeps its captured world orientation (kWorld, the default: a
+  // planted foot stays flat) or its orientation relative to the shank (kParent).
+  FreeEnd free_foot = FreeEnd::kWorld;
   // Soft reach: share of the leg's length, in [0, 0.5]; 0 = off (goals exact).
   double soft_reach = 0.0;
 };

@@ -507,30 +507,36 @@ TEST(ArmSynthetic, ZeroLengthForearmIsDegenerate) {
 }
 
 // A straight captured arm bends about the rig's own hinge (anatomy.h), not about an axis the
-// goal happens to suggest, and keeps the captured hand orientation unless the wrist is held.
+// goal happens to suggest; a free hand keeps its orientation relative to the forearm (the
+// default, FreeEnd::kParent) or in the world (kWorld) unless the wrist is held.
 TEST(ArmSynthetic, StraightCapturedArmBendsAboutTheRigHinge) {
   const Synthetic x = MakeSynthetic();  // rest pose: both arms straight (T-pose)
   const ArmSolver right(*x.figure, figure::Side::kRight);
   const test::ChainFk cap = Fk(*x.s, right, x.clip.Frame(0));
   const double len = (cap.p[3] - cap.p[2]).norm() + (cap.p[4] - cap.p[3]).norm();
-  int kept = 0;
-  for (const Vec3& d : {Vec3(-8, -10, 6), Vec3(-12, 0, 5), Vec3(-10, -5, -3), Vec3(-14, 2, 0)}) {
-    ArmGoal g;
-    g.p_world_wrist = cap.p[2] + d;
-    const ChainResult r = right.Solve(x.clip.Frame(0), g);
-    ASSERT_EQ(r.status, SolveStatus::kReached) << StatusName(r.status);
-    const test::ChainFk out = Fk(*x.s, right, test::Applied(*x.s, r, x.clip.Frame(0)));
-    EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), testing::kPositionRel * len);
-    const Vec3 bend_axis =
-        out.r[2].transpose() * (out.p[3] - out.p[2]).cross(out.p[4] - out.p[3]).normalized();
-    EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(figure::Side::kRight)).norm(), 1e-9)
-        << d.transpose();
-    if (!r.clamped.empty()) continue;
-    ++kept;
-    EXPECT_LT(test::RotAngle(out.r[4].transpose() * cap.r[4]) * kRadToDeg,
-              testing::kOrientationDeg);
+  for (const FreeEnd mode : {FreeEnd::kParent, FreeEnd::kWorld}) {
+    int kept = 0;
+    for (const Vec3& d : {Vec3(-8, -10, 6), Vec3(-12, 0, 5), Vec3(-10, -5, -3), Vec3(-14, 2, 0)}) {
+      ArmGoal g;
+      g.p_world_wrist = cap.p[2] + d;
+      g.free_hand = mode;
+      const ChainResult r = right.Solve(x.clip.Frame(0), g);
+      ASSERT_EQ(r.status, SolveStatus::kReached) << StatusName(r.status);
+      const test::ChainFk out = Fk(*x.s, right, test::Applied(*x.s, r, x.clip.Frame(0)));
+      EXPECT_LT((out.p[4] - g.p_world_wrist).norm(), testing::kPositionRel * len);
+      const Vec3 bend_axis =
+          out.r[2].transpose() * (out.p[3] - out.p[2]).cross(out.p[4] - out.p[3]).normalized();
+      EXPECT_LT((bend_axis - x.anatomy->elbow_hinge(figure::Side::kRight)).norm(), 1e-9)
+          << d.transpose();
+      if (!r.clamped.empty()) continue;
+      ++kept;
+      const Mat3 want = mode == FreeEnd::kParent ? Mat3(cap.r[3].transpose() * cap.r[4]) : cap.r[4];
+      const Mat3 got = mode == FreeEnd::kParent ? Mat3(out.r[3].transpose() * out.r[4]) : out.r[4];
+      EXPECT_LT(test::RotAngle(got.transpose() * want) * kRadToDeg, testing::kOrientationDeg)
+          << d.transpose();
+    }
+    EXPECT_GT(kept, 0);
   }
-  EXPECT_GT(kept, 0);
 }
 
 TEST(ArmSynthetic, MissingRoleOrBadLimitsThrow) {

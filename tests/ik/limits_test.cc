@@ -118,6 +118,31 @@ TEST(JointLimits, MessagesNameTheJsonPath) {
 }
 
 // Hand-worked: the spine ellipse, a twist range and a cone, each widened by its original.
+// Hand-worked twists past a half turn: a forearm captured at 100 degrees of supination (limit
+// [-120, 115]) warped to 190 reads -170 in [-180, 180]: it is 75 beyond the maximum it crossed,
+// not 50 beyond the minimum; a solve at -100 (within the range as read) breaks nothing.
+TEST(JointLimits, TwistsPastAHalfTurnAreBeyondTheEndTheyCrossed) {
+  const figure::JointLimits l = figure::DefaultJointLimits();  // forearm twist [-120, 115]
+  const double lo = l.forearm_twist_min, hi = l.forearm_twist_max;
+  EXPECT_NEAR(figure::TwistNear(-170 * kDegToRad, 100 * kDegToRad), 190 * kDegToRad, 1e-12);
+  EXPECT_EQ(figure::TwistNear(-70 * kDegToRad, 100 * kDegToRad), -70 * kDegToRad);
+  EXPECT_NEAR(figure::TwistReading(-170 * kDegToRad, 100 * kDegToRad, lo, hi), 190 * kDegToRad,
+              1e-12);
+  EXPECT_EQ(figure::TwistReading(-100 * kDegToRad, 100 * kDegToRad, lo, hi), -100 * kDegToRad);
+  figure::LimitAngles original;
+  original.arm[0].present = true;
+  original.arm[0].forearm_twist = 100 * kDegToRad;
+  figure::LimitAngles edited = original;
+  edited.arm[0].forearm_twist = -170 * kDegToRad;
+  const std::vector<figure::LimitViolation> v =
+      figure::CheckLimits(l, original, edited, 0.5 * kDegToRad);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].angle, "forearm_twist");
+  EXPECT_NEAR(v[0].excess * kRadToDeg, 75.0, 1e-9);
+  edited.arm[0].forearm_twist = -100 * kDegToRad;
+  EXPECT_TRUE(figure::CheckLimits(l, original, edited, 0.5 * kDegToRad).empty());
+}
+
 TEST(JointLimits, CheckMeasuresTheExcessBeyondTheLimitWidenedByTheOriginal) {
   const figure::JointLimits l =
       figure::DefaultJointLimits();  // flexion 80, extension 60, lateral 40
