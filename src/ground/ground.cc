@@ -130,6 +130,26 @@ struct PngLayout {
   std::string without;  // the file without the chunks of ChangesSamples; empty when it has none
 };
 
+// Deflate's largest ratio of output to input (a 258-byte match in 1 or 2 bits, RFC 1951: the
+// bound zlib's documentation gives is 1032:1), so IDAT chunks of n bytes in all decompress to at
+// most about 1032 x n bytes. A file claiming more samples than its data can hold is refused before
+// anything is allocated (a 70-byte PNG declaring 8192 x 8192 16-bit samples would otherwise cost
+// 640 MB until libpng found the data missing).
+inline constexpr std::int64_t kMaxDeflateRatio = 1032;
+
+// The check of the IDAT total against the image's size: at least w x h x depth / 8
+// bytes of samples must come out of `idat` compressed bytes (overflow-safe: each factor is
+// bounded by CheckPngHeader, so the products fit in 64 bits).
+void CheckPngData(const PngLayout& layout, std::int64_t idat, const std::string& source) {
+  const std::int64_t sample_bytes = layout.width * layout.height * layout.depth / 8;
+  if (sample_bytes > kMaxDeflateRatio * idat + 64) {
+    Bad(source, fmt::format("PNG: {} bytes of image data (IDAT) cannot hold {} x {} samples of {} "
+                            "bit ({} bytes; deflate compresses at most {}:1): truncated or forged",
+                            idat, layout.width, layout.height, layout.depth, sample_bytes,
+                            kMaxDeflateRatio));
+  }
+}
+
 // The IHDR fields DecodePng accepts: grayscale of any bit depth, at most kMaxSamples samples and
 // libpng's (compile-time) limit of columns and rows. Checked as IHDR is read, before any
 // allocation.
@@ -156,6 +176,7 @@ PngLayout ReadPngLayout(std::string_view b, const std::string& source) {
   std::size_t i = kPngSignature.size();
   std::size_t copied = 0;  // b[0, copied) minus the removed chunks is in layout.without
   bool header = false, end = false, removed = false;
+  std::int64_t idat = 0;  // bytes of image data, all IDAT chunks
   while (!end) {
     if (b.size() - i < 12) Bad(source, fmt::format("PNG: truncated chunk at byte {}", i));
     const std::uint32_t len = Be32(b, i);
@@ -175,6 +196,7 @@ PngLayout ReadPngLayout(std::string_view b, const std::string& source) {
       header = true;
     }
     end = kind == "IEND";
+    if (kind == "IDAT") idat += len;
     const std::size_t next = i + 12 + len;
     if (ChangesSamples(kind)) {
       layout.without.append(b.substr(copied, i - copied));
@@ -184,6 +206,7 @@ PngLayout ReadPngLayout(std::string_view b, const std::string& source) {
     i = next;
   }
   if (removed) layout.without.append(b.substr(copied, i - copied));
+  CheckPngData(layout, idat, source);
   return layout;
 }
 

@@ -29,6 +29,11 @@
 //   ignored: a height map is numbers, not light, and libpng would convert them. Colour and alpha
 //   (colour types 2, 3, 4 and 6) are refused rather than converted (a colour's luminance is not a
 //   height): save the map as grayscale. At most 1000000 columns and rows (libpng's limit).
+// Limits, checked from the header with overflow-safe arithmetic before anything is allocated for
+//   the image (a header may claim 4294967295 x 4294967295): width and height each 1 ..
+//   kMaxSamples and their product at most kMaxSamples (2^26 samples: 512 MiB as doubles); a
+//   PGM's data exactly width x height samples; a PNG's IDAT chunks at least 1/1032 of the
+//   samples' bytes (deflate's largest ratio), so a 70-byte file cannot cost 640 MB.
 // - slope: height + tan(angle_deg) x ((u, v) - origin) . d, d = direction normalised (non-zero);
 //   |angle_deg| < 90.
 // - steps: s = ((u, v) - origin) . d; height for s < 0, else height + rise x min(count, floor(s /

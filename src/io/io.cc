@@ -119,7 +119,7 @@ bool ParseNumber(std::string_view s, T* out) {
 // Up to `limit` bytes of a small file (/proc entries, commit records); nullopt if it cannot be
 // opened or read.
 std::optional<std::string> ReadSmall(int dirfd, const char* path, std::size_t limit) {
-  UniqueFd fd(::openat(dirfd, path, O_RDONLY | O_CLOEXEC | O_NOFOLLOW));
+  UniqueFd fd(::openat(dirfd, path, O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK));
   if (fd.get() < 0) return std::nullopt;
   std::string s;
   char buffer[4096];
@@ -465,6 +465,26 @@ std::string LexicalAbsolute(const std::string& path) {
   std::error_code ec;
   const fs::path abs = fs::absolute(path, ec);
   return (ec ? fs::path(path) : abs).lexically_normal().string();
+}
+
+// "a FIFO", "a character device" ...: what a file of this mode is, for messages.
+std::string FileKind(mode_t mode) {
+  switch (mode & S_IFMT) {
+    case S_IFIFO:
+      return "a FIFO";
+    case S_IFCHR:
+      return "a character device";
+    case S_IFBLK:
+      return "a block device";
+    case S_IFSOCK:
+      return "a socket";
+    case S_IFDIR:
+      return "a directory";
+    case S_IFLNK:
+      return "a symbolic link";
+    default:
+      return "a regular file";
+  }
 }
 
 // The absolute path of an open folder.
@@ -1045,9 +1065,20 @@ std::string ReadWholeFile(const std::string& path) {
   UniqueFd owned;
   int fd = STDIN_FILENO;
   if (!stdin_path) {
-    owned.Reset(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    // A descriptor path is the stream it stands for; any other path must be a regular file, and
+    // is opened without waiting (a FIFO without a writer would block open() for ever).
+    const bool stream = DescriptorPath(LexicalAbsolute(path)).has_value();
+    owned.Reset(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | (stream ? 0 : O_NONBLOCK)));
     if (owned.get() < 0) throw IoError(path + ": error: cannot open for reading: " + Reason(errno));
     fd = owned.get();
+    struct stat opened {};
+    if (!stream && ::fstat(fd, &opened) == 0 && !S_ISREG(opened.st_mode) &&
+        !S_ISDIR(opened.st_mode)) {
+      throw IoError(path + ": error: is " + FileKind(opened.st_mode) +
+                    ", not a regular file; to read a stream give '-' and redirect it (< " + path +
+                    ")");
+    }
+    if (!stream) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   }
   struct stat st {};
   const bool have_stat = ::fstat(fd, &st) == 0;
@@ -1345,6 +1376,319 @@ void AtomicOutputs::Commit() {
     throw;
   }
   pending_.clear();
+}
+
+// ---- places and identities of paths --------------------------------------------------------
+
+namespace {
+
+std::string JoinPlace(const std::string& folder, std::string_view name) {
+  std::string s = folder;
+  if (s.empty() || s.back() != '/') s += '/';
+  s += name;
+  return s;
+}
+
+// The folder of an absolute, normalised place ("/a/b" -> "/a", "/a" -> "/").
+std::string ParentPlace(const std::string& place) {
+  const std::size_t slash = place.rfind('/');
+  return slash == 0 || slash == std::string::npos ? "/" : place.substr(0, slash);
+}
+
+std::string DeviceInode(const struct stat& st) {
+  return std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+}
+
+constexpr int kMaxHops = 40;  // symbolic links followed per path, as the kernel's MAXSYMLINKS
+
+}  // namespace
+
+std::string PathResolver::Where(const std::string& path) {
+  if (path.empty() || path == "-") return path;
+  std::string absolute = path;
+  if (path.front() != '/') {
+    std::error_code ec;
+    absolute = JoinPlace(fs::current_path(ec).string(), path);
+  }
+  const fs::path p(absolute);
+  const std::string name = p.filename().string();
+  if (name.empty() || name == "." || name == "..") return WhereFolder(absolute, 0);
+  return WhereIn(WhereFolder(p.parent_path().string(), 0), name, 0);
+}
+
+// `name` in the folder whose place is `folder_where`: followed when it is a symbolic link.
+std::string PathResolver::WhereIn(const std::string& folder_where, const std::string& name,
+                                  int hops) {
+  const std::string full = JoinPlace(folder_where, name);
+  struct stat st {};
+  if (hops >= kMaxHops || ::lstat(full.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return full;
+  std::string link(PATH_MAX, '\0');
+  const ssize_t n = ::readlink(full.c_str(), link.data(), link.size());
+  if (n <= 0) return full;
+  link.resize(static_cast<std::size_t>(n));
+  const fs::path target(link.front() == '/' ? link : JoinPlace(folder_where, link));
+  const std::string target_name = target.filename().string();
+  if (target_name.empty() || target_name == "." || target_name == "..") {
+    return WhereFolder(target.string(), hops + 1);
+  }
+  return WhereIn(WhereFolder(target.parent_path().string(), hops + 1), target_name, hops + 1);
+}
+
+// The place of a folder spelt `folder` (absolute): the kernel's answer when it exists, else its
+// parent's place and its name (followed if it is a dangling link).
+std::string PathResolver::WhereFolder(const std::string& folder, int hops) {
+  if (hops == 0) {
+    const auto it = folders_.find(folder);
+    if (it != folders_.end()) return it->second;
+  }
+  std::string where;
+  if (char* real = ::realpath(folder.c_str(), nullptr)) {
+    where = real;
+    std::free(real);
+  } else {
+    const fs::path normal = fs::path(folder).lexically_normal();
+    std::string text = normal.string();
+    while (text.size() > 1 && text.back() == '/') text.pop_back();
+    if (text == "/" || text.empty() || hops >= kMaxHops) {
+      where = text.empty() ? "/" : text;
+    } else {
+      const fs::path n(text);
+      where = WhereIn(WhereFolder(n.parent_path().string(), hops), n.filename().string(), hops);
+    }
+  }
+  if (hops == 0) folders_.emplace(folder, where);
+  return where;
+}
+
+std::string PathResolver::Identity(const std::string& path) {
+  if (path.empty() || path == "-" || DescriptorPath(LexicalAbsolute(path))) return "";
+  const std::string where = Where(path);
+  struct stat st {};
+  if (::stat(where.c_str(), &st) == 0) return DeviceInode(st);
+  // Not there yet: its deepest existing folder, and the names below it.
+  std::string folder = ParentPlace(where);
+  std::vector<std::string> missing = {fs::path(where).filename().string()};
+  while (true) {
+    const auto it = ids_.find(folder);
+    std::string id;
+    if (it != ids_.end()) {
+      id = it->second;
+    } else if (::stat(folder.c_str(), &st) == 0 || folder == "/") {
+      id = DeviceInode(st);
+      ids_.emplace(folder, id);
+    }
+    if (!id.empty()) {
+      for (auto m = missing.rbegin(); m != missing.rend(); ++m) id += "/" + *m;
+      return id;
+    }
+    missing.push_back(fs::path(folder).filename().string());
+    folder = ParentPlace(folder);
+  }
+}
+
+bool IsInside(std::string_view place, std::string_view folder) {
+  if (folder == "/") return !place.empty() && place.front() == '/';
+  return Under(place, folder);
+}
+
+void CheckOutputPath(const std::string& path) {
+  if (path.empty() || path == "-" || DescriptorPath(LexicalAbsolute(path))) return;
+  PathResolver resolver;
+  const std::string where = resolver.Where(path);
+  struct stat st {};
+  if (::stat(ParentPlace(where).c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    Resolve(path);  // the folder exists: every rule, as a commit will apply them
+    return;
+  }
+  CheckReplaceable(path, where, LexicalAbsolute(path));
+}
+
+void MakeOutputFolders(const std::string& path) {
+  CheckOutputPath(path);
+  if (path.empty() || path == "-" || DescriptorPath(LexicalAbsolute(path))) return;
+  PathResolver resolver;
+  const std::string folder = ParentPlace(resolver.Where(path));
+  struct stat st {};
+  if (::stat(folder.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return;
+  // The deepest existing folder (the place has no symbolic link in its existing part), then
+  // each missing one created in its parent and opened without following a link.
+  std::vector<std::string> missing;
+  std::string existing = folder;
+  while (::stat(existing.c_str(), &st) != 0) {
+    if (errno != ENOENT || existing == "/") {
+      throw IoError(existing + ": error: cannot create the folder: " + Reason(errno));
+    }
+    missing.push_back(fs::path(existing).filename().string());
+    existing = ParentPlace(existing);
+  }
+  if (!S_ISDIR(st.st_mode)) {
+    throw IoError(existing + ": error: cannot create a folder in it: " + Reason(ENOTDIR));
+  }
+  bool readable = false;
+  UniqueFd dir = OpenFolder(existing, &readable);
+  if (dir.get() < 0) {
+    throw IoError(existing + ": error: cannot open the folder: " + Reason(errno));
+  }
+  std::string at = existing;
+  for (auto m = missing.rbegin(); m != missing.rend(); ++m) {
+    at = JoinPlace(at, *m);
+    if (::mkdirat(dir.get(), m->c_str(), 0777) != 0 && errno != EEXIST) {
+      throw IoError(at + ": error: cannot create the folder: " + Reason(errno));
+    }
+    UniqueFd next(::openat(dir.get(), m->c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC));
+    if (next.get() < 0 && errno == EACCES) {
+      next.Reset(::openat(dir.get(), m->c_str(), O_PATH | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC));
+    }
+    if (next.get() < 0) {
+      throw IoError(at + ": error: cannot open the folder it created: " + Reason(errno));
+    }
+    dir = std::move(next);
+  }
+  CheckOutputPath(path);  // the folders exist now: every rule, as a commit will apply them
+}
+
+// ---- Journal ---------------------------------------------------------------------------------
+
+struct Journal::State {
+  Target target;  // the results file: replaced at the end
+  std::string lock_name, journal_name;
+  UniqueFd lock, journal;
+  std::unique_ptr<CleanupNode> lock_node;
+  bool committed = false;
+  State() = default;
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
+  ~State() {
+    if (lock.get() < 0) return;
+    Unlink(lock_node.get());
+    ::unlinkat(target.dir.get(), lock_name.c_str(), 0);  // before unlocking, as a commit lock
+    lock.Reset();
+  }
+};
+
+namespace {
+
+// The run lock of a Journal's target, taken without waiting.
+void TakeRunLock(const std::string& path, Journal::State* s) {
+  const int dirfd = s->target.dir.get();
+  const std::string shown = s->target.dir_path + "/" + s->lock_name;
+  while (true) {
+    UniqueFd fd(
+        ::openat(dirfd, s->lock_name.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666));
+    if (fd.get() < 0) {
+      throw IoError(shown + ": error: cannot create the lock file: " + Reason(errno));
+    }
+    if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) {
+      if (errno == EINTR) continue;
+      if (errno != EWOULDBLOCK) throw IoError(shown + ": error: cannot lock: " + Reason(errno));
+      char holder[32] = {};
+      const ssize_t n = ::pread(fd.get(), holder, sizeof holder - 1, 0);
+      std::string pid(holder, n > 0 ? static_cast<std::size_t>(n) : 0);
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      throw IoError(path + ": error: another run (" + (IsDigits(pid) ? "pid " + pid : "mwarp") +
+                    ") is writing this results file; run one at a time, or give each shard its "
+                    "own results file (results-I.jsonl) and --merge them");
+    }
+    struct stat held {}, now{};
+    if (::fstat(fd.get(), &held) == 0 &&
+        ::fstatat(dirfd, s->lock_name.c_str(), &now, AT_SYMLINK_NOFOLLOW) == 0 &&
+        held.st_dev == now.st_dev && held.st_ino == now.st_ino) {
+      s->lock = std::move(fd);
+      break;
+    }
+  }
+  s->lock_node = std::make_unique<CleanupNode>(CleanupNode::Kind::kLock, dirfd, s->lock_name);
+  Link(s->lock_node.get());
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(s->lock.get(), 0) == 0) {
+    [[maybe_unused]] const ssize_t written = ::pwrite(s->lock.get(), pid.data(), pid.size(), 0);
+  }
+}
+
+// The whole of an open file from its start.
+std::string ReadAll(int fd, const std::string& shown) {
+  std::string text;
+  char buffer[1 << 16];
+  for (off_t at = 0;;) {
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer, at);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw IoError(shown + ": error: cannot read: " + Reason(errno));
+    }
+    if (n == 0) return text;
+    text.append(buffer, static_cast<std::size_t>(n));
+    at += n;
+  }
+}
+
+}  // namespace
+
+Journal::Journal(const std::string& path, bool keep)
+    : path_(path), state_(std::make_unique<State>()) {
+  InstallSignalHandlers();
+  MakeOutputFolders(path);
+  State& s = *state_;
+  s.target = Resolve(path);
+  if (s.target.kind != Target::Kind::kReplace) {
+    throw IoError(path +
+                  ": error: a results file must be a regular file (it is replaced when the run "
+                  "ends and read back by --resume), not a device, FIFO or descriptor");
+  }
+  const Target& t = s.target;
+  s.lock_name = Compose(t.name, Hash8(t.name) + ".run", t.name_max);
+  s.journal_name = Compose(t.name, Hash8(t.name) + ".journal", t.name_max);
+  if (s.lock_name.empty() || s.journal_name.empty()) {
+    throw IoError(path + ": error: cannot create the journal: " + Reason(ENAMETOOLONG));
+  }
+  TakeRunLock(path, &s);
+  const std::string shown = t.dir_path + "/" + s.journal_name;
+  s.journal.Reset(::openat(t.dir.get(), s.journal_name.c_str(),
+                           O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, 0666));
+  struct stat st {};
+  if (s.journal.get() < 0 || ::fstat(s.journal.get(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    throw IoError(shown + ": error: cannot open the journal: " +
+                  Reason(s.journal.get() < 0 ? errno : EINVAL));
+  }
+  if (!keep) {
+    if (::ftruncate(s.journal.get(), 0) != 0) ThrowWriteError(shown, errno);
+    return;
+  }
+  const std::string text = ReadAll(s.journal.get(), shown);
+  const std::size_t end = text.rfind('\n');
+  previous_ = end == std::string::npos ? "" : text.substr(0, end + 1);
+  // A line cut short by a kill: end it, so that the next line starts on its own.
+  if (!text.empty() && text.back() != '\n') Append("\n");
+}
+
+Journal::~Journal() = default;
+
+std::string Journal::Peek(const std::string& path) {
+  try {
+    const Target t = Resolve(path);
+    if (t.kind != Target::Kind::kReplace) return "";
+    const std::string name = Compose(t.name, Hash8(t.name) + ".journal", t.name_max);
+    const std::optional<std::string> text =
+        name.empty() ? std::nullopt : ReadSmall(t.dir.get(), name.c_str(), kMaxUnsizedInput);
+    const std::size_t end = text ? text->rfind('\n') : std::string::npos;
+    return end == std::string::npos ? "" : text->substr(0, end + 1);
+  } catch (const IoError&) {
+    return "";  // no folder yet: no journal
+  }
+}
+
+void Journal::Append(std::string_view text) {
+  if (const int err = WriteAll(state_->journal.get(), text)) {
+    ThrowWriteError(path_ + " (its journal " + state_->journal_name + ")", err);
+  }
+}
+
+void Journal::Commit(std::string bytes) {
+  AtomicOutputs out;
+  out.Add(path_, std::move(bytes));
+  out.Commit();
+  ::unlinkat(state_->target.dir.get(), state_->journal_name.c_str(), 0);
+  state_->journal.Reset();
+  state_->committed = true;
 }
 
 }  // namespace mwarp::io

@@ -3,9 +3,25 @@
 // destinations (Linux; the names below are part of the contract, README "Hardening").
 //
 // Reading. ReadWholeFile reads a regular file of known size whole (a failed allocation is a
-// ResourceError). A source without a size (standard input, a pipe, a character device, a /proc
-// file) is read up to kMaxUnsizedInput bytes; more is a ResourceError, so `mwarp info /dev/zero`
-// ends instead of filling memory.
+// ResourceError). Streams are read only from "-" and the descriptor paths (/dev/stdin, /dev/fd/N,
+// /proc/self/fd/N, /proc/thread-self/fd/N: a shell's pipe or `<(...)`): a path naming a FIFO, a
+// character or block device or a socket is refused (IoError) without waiting for a writer, so
+// `mwarp terrain` on a FIFO named as a height map, or `mwarp info /dev/zero`, ends at once. A
+// source without a size (those streams, a /proc file) is read up to kMaxUnsizedInput bytes; more
+// is a ResourceError (`mwarp info - </dev/zero` ends instead of filling memory).
+//
+// Which file, and where (PathResolver): a path's place is where the kernel would take it, with
+// the symbolic links of the part that exists resolved (folders, and a final name that is a link,
+// dangling or not) and the names not created yet appended; its identity is the device and inode
+// of the file when it exists, else of its deepest existing folder plus the names below it. So
+// every spelling of one file (a symbolic link, a symlinked folder, "./", a hard link) has one
+// identity: this is what "an output names an input" and "two jobs write one file" compare.
+//
+// Checked before anything is created (CheckOutputPath, MakeOutputFolders): an output whose
+// folders do not exist yet gets the refusals below for the place it would have, and the missing
+// folders are created one at a time, each in its parent opened without following a symbolic
+// link (mkdirat, openat O_NOFOLLOW), only after that check; the path is checked again once they
+// exist.
 //
 // Where an output goes (the path is resolved first, the final component by hand so that symbolic
 // links are seen, the folders by the kernel):
@@ -79,6 +95,16 @@
 // file is created, never an unprotected file). Threads add and remove nodes with these signals
 // blocked, so the handler never waits on its own thread.
 //
+// A file that a long run appends to and replaces at its end (Journal: mwarp batch's results
+// file): the run holds an exclusive lock `.<name>.mwarp-<D>.run` beside the target for its whole
+// length, taken without waiting (a second run on the same target is an IoError naming the pid
+// that holds it; the lock file holds that pid and is removed when released, also by the signal
+// handler). Lines go to the journal `.<name>.mwarp-<D>.journal` beside the target, one write(2)
+// each (not fsync()ed); the target itself is committed like any output (temporary, fsync, the
+// target's commit lock, rename) only when the run ends, and then the journal is removed. So the
+// previous complete file stays until the new one is whole, and a killed run leaves its journal
+// for the next one to read (Journal::previous()).
+//
 // Errors: IoError "path: error: reason" (exit 5); ResourceError for EFBIG and exhausted memory
 // (exit 7); UsageError when two outputs name the same place (exit 2). After any error no
 // temporary file of this commit is left; targets not yet renamed are as they were.
@@ -88,6 +114,8 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace mwarp::io {
@@ -103,6 +131,67 @@ std::string ReadWholeFile(const std::string& path);
 
 // True when both paths name the same existing file (through symlinks, "./" or "..", hard links).
 bool SameFile(const std::string& a, const std::string& b);
+
+// Places and identities of paths (see above), with the folders' answers kept: one resolver for
+// many paths of one moment (a manifest's) costs about one lstat() per path. Not thread-safe.
+class PathResolver {
+ public:
+  // The absolute, normalised place of `path`: symbolic links of the existing part resolved (at
+  // most 40 hops, then the rest lexically), names that do not exist yet appended as spelt. "-"
+  // stays "-". Never throws: a folder that cannot be searched ends the resolution there.
+  std::string Where(const std::string& path);
+  // "<device>:<inode>" of the file at Where(path) when it exists, else "<device>:<inode>/<names>"
+  // of its deepest existing folder and the names below it; "" for "-" and descriptor paths
+  // (/dev/stdout, /dev/fd/N ...), which name no file.
+  std::string Identity(const std::string& path);
+
+ private:
+  std::string WhereFolder(const std::string& folder, int hops);
+  std::string WhereIn(const std::string& folder_where, const std::string& name, int hops);
+  std::unordered_map<std::string, std::string> folders_;  // absolute spelt folder -> its Where
+  std::unordered_map<std::string, std::string> ids_;      // Where of a folder -> its identity
+};
+
+// `place` (a PathResolver::Where) is `folder` (another) or lies inside it.
+bool IsInside(std::string_view place, std::string_view folder);
+
+// The refusals of an output at `path` (see above), also when its folders do not exist yet: for
+// the place the file would have. Creates nothing. Throws IoError.
+void CheckOutputPath(const std::string& path);
+// CheckOutputPath, then the missing folders of `path` (0777 minus the umask), each created in
+// its opened parent (no symbolic link followed), then the check again. Nothing for "-" and
+// descriptor paths. Throws IoError.
+void MakeOutputFolders(const std::string& path);
+
+// A results file written over a long run (see above). One object per run; not thread-safe.
+class Journal {
+ public:
+  // Checks `path` as an output, creates its missing folders, takes its run lock (IoError when
+  // another run holds it) and opens its journal: with `keep`, the lines an earlier, interrupted
+  // run left there are kept (previous()); without, the journal starts empty. The target must be
+  // (or become) a regular file: a device, FIFO or descriptor is an IoError.
+  Journal(const std::string& path, bool keep);
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+  ~Journal();  // the journal file stays unless Commit() succeeded; the run lock is released
+
+  // The complete lines ('\n'-terminated) an earlier run left in the journal (empty without keep).
+  const std::string& previous() const { return previous_; }
+  // Appends `text` (whole lines) to the journal with one write(2). Throws IoError.
+  void Append(std::string_view text);
+  // Replaces the target by `bytes` atomically (AtomicOutputs), then removes the journal.
+  void Commit(std::string bytes);
+  // The complete lines of the journal an interrupted run left beside `path`, read without the
+  // lock and creating nothing (a dry run); "" when there is none.
+  static std::string Peek(const std::string& path);
+
+  struct State;  // io.cc
+
+ private:
+  std::string path_;
+  std::string previous_;
+  std::unique_ptr<State> state_;
+};
 
 // Installs the clean-up signal handler and ignores SIGXFSZ (see above). Once per process; any
 // thread; later calls do nothing.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -260,8 +261,28 @@ TEST(TerrainMap, PngSizeIsCheckedBeforeAnythingIsAllocated) {
   EXPECT_EQ(message(1000001, 1),
             "big.png: error: PNG: image size 1000001 x 1: expected at most 1000000 columns and "
             "1000000 rows (the limit of libpng)");
-  // Within both limits the header passes and the missing data is what is wrong.
-  EXPECT_EQ(message(1000000, 1), "big.png: error: PNG: Not enough image data");
+  // Within both limits the header passes, but a few bytes of data cannot hold 2 MB of samples
+  // (deflate's ratio is at most 1032:1): refused before libpng allocates for them.
+  const std::string forged = message(1000000, 1);
+  EXPECT_NE(forged.find("big.png: error: PNG: "), std::string::npos) << forged;
+  EXPECT_NE(forged.find("bytes of image data (IDAT) cannot hold 1000000 x 1 samples of 16 bit "
+                        "(2000000 bytes; deflate compresses at most 1032:1)"),
+            std::string::npos)
+      << forged;
+  EXPECT_NE(message(8192, 8192).find("cannot hold 8192 x 8192 samples"), std::string::npos);
+  // Data that could hold the samples: the missing data is what is wrong (libpng's words).
+  EXPECT_EQ(message(64, 64), "big.png: error: PNG: Not enough image data");
+}
+
+// A real map near the deflate bound: 1024 x 1024 zeros at 8 bits compress to about 1 KB, within
+// 1032:1, and decode (the bound refuses only data that cannot hold the samples).
+TEST(TerrainMap, PngHighlyCompressedMapIsAccepted) {
+  const int w = 1024, h = 1024;
+  const std::string lines(static_cast<std::size_t>((w + 1) * h), '\0');
+  const HeightMap m = DecodePng(Png(w, h, 8, lines), "zeros.png");
+  EXPECT_EQ(m.width, w);
+  EXPECT_EQ(m.height, h);
+  EXPECT_EQ(*std::max_element(m.values.begin(), m.values.end()), 0.0);
 }
 
 // Bit depths 1, 2 and 4: the raw integers 0 .. 2^depth - 1, interlaced (Adam7) or not.
