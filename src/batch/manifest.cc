@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -23,10 +25,90 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// `path` as the job sees it: relative paths are taken from `base` (the manifest's folder).
-std::string Join(const std::string& base, const std::string& path) {
-  if (path.empty() || path == "-" || fs::path(path).is_absolute() || base.empty()) return path;
-  return (fs::path(base) / path).lexically_normal().generic_string();
+// A path as a manifest writes it, lexically normalised with '/' separators ("-" and "" as they
+// are): how the job's report and results name the file (load::EditFiles::base opens it).
+std::string Normal(const std::string& path) {
+  if (path.empty() || path == "-") return path;
+  return fs::path(path).lexically_normal().generic_string();
+}
+
+// `path` as named from the current folder: relative when it lies inside it (so an absolute
+// spelling of a folder here names its files as a relative one does), else absolute; normalised.
+std::string FromHere(const std::string& path) {
+  if (path.empty() || path == "-") return path;
+  const fs::path p = fs::path(path).lexically_normal();
+  if (!p.is_absolute()) return p.generic_string();
+  std::error_code ec;
+  const fs::path relative = p.lexically_relative(fs::current_path(ec));
+  if (ec || relative.empty() || *relative.begin() == "..") return p.generic_string();
+  return relative.generic_string();
+}
+
+// The offset of the first byte of `t` that is not well-formed UTF-8 (RFC 3629: no overlong
+// forms, no surrogates, nothing beyond U+10FFFF), or npos.
+std::size_t FirstBadUtf8(std::string_view t) {
+  std::size_t i = 0;
+  while (i < t.size()) {
+    const auto c = static_cast<unsigned char>(t[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t n = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c >= 0xC2 && c <= 0xDF) {
+      n = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      n = 2;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      n = 3;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    for (std::size_t k = 1; k <= n; ++k) {
+      if (i + k >= t.size()) return i;
+      const auto b = static_cast<unsigned char>(t[i + k]);
+      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
+}
+
+// InputError at the first byte of `text` that is not UTF-8, with its line and column.
+void CheckUtf8(std::string_view text, const std::string& source) {
+  const std::size_t bad = FirstBadUtf8(text);
+  if (bad == std::string_view::npos) return;
+  const std::string_view before = text.substr(0, bad);
+  const int line = 1 + static_cast<int>(std::count(before.begin(), before.end(), '\n'));
+  const std::size_t start = before.rfind('\n');
+  const int column = static_cast<int>(bad - (start == std::string_view::npos ? 0 : start + 1)) + 1;
+  throw InputError(source, line, column,
+                   fmt::format("byte 0x{:02X} is not UTF-8 (a manifest is UTF-8 text)",
+                               static_cast<unsigned char>(text[bad])));
+}
+
+// The text of a path for a message: JSON-quoted, control characters escaped.
+std::string Shown(const std::string& path) {
+  return nlohmann::json(path).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+// A path key of a manifest line, normalised (Normal); a control character in it is an error.
+std::string PathOf(const json_text::Object& o, std::string_view key) {
+  const std::string p = o.String(key);
+  for (const char ch : p) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7F) {
+      o.FailAt(key, fmt::format("a control character (U+{:04X}) in the path {}: paths in a "
+                                "manifest hold none",
+                                c, Shown(p)));
+    }
+  }
+  return Normal(p);
 }
 
 constexpr auto kSwivels = Names(ik::kSwivelModes);
@@ -55,15 +137,16 @@ Job JobFromObject(const json_text::Object& o, const std::string& base,
   Job job;
   job.line = line;
   job.edit = defaults;
-  job.edit.clip = Join(base, o.String("clip"));
-  job.edit.constraints = Join(base, o.String("constraints"));
-  const std::string output = o.String("output");
+  job.edit.base = base;
+  job.edit.clip = PathOf(o, "clip");
+  job.edit.constraints = PathOf(o, "constraints");
+  const std::string output = PathOf(o, "output");
   if (output.empty()) o.FailAt("output", "expected a path, found an empty string");
-  job.edit.output = Join(base, output);
-  job.key = fs::path(output).lexically_normal().generic_string();
-  job.edit.report = o.Has("report") ? Join(base, o.String("report")) : "";
-  if (o.Has("roles")) job.edit.roles = Join(base, o.String("roles"));
-  if (o.Has("limits")) job.edit.limits = Join(base, o.String("limits"));
+  job.edit.output = output;
+  job.key = output;
+  job.edit.report = o.Has("report") ? PathOf(o, "report") : "";
+  if (o.Has("roles")) job.edit.roles = PathOf(o, "roles");
+  if (o.Has("limits")) job.edit.limits = PathOf(o, "limits");
   edit::Options& opt = job.edit.options;
   if (o.Has("k")) opt.k = static_cast<int>(o.Integer("k"));
   if (o.Has("swivel")) opt.swivel = ik::kSwivelModes[o.OneOf("swivel")].value;
@@ -112,7 +195,7 @@ std::vector<Job> ParseJsonLines(std::string_view text, const std::string& source
 }
 
 // RFC 4180 rows: fields separated by commas, optionally double-quoted ("" is a quote); a row
-// ends at LF or CRLF outside quotes. Each row with its 1-based line.
+// ends at LF, CRLF or a lone CR outside quotes. Each row with its 1-based line.
 std::vector<std::pair<int, std::vector<std::string>>> CsvRows(std::string_view text,
                                                               const std::string& source) {
   std::vector<std::pair<int, std::vector<std::string>>> rows;
@@ -162,8 +245,8 @@ std::vector<std::pair<int, std::vector<std::string>>> CsvRows(std::string_view t
       row.push_back(std::move(field));
       field.clear();
       any = true;
-    } else if (c == '\n' || (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n')) {
-      if (c == '\r') ++i;
+    } else if (c == '\n' || c == '\r') {  // LF, CRLF, or a lone CR (old Mac files, a last row)
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
       end_row();
       ++line;
       row_line = line;
@@ -180,6 +263,7 @@ std::vector<std::pair<int, std::vector<std::string>>> CsvRows(std::string_view t
 
 std::vector<Job> ParseCsv(std::string_view text, const std::string& source, const std::string& base,
                           const load::EditFiles& defaults) {
+  CheckUtf8(text, source);
   const auto rows = CsvRows(text, source);
   if (rows.empty()) throw InputError(source, 0, 0, "no header row (clip,constraints,output,...)");
   const std::vector<std::string>& header = rows[0].second;
@@ -233,20 +317,22 @@ std::vector<Job> ParseCsv(std::string_view text, const std::string& source, cons
 }
 
 // Keys, outputs and reports are unique; no output or report is another job's input (a job's own
-// input is its own error when it runs: CheckPaths).
-void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
+// input is its own error when it runs: CheckEditPaths); files compared by identity
+// (io::PathResolver: symbolic links, symlinked folders and hard links are seen). With `contain`
+// (a place), every output and report lies inside it.
+void CheckJobs(std::vector<Job>* jobs_in, const std::string& source, const std::string& contain,
+               const std::string& contain_why) {
+  std::vector<Job>& jobs = *jobs_in;
   auto where = [&](std::size_t i) {
     const Job& j = jobs[i];
-    return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.clip;
+    return j.line > 0 ? fmt::format("line {}", j.line) : "the job of " + j.edit.At(j.edit.clip);
   };
-  auto absolute = [](const std::string& p) {
-    std::error_code ec;
-    return fs::absolute(p, ec).lexically_normal().generic_string();
-  };
-  std::map<std::string, std::size_t> keys;
-  std::map<std::string, std::size_t> written;  // absolute path -> the job writing it
+  io::PathResolver resolver;
+  std::unordered_map<std::string, std::size_t> keys;
+  std::unordered_map<std::string, std::size_t> written;  // identity -> the job writing it
   for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const Job& j = jobs[i];
+    Job& j = jobs[i];
+    j.contain = contain;
     const auto [k, fresh_key] = keys.emplace(j.key, i);
     if (!fresh_key) {
       throw InputError(
@@ -255,11 +341,21 @@ void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
     }
     for (const std::string* p : {&j.edit.output, &j.edit.report}) {
       if (p->empty() || *p == "-") continue;
-      const auto [it, fresh] = written.emplace(absolute(*p), i);
+      const std::string at = j.edit.At(*p);
+      if (!contain.empty() && !io::IsInside(resolver.Where(at), contain)) {
+        throw InputError(source, j.line, 0,
+                         fmt::format("{} '{}' lies outside {} ({}); give --contain DIR to write "
+                                     "elsewhere",
+                                     p == &j.edit.output ? "output" : "report", *p,
+                                     contain, contain_why));
+      }
+      const std::string id = resolver.Identity(at);
+      if (id.empty()) continue;  // a descriptor path: no file
+      const auto [it, fresh] = written.emplace(id, i);
       if (!fresh && it->second != i) {
         throw InputError(
             source, j.line, 0,
-            fmt::format("'{}' is written by two jobs (also by {})", *p, where(it->second)));
+            fmt::format("'{}' is written by two jobs (also by {})", at, where(it->second)));
       }
     }
   }
@@ -268,34 +364,48 @@ void CheckUnique(const std::vector<Job>& jobs, const std::string& source) {
     for (const std::string* in :
          {&j.edit.clip, &j.edit.constraints, &j.edit.roles, &j.edit.limits}) {
       if (in->empty() || *in == "-") continue;
-      const auto it = written.find(absolute(*in));
+      const std::string at = j.edit.At(*in);
+      const std::string id = resolver.Identity(at);
+      const auto it = id.empty() ? written.end() : written.find(id);
       if (it != written.end() && it->second != i) {
         throw InputError(source, j.line, 0,
-                         fmt::format("input '{}' is written by {}", *in, where(it->second)));
+                         fmt::format("input '{}' is written by {}", at, where(it->second)));
       }
     }
   }
 }
 
+// The place of --contain DIR (or of the default folder, when `contain` is empty).
+std::string ContainPlace(const std::string& contain, const std::string& default_folder) {
+  io::PathResolver resolver;
+  return resolver.Where(contain.empty() ? (default_folder.empty() ? "." : default_folder)
+                                        : contain);
+}
+
 }  // namespace
 
 std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
-                               const std::string& base, const load::EditFiles& defaults) {
+                               const std::string& base, const load::EditFiles& defaults,
+                               const std::string& contain) {
   std::vector<Job> jobs = EndsWithNoCase(source, ".csv")
                               ? ParseCsv(text, source, base, defaults)
                               : ParseJsonLines(text, source, base, defaults);
-  CheckUnique(jobs, source);
+  CheckJobs(&jobs, source, ContainPlace(contain, base),
+            contain.empty() ? "the manifest's folder, the default of --contain" : "--contain");
   return jobs;
 }
 
-std::vector<Job> ReadManifest(const std::string& path, const load::EditFiles& defaults) {
+std::vector<Job> ReadManifest(const std::string& path, const load::EditFiles& defaults,
+                              const std::string& contain) {
   const std::string base = path == "-" ? "" : fs::path(path).parent_path().generic_string();
-  return ParseManifest(io::ReadWholeFile(path), path, base, defaults);
+  return ParseManifest(io::ReadWholeFile(path), path, base, defaults, contain);
 }
 
-std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
-                            const std::string& out, const std::string& reports,
-                            const load::EditFiles& defaults) {
+std::vector<Job> FolderJobs(const std::string& clips_given, const std::string& constraints_given,
+                            const std::string& out_given, const std::string& reports_given,
+                            const load::EditFiles& defaults, const std::string& contain) {
+  const std::string clips = FromHere(clips_given), constraints = FromHere(constraints_given);
+  const std::string out = FromHere(out_given), reports = FromHere(reports_given);
   std::error_code ec;
   if (!fs::is_directory(clips, ec)) {
     throw IoError(clips + ": error: not a folder (--clips names the folder of the clips)");
@@ -323,7 +433,17 @@ std::vector<Job> FolderJobs(const std::string& clips, const std::string& constra
     if (!it->is_regular_file(fe) || !EndsWithNoCase(it->path().filename().string(), ".bvh")) {
       continue;
     }
-    relative.push_back(it->path().lexically_relative(clips).generic_string());
+    std::string rel = it->path().lexically_relative(clips).generic_string();
+    const bool control = std::any_of(rel.begin(), rel.end(), [](char ch) {
+      return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F;
+    });
+    if (control || FirstBadUtf8(rel) != std::string_view::npos) {
+      throw InputError(clips, 0, 0,
+                       fmt::format("the file name {} {}: rename it or move it out of the folder",
+                                   Shown(rel),
+                                   control ? "holds a control character" : "is not UTF-8"));
+    }
+    relative.push_back(std::move(rel));
   }
   std::sort(relative.begin(), relative.end());
   if (relative.empty()) throw InputError(clips, 0, 0, "no *.bvh file in this folder");
@@ -341,7 +461,7 @@ std::vector<Job> FolderJobs(const std::string& clips, const std::string& constra
     }
     jobs.push_back(std::move(job));
   }
-  CheckUnique(jobs, clips);
+  CheckJobs(&jobs, clips, contain.empty() ? "" : ContainPlace(contain, ""), "--contain");
   return jobs;
 }
 

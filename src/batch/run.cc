@@ -73,25 +73,26 @@ std::optional<load::InputHashes> HashInputs(const load::EditFiles& job) {
        {std::pair{&job.clip, &h.clip}, std::pair{&job.constraints, &h.constraints},
         std::pair{&job.roles, &h.roles}, std::pair{&job.limits, &h.limits}}) {
     if (path->empty()) continue;
-    *out = HashFile(*path);
+    *out = HashFile(job.At(*path));
     if (out->empty()) return std::nullopt;
   }
   return h;
 }
 
-std::string Absolute(const std::string& p) {
-  std::error_code ec;
-  return fs::absolute(p, ec).lexically_normal().generic_string();
-}
-
-// Creates the folder of `path` when it is missing (a batch's outputs may go to new folders).
-void MakeParent(const std::string& path) {
+// The folders of a job's output or report (opened at `path`), created when missing (a batch's
+// outputs may go to new folders): inside the job's --contain folder, and only after the path
+// passed the refusals of an output (io::MakeOutputFolders).
+void MakeOutputFolders(const Job& job, const std::string& path) {
   if (path.empty() || path == "-") return;
-  const fs::path parent = fs::path(path).parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw IoError(parent.string() + ": error: cannot create the folder: " + ec.message());
+  if (!job.contain.empty()) {
+    io::PathResolver resolver;
+    const std::string where = resolver.Where(path);
+    if (!io::IsInside(where, job.contain)) {
+      throw IoError(path + ": error: refusing to write " + where + ": outside " + job.contain +
+                    " (--contain)");
+    }
+  }
+  io::MakeOutputFolders(path);
 }
 
 // Runs one job and commits its outputs. `record` (a results file is kept): hash the inputs and
@@ -137,8 +138,8 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
         r.output_sha256 = hash::Hex(sha.Finish());
       }
       if (record && !job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
-      MakeParent(job.edit.output);
-      MakeParent(job.edit.report);
+      MakeOutputFolders(job, job.edit.At(job.edit.output));
+      MakeOutputFolders(job, job.edit.At(job.edit.report));
       load::CommitEdit(job.edit, &o);
     }
   } catch (const InputError& e) {
@@ -150,7 +151,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
   } catch (const ResourceError& e) {
     fail(ExitCode::kResource, e.what());
   } catch (const std::bad_alloc&) {
-    fail(ExitCode::kResource, job.edit.clip + ": error: out of memory");
+    fail(ExitCode::kResource, job.edit.At(job.edit.clip) + ": error: out of memory");
   } catch (const std::exception& e) {
     fail(ExitCode::kInternal, std::string("internal error: ") + e.what());
   }
@@ -162,44 +163,6 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
   return r;
 }
 
-// Appends lines to a results file, each with one write(2).
-class Appender {
- public:
-  Appender(const std::string& path, bool keep) : path_(path) {
-    MakeParent(path);
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (keep ? 0 : O_TRUNC),
-                 0666);
-    if (fd_ < 0) Fail();
-    // A line cut short by a kill: end it, so the next line stays readable.
-    const off_t size = ::lseek(fd_, 0, SEEK_END);
-    char last = '\n';
-    if (size > 0 && ::pread(fd_, &last, 1, size - 1) == 1 && last != '\n') Write("\n");
-  }
-  Appender(const Appender&) = delete;
-  Appender& operator=(const Appender&) = delete;
-  ~Appender() { Close(); }
-  void Write(const std::string& text) {
-    std::size_t done = 0;
-    while (done < text.size()) {
-      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) Fail();
-      done += static_cast<std::size_t>(n);
-    }
-  }
-  void Close() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
- private:
-  [[noreturn]] void Fail() const {
-    throw IoError(path_ + ": error: cannot write the results file: " + std::strerror(errno));
-  }
-  std::string path_;
-  int fd_ = -1;
-};
-
 }  // namespace
 
 std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs) {
@@ -207,7 +170,25 @@ std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inp
       {"version", kVersion},     {"clip", job.clip},     {"constraints", job.constraints},
       {"output", job.output},    {"report", job.report}, {"options", Options(job)},
       {"inputs", Inputs(inputs)}};
-  return hash::Sha256Hex(j.dump());
+  return hash::Sha256Hex(j.dump(-1, ' ', false, ordered_json::error_handler_t::replace));
+}
+
+std::string BatchId(const std::vector<Job>& jobs) {
+  hash::Sha256 sha;
+  auto field = [&](std::string_view v) {  // length-prefixed: no two job lists hash alike
+    sha.Update(std::to_string(v.size()));
+    sha.Update(":");
+    sha.Update(v);
+  };
+  for (const Job& j : jobs) {
+    const load::EditFiles& e = j.edit;
+    for (const std::string* p :
+         {&j.key, &e.clip, &e.constraints, &e.output, &e.report, &e.roles, &e.limits}) {
+      field(*p);
+    }
+    field(Options(e).dump(-1, ' ', false, ordered_json::error_handler_t::replace));
+  }
+  return hash::Hex(sha.Finish());
 }
 
 JobStatus JobResult::status() const {
@@ -252,6 +233,8 @@ std::string JobResult::ToJson() const {
   j["version"] = version;
   j["seconds"] = seconds;
   j["resumed"] = resumed;
+  j["batch"] = batch;
+  j["base"] = base;
   return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
 }
 
@@ -312,6 +295,8 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
     r.version = j.at("version").get<std::string>();
     r.seconds = j.at("seconds").get<double>();
     r.resumed = j.at("resumed").get<bool>();
+    r.batch = j.at("batch").get<std::string>();
+    r.base = j.at("base").get<std::string>();
     if (r.index < 0 || r.of <= r.index) return std::nullopt;
     return r;
   } catch (const std::exception&) {
@@ -340,22 +325,79 @@ void CheckOptions(const BatchOptions& options) {
   if (options.threads < 1) throw UsageError("--jobs must be at least 1");
 }
 
-Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
-  CheckOptions(options);
-  if (!options.results_path.empty()) {
-    const std::string results = Absolute(options.results_path);
-    for (const Job& j : jobs) {
-      for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output,
-                                   &j.edit.report, &j.edit.roles, &j.edit.limits}) {
-        if (!p->empty() && *p != "-" && Absolute(*p) == results) {
-          throw UsageError("--results " + options.results_path + " is a file of job '" + j.key +
-                           "'; choose another results file");
-        }
+namespace {
+
+// Every readable results line in `text`, the last one per key (a line without its newline, cut
+// by a kill, is not read).
+void ReadLines(std::string_view text, std::map<std::string, JobResult>* last) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) break;
+    if (auto r = JobResult::FromJson(text.substr(pos, nl - pos))) {
+      std::string key = r->key;
+      last->insert_or_assign(std::move(key), std::move(*r));
+    }
+    pos = nl + 1;
+  }
+}
+
+// UsageError when the results file is the manifest or one of the jobs' files (as files: a
+// symbolic or hard link to an input is the input).
+void CheckResultsPath(const std::vector<Job>& jobs, const BatchOptions& options) {
+  io::PathResolver resolver;
+  const std::string results = resolver.Identity(options.results_path);
+  if (results.empty()) return;
+  if (!options.manifest.empty() && options.manifest != "-" &&
+      resolver.Identity(options.manifest) == results) {
+    throw UsageError("--results " + options.results_path +
+                     " is the manifest; choose another results file");
+  }
+  for (const Job& j : jobs) {
+    for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output,
+                                 &j.edit.report, &j.edit.roles, &j.edit.limits}) {
+      if (!p->empty() && *p != "-" && resolver.Identity(j.edit.At(*p)) == results) {
+        throw UsageError("--results " + options.results_path + " is the file " + j.edit.At(*p) +
+                         " of job '" + j.key + "'; choose another results file");
       }
     }
   }
+}
+
+// The folder of the jobs' paths (`base`, "" = the current one) relative to the results file's.
+std::string BaseFromResults(const std::string& base, const std::string& results) {
+  io::PathResolver resolver;
+  const fs::path from = fs::path(resolver.Where(results)).parent_path();
+  const fs::path to = resolver.Where(base.empty() ? "." : base);
+  const fs::path relative = to.lexically_relative(from);
+  return relative.empty() ? to.generic_string() : relative.generic_string();
+}
+
+}  // namespace
+
+Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
+  CheckOptions(options);
   Plan plan;
   plan.total = static_cast<int>(jobs.size());
+  plan.batch = BatchId(jobs);
+  std::string previous;  // earlier results lines, for resume
+  if (!options.results_path.empty()) {
+    CheckResultsPath(jobs, options);
+    plan.base = BaseFromResults(jobs.empty() ? "" : jobs.front().edit.base, options.results_path);
+    if (options.resume) {
+      std::error_code ec;
+      if (fs::is_regular_file(options.results_path, ec)) {
+        previous = io::ReadWholeFile(options.results_path);
+      }
+    }
+    if (!options.dry_run) {
+      // The run lock from here to the end: a second run on this results file stops now.
+      plan.journal = std::make_shared<io::Journal>(options.results_path, options.resume);
+      previous += plan.journal->previous();
+    } else if (options.resume) {
+      previous += io::Journal::Peek(options.results_path);
+    }
+  }
   for (int i = 0; i < plan.total; ++i) {
     const Job& j = jobs[static_cast<std::size_t>(i)];
     if (options.shard.count == 1 || ShardOf(j.key, options.shard.count) == options.shard.index) {
@@ -364,20 +406,8 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
   }
   plan.carried.resize(plan.indices.size());
   if (options.resume) {
-    std::map<std::string, JobResult> last;  // key -> the file's last readable line for it
-    std::string text;
-    std::error_code ec;
-    if (fs::exists(options.results_path, ec)) text = io::ReadWholeFile(options.results_path);
-    std::size_t pos = 0;
-    while (pos < text.size()) {
-      const std::size_t nl = text.find('\n', pos);
-      if (nl == std::string::npos) break;  // no newline: cut short by a kill
-      if (auto r = JobResult::FromJson(std::string_view(text).substr(pos, nl - pos))) {
-        std::string key = r->key;
-        last.insert_or_assign(std::move(key), std::move(*r));
-      }
-      pos = nl + 1;
-    }
+    std::map<std::string, JobResult> last;  // key -> the last readable line for it
+    ReadLines(previous, &last);
     for (std::size_t n = 0; n < plan.indices.size(); ++n) {
       const int i = plan.indices[n];
       const Job& j = jobs[static_cast<std::size_t>(i)];
@@ -387,8 +417,8 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
       if (r.status() == JobStatus::kFailed || r.output_sha256.empty()) continue;
       const std::optional<load::InputHashes> inputs = HashInputs(j.edit);
       if (!inputs || Fingerprint(j.edit, *inputs) != r.fingerprint) continue;
-      if (HashFile(j.edit.output) != r.output_sha256) continue;
-      if (!j.edit.report.empty() && HashFile(j.edit.report) != r.report_sha256) {
+      if (HashFile(j.edit.At(j.edit.output)) != r.output_sha256) continue;
+      if (!j.edit.report.empty() && HashFile(j.edit.At(j.edit.report)) != r.report_sha256) {
         continue;
       }
       JobResult carried = r;
@@ -396,6 +426,9 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
       carried.of = plan.total;
       carried.shard = options.shard;
       carried.resumed = true;
+      carried.job.base = j.edit.base;
+      carried.batch = plan.batch;
+      carried.base = plan.base;
       plan.carried[n] = std::move(carried);
     }
   }
@@ -419,8 +452,8 @@ std::vector<std::size_t> CarryOver(const Plan& plan, std::vector<JobResult>* res
       // the job being deterministic). A job whose targets cannot be recovered runs again.
       const load::EditFiles& e = plan.jobs[static_cast<std::size_t>(plan.indices[n])].edit;
       try {
-        std::vector<std::string> targets{e.output};
-        if (!e.report.empty()) targets.push_back(e.report);
+        std::vector<std::string> targets{e.At(e.output)};
+        if (!e.report.empty()) targets.push_back(e.At(e.report));
         io::Recover(targets);
       } catch (const IoError&) {
         todo.push_back(n);
@@ -445,8 +478,8 @@ std::vector<std::size_t> LargestFirst(const Plan& plan, const std::vector<std::s
   std::vector<std::uintmax_t> size(todo.size(), 0);
   for (std::size_t t = 0; t < todo.size(); ++t) {
     std::error_code ec;
-    const std::uintmax_t s =
-        fs::file_size(plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit.clip, ec);
+    const load::EditFiles& e = plan.jobs[static_cast<std::size_t>(plan.indices[todo[t]])].edit;
+    const std::uintmax_t s = fs::file_size(e.At(e.clip), ec);
     size[t] = ec ? 0 : s;
   }
   std::vector<std::size_t> order(todo.size());
@@ -468,25 +501,29 @@ std::vector<JobResult> RunPlan(
   Progress progress;
   progress.total = static_cast<int>(plan.indices.size());
   const std::vector<std::size_t> todo = LargestFirst(plan, CarryOver(plan, &results, &progress));
-  std::optional<Appender> appender;
-  if (!options.results_path.empty()) appender.emplace(options.results_path, options.resume);
+  io::Journal* const journal = plan.journal.get();
+  for (JobResult& r : results) r.base = plan.base;  // the carried ones: this run's base
   if (on_done) on_done(nullptr, progress);
 
-  std::mutex mutex;  // results, progress, appender, on_done
+  std::mutex mutex;  // results, progress, journal, on_done
   std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};  // a worker could not be started: take no more jobs
   std::exception_ptr results_error;
   auto work = [&] {
     for (;;) {
+      if (stop.load()) return;
       const std::size_t t = next.fetch_add(1);
       if (t >= todo.size()) return;
       const std::size_t n = todo[t];
       const int index = plan.indices[n];
       JobResult r = RunOne(plan.jobs[static_cast<std::size_t>(index)], index, plan.total,
-                           options.shard, appender.has_value());
+                           options.shard, journal != nullptr);
+      r.batch = plan.batch;
+      r.base = plan.base;
       const std::lock_guard<std::mutex> lock(mutex);
-      if (appender && !results_error) {
+      if (journal && !results_error) {
         try {
-          appender->Write(r.ToJson() + "\n");
+          journal->Append(r.ToJson() + "\n");
         } catch (...) {
           results_error = std::current_exception();
         }
@@ -503,18 +540,28 @@ std::vector<JobResult> RunPlan(
   };
   const int threads = std::max(
       1, std::min(options.threads, static_cast<int>(std::max<std::size_t>(todo.size(), 1))));
+  std::string thread_error;
   {
     std::vector<std::jthread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-    work();
+    for (int t = 1; t < threads; ++t) {
+      try {
+        pool.emplace_back(work);
+      } catch (const std::system_error& e) {
+        // A thread or process limit (EAGAIN) or no memory for its stack: a resource, exit 7. The
+        // workers already started finish their jobs (their lines are in the journal).
+        thread_error = fmt::format(
+            "batch: error: cannot start worker thread {} of {}: {} (a limit on threads or "
+            "processes: ulimit -u, a container's pids limit; or memory); run with fewer --jobs",
+            t + 1, threads, e.code().message());
+        stop = true;
+        break;
+      }
+    }
+    if (!stop) work();
   }
+  if (!thread_error.empty()) throw ResourceError(thread_error);
   if (results_error) std::rethrow_exception(results_error);
-  if (appender) {
-    appender->Close();
-    io::AtomicOutputs out;
-    out.Add(options.results_path, ResultsText(results));
-    out.Commit();
-  }
+  if (journal) journal->Commit(ResultsText(results));
   return results;
 }
 
@@ -550,7 +597,7 @@ Merged MergeResults(const std::vector<std::string>& paths) {
   std::map<std::string, std::string> owner;  // key -> file
   std::map<int, JobResult> by_index;
   int of = -1;
-  std::string of_file;
+  std::string batch, first_file;  // the batch id and "of" of the first line, and its file
   for (const std::string& path : paths) {
     const std::string text = io::ReadWholeFile(path);
     std::map<std::string, JobResult> last;
@@ -569,14 +616,24 @@ Merged MergeResults(const std::vector<std::string>& paths) {
                          "not a line of a mwarp batch results file (--results); a shard killed "
                          "before its end leaves one: finish it with --resume");
       }
-      if (of >= 0 && r->of != of) {
+      if (of < 0) {
+        of = r->of;
+        batch = r->batch;
+        first_file = path;
+      } else if (r->batch != batch || r->of != of) {
         throw InputError(path, line, 0,
-                         fmt::format("a batch of {} jobs, but {} holds a batch of {}: the files "
-                                     "come from different batches",
-                                     r->of, of_file, of));
+                         fmt::format("a line of another batch (batch {} of {} jobs; {} holds "
+                                     "batch {} of {} jobs): merge the shards of one batch",
+                                     r->batch.substr(0, 12), r->of, first_file,
+                                     batch.substr(0, 12), of));
       }
-      of = r->of;
-      of_file = path;
+      if (ShardOf(r->key, r->shard.count) != r->shard.index) {
+        throw InputError(path, line, 0,
+                         fmt::format("job '{}' is not in shard {}/{} (its key hashes to shard "
+                                     "{}): not a line mwarp batch wrote",
+                                     r->key, r->shard.index, r->shard.count,
+                                     ShardOf(r->key, r->shard.count)));
+      }
       std::string key = r->key;
       last.insert_or_assign(std::move(key), std::move(*r));
     }
@@ -596,14 +653,19 @@ Merged MergeResults(const std::vector<std::string>& paths) {
       }
     }
   }
+  // Nothing here is sized by "of": the jobs found are counted and the first gaps named.
   m.total = std::max(of, 0);
-  for (int i = 0; i < m.total; ++i) {
-    auto it = by_index.find(i);
-    if (it == by_index.end()) {
-      m.missing.push_back(i);
-    } else {
-      m.results.push_back(std::move(it->second));
+  m.missing = m.total - static_cast<int>(by_index.size());
+  int expected = 0;
+  for (auto& [index, r] : by_index) {
+    for (; expected < index && m.first_missing.size() < 10; ++expected) {
+      m.first_missing.push_back(expected);
     }
+    expected = index + 1;
+    m.results.push_back(std::move(r));
+  }
+  for (; expected < m.total && m.first_missing.size() < 10; ++expected) {
+    m.first_missing.push_back(expected);
   }
   return m;
 }

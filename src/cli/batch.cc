@@ -34,6 +34,7 @@ struct Args {
   bool resume = false;             // --resume
   bool dry_run = false;            // --dry-run: list what would run on standard output, run nothing
   std::vector<std::string> merge;  // --merge FILES: merge shards' results instead of running
+  std::string contain;             // --contain DIR; empty = the manifest's folder (batch.h)
 };
 
 // "75 jobs: 70 ok, 3 unmet, 2 failed (12 resumed)".
@@ -87,36 +88,43 @@ void LogJob(const batch::JobResult& r) {
       spdlog::error("{} (job {})", r.error, r.key);
       break;
     case batch::JobStatus::kUnmet:
-      spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.output, r.summary,
+      spdlog::warn("{}: warning: {}{}, {:.1f} ms", r.job.At(r.job.output), r.summary,
                    r.job.options.strict ? " (--strict: nothing written)" : "", r.seconds * 1e3);
       for (const std::string& m : r.unmet_messages) {
         spdlog::debug("{}: warning: {}", r.job.constraints, m);
       }
       break;
     case batch::JobStatus::kOk:
-      spdlog::debug("{}: {}, {:.1f} ms", r.job.output, r.summary, r.seconds * 1e3);
+      spdlog::debug("{}: {}, {:.1f} ms", r.job.At(r.job.output), r.summary, r.seconds * 1e3);
       break;
   }
 }
 
 ExitCode Merge(const Args& o) {
-  if (!o.manifest.empty() || !o.clips_dir.empty() || o.resume || o.dry_run || !o.shard.empty()) {
+  if (!o.manifest.empty() || !o.clips_dir.empty() || o.resume || o.dry_run || !o.shard.empty() ||
+      !o.contain.empty()) {
     throw UsageError(
         "--merge takes results files only (with --results FILE for the merged file); no "
-        "manifest, --clips, --resume, --dry-run or --shard");
+        "manifest, --clips, --resume, --dry-run, --shard or --contain");
+  }
+  if (o.results_path == "-") throw UsageError("--results must name a file");
+  for (const std::string& in : o.merge) {
+    if (!o.results_path.empty() && load::SamePath(in, o.results_path)) {
+      throw UsageError("--results " + o.results_path + " is one of the files to merge (" + in +
+                       "); choose another merged file");
+    }
   }
   batch::Merged m = batch::MergeResults(o.merge);
   batch::Totals t = batch::Count(m.results);
-  t.missing = static_cast<int>(m.missing.size());
-  for (std::size_t i = 0; i < m.missing.size() && i < 10; ++i) {
-    spdlog::error("batch: error: job {} of {} is in none of the results files", m.missing[i],
-                  m.total);
+  t.missing = m.missing;
+  for (const int index : m.first_missing) {
+    spdlog::error("batch: error: job {} of {} is in none of the results files", index, m.total);
   }
-  if (m.missing.size() > 10) spdlog::error("batch: error: ... {} more", m.missing.size() - 10);
+  const int unnamed = m.missing - static_cast<int>(m.first_missing.size());
+  if (unnamed > 0) spdlog::error("batch: error: ... {} more", unnamed);
   if (!o.results_path.empty()) {
-    io::AtomicOutputs out;
-    out.Add(o.results_path, batch::ResultsText(m.results));
-    out.Commit();
+    io::Journal out(o.results_path, /*keep=*/false);  // not while another run writes it
+    out.Commit(batch::ResultsText(m.results));
   }
   spdlog::info("batch: merged {} file{}: {}", o.merge.size(), o.merge.size() == 1 ? "" : "s",
                Counts(t));
@@ -148,10 +156,13 @@ ExitCode Run(const Args& o) {
   if (!o.shard.empty()) options.shard = batch::ParseShard(o.shard);
   options.results_path = o.results_path;
   options.resume = o.resume;
+  options.manifest = o.manifest;
+  options.dry_run = o.dry_run;
   batch::CheckOptions(options);
-  std::vector<batch::Job> jobs = folder ? batch::FolderJobs(o.clips_dir, o.constraints_path,
-                                                            o.out_dir, o.reports_dir, o.defaults)
-                                        : batch::ReadManifest(o.manifest, o.defaults);
+  std::vector<batch::Job> jobs =
+      folder ? batch::FolderJobs(o.clips_dir, o.constraints_path, o.out_dir, o.reports_dir,
+                                 o.defaults, o.contain)
+             : batch::ReadManifest(o.manifest, o.defaults, o.contain);
   const batch::Plan plan = batch::MakePlan(std::move(jobs), options);
   const std::string scope = options.shard.count > 1
                                 ? fmt::format(" (shard {}/{}: {} of {} jobs)", options.shard.index,
@@ -163,7 +174,8 @@ ExitCode Run(const Args& o) {
     for (std::size_t n = 0; n < plan.indices.size(); ++n) {
       const batch::Job& j = plan.jobs[static_cast<std::size_t>(plan.indices[n])];
       out += fmt::format("{}\t{}\t{}\t{}\t{}\n", plan.carried[n] ? "skip" : "run", j.key,
-                         j.edit.clip, j.edit.constraints, j.edit.output);
+                         j.edit.At(j.edit.clip), j.edit.At(j.edit.constraints),
+                         j.edit.At(j.edit.output));
     }
     WriteStdout(out);
     spdlog::info("batch{}: dry run: {} job{} would run, {} done and unchanged (skipped)", scope,
@@ -219,6 +231,9 @@ void AddBatch(CLI::App& app, Commands* commands) {
                 "Skip jobs the results file records as done whose inputs, options and outputs "
                 "are unchanged");
   cmd->add_flag("--dry-run", options->dry_run, "List the jobs that would run (and skip); run none");
+  cmd->add_option("--contain", options->contain,
+                  "Outputs and reports must lie inside DIR (where they resolve; default: the "
+                  "manifest's folder; --contain / allows anywhere)");
   cmd->add_option("--merge", options->merge,
                   "Merge the shards' results files into one summary (and --results FILE)")
       ->expected(1, -1);

@@ -18,13 +18,16 @@ namespace mwarp::load {
 namespace {
 
 // The edited BVH as its report names it (report::OutputRecord::path): relative to the report's
-// folder when both are files, as given when the report goes to standard output or a descriptor.
-std::string OutputPathInReport(const std::string& output, const std::string& report) {
+// folder when both are files (from the paths as opened), as given when the report goes to
+// standard output or a descriptor.
+// `output` and `report` are the names, `output_at` and `report_at` the paths as opened.
+std::string OutputPathInReport(const std::string& output, const std::string& report,
+                               const std::string& output_at, const std::string& report_at) {
   namespace fs = std::filesystem;
   if (output == "-" || report.empty() || report == "-") return output;
   std::error_code eo, er;
-  const fs::path o = fs::absolute(output, eo).lexically_normal();
-  const fs::path r = fs::absolute(report, er).lexically_normal();
+  const fs::path o = fs::absolute(output_at, eo).lexically_normal();
+  const fs::path r = fs::absolute(report_at, er).lexically_normal();
   if (eo || er || r.string().starts_with("/dev/") || r.string().starts_with("/proc/")) {
     return output;
   }
@@ -67,14 +70,10 @@ ground::Terrain ReadTerrain(const std::string& path) {
 
 bool SamePath(const std::string& a, const std::string& b) {
   if (a == "-" || b == "-") return a == b;
-  if (a == b || io::SameFile(a, b)) return true;
-  std::error_code ea, eb;
-  // absolute() first: weakly_canonical leaves a relative path with no existing prefix relative.
-  const std::filesystem::path ca =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(a), ea);
-  const std::filesystem::path cb =
-      std::filesystem::weakly_canonical(std::filesystem::absolute(b), eb);
-  return !ea && !eb && ca == cb;
+  if (a == b) return true;
+  io::PathResolver resolver;
+  const std::string ia = resolver.Identity(a);
+  return !ia.empty() && ia == resolver.Identity(b);
 }
 
 void CheckOutputs(const std::vector<std::string>& inputs, const std::vector<FlaggedPath>& outputs) {
@@ -107,22 +106,30 @@ void CheckOutputs(const std::vector<std::string>& inputs, const std::vector<Flag
 
 // ---- One edit ----
 
+std::string EditFiles::At(const std::string& path) const {
+  namespace fs = std::filesystem;
+  if (base.empty() || path.empty() || path == "-" || fs::path(path).is_absolute()) return path;
+  return (fs::path(base) / path).lexically_normal().generic_string();
+}
+
 void CheckEditPaths(const EditFiles& f, const std::vector<FlaggedPath>& extra) {
   if (f.clip == "-" && f.constraints == "-") {
     throw UsageError("the clip and the constraints cannot both come from standard input");
   }
-  std::vector<FlaggedPath> outputs = {{"-o", f.output}, {"--report", f.report}};
+  std::vector<FlaggedPath> outputs = {{"-o", f.At(f.output)}, {"--report", f.At(f.report)}};
   outputs.insert(outputs.end(), extra.begin(), extra.end());
-  CheckOutputs({f.clip, f.constraints, f.roles, f.limits}, outputs);
+  CheckOutputs({f.At(f.clip), f.At(f.constraints), f.At(f.roles), f.At(f.limits)}, outputs);
 }
 
 void LoadOptionFiles(const EditFiles& files, edit::Request* request, InputHashes* hashes) {
   if (!files.roles.empty()) {
-    request->roles = ReadRoles(files.roles, hashes ? &hashes->roles : nullptr);
+    request->roles = figure::ParseRolesFile(
+        ReadBytes(files.At(files.roles), hashes ? &hashes->roles : nullptr), files.roles);
     request->roles_source = files.roles;
   }
   if (!files.limits.empty()) {
-    request->limits = ReadLimits(files.limits, hashes ? &hashes->limits : nullptr);
+    request->limits = figure::ParseJointLimits(
+        ReadBytes(files.At(files.limits), hashes ? &hashes->limits : nullptr), files.limits);
     request->limits_source = files.limits;
   }
 }
@@ -134,15 +141,18 @@ LoadedEdit LoadEdit(const EditFiles& files, bool hash_inputs, bool full_values) 
   request.clip_name = files.clip;
   request.options = files.options;
   LoadOptionFiles(files, &request, hashes);
-  request.constraints = ReadConstraints(files.constraints, hashes ? &hashes->constraints : nullptr);
+  request.constraints = constraints::Parse(
+      ReadBytes(files.At(files.constraints), hashes ? &hashes->constraints : nullptr),
+      files.constraints);
   if (!files.report.empty()) {
     request.report =
         EndsWithNoCase(files.report, ".csv") ? edit::ReportFormat::kCsv : edit::ReportFormat::kJson;
   }
-  request.output_name = OutputPathInReport(files.output, files.report);
+  request.output_name =
+      OutputPathInReport(files.output, files.report, files.At(files.output), files.At(files.report));
   run.clip = std::make_shared<const bvh::Clip>(
-      ReadClip(files.clip, full_values ? bvh::Decode::kAll : bvh::Decode::kLazy,
-               hashes ? &hashes->clip : nullptr));
+      bvh::Parse(ReadBytes(files.At(files.clip), hashes ? &hashes->clip : nullptr), files.clip,
+                 full_values ? bvh::Decode::kAll : bvh::Decode::kLazy));
   request.clip = run.clip.get();
   request.keep_values = full_values;
   return run;
@@ -156,8 +166,8 @@ void CommitEdit(const EditFiles& files, edit::Outcome* outcome,
                 std::vector<std::pair<std::string, std::string>> extra) {
   if (!HasOutputs(files, *outcome)) return;
   io::AtomicOutputs out;
-  out.Add(files.output, outcome->bvh.Views());
-  if (!files.report.empty()) out.Add(files.report, std::move(outcome->report));
+  out.Add(files.At(files.output), outcome->bvh.Views());
+  if (!files.report.empty()) out.Add(files.At(files.report), std::move(outcome->report));
   for (auto& [path, bytes] : extra) out.Add(path, std::move(bytes));
   out.Commit();
 }
@@ -185,7 +195,7 @@ LoadedTerrain LoadTerrain(const TerrainFiles& files) {
     r.limits_source = files.limits;
   }
   r.position_channels = files.position_channels;
-  r.output_name = files.output;
+  r.output_name = OutputPathInReport(files.output, files.report, files.output, files.report);
   return out;
 }
 
@@ -234,11 +244,17 @@ std::vector<std::pair<int, std::string>> PathJoints(const PlotFiles& files,
 
 }  // namespace
 
+std::string PlotFiles::At(const std::string& path) const {
+  EditFiles e;
+  e.base = base;
+  return e.At(path);
+}
+
 std::unique_ptr<const LoadedPlot> LoadPlot(const PlotFiles& files) {
   auto loaded = std::make_unique<LoadedPlot>();
   LoadedPlot& l = *loaded;
-  l.original = ReadClip(files.original);
-  l.edited = ReadClip(files.edited);
+  l.original = bvh::Parse(ReadBytes(files.At(files.original), nullptr), files.original);
+  l.edited = bvh::Parse(ReadBytes(files.At(files.edited), nullptr), files.edited);
   const std::vector<std::string> structure = bvh::StructureDifferences(l.original, l.edited);
   if (!structure.empty()) {
     throw InputError(files.edited, 0, 0,
@@ -248,13 +264,21 @@ std::unique_ptr<const LoadedPlot> LoadPlot(const PlotFiles& files) {
                                                       : ""));
   }
   std::optional<constraints::ConstraintSet> set;
-  if (!files.constraints.empty()) set = ReadConstraints(files.constraints);
+  if (!files.constraints.empty()) {
+    set = constraints::Parse(ReadBytes(files.At(files.constraints), nullptr), files.constraints);
+  }
   figure::Spec spec;
   spec.position_channels = files.position_channels;
   spec.roles.push_back(
       {set ? set->role_overrides : figure::RoleOverrides{}, files.constraints, "skeleton.roles"});
-  if (!files.roles.empty()) spec.roles.push_back({ReadRoles(files.roles), files.roles, "roles"});
-  if (!files.limits.empty()) spec.limits = ReadLimits(files.limits);
+  if (!files.roles.empty()) {
+    spec.roles.push_back(
+        {figure::ParseRolesFile(ReadBytes(files.At(files.roles), nullptr), files.roles), files.roles,
+         "roles"});
+  }
+  if (!files.limits.empty()) {
+    spec.limits = figure::ParseJointLimits(ReadBytes(files.At(files.limits), nullptr), files.limits);
+  }
   l.figure = std::make_unique<const figure::Figure>(l.original, spec);
   const skeleton::Skeleton& skel = l.figure->skeleton();
   const figure::RoleMap& roles = l.figure->roles();
@@ -274,7 +298,7 @@ std::unique_ptr<const LoadedPlot> LoadPlot(const PlotFiles& files) {
   }
   r.paths = PathJoints(files, roles);
   if (!files.report.empty()) {
-    r.report = plot::ParseReport(ReadBytes(files.report), files.report);
+    r.report = plot::ParseReport(ReadBytes(files.At(files.report), nullptr), files.report);
     r.keys = plot::KeysFromReport(*r.report, skel, l.original.num_frames, files.report);
   } else if (set) {
     r.keys = plot::KeysFromConstraints(*set, skel, roles, l.original.num_frames, l.original.values,

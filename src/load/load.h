@@ -47,8 +47,9 @@ ground::Terrain ReadTerrain(const std::string& path);
 
 // ---- Paths ----
 
-// Two paths name one file: the same spelling, the same existing file (symlinks, hard links), or
-// the same normalised path (for files that do not exist yet). "-" is standard input or output.
+// Two paths name one file: the same spelling, or the same identity (io::PathResolver: device and
+// inode of the file, or of its deepest existing folder plus the names below; so symbolic links,
+// symlinked folders and hard links are seen). "-" is standard input or output.
 bool SamePath(const std::string& a, const std::string& b);
 
 // A path with the flag (or manifest key) that gave it, for messages: {"-o", "out.bvh"}.
@@ -71,6 +72,15 @@ struct EditFiles {
   std::string roles;        // roles overrides, applied after the file's skeleton.roles
   std::string limits;       // joint limits (data/joint_limits.json format); empty = built-in
   edit::Options options;
+  // The folder the relative paths above are taken from; empty = the current folder. The files
+  // are opened there (At), but the report and the messages about their contents name them as
+  // written above: `mwarp batch` gives a job the manifest's folder here and the manifest's own
+  // spellings above, so that how the manifest's path is spelt ("m.jsonl", "$PWD/m.jsonl") changes
+  // no byte of the report. `mwarp edit` leaves it empty.
+  std::string base;
+  // `path` (one of the above) as it is opened from the current folder: base/path when base is
+  // set and path relative; "-" and empty paths as they are.
+  std::string At(const std::string& path) const;
 };
 
 // SHA-256 (64 hex digits) of each input file's bytes; empty for a path not given.
@@ -86,8 +96,8 @@ struct LoadedEdit {
 };
 
 // UsageError when an output (the BVH, the report, and each of `extra`, e.g. {"--plot", path})
-// names an input or another output (CheckOutputs), or when the clip and the constraints both come
-// from standard input.
+// names an input or another output (CheckOutputs; the paths as opened, At), or when the clip and
+// the constraints both come from standard input.
 void CheckEditPaths(const EditFiles& files, const std::vector<FlaggedPath>& extra = {});
 // Reads the files in the order `mwarp edit` always has (--roles, --limits, the constraints, then
 // the clip) into a request; with `hash_inputs` their SHA-256 too. The clip is decoded whole with
@@ -139,6 +149,11 @@ struct PlotFiles {
   // Effectors (constraints.h names) whose trajectories are also drawn.
   std::vector<std::string> paths;
   std::optional<skeleton::PositionMode> position_channels;
+  // The folder the relative paths above are taken from ("" = the current folder); the page and
+  // the messages name the files as written above (EditFiles::base: `plot --batch` gives each
+  // job the folder its results line names its files from).
+  std::string base;
+  std::string At(const std::string& path) const;  // as EditFiles::At
 };
 
 // A page's inputs read from files: both clips, the original's figure, and the request that views
