@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <new>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -47,6 +48,9 @@ struct Args {
   load::PlotFiles files;
   std::string batch;   // --batch results.jsonl: the batch overview instead of one edit
   std::string output;  // -o: the page, "-" = standard output. Required.
+  // --read-from DIR: with --batch, folders whose files the overview may also read (beside the
+  // batch's own: the results file's folder and the folder its lines name files from).
+  std::vector<std::string> read_from;
 };
 
 // One line of a batch's results file (the batch module's JobResult::ToJson: src/batch/batch.h,
@@ -55,6 +59,7 @@ struct ResultLine {
   int index = 0;
   std::string key, status, error, summary;
   std::string clip, constraints, output, report, roles, limits;
+  std::optional<std::string> base;  // the folder of the names, relative to the results file's
   std::optional<skeleton::PositionMode> position_channels;
 };
 
@@ -79,6 +84,7 @@ std::optional<ResultLine> ReadResultLine(std::string_view line) {
   r.constraints = text(j, "constraints");
   r.output = text(j, "output");
   r.report = text(j, "report");
+  if (j.contains("base") && j["base"].is_string()) r.base = j["base"].get<std::string>();
   if (j.contains("options") && j["options"].is_object()) {
     const nlohmann::json& o = j["options"];
     r.roles = text(o, "roles");
@@ -100,7 +106,44 @@ std::string PageName(const ResultLine& r) {
   return name + ".html";
 }
 
-// The overview of a batch (cli.h, RunPlot with --batch).
+// The job files of a results line as `plot` reads them: the names of the line, taken from the
+// folder the line names them from (its "base", relative to the results file's folder; a line
+// without one: the results file's folder).
+load::PlotFiles JobFiles(const ResultLine& r, const std::string& results_folder) {
+  namespace fs = std::filesystem;
+  load::PlotFiles job;
+  const fs::path folder = results_folder.empty() ? fs::path(".") : fs::path(results_folder);
+  job.base = (r.base ? (fs::path(*r.base).is_absolute() ? fs::path(*r.base) : folder / *r.base)
+                     : folder)
+                 .lexically_normal()
+                 .generic_string();
+  job.original = r.clip;
+  job.edited = r.output;
+  job.constraints = r.constraints;
+  // A CSV report has no reader here: the rows then come from the constraint file.
+  const bool json_report =
+      !r.report.empty() && !r.report.ends_with(".csv") && !r.report.ends_with(".CSV");
+  if (json_report) job.report = r.report;
+  job.roles = r.roles;
+  job.limits = r.limits;
+  job.position_channels = r.position_channels;
+  return job;
+}
+
+// The files of `job` that are given, as opened.
+std::vector<std::string> FilesOf(const load::PlotFiles& job) {
+  std::vector<std::string> files;
+  for (const std::string* p : {&job.original, &job.edited, &job.constraints, &job.report,
+                               &job.roles, &job.limits}) {
+    if (!p->empty() && *p != "-") files.push_back(job.At(*p));
+  }
+  return files;
+}
+
+// The overview of a batch (cli.h, RunPlot with --batch). It reads only the results file and the
+// files its lines name inside the batch's folders (the results file's folder, the folder each
+// line names its files from, and --read-from), and writes only the overview and the job pages
+// (checked like -o, never over a file a line names).
 ExitCode RunBatchPage(const Args& options) {
   if (!options.files.original.empty() || !options.files.edited.empty()) {
     throw UsageError("mwarp plot --batch takes no clips (the results file names them)");
@@ -134,61 +177,84 @@ ExitCode RunBatchPage(const Args& options) {
                      !options.output.starts_with("/proc/");
   const fs::path index_path(options.output);
   const std::string folder = index_path.stem().string() + "_jobs";
-  const fs::path base = fs::path(options.batch).parent_path();
-  // A path of the results file: as given when it exists from here, else relative to the results
-  // file's folder (a batch run from there).
-  const auto resolve = [&](const std::string& p) {
-    std::error_code ec;
-    if (p.empty() || fs::path(p).is_absolute() || fs::exists(p, ec) || base.empty()) return p;
-    return (base / p).lexically_normal().string();
+  const std::string results_folder = fs::path(options.batch).parent_path().string();
+  io::PathResolver resolver;
+  // Every file a line names, by identity: no page may replace one (-o naming a job's BVH).
+  std::map<std::string, std::string> named;  // identity -> the file as opened
+  std::vector<load::PlotFiles> jobs;
+  for (const ResultLine& r : lines) {
+    jobs.push_back(JobFiles(r, results_folder));
+    for (const std::string& f : FilesOf(jobs.back())) {
+      const std::string id = resolver.Identity(f);
+      if (!id.empty()) named.emplace(id, f);
+    }
+  }
+  named.emplace(resolver.Identity(options.batch), options.batch);
+  const auto check_page = [&](const std::string& page, const std::string& flag) {
+    const auto it = named.find(resolver.Identity(page));
+    if (it != named.end()) {
+      throw UsageError(flag + " " + page + " would overwrite " + it->second +
+                       ", a file of the batch; choose another output path");
+    }
   };
+  if (options.output != "-") check_page(options.output, "-o");
+  // The folders the overview may read from.
+  std::vector<std::string> readable = {resolver.Where(results_folder.empty() ? "." : results_folder)};
+  for (const std::string& dir : options.read_from) readable.push_back(resolver.Where(dir));
   io::AtomicOutputs out;
   std::vector<plot::OverviewRow> rows;
-  for (const ResultLine& r : lines) {
+  std::string first_page;
+  for (std::size_t n = 0; n < lines.size(); ++n) {
+    const ResultLine& r = lines[n];
+    const load::PlotFiles& job = jobs[n];
     plot::OverviewRow row;
     row.job = r.key;
     row.status = r.status;
     row.detail = !r.error.empty() ? r.error : r.summary;
     if (r.status == "ok" || r.status == "unmet") {
-      load::PlotFiles job;
-      job.original = resolve(r.clip);
-      job.edited = resolve(r.output);
-      job.constraints = resolve(r.constraints);
-      // A CSV report has no reader here: the rows then come from the constraint file.
-      const bool json_report =
-          !r.report.empty() && !r.report.ends_with(".csv") && !r.report.ends_with(".CSV");
-      if (json_report) job.report = resolve(r.report);
-      job.roles = resolve(r.roles);
-      job.limits = resolve(r.limits);
-      job.position_channels = r.position_channels;
       try {
+        std::vector<std::string> allowed = readable;
+        allowed.push_back(resolver.Where(job.base));
+        for (const std::string& f : FilesOf(job)) {
+          const std::string where = resolver.Where(f);
+          if (std::none_of(allowed.begin(), allowed.end(),
+                           [&](const std::string& a) { return io::IsInside(where, a); })) {
+            throw IoError(f + ": error: not read: it lies outside the batch's folders (" +
+                          allowed[0] + ", " + allowed.back() + "; --read-from DIR adds one)");
+          }
+        }
         const std::unique_ptr<const load::LoadedPlot> edit = load::LoadPlot(job);
         LogClipWarnings(edit->original);
         LogClipWarnings(edit->edited);
         plot::SetThumbnail(edit->request, &row);
         if (pages) {
           const std::string name = folder + "/" + PageName(r);
+          const std::string page = (index_path.parent_path() / name).string();
+          check_page(page, "the page");
+          if (first_page.empty()) first_page = page;
           row.link = name;
-          out.Add((index_path.parent_path() / name).string(), plot::Run(edit->request).html);
+          out.Add(page, plot::Run(edit->request).html);
         }
-      } catch (const std::runtime_error& e) {
-        // A job whose files are gone or do not fit (InputError, IoError) costs its page only;
-        // anything else is not a job's problem.
-        if (!dynamic_cast<const InputError*>(&e) && !dynamic_cast<const IoError*>(&e)) throw;
-        spdlog::warn("{}: warning: job '{}' is not drawn: {}", options.batch, r.key, e.what());
-        row.detail += (row.detail.empty() ? "" : "; ") + std::string("not drawn: ") + e.what();
+      } catch (const UsageError&) {
+        throw;  // a page over a file of the batch: the command's error
+      } catch (const std::exception& e) {
+        // A job whose files are gone, unreadable, outside the batch's folders or do not fit
+        // (InputError, IoError, ResourceError, std::bad_alloc) costs its page only; anything else
+        // is not a job's problem.
+        const bool job_error = dynamic_cast<const InputError*>(&e) ||
+                               dynamic_cast<const IoError*>(&e) ||
+                               dynamic_cast<const ResourceError*>(&e) ||
+                               dynamic_cast<const std::bad_alloc*>(&e);
+        if (!job_error) throw;
+        const std::string why = dynamic_cast<const std::bad_alloc*>(&e) ? "out of memory" : e.what();
+        spdlog::warn("{}: warning: job '{}' is not drawn: {}", options.batch, r.key, why);
+        row.detail += (row.detail.empty() ? "" : "; ") + std::string("not drawn: ") + why;
       }
     }
     rows.push_back(std::move(row));
   }
-  if (pages) {
-    std::error_code ec;
-    fs::create_directories(index_path.parent_path() / folder, ec);
-    if (ec) {
-      throw IoError(fmt::format("{}: error: cannot create the folder of the job pages: {}",
-                                (index_path.parent_path() / folder).string(), ec.message()));
-    }
-  }
+  // The pages' folder, created only after the page path passed the refusals of an output.
+  if (!first_page.empty()) io::MakeOutputFolders(first_page);
   out.Add(options.output, plot::RenderOverviewHtml(options.batch, rows));
   out.Commit();
   return ExitCode::kOk;
@@ -232,6 +298,9 @@ void AddPlot(CLI::App& app, Commands* commands) {
   cmd->add_option("--limits", f.limits, "Joint limits file (the limits drawn)");
   cmd->add_option("--batch", args->batch,
                   "A batch's results file: draw the overview page of the batch instead");
+  cmd->add_option("--read-from", args->read_from,
+                  "With --batch: also read job files inside DIR (default: only the batch's "
+                  "folders)");
   cmd->add_option("--paths", f.paths,
                   "Also draw these effectors' trajectories, e.g. left_foot,right_foot")
       ->delimiter(',');
