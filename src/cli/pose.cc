@@ -12,6 +12,7 @@
 #include "cli/common.h"
 #include "constraints/constraints.h"
 #include "core/euler.h"
+#include "core/text.h"
 #include "load/load.h"
 
 namespace mwarp::cli {
@@ -105,12 +106,9 @@ std::vector<Row> ChosenRows(const Args& o, const figure::Figure& fig) {
   return rows;
 }
 
-// A CSV field: quoted, with quotes doubled (joint names may hold spaces, commas or quotes).
-std::string CsvField(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
+// A CSV field: quoted, with quotes doubled (joint names may hold spaces, commas or quotes), and
+// neutralised when a spreadsheet would read it as a formula (core/text.h CsvText).
+std::string CsvField(const std::string& s) { return CsvText(s, /*always=*/true); }
 
 // The world position and orientation (quaternion w x y z, and Euler angles in the joint's own
 // channel order, degrees) of every joint, the chosen joints or the effectors' joints at the chosen

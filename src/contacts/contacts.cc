@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace mwarp::contacts {
 
@@ -59,17 +60,23 @@ std::vector<Vec3> FootPoints(const skeleton::Skeleton& s, int ankle, const skele
 std::string_view PartName(Part p) { return kPartNames[static_cast<std::size_t>(p)]; }
 
 std::string Options::Validate() const {
-  if (!(height_share > 0) || !std::isfinite(height_share)) {
-    return fmt::format("height_share: expected a number > 0, found {}", height_share);
+  // Ranges checked before any use: a share of 1e308 would make the thresholds infinite, a time
+  // of 1e12 s a frame count beyond int.
+  if (!(height_share > 0 && height_share <= kMaxHeightShare)) {
+    return fmt::format("height_share: expected a number > 0 and at most {}, found {}",
+                       kMaxHeightShare, height_share);
   }
-  if (!(speed_share > 0) || !std::isfinite(speed_share)) {
-    return fmt::format("speed_share: expected a number > 0, found {}", speed_share);
+  if (!(speed_share > 0 && speed_share <= kMaxSpeedShare)) {
+    return fmt::format("speed_share: expected a number > 0 and at most {}, found {}",
+                       kMaxSpeedShare, speed_share);
   }
-  if (!(min_duration >= 0) || !std::isfinite(min_duration)) {
-    return fmt::format("min_duration: expected a number of seconds >= 0, found {}", min_duration);
+  if (!(min_duration >= 0 && min_duration <= kMaxSeconds)) {
+    return fmt::format("min_duration: expected a number of seconds from 0 to {}, found {}",
+                       kMaxSeconds, min_duration);
   }
-  if (!(max_gap >= 0) || !std::isfinite(max_gap)) {
-    return fmt::format("max_gap: expected a number of seconds >= 0, found {}", max_gap);
+  if (!(max_gap >= 0 && max_gap <= kMaxSeconds)) {
+    return fmt::format("max_gap: expected a number of seconds from 0 to {}, found {}", kMaxSeconds,
+                       max_gap);
   }
   return "";
 }
@@ -139,10 +146,14 @@ void FindPartContacts(Part part, int joint, const PartTracks& tracks, Result* r)
   const Vec3& up = r->ground.up;
   const std::vector<Vec3>& x = tracks.position[p];
   const int n = static_cast<int>(x.size());
-  const int w = std::max(1, static_cast<int>(std::lround(kSpeedWindow / frame_time)));
-  const int max_gap = static_cast<int>(std::floor(r->options.max_gap / frame_time + 1e-9));
-  const int min_frames =
-      std::max(1, static_cast<int>(std::ceil(r->options.min_duration / frame_time - 1e-9)));
+  // Frame counts clamped to one more than the clip's length before the cast: a short frame time
+  // makes any span a count beyond the clip (and beyond int), which means the same as n + 1.
+  const auto frames = [n](double x) {
+    return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(n) + 1));
+  };
+  const int w = std::max(1, frames(std::round(kSpeedWindow / frame_time)));
+  const int max_gap = frames(std::floor(r->options.max_gap / frame_time + 1e-9));
+  const int min_frames = std::max(1, frames(std::ceil(r->options.min_duration / frame_time - 1e-9)));
   std::vector<double> speed(U(n));
   std::vector<bool> on(U(n));
   for (int f = 0; f < n; ++f) {
@@ -293,10 +304,7 @@ std::string ToCsv(const Result& r, const skeleton::Skeleton& s) {
   std::string out =
       "effector,joint,start,end,calm_frame,x,y,z,qw,qx,qy,qz,ground_height,height_above_ground\n";
   for (const Contact& c : r.contacts) {
-    std::string name = "\"";
-    for (const char ch : s.joint(c.joint).name)
-      name += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-    name += '"';
+    const std::string name = CsvText(s.joint(c.joint).name, /*always=*/true);
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", PartName(c.part), name,
                        c.start, c.end, c.calm_frame, c.position.x(), c.position.y(), c.position.z(),
                        c.orientation.w(), c.orientation.x(), c.orientation.y(), c.orientation.z(),

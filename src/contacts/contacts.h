@@ -65,19 +65,27 @@ inline constexpr double kRestWindow = 1.5;
 // Percentile of heights taken as a resting level (and as the ground of a clip without contacts).
 inline constexpr double kRestPercentile = 10.0;
 
+// Upper bounds of Options (beyond them a threshold means nothing: ten figure heights above the
+// ground, a thousand per second, a day).
+inline constexpr double kMaxHeightShare = 10;
+inline constexpr double kMaxSpeedShare = 1000;
+inline constexpr double kMaxSeconds = 86400;
+
 struct Options {
   // Height above the part's resting level, share of the figure's height. Default 0.03 (5 cm on a
-  // 170 cm figure). > 0.
+  // 170 cm figure). In (0, kMaxHeightShare].
   double height_share = 0.03;
   // Speed, share of the figure's height per second. Default 0.5 (85 cm/s on a 170 cm figure; a
-  // planted ankle moves a few cm/s, plus mocap jitter, a swinging one about 2-4 m/s). > 0.
+  // planted ankle moves a few cm/s, plus mocap jitter, a swinging one about 2-4 m/s). In (0,
+  // kMaxSpeedShare].
   double speed_share = 0.5;
-  // Shortest contact kept, seconds. Default 0.05. >= 0.
+  // Shortest contact kept, seconds. Default 0.05. In [0, kMaxSeconds].
   double min_duration = 0.05;
-  // Longest gap inside one contact, seconds. Default 0.04. >= 0.
+  // Longest gap inside one contact, seconds. Default 0.04. In [0, kMaxSeconds].
   double max_gap = 0.04;
-  // The failure message, or "" when valid: 1. height_share > 0 and finite; 2. speed_share > 0 and
-  // finite; 3. min_duration >= 0 and finite; 4. max_gap >= 0 and finite.
+  // The failure message, or "" when valid (the range in it): 1. height_share in (0,
+  // kMaxHeightShare]; 2. speed_share in (0, kMaxSpeedShare]; 3. min_duration in [0, kMaxSeconds];
+  // 4. max_gap in [0, kMaxSeconds]. NaN fails each.
   std::string Validate() const;
 };
 

@@ -6,6 +6,8 @@
 #include <initializer_list>
 #include <iterator>
 
+#include "core/text.h"
+
 namespace mwarp::report {
 
 namespace {
@@ -42,16 +44,9 @@ std::string Join(const std::vector<std::string>& items) {
   return s;
 }
 
-// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
-std::string Field(const std::string& v) {
-  if (v.find_first_of(",\"\r\n") == std::string::npos) return v;
-  std::string q = "\"";
-  for (char c : v) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + '"';
-}
+// A CSV text field (RFC 4180): quoted when it holds a comma, a quote or a line break, and
+// neutralised when a spreadsheet would read it as a formula (core/text.h CsvText).
+std::string Field(const std::string& v) { return CsvText(v); }
 
 std::string OptionalNum(const std::optional<double>& v) { return v ? Num(*v) : ""; }
 
