@@ -22,6 +22,7 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "cli/cli.h"
@@ -43,8 +44,8 @@ constexpr const char* kExitCodes =
     "written)\n"
     "  5  a file could not be read or written (nothing was written)\n"
     "  6  mwarp info: some of the 18 roles could not be mapped\n"
-    "  7  resource exhausted: out of memory, the file size limit (ulimit -f), or an input\n"
-    "     without a size (pipe, device) longer than 1 GiB (nothing was written)\n"
+    "  7  resource exhausted: out of memory, the file size limit (ulimit -f), a thread or\n"
+    "     process limit, or a stream (pipe, '-') longer than 1 GiB (nothing was written)\n"
     "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n";
 
 int RunGuarded(const std::function<ExitCode()>& run) {
@@ -65,6 +66,15 @@ int RunGuarded(const std::function<ExitCode()>& run) {
   } catch (const std::bad_alloc&) {
     spdlog::error("error: out of memory");
     return static_cast<int>(ExitCode::kResource);
+  } catch (const std::system_error& e) {
+    // A thread that cannot be created (EAGAIN: a thread or process limit) or no memory for it.
+    const std::error_code c = e.code();
+    if (c == std::errc::resource_unavailable_try_again || c == std::errc::not_enough_memory) {
+      spdlog::error("error: {} (a limit on threads or processes, or memory)", e.what());
+      return static_cast<int>(ExitCode::kResource);
+    }
+    spdlog::error("internal error: {}", e.what());
+    return static_cast<int>(ExitCode::kInternal);
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return static_cast<int>(ExitCode::kInternal);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "hash/sha256.h"
 #include "terrain/terrain.h"
 
 namespace mwarp::terrain {
@@ -176,7 +177,11 @@ std::string ReportJson(const Request& request, const Outcome& out, const Totals&
   J rep;
   rep["clip"] = clip.source;
   rep["terrain"] = request.terrain_name;
-  rep["output"] = request.output_name;
+  // The written BVH and its SHA-256, as an edit's report names its output (report.h OutputRecord):
+  // sha256sum of the file at `path` (relative to the report's folder) prints `sha256`.
+  hash::Sha256 sha;
+  for (const std::string_view piece : out.bvh.Views()) sha.Update(piece);
+  rep["output"] = {{"path", request.output_name}, {"sha256", hash::Hex(sha.Finish())}};
   rep["units"] = "file";
   rep["up_axis"] = out.found.ground.up_label;
   rep["old_ground"] = out.plan.old_ground;

@@ -125,7 +125,10 @@ struct Request {
   std::optional<figure::JointLimits> limits;  // --limits; nullopt = built-in
   std::string limits_source;
   std::optional<skeleton::PositionMode> position_channels;
-  std::string output_name;  // how the report names the output
+  // How the report names the output: its "output" is {"path": output_name, "sha256": SHA-256 of
+  // the written BVH}, as an edit's report (report.h OutputRecord; load gives the path relative
+  // to the report's folder).
+  std::string output_name;
 
   // The failure message, or "" when valid: plan.Validate(), contacts.Validate() (prefixed
   // "contacts: "), then a decoded clip is given.
