@@ -30,7 +30,15 @@ mkdir -p "$results_dir"
 PARALLEL_HOME=$(mktemp -d "${TMPDIR:-/tmp}/mwarp-parallel-home.XXXXXX")
 export PARALLEL_HOME
 trap 'rm -rf "$PARALLEL_HOME"' EXIT
-# -q quotes the command, so arguments with spaces reach mwarp as they are; {} is the shard index.
+# GNU parallel replaces {} in every argument it is given, so the manifest's path and ARGS never
+# reach its command line (a manifest named "lib/{}.jsonl" or an argument "{}" stayed as given only
+# this way): they go NUL-separated into a file, and each shard's command reads them back; parallel
+# sees only the shard index ({} below). -q quotes the command, so the script reaches bash whole.
+args_file=$PARALLEL_HOME/args
+printf '%s\0' "$MWARP_BIN" "$MWARP_MANIFEST" "$results_dir" "$n" "$@" >"$args_file"
+export MWARP_PARALLEL_ARGS=$args_file
+# shellcheck disable=SC2016  # expanded by the shard's bash, not here
+shard_cmd='mapfile -d "" -t a <"$MWARP_PARALLEL_ARGS"; exec "${a[0]}" batch "${a[1]}" --shard "$1/${a[3]}" --results "${a[2]}/results-$1.jsonl" "${a[@]:4}"'
 seq 0 $((n - 1)) | parallel --will-cite -q --jobs "${MWARP_JOBS:-$(nproc)}" --tag \
   --timeout "${MWARP_SHARD_TIMEOUT:-3600}" --joblog "$results_dir/parallel-joblog.tsv" \
-  "$MWARP_BIN" batch "$MWARP_MANIFEST" --shard "{}/$n" --results "$results_dir/results-{}.jsonl" "$@"
+  bash -c "$shard_cmd" mwarp-shard {}

@@ -32,6 +32,16 @@ if ((!had_home_dir)); then
   check "parallel created no \$HOME/.parallel" test ! -e "$HOME/.parallel"
 fi
 
+# {} in the manifest's path or an argument reaches mwarp as written (parallel used to replace it
+# with the shard index).
+mkdir -p "$work/lib{}"
+echo '{"clips": []}' >"$work/lib{}/m{}.json"
+check "{} in MWARP_MANIFEST and in ARGS is not replaced" \
+  env MWARP_MANIFEST="$work/lib{}/m{}.json" MWARP_RESULTS_DIR="$work/braces" timeout 60 \
+  "$root/scripts/slurm/mwarp-parallel.sh" 2 --arg "{}" </dev/null
+check "the shards saw the manifest and the argument as given" \
+  bash -c "grep -qxF 'manifest=$work/lib{}/m{}.json' '$work/braces/shard-1-of-2.txt' && grep -qxF 'args=--arg {}' '$work/braces/shard-0-of-2.txt'"
+
 # A shard that fails (the stand-in refuses an unknown manifest) fails the whole run.
 rc=0
 MWARP_MANIFEST=$work/missing.json MWARP_RESULTS_DIR=$work/bad timeout 60 \

@@ -74,6 +74,16 @@ check "array 1-4 is refused: every task exits 2" \
 check "array 1-4 is refused with a message and no shard output" \
   bash -c "grep -q 'array must be 0-3' '$work'/bad/slurm-*.out && ! ls '$work'/bad/shard-* 2>/dev/null"
 
+# One shard resubmitted alone (issue 21): with N given, --array=1 runs shard 1 of 4 only.
+mkdir -p "$work/one"
+one_job=$(sbatch --parsable --array=1 --chdir="$work/one" \
+  --export="ALL,MWARP_SHARDS=4,MWARP_BIN=$root/tests/infra/standin-mwarp.sh,MWARP_MANIFEST=$work/manifest.json" \
+  "$root/scripts/slurm/mwarp-array.sbatch" --resume)
+deadline=$((SECONDS + 60))
+while [[ -n $(squeue -h -j "$one_job" -o %i 2>/dev/null) ]] && ((SECONDS < deadline)); do sleep 0.2; done
+check "--array=1 with MWARP_SHARDS=4 runs shard 1/4 alone" \
+  bash -c "grep -qx 'task=1' '$work/one/shard-1-of-4.txt' && grep -qx 'args=--resume' '$work/one/shard-1-of-4.txt' && test \$(ls '$work'/one/shard-* | wc -l) -eq 1"
+
 t=$(now_s)
 check "cluster stops" "$cluster" stop
 stopped=1
