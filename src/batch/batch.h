@@ -41,8 +41,9 @@
 // - A manifest error (syntax, unknown or missing key, a bad value, an output or report that two
 //   jobs share or that names another job's input, compared as files: io::PathResolver identities,
 //   so symbolic links, symlinked folders and hard links are seen) is an InputError
-//   "manifest:line[:column]: error: ..." and nothing runs. Errors found while running (a bad clip or constraint file, an output
-//   that names its own input, a full disk) cost that job only (JobResult::exit).
+//   "manifest:line[:column]: error: ..." and nothing runs. Errors found while running (a bad clip
+//   or constraint file, an output that names its own input, a full disk) cost that job only
+//   (JobResult::exit).
 // - Folder form: every regular file named *.bvh (any case) under `clips` (recursing, symbolic
 //   links to files followed, not to folders; not into the output and report folders), sorted by
 //   relative path (bytes); the output is

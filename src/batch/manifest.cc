@@ -343,11 +343,11 @@ void CheckJobs(std::vector<Job>* jobs_in, const std::string& source, const std::
       if (p->empty() || *p == "-") continue;
       const std::string at = j.edit.At(*p);
       if (!contain.empty() && !io::IsInside(resolver.Where(at), contain)) {
-        throw InputError(source, j.line, 0,
-                         fmt::format("{} '{}' lies outside {} ({}); give --contain DIR to write "
-                                     "elsewhere",
-                                     p == &j.edit.output ? "output" : "report", *p,
-                                     contain, contain_why));
+        throw InputError(
+            source, j.line, 0,
+            fmt::format("{} '{}' lies outside {} ({}); give --contain DIR to write "
+                        "elsewhere",
+                        p == &j.edit.output ? "output" : "report", *p, contain, contain_why));
       }
       const std::string id = resolver.Identity(at);
       if (id.empty()) continue;  // a descriptor path: no file
@@ -438,10 +438,10 @@ std::vector<Job> FolderJobs(const std::string& clips_given, const std::string& c
       return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F;
     });
     if (control || FirstBadUtf8(rel) != std::string_view::npos) {
-      throw InputError(clips, 0, 0,
-                       fmt::format("the file name {} {}: rename it or move it out of the folder",
-                                   Shown(rel),
-                                   control ? "holds a control character" : "is not UTF-8"));
+      throw InputError(
+          clips, 0, 0,
+          fmt::format("the file name {} {}: rename it or move it out of the folder", Shown(rel),
+                      control ? "holds a control character" : "is not UTF-8"));
     }
     relative.push_back(std::move(rel));
   }

@@ -354,8 +354,8 @@ void CheckResultsPath(const std::vector<Job>& jobs, const BatchOptions& options)
                      " is the manifest; choose another results file");
   }
   for (const Job& j : jobs) {
-    for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output,
-                                 &j.edit.report, &j.edit.roles, &j.edit.limits}) {
+    for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output, &j.edit.report,
+                                 &j.edit.roles, &j.edit.limits}) {
       if (!p->empty() && *p != "-" && resolver.Identity(j.edit.At(*p)) == results) {
         throw UsageError("--results " + options.results_path + " is the file " + j.edit.At(*p) +
                          " of job '" + j.key + "'; choose another results file");
@@ -621,18 +621,18 @@ Merged MergeResults(const std::vector<std::string>& paths) {
         batch = r->batch;
         first_file = path;
       } else if (r->batch != batch || r->of != of) {
-        throw InputError(path, line, 0,
-                         fmt::format("a line of another batch (batch {} of {} jobs; {} holds "
-                                     "batch {} of {} jobs): merge the shards of one batch",
-                                     r->batch.substr(0, 12), r->of, first_file,
-                                     batch.substr(0, 12), of));
+        throw InputError(
+            path, line, 0,
+            fmt::format("a line of another batch (batch {} of {} jobs; {} holds "
+                        "batch {} of {} jobs): merge the shards of one batch",
+                        r->batch.substr(0, 12), r->of, first_file, batch.substr(0, 12), of));
       }
       if (ShardOf(r->key, r->shard.count) != r->shard.index) {
-        throw InputError(path, line, 0,
-                         fmt::format("job '{}' is not in shard {}/{} (its key hashes to shard "
-                                     "{}): not a line mwarp batch wrote",
-                                     r->key, r->shard.index, r->shard.count,
-                                     ShardOf(r->key, r->shard.count)));
+        throw InputError(
+            path, line, 0,
+            fmt::format("job '{}' is not in shard {}/{} (its key hashes to shard "
+                        "{}): not a line mwarp batch wrote",
+                        r->key, r->shard.index, r->shard.count, ShardOf(r->key, r->shard.count)));
       }
       std::string key = r->key;
       last.insert_or_assign(std::move(key), std::move(*r));

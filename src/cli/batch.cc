@@ -159,10 +159,10 @@ ExitCode Run(const Args& o) {
   options.manifest = o.manifest;
   options.dry_run = o.dry_run;
   batch::CheckOptions(options);
-  std::vector<batch::Job> jobs =
-      folder ? batch::FolderJobs(o.clips_dir, o.constraints_path, o.out_dir, o.reports_dir,
-                                 o.defaults, o.contain)
-             : batch::ReadManifest(o.manifest, o.defaults, o.contain);
+  std::vector<batch::Job> jobs = folder
+                                     ? batch::FolderJobs(o.clips_dir, o.constraints_path, o.out_dir,
+                                                         o.reports_dir, o.defaults, o.contain)
+                                     : batch::ReadManifest(o.manifest, o.defaults, o.contain);
   const batch::Plan plan = batch::MakePlan(std::move(jobs), options);
   const std::string scope = options.shard.count > 1
                                 ? fmt::format(" (shard {}/{}: {} of {} jobs)", options.shard.index,

@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
-#include <new>
 #include <memory>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -113,10 +113,10 @@ load::PlotFiles JobFiles(const ResultLine& r, const std::string& results_folder)
   namespace fs = std::filesystem;
   load::PlotFiles job;
   const fs::path folder = results_folder.empty() ? fs::path(".") : fs::path(results_folder);
-  job.base = (r.base ? (fs::path(*r.base).is_absolute() ? fs::path(*r.base) : folder / *r.base)
-                     : folder)
-                 .lexically_normal()
-                 .generic_string();
+  job.base =
+      (r.base ? (fs::path(*r.base).is_absolute() ? fs::path(*r.base) : folder / *r.base) : folder)
+          .lexically_normal()
+          .generic_string();
   job.original = r.clip;
   job.edited = r.output;
   job.constraints = r.constraints;
@@ -130,11 +130,28 @@ load::PlotFiles JobFiles(const ResultLine& r, const std::string& results_folder)
   return job;
 }
 
+// Whether the folder a line names its files from is one of the batch's own folders: the results
+// file's folder or below it, or at most one level up ("..", "../lib": a manifest beside the
+// folder of the results files, as the Slurm example has it). A base farther away (absolute, or
+// "../.." and up) is what a forged line would give to reach any file: its files are read only
+// inside --read-from folders.
+bool TrustedBase(const ResultLine& r) {
+  namespace fs = std::filesystem;
+  if (!r.base) return true;  // the results file's folder
+  const fs::path b = fs::path(*r.base).lexically_normal();
+  if (b.is_absolute()) return false;
+  int ups = 0;
+  for (const fs::path& part : b) {
+    if (part == "..") ++ups;
+  }
+  return ups <= 1 && (ups == 0 || *b.begin() == "..");
+}
+
 // The files of `job` that are given, as opened.
 std::vector<std::string> FilesOf(const load::PlotFiles& job) {
   std::vector<std::string> files;
-  for (const std::string* p : {&job.original, &job.edited, &job.constraints, &job.report,
-                               &job.roles, &job.limits}) {
+  for (const std::string* p :
+       {&job.original, &job.edited, &job.constraints, &job.report, &job.roles, &job.limits}) {
     if (!p->empty() && *p != "-") files.push_back(job.At(*p));
   }
   return files;
@@ -199,7 +216,8 @@ ExitCode RunBatchPage(const Args& options) {
   };
   if (options.output != "-") check_page(options.output, "-o");
   // The folders the overview may read from.
-  std::vector<std::string> readable = {resolver.Where(results_folder.empty() ? "." : results_folder)};
+  std::vector<std::string> readable = {
+      resolver.Where(results_folder.empty() ? "." : results_folder)};
   for (const std::string& dir : options.read_from) readable.push_back(resolver.Where(dir));
   io::AtomicOutputs out;
   std::vector<plot::OverviewRow> rows;
@@ -214,7 +232,7 @@ ExitCode RunBatchPage(const Args& options) {
     if (r.status == "ok" || r.status == "unmet") {
       try {
         std::vector<std::string> allowed = readable;
-        allowed.push_back(resolver.Where(job.base));
+        if (TrustedBase(r)) allowed.push_back(resolver.Where(job.base));
         for (const std::string& f : FilesOf(job)) {
           const std::string where = resolver.Where(f);
           if (std::none_of(allowed.begin(), allowed.end(),
@@ -241,12 +259,12 @@ ExitCode RunBatchPage(const Args& options) {
         // A job whose files are gone, unreadable, outside the batch's folders or do not fit
         // (InputError, IoError, ResourceError, std::bad_alloc) costs its page only; anything else
         // is not a job's problem.
-        const bool job_error = dynamic_cast<const InputError*>(&e) ||
-                               dynamic_cast<const IoError*>(&e) ||
-                               dynamic_cast<const ResourceError*>(&e) ||
-                               dynamic_cast<const std::bad_alloc*>(&e);
+        const bool job_error =
+            dynamic_cast<const InputError*>(&e) || dynamic_cast<const IoError*>(&e) ||
+            dynamic_cast<const ResourceError*>(&e) || dynamic_cast<const std::bad_alloc*>(&e);
         if (!job_error) throw;
-        const std::string why = dynamic_cast<const std::bad_alloc*>(&e) ? "out of memory" : e.what();
+        const std::string why =
+            dynamic_cast<const std::bad_alloc*>(&e) ? "out of memory" : e.what();
         spdlog::warn("{}: warning: job '{}' is not drawn: {}", options.batch, r.key, why);
         row.detail += (row.detail.empty() ? "" : "; ") + std::string("not drawn: ") + why;
       }

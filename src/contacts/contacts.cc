@@ -19,7 +19,6 @@ using figure::Role;
 constexpr std::string_view kPartNames[kNumParts] = {"left_foot", "right_foot", "left_toe",
                                                     "right_toe"};
 
-
 // The p-th percentile (0..100) of `v` by the nearest rank on the sorted values; v non-empty.
 double Percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -153,7 +152,8 @@ void FindPartContacts(Part part, int joint, const PartTracks& tracks, Result* r)
   };
   const int w = std::max(1, frames(std::round(kSpeedWindow / frame_time)));
   const int max_gap = frames(std::floor(r->options.max_gap / frame_time + 1e-9));
-  const int min_frames = std::max(1, frames(std::ceil(r->options.min_duration / frame_time - 1e-9)));
+  const int min_frames =
+      std::max(1, frames(std::ceil(r->options.min_duration / frame_time - 1e-9)));
   std::vector<double> speed(U(n));
   std::vector<bool> on(U(n));
   for (int f = 0; f < n; ++f) {

@@ -51,7 +51,6 @@ constexpr Key kBoxKeys[] = {{"min", kRequired, kPair},
                             {"top", kRequired, kNumber},
                             {"height", kOptional, kNumber}};
 
-
 [[noreturn]] void Bad(const std::string& source, const std::string& message) {
   throw InputError(source, 0, 0, message);
 }

@@ -1589,7 +1589,8 @@ void TakeRunLock(const std::string& path, Journal::State* s) {
                     ") is writing this results file; run one at a time, or give each shard its "
                     "own results file (results-I.jsonl) and --merge them");
     }
-    struct stat held {}, now{};
+    struct stat held {
+    }, now{};
     if (::fstat(fd.get(), &held) == 0 &&
         ::fstatat(dirfd, s->lock_name.c_str(), &now, AT_SYMLINK_NOFOLLOW) == 0 &&
         held.st_dev == now.st_dev && held.st_ino == now.st_ino) {

@@ -148,8 +148,8 @@ LoadedEdit LoadEdit(const EditFiles& files, bool hash_inputs, bool full_values) 
     request.report =
         EndsWithNoCase(files.report, ".csv") ? edit::ReportFormat::kCsv : edit::ReportFormat::kJson;
   }
-  request.output_name =
-      OutputPathInReport(files.output, files.report, files.At(files.output), files.At(files.report));
+  request.output_name = OutputPathInReport(files.output, files.report, files.At(files.output),
+                                           files.At(files.report));
   run.clip = std::make_shared<const bvh::Clip>(
       bvh::Parse(ReadBytes(files.At(files.clip), hashes ? &hashes->clip : nullptr), files.clip,
                  full_values ? bvh::Decode::kAll : bvh::Decode::kLazy));
@@ -273,11 +273,12 @@ std::unique_ptr<const LoadedPlot> LoadPlot(const PlotFiles& files) {
       {set ? set->role_overrides : figure::RoleOverrides{}, files.constraints, "skeleton.roles"});
   if (!files.roles.empty()) {
     spec.roles.push_back(
-        {figure::ParseRolesFile(ReadBytes(files.At(files.roles), nullptr), files.roles), files.roles,
-         "roles"});
+        {figure::ParseRolesFile(ReadBytes(files.At(files.roles), nullptr), files.roles),
+         files.roles, "roles"});
   }
   if (!files.limits.empty()) {
-    spec.limits = figure::ParseJointLimits(ReadBytes(files.At(files.limits), nullptr), files.limits);
+    spec.limits =
+        figure::ParseJointLimits(ReadBytes(files.At(files.limits), nullptr), files.limits);
   }
   l.figure = std::make_unique<const figure::Figure>(l.original, spec);
   const skeleton::Skeleton& skel = l.figure->skeleton();
