@@ -3,7 +3,7 @@
 # and runs each for a bounded time. Fails on any crash, leak, timeout, out-of-memory or sanitizer
 # report, leaving the input that caused it in build-fuzz/fuzz-runs/<harness>/artifacts/.
 # Usage: scripts/fuzz.sh [SECONDS per harness, default 60] [HARNESS...]
-#          (bvh constraints edit json json_large)
+#          (bvh constraints edit json json_large heightmap manifest)
 #        scripts/fuzz.sh 3600          an hour each
 # json_large is the large-input mode: each small input is expanded to up to 4 MiB (repetition,
 # nesting; tests/fuzz/targets.h ExpandLarge) and must be read within 5 s, so a reader whose cost
@@ -22,7 +22,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-((${#harnesses[@]})) || harnesses=(bvh constraints edit json json_large)
+((${#harnesses[@]})) || harnesses=(bvh constraints edit json json_large heightmap manifest)
 build_dir=${MWARP_FUZZ_BUILD_DIR:-build-fuzz}
 jobs=${MWARP_FUZZ_JOBS:-1}
 

@@ -7,7 +7,8 @@
 #   out_of_memory: `ulimit -v` of 1 GiB and a 4 GiB (sparse) clip: the read cannot allocate:
 #     exit 7 "out of memory reading 4294967296 bytes". (Not run in sanitizer builds: their
 #     operator new aborts instead of throwing std::bad_alloc, even with allocator_may_return_null.)
-#   unsized_input: the clip is /dev/zero: read up to the 1 GiB bound, then exit 7.
+#   unsized_input: the clip is standard input from /dev/zero: read up to the 1 GiB bound, then
+#     exit 7 (a path naming /dev/zero is refused at once, exit 5: batch.hostile.fifo_inputs).
 #   help_to_full_disk: `mwarp --help >/dev/full`: exit 5, "cannot write to standard output".
 set -uo pipefail
 mwarp=$1 clip=$2 constraints=$3 work=$4 case=$5
@@ -29,9 +30,9 @@ case $case in
     rc=$? want=7 expect="huge.bvh: error: out of memory reading 4294967296 bytes"
     ;;
   unsized_input)
-    "$mwarp" edit /dev/zero "$constraints" -o "$out" --report "$report" 2> "$work/stderr"
+    "$mwarp" edit - "$constraints" -o "$out" --report "$report" </dev/zero 2> "$work/stderr"
     rc=$? want=7
-    expect="/dev/zero: error: input without a size (a pipe, device or /proc file) is longer than the maximum of 1073741824 bytes"
+    expect="error: input without a size (a pipe, device or /proc file) is longer than the maximum of 1073741824 bytes"
     ;;
   help_to_full_disk)
     "$mwarp" --help > /dev/full 2> "$work/stderr"

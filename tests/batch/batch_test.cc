@@ -30,7 +30,9 @@ std::string ErrorOf(const std::string& text, const std::string& source = "m.json
   return "(no error)";
 }
 
-TEST(BatchManifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes) {
+// A job names its files as the manifest writes them (normalised) and opens them from the
+// manifest's folder (EditFiles::base, At): how the manifest's own path is spelt changes no name.
+TEST(BatchManifest, JsonLinesNamesPathsAsWrittenAndOpensThemFromTheManifestFolder) {
   load::EditFiles defaults;
   defaults.options.k = 12;
   defaults.options.swivel = ik::SwivelMode::kTable;
@@ -45,19 +47,24 @@ TEST(BatchManifest, JsonLinesJoinsPathsWithTheManifestFolderAndKeepsAbsoluteOnes
   ASSERT_EQ(jobs.size(), 2u);
   EXPECT_EQ(jobs[0].line, 1);
   EXPECT_EQ(jobs[0].key, "out/a.bvh");  // lexically normal, as the manifest writes it
-  EXPECT_EQ(jobs[0].edit.clip, "lib/a.bvh");
+  EXPECT_EQ(jobs[0].edit.base, "lib");
+  EXPECT_EQ(jobs[0].edit.clip, "a.bvh");
+  EXPECT_EQ(jobs[0].edit.At(jobs[0].edit.clip), "lib/a.bvh");
   EXPECT_EQ(jobs[0].edit.constraints, "/abs/c.json");
-  EXPECT_EQ(jobs[0].edit.output, "lib/out/a.bvh");
-  EXPECT_EQ(jobs[0].edit.report, "lib/out/a.report.json");
+  EXPECT_EQ(jobs[0].edit.At(jobs[0].edit.constraints), "/abs/c.json");
+  EXPECT_EQ(jobs[0].edit.output, "out/a.bvh");
+  EXPECT_EQ(jobs[0].edit.At(jobs[0].edit.output), "lib/out/a.bvh");
+  EXPECT_EQ(jobs[0].edit.report, "out/a.report.json");
   EXPECT_EQ(jobs[0].edit.options.k, 12);  // the batch's defaults where the line says nothing
   EXPECT_EQ(jobs[0].edit.options.swivel, ik::SwivelMode::kTable);
   EXPECT_EQ(jobs[1].line, 3);  // the blank line counts
-  EXPECT_EQ(jobs[1].edit.clip, "b.bvh");
+  EXPECT_EQ(jobs[1].edit.clip, "../b.bvh");
+  EXPECT_EQ(jobs[1].edit.At(jobs[1].edit.clip), "b.bvh");
   EXPECT_EQ(jobs[1].edit.options.k, 3);
   EXPECT_EQ(jobs[1].edit.options.swivel, ik::SwivelMode::kRelative);
   EXPECT_EQ(jobs[1].edit.options.soft_reach, 0.25);
   EXPECT_TRUE(jobs[1].edit.options.strict);
-  EXPECT_EQ(jobs[1].edit.roles, "lib/r.json");
+  EXPECT_EQ(jobs[1].edit.roles, "r.json");
   EXPECT_EQ(jobs[1].edit.options.position_channels, skeleton::PositionMode::kReplace);
   EXPECT_TRUE(jobs[1].edit.report.empty());
 }
@@ -66,14 +73,14 @@ TEST(BatchManifest, CsvReadsQuotesCrlfAndEmptyCellsAsTheJsonForm) {
   const std::vector<Job> jobs = ParseManifest(
       "output,clip,constraints,k,strict\r\n"
       "\"out/a, \"\"x\"\".bvh\",a.bvh,c.json,,\r\n"
-      "out/b.bvh,\"b\nb.bvh\",c.json,4,true\r\n",
+      "out/b.bvh,\"b,b.bvh\",c.json,4,true\r\n",
       "m.CSV", "", load::EditFiles{});
   ASSERT_EQ(jobs.size(), 2u);
   EXPECT_EQ(jobs[0].key, "out/a, \"x\".bvh");
   EXPECT_FALSE(jobs[0].edit.options.k.has_value());
   EXPECT_FALSE(jobs[0].edit.options.strict);
   EXPECT_EQ(jobs[1].line, 3);
-  EXPECT_EQ(jobs[1].edit.clip, "b\nb.bvh");
+  EXPECT_EQ(jobs[1].edit.clip, "b,b.bvh");
   EXPECT_EQ(jobs[1].edit.options.k, 4);
   EXPECT_TRUE(jobs[1].edit.options.strict);
 }
@@ -101,6 +108,39 @@ TEST(BatchManifest, ErrorsNameTheLineAndWhatWasExpected) {
             "\"\" for a quote)");
   EXPECT_EQ(ErrorOf("clip,constraints\na.bvh,c.json\n", "m.csv"),
             "m.csv:2: error: output: missing; expected a string");
+  // Control characters in paths (a NUL cut a path short, so two jobs wrote one file), bytes that
+  // are not UTF-8, and outputs outside the manifest's folder (the default of --contain).
+  EXPECT_EQ(ErrorOf("{" + ok + ", \"output\": \"o.bvh\\u0000x\"}"),
+            "m.jsonl:1: error: output: a control character (U+0000) in the path "
+            "\"o.bvh\\u0000x\": paths in a manifest hold none");
+  EXPECT_NE(ErrorOf("clip,constraints,output\na.bvh,c.json,\"o\n.bvh\"\n", "m.csv")
+                .find("m.csv:2: error: output: a control character (U+000A)"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("clip,constraints,output\na.bvh,c.json,caf\xE9.bvh\n", "m.csv"),
+            "m.csv:2:17: error: byte 0xE9 is not UTF-8 (a manifest is UTF-8 text)");
+  EXPECT_NE(ErrorOf("{" + ok + ", \"output\": \"../o.bvh\"}")
+                .find("m.jsonl:1: error: output '../o.bvh' lies outside "),
+            std::string::npos);
+  // A lone CR ends a row (it used to stay in the last cell: the output's name).
+  const std::vector<Job> cr =
+      ParseManifest("clip,constraints,output\ra.bvh,c.json,o.bvh\r", "m.csv", "", {});
+  ASSERT_EQ(cr.size(), 1u);
+  EXPECT_EQ(cr[0].edit.output, "o.bvh");
+}
+
+// The batch id: the same for any spelling of the manifest's path (the jobs name their files as
+// the manifest writes them), another for another job list.
+TEST(BatchManifest, BatchIdDependsOnTheJobsNotOnTheManifestsPath) {
+  const std::string text =
+      "{\"clip\": \"a.bvh\", \"constraints\": \"c.json\", \"output\": \"o.bvh\"}\n";
+  const std::string here = fs::current_path().string();
+  const std::string id = BatchId(ParseManifest(text, "m.jsonl", "", {}));
+  EXPECT_EQ(id.size(), 64u);
+  EXPECT_EQ(BatchId(ParseManifest(text, here + "/m.jsonl", here, {})), id);
+  EXPECT_NE(BatchId(ParseManifest(text + "{\"clip\": \"a.bvh\", \"constraints\": \"c.json\", "
+                                         "\"output\": \"p.bvh\"}\n",
+                                  "m.jsonl", "", {})),
+            id);
 }
 
 TEST(BatchShard, IsSha256OfTheKeyModN) {

@@ -7,9 +7,9 @@ add_library(mwarp_fuzz_targets STATIC targets.cc)
 target_include_directories(mwarp_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mwarp_fuzz_targets PRIVATE MWARP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mwarp_fuzz_targets
-  PUBLIC mwarp::load mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::figure mwarp::skeleton
+  PUBLIC mwarp::batch mwarp::ground mwarp::load mwarp::bvh mwarp::constraints mwarp::edit mwarp::report mwarp::figure mwarp::skeleton
   PRIVATE mwarp_warnings)
-foreach(harness bvh constraints edit json json_large)
+foreach(harness bvh constraints edit json json_large heightmap manifest)
   add_executable(fuzz_${harness} fuzz_${harness}.cc)
   target_link_libraries(fuzz_${harness} PRIVATE mwarp_fuzz_targets mwarp_warnings)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
@@ -18,7 +18,7 @@ endforeach()
 # ctest in the fuzz build (ctest --preset fuzz): each harness runs once over its committed seeds
 # and crashers, with libFuzzer's own sanitizers and scripts/fuzz.sh's limits (-runs=0: the inputs
 # themselves, no mutation; new inputs would go to the first folder, in the build tree).
-foreach(harness bvh constraints edit json json_large)
+foreach(harness bvh constraints edit json json_large heightmap manifest)
   set(timeout 10)
   if(harness STREQUAL "json_large")
     set(timeout 5)

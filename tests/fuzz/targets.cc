@@ -1,20 +1,26 @@
 #include "fuzz/targets.h"
 
+#include <stdlib.h>  // mkdtemp
+
 #include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "batch/batch.h"
 #include "bvh/bvh.h"
 #include "constraints/constraints.h"
 #include "core/error.h"
 #include "edit/edit.h"
 #include "figure/roles.h"
+#include "ground/ground.h"
 #include "ik/ik.h"
 #include "json/json.h"
 #include "load/load.h"
@@ -266,6 +272,66 @@ int FuzzEdit(const std::uint8_t* data, std::size_t size) {
     const std::string csv = report::ToCsv(result.report);
     if (HasNonFiniteWord(csv)) Broken("the CSV report holds a NaN or Inf");
     if (json.empty()) Broken("empty JSON report");
+  } catch (const InputError&) {
+  }
+  return 0;
+}
+
+namespace {
+
+void CheckMap(const ground::HeightMap& m) {
+  if (m.width < 1 || m.height < 1) Broken("a decoded map without samples");
+  const auto n = static_cast<std::int64_t>(m.width) * m.height;
+  if (n > ground::kMaxSamples) Broken("a decoded map beyond kMaxSamples");
+  if (static_cast<std::int64_t>(m.values.size()) != n) Broken("width x height != samples");
+  for (const double v : m.values) {
+    if (!(v >= 0 && v <= m.max_value)) Broken("a sample outside [0, max_value]");
+  }
+}
+
+}  // namespace
+
+int FuzzHeightMap(const std::uint8_t* data, std::size_t size) {
+  const std::string bytes(Text(data, size));
+  using Decoder = ground::HeightMap (*)(std::string_view, const std::string&);
+  for (const Decoder decode : {&ground::DecodeImage, &ground::DecodePgm, &ground::DecodePng}) {
+    try {
+      CheckMap(decode(bytes, "fuzz.img"));
+    } catch (const InputError&) {
+    }
+  }
+  return 0;
+}
+
+int FuzzManifest(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  // A private folder, made once: the manifest's base and --contain, so the paths of the jobs
+  // resolve in a folder that holds nothing (the identities stat() only names under it).
+  static const std::string* folder = [] {
+    std::string tmpl =
+        (std::filesystem::temp_directory_path() / "mwarp-fuzz-manifest-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) Broken("cannot create the fuzzer's folder");
+    return new std::string(tmpl);
+  }();
+  const bool csv = (data[0] & 1) != 0;
+  const std::string_view text = Text(data + 1, size - 1);
+  const std::string source = *folder + (csv ? "/fuzz.csv" : "/fuzz.jsonl");
+  try {
+    const std::vector<batch::Job> jobs = batch::ParseManifest(text, source, *folder, {}, "");
+    std::set<std::string> keys;
+    for (const batch::Job& j : jobs) {
+      if (!keys.insert(j.key).second) Broken("two jobs with one key");
+      for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output,
+                                   &j.edit.report, &j.edit.roles, &j.edit.limits}) {
+        for (const char c : *p) {
+          if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+            Broken("a control character in a job's path");
+          }
+        }
+      }
+      if (j.edit.output.empty()) Broken("a job without an output");
+      if (j.contain.empty()) Broken("a manifest job without --contain");
+    }
   } catch (const InputError&) {
   }
   return 0;

@@ -45,4 +45,16 @@ std::string ExpandLarge(const std::uint8_t* data, std::size_t size);
 // CSV, and Parse(Write) == the edited values.
 int FuzzEdit(const std::uint8_t* data, std::size_t size);
 
+// Height maps (ground::DecodeImage, DecodePgm, DecodePng): any bytes end as a map or an
+// InputError, never a crash, a hang or an allocation the header alone asked for (the harness runs
+// with -rss_limit_mb); a map has width x height samples, each in [0, max_value], at most
+// ground::kMaxSamples of them.
+int FuzzHeightMap(const std::uint8_t* data, std::size_t size);
+
+// Manifests (batch::ParseManifest): the first byte chooses the format (even: JSON Lines, odd:
+// CSV), the rest is the text. Any text ends as jobs or an InputError; every job's paths hold no
+// control character, its key is unique, and its output lies inside --contain (the fuzzer's
+// folder, a private temporary one, so paths resolve against nothing it did not create).
+int FuzzManifest(const std::uint8_t* data, std::size_t size);
+
 }  // namespace mwarp::fuzz

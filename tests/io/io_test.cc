@@ -220,17 +220,40 @@ TEST_F(IoTest, ReadWholeFileErrorsNameThePath) {
   EXPECT_EQ(ReadWholeFile((dir_ / "f").string()), "bytes\r\n");
 }
 
-// A source without a size is read up to kMaxUnsizedInput bytes: /dev/zero ends with a resource
-// error; a /proc file (size 0 in stat) and a pipe are read whole.
+// A path naming a device or FIFO is refused at once (a FIFO without a writer would block open()
+// for ever); a stream (a descriptor path, "-") without a size is read up to kMaxUnsizedInput
+// bytes: /dev/zero behind /dev/fd/N ends with a resource error; a /proc file (size 0 in stat)
+// and a pipe are read whole.
 TEST_F(IoTest, UnsizedSourcesAreBounded) {
   try {
     ReadWholeFile("/dev/zero");
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "/dev/zero: error: is a character device, not a regular file; to read a stream "
+              "give '-' and redirect it (< /dev/zero)");
+  }
+  const fs::path fifo = dir_ / "no_writer.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadWholeFile(fifo.string());  // returns at once: no writer is waited for
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a FIFO, not a regular file"), std::string::npos);
+  }
+  const int zero = ::open("/dev/zero", O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(zero, 0);
+  const std::string zero_path = "/dev/fd/" + std::to_string(zero);
+  try {
+    ReadWholeFile(zero_path);
     FAIL() << "expected ResourceError";
   } catch (const ResourceError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "/dev/zero: error: input without a size (a pipe, device or /proc file) is longer "
-              "than the maximum of 1073741824 bytes; save it to a file first");
+              zero_path +
+                  ": error: input without a size (a pipe, device or /proc file) is "
+                  "longer than the maximum of 1073741824 bytes; save it to a file first");
   }
+  ::close(zero);
   EXPECT_NE(ReadWholeFile("/proc/self/status").find("\nPid:"), std::string::npos);
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);

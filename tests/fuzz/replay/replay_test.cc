@@ -53,6 +53,8 @@ TEST(FuzzReplay, ConstraintSeeds) {
   EXPECT_GE(Replay("constraints", FuzzConstraints, "corpus"), 10);
 }
 TEST(FuzzReplay, EditSeeds) { EXPECT_GE(Replay("edit", FuzzEdit, "corpus"), 5); }
+TEST(FuzzReplay, HeightMapSeeds) { EXPECT_GE(Replay("heightmap", FuzzHeightMap, "corpus"), 10); }
+TEST(FuzzReplay, ManifestSeeds) { EXPECT_GE(Replay("manifest", FuzzManifest, "corpus"), 10); }
 TEST(FuzzReplay, JsonSeeds) { EXPECT_GE(Replay("json", FuzzJson, "corpus"), 10); }
 // Inputs expanded to up to 4 MiB: a linear reader takes well under a second even under
 // AddressSanitizer; 10 s is the per-input limit of scripts/fuzz.sh's large-input run, doubled.
