@@ -68,9 +68,10 @@ case $case in
       same_tree ref/out "j$n/out" || fail "--jobs $n: outputs differ from mwarp edit's"
       no_temporaries "j$n" || fail "--jobs $n left temporary files"
       python3 - "j$n/results.jsonl" ref/rc <<'EOF' || fail "--jobs $n: results file"
-import hashlib, json, sys
+import hashlib, json, os, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 rc = dict(l.split() for l in open(sys.argv[2]))
+here = os.path.dirname(sys.argv[1])  # the manifest's folder: the jobs name their files from it
 assert len(rows) == len(rc), (len(rows), len(rc))
 assert [r["index"] for r in rows] == list(range(len(rows))), "results not in job order"
 for r in rows:
@@ -79,7 +80,8 @@ for r in rows:
     assert r["status"] == {0: "ok", 4: "unmet"}[r["exit"]], r
     assert r["met"] + len(r["unmet"]) == r["constraints_total"], r
     for what, path in (("output_sha256", r["output"]), ("report_sha256", r["report"])):
-        digest = hashlib.sha256(open(path, "rb").read()).hexdigest()
+        assert r["base"] == ".", r["base"]
+        digest = hashlib.sha256(open(os.path.join(here, path), "rb").read()).hexdigest()
         assert r[what] == digest, (key, what)
     assert r["seconds"] > 0 and not r["resumed"] and r["error"] is None, r
 EOF
@@ -117,7 +119,9 @@ EOF
     # The reference: mwarp edit per clip into the same paths, moved aside before the batch.
     for rel in cmu/kick.BVH cmu/walk.bvh mixamo.bvh other/deep/wave.bvh; do
       mkdir -p "fout/$(dirname "$rel")" "freports/$(dirname "$rel")"
-      "$mwarp" edit "tree/$rel" "$c" -o "fout/$rel" --report "freports/${rel%.*}.report.json" -q
+      # The constraints named relatively: the batch below gets them absolute and names them the
+      # same (a path inside the current folder is named from it, however it is spelt).
+      "$mwarp" edit "tree/$rel" "${c#"$PWD"/}" -o "fout/$rel" --report "freports/${rel%.*}.report.json" -q
     done
     mv fout fref/fout && mv freports fref/freports
     "$mwarp" batch --clips tree --constraints "$c" --out fout --reports freports --jobs 2 \
@@ -149,7 +153,8 @@ EOF
 {"clip": "$mocap/cmu_10_01_soccer_kick_cs.bvh", "constraints": "$good", "output": "out/good2.bvh"}
 EOF
     cp "$walk" bad/self.bvh
-    "$mwarp" batch "$m" --jobs 2 --results bad/results.jsonl 2>bad/stderr
+    # --contain /: one job writes /dev/full, outside the manifest's folder.
+    "$mwarp" batch "$m" --jobs 2 --contain / --results bad/results.jsonl 2>bad/stderr
     rc=$?
     ((rc == 8)) || fail "exit $rc, want 8 (some jobs failed)"
     for want in \
@@ -175,7 +180,8 @@ EOF
     [[ $got == "out/good1.bvh out/good1.report.json out/good2.bvh " ]] || fail "written: $got"
     cmp -s "$walk" bad/self.bvh || fail "the input named as output was touched"
     mkdir -p bref/bad/out
-    (cd bref && "$mwarp" edit "$walk" "$good" -o bad/out/good1.bvh --report bad/out/good1.report.json -q)
+    # A job names its files as the manifest writes them, lexically normalised ("a/../b" is "b").
+    (cd bref && "$mwarp" edit "$(realpath -s "$walk")" "$good" -o bad/out/good1.bvh --report bad/out/good1.report.json -q)
     cmp -s bref/bad/out/good1.bvh bad/out/good1.bvh || fail "good1 differs from mwarp edit's"
     cmp -s bref/bad/out/good1.report.json bad/out/good1.report.json || fail "good1's report differs"
     no_temporaries bad || fail "temporary files left"
