@@ -147,8 +147,8 @@ void FindPartContacts(Part part, int joint, const PartTracks& tracks, Result* r)
   const int n = static_cast<int>(x.size());
   // Frame counts clamped to one more than the clip's length before the cast: a short frame time
   // makes any span a count beyond the clip (and beyond int), which means the same as n + 1.
-  const auto frames = [n](double x) {
-    return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(n) + 1));
+  const auto frames = [n](double count) {
+    return static_cast<int>(std::clamp(count, 0.0, static_cast<double>(n) + 1));
   };
   const int w = std::max(1, frames(std::round(kSpeedWindow / frame_time)));
   const int max_gap = frames(std::floor(r->options.max_gap / frame_time + 1e-9));
