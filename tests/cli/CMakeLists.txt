@@ -241,7 +241,7 @@ mwarp_cli_test(contacts_csv RC 0 ARGS contacts --csv ${PROJECT_SOURCE_DIR}/data/
 mwarp_cli_test(contacts_text_toes RC 0 ARGS contacts ${MOCAP}/cmu_02_01_walk.bvh
   STDOUT "contacts; ground: plane at .* along \\+Y.*left_toe")
 mwarp_cli_test(contacts_bad_threshold_is_usage_error RC 2
-  ARGS contacts --speed-share 0 ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh STDERR "--speed-share: expected a number > 0, found 0")
+  ARGS contacts --speed-share 0 ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh STDERR "--speed-share: expected a number > 0 and at most 1000, found 0")
 mwarp_cli_test(contacts_unmapped_ankles_is_bad_input RC 3
   ARGS contacts ${MOCAP}/pybvh_full_precision_frame_time.bvh STDERR "the ankles are not mapped")
 mwarp_cli_test(terrain_output_over_clip_is_usage_error RC 2

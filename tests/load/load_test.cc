@@ -172,11 +172,12 @@ TEST(Validate, OutOfRangeOptionsGetTheCommandLinesMessage) {
   EXPECT_EQ(t.Validate(), "hips_sigma: expected a number of seconds > 0, found 0");
   t.plan.hips_sigma = 0.15;
   t.contacts.speed_share = -1;
-  EXPECT_EQ(t.Validate(), "contacts: speed_share: expected a number > 0, found -1");
+  EXPECT_EQ(t.Validate(),
+            "contacts: speed_share: expected a number > 0 and at most 1000, found -1");
 
   contacts::Request c;
   c.options.min_duration = -0.5;
-  EXPECT_EQ(c.Validate(), "min_duration: expected a number of seconds >= 0, found -0.5");
+  EXPECT_EQ(c.Validate(), "min_duration: expected a number of seconds from 0 to 86400, found -0.5");
 }
 
 }  // namespace

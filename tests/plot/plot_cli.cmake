@@ -94,8 +94,11 @@ elseif(CASE STREQUAL "shared_clip")
   endif()
 elseif(CASE STREQUAL "batch_overview")
   # A results file of `mwarp batch` (src/batch/batch.h "Results"; made by that command, its paths
-  # pointed at the golden edits): two jobs drawn, one failed, a line cut by a kill skipped.
-  run(0 ${SOURCE_DIR} plot --batch tests/plot/data/batch_results.jsonl -o ${WORK}/site/index.html)
+  # pointed at the golden edits): two jobs drawn, one failed, a line cut by a kill skipped. Its
+  # lines name their files from the source folder ("base": "../../.."), farther than a batch's own
+  # folders reach: --read-from allows it.
+  run(0 ${SOURCE_DIR} plot --batch tests/plot/data/batch_results.jsonl -o ${WORK}/site/index.html
+      --read-from ${SOURCE_DIR})
   if(NOT stderr MATCHES "batch_results.jsonl:4: warning: not a result line, skipped")
     message(FATAL_ERROR "the cut line is not named: ${stderr}")
   endif()
