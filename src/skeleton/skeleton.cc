@@ -150,14 +150,38 @@ PositionMode DetectRootMode(const bvh::Clip& clip, std::string* reason) {
   return PositionMode::kAdd;
 }
 
-// The other joints' reading, from frame 0 only (the rest pose in most exports; the values of
-// every such joint are compared with its own OFFSET): replace when some lie nearer to their
-// OFFSET and none nearer to the origin, else add; `reason` says why.
+// Whether the position values of a joint stay, over every frame, within kSteadyShare x
+// max(|OFFSET|, |frame-0 values|) of their frame-0 values (skeleton.h: "steady").
+bool Steady(const bvh::Clip& clip, const bvh::Joint& j, const std::array<int, 3>& index,
+            const Vec3& v0, std::vector<double>* frame) {
+  const double tolerance = kSteadyShare * std::max(j.offset.norm(), v0.norm());
+  for (int f = 1; f < clip.num_frames; ++f) {
+    bvh::DecodeFrame(clip, f, *frame);
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (index[a] < 0) continue;
+      const double v = (*frame)[static_cast<std::size_t>(index[a])];
+      if (std::abs(v - v0[static_cast<Eigen::Index>(a)]) > tolerance) return false;
+    }
+  }
+  return true;
+}
+
+// One non-root joint's evidence: its frame-0 values and on which side they vote.
+struct OthersVote {
+  const bvh::Joint* joint = nullptr;
+  std::array<int, 3> index{-1, -1, -1};
+  Vec3 v0 = Vec3::Zero();
+  int vote = 0;  // -1 replace (nearer the OFFSET), +1 add (nearer the origin), 0 none
+};
+
+// The other joints' reading (skeleton.h: frame-0 votes; where they disagree, the steady joints'
+// majority); `reason` says why.
 PositionMode DetectOthersMode(const bvh::Clip& clip, std::string* reason) {
+  std::vector<OthersVote> votes;
   int near_offset = 0;
   int near_origin = 0;
   int with_positions = 0;
-  std::vector<double> frame;  // frame 0, decoded when a joint needs it
+  std::vector<double> frame;  // decoded when a joint needs it
   for (const bvh::Joint& j : clip.joints) {
     if (j.parent == kNoParent) continue;
     const auto index = PositionChannels(j);
@@ -168,14 +192,18 @@ PositionMode DetectOthersMode(const bvh::Clip& clip, std::string* reason) {
       frame.resize(static_cast<std::size_t>(clip.num_channels));
       bvh::DecodeFrame(clip, 0, frame);
     }
-    Vec3 v = Vec3::Zero();
+    OthersVote v;
+    v.joint = &j;
+    v.index = index;
     for (std::size_t a = 0; a < 3; ++a) {
       if (index[a] >= 0)
-        v[static_cast<Eigen::Index>(a)] = frame[static_cast<std::size_t>(index[a])];
+        v.v0[static_cast<Eigen::Index>(a)] = frame[static_cast<std::size_t>(index[a])];
     }
-    const double d = ReplaceMinusAdd(index, j.offset, v);
-    if (d < 0.0) ++near_offset;
-    if (d > 0.0) ++near_origin;
+    const double d = ReplaceMinusAdd(index, j.offset, v.v0);
+    v.vote = d < 0.0 ? -1 : d > 0.0 ? 1 : 0;
+    if (v.vote < 0) ++near_offset;
+    if (v.vote > 0) ++near_origin;
+    votes.push_back(v);
   }
   const std::string counts = std::to_string(near_offset) + " of " + std::to_string(with_positions) +
                              " non-root joints with position channels have frame-0 values nearer "
@@ -183,14 +211,55 @@ PositionMode DetectOthersMode(const bvh::Clip& clip, std::string* reason) {
                              std::to_string(near_origin) + " nearer to the origin";
   if (with_positions == 0) {
     *reason = "other joints: no position channels";
-  } else if (near_offset > 0 && near_origin == 0) {
+    return PositionMode::kAdd;
+  }
+  if (near_offset > 0 && near_origin == 0) {
     *reason = "other joints: position channels replace OFFSET, because " + counts +
               " (adding would double every bone)";
     return PositionMode::kReplace;
-  } else {
+  }
+  if (near_offset == 0 || near_origin == 0) {
     *reason =
         "other joints: position channels added to OFFSET (the BVH reading), because " + counts;
+    return PositionMode::kAdd;
   }
+  // The frame-0 votes disagree: the steady joints' majority decides (the moving ones carry motion:
+  // their frame-0 values say where the capture started, not how the channels read), all joints'
+  // where no steady joint votes.
+  int steady_replace = 0;
+  int steady_add = 0;
+  std::vector<std::string> moving;  // the voters that move, in file order
+  for (const OthersVote& v : votes) {
+    if (v.vote == 0) continue;
+    if (Steady(clip, *v.joint, v.index, v.v0, &frame)) {
+      (v.vote < 0 ? steady_replace : steady_add) += 1;
+    } else {
+      moving.push_back(v.joint->name);
+    }
+  }
+  const bool steady_decide = steady_replace + steady_add > 0;
+  const int replace = steady_decide ? steady_replace : near_offset;
+  const int add = steady_decide ? steady_add : near_origin;
+  std::string moving_list;
+  for (std::size_t i = 0; i < moving.size() && i < 3; ++i) {
+    moving_list += (i == 0 ? "" : ", ") + moving[i];
+  }
+  if (moving.size() > 3) moving_list += ", ...";
+  std::string vote =
+      steady_decide
+          ? "; of the " + std::to_string(replace + add) + " whose values stay put over the clip, " +
+                std::to_string(replace) + " vote replace and " + std::to_string(add) + " add" +
+                (moving.empty() ? std::string()
+                                : " (" + std::to_string(moving.size()) +
+                                      " move and carry motion, not voting: " + moving_list + ")")
+          : "; every voter moves over the clip, so all vote";
+  if (replace > add) {
+    *reason = "other joints: position channels replace OFFSET, because " + counts + vote +
+              ": the majority decides (adding would double every bone)";
+    return PositionMode::kReplace;
+  }
+  *reason = "other joints: position channels added to OFFSET (the BVH reading), because " + counts +
+            vote + ": " + (replace == add ? "a tie keeps the BVH reading" : "the majority decides");
   return PositionMode::kAdd;
 }
 

@@ -25,11 +25,20 @@
 //   (a zero OFFSET, where both readings agree; or values near the origin, e.g. MakeHuman's face
 //   pose units, whose root positions are all 0). With several ROOTs, kReplace needs every one
 //   with a non-zero OFFSET to agree.
-// - other joints with position channels: kReplace when, at frame 0, at least one such joint's
-//   values lie nearer to its OFFSET than to the origin and none lies nearer to the origin (Bandai
-//   Namco, LAFAN1-resolved Geno, whose values equal the OFFSETs up to ~1e-5, except Bandai's Hips,
-//   which carries the body's motion: adding would double every bone); otherwise kAdd (e.g.
-//   MakeHuman's T-pose, whose 143 non-root position channels are 0 under non-zero OFFSETs).
+// - other joints with position channels: each votes from its frame-0 values (x, y, z), over the
+//   axes that have a channel: "replace" when they lie nearer to its OFFSET than to the origin
+//   (sum_a (x_a - o_a)^2 - x_a^2 < 0), "add" when nearer to the origin (> 0), no vote when
+//   equidistant (a zero OFFSET with zero values). When the votes agree, or nobody votes, that
+//   reading (kReplace only with at least one "replace" vote): Bandai Namco and LAFAN1-resolved
+//   Geno, whose values equal the OFFSETs up to ~1e-5 (adding would double every bone), are
+//   kReplace; MakeHuman's T-pose, whose 143 non-root position channels are 0 under non-zero
+//   OFFSETs, is kAdd. When they disagree, one joint must not outvote the rest: only the steady
+//   voters vote, those whose values stay within kSteadyShare x max(|OFFSET|, |frame-0 values|) of
+//   their frame-0 values on every frame (a joint that moves carries motion, e.g. a Bandai Hips
+//   under a zero joint_Root whose OFFSET holds where the capture started, z = -427 with the body
+//   near z = 0: its frame-0 values say where the capture started, not how the channels read);
+//   all voters vote when none is steady. kReplace when the "replace" votes outnumber the "add"
+//   votes, else kAdd (a tie keeps the BVH reading).
 // Units: file units and radians in memory, double precision.
 #pragma once
 
@@ -47,6 +56,11 @@
 namespace mwarp::skeleton {
 
 enum class PositionMode { kAdd, kReplace };
+
+// A non-root joint is "steady" (DetectPositionPolicy) when its position values stay within this
+// share of max(|OFFSET|, |frame-0 values|) of their frame-0 values on every frame. Bandai's and
+// Geno's constant joints are exactly constant; 1e-3 is the print precision of their values.
+inline constexpr double kSteadyShare = 1e-3;
 
 struct PositionPolicy {
   PositionMode root = PositionMode::kAdd;    // ROOT joints with position channels
