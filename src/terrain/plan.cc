@@ -11,7 +11,6 @@ namespace {
 
 using figure::Role;
 
-
 // Gaussian smoothing with standard deviation `sigma` frames (kernel to 3 sigma, weights
 // renormalised where the kernel leaves the clip). sigma <= 0: a copy.
 std::vector<double> Gauss(const std::vector<double>& v, double sigma) {
@@ -57,6 +56,9 @@ std::vector<double> Spread(const std::vector<double>& s, int w) {
 
 double Smoothstep(double x) { return x * x * (3 - 2 * x); }
 
+// |v| across `up` (unit).
+double HorizontalNorm(const Vec3& v, const Vec3& up) { return (v - up.dot(v) * up).norm(); }
+
 // The least rise of a foot whose ankle stands (horizontally) at `ankle`, turned by `turn`, with
 // its points at `r` from the ankle (captured), such that every point is at least its captured
 // height above the old ground above the new ground under it; the ankle's own requirement
@@ -74,6 +76,8 @@ double Rise(const ground::Terrain& terrain, const ground::Axes& axes, double old
 
 constexpr Role kAnkleRole[2] = {Role::kLeftAnkle, Role::kRightAnkle};
 constexpr Role kHipRole[2] = {Role::kLeftHip, Role::kRightHip};
+constexpr contacts::Part kFootPart[2] = {contacts::Part::kLeftFoot, contacts::Part::kRightFoot};
+constexpr contacts::Part kToePart[2] = {contacts::Part::kLeftToe, contacts::Part::kRightToe};
 
 // The captured legs per side (0 left, 1 right) and frame: ankle and hip joint positions, the
 // ankle's orientation, and the foot's points (contacts::FootPoints) relative to the ankle.
@@ -111,79 +115,229 @@ Legs CaptureLegs(const figure::Figure& figure) {
   return legs;
 }
 
-// Step 1 (terrain.h): a goal per foot contact, in the found contacts' order (`by_side`: the
-// indices of each side's goals in plan->contacts). The foot stands on the new ground as it stood
-// on the old: the least rise that keeps every point of the (turned) foot at least its captured
-// height above the ground under it.
-void PlanContacts(const contacts::Result& found, const ground::Terrain& terrain,
-                  const Options& options, const Legs& legs, Plan* plan,
-                  std::vector<int> (&by_side)[2]) {
-  const Vec3 up = found.ground.up;
+// Step 1's stances of one side (terrain.h).
+struct Stance {
+  int start = 0, end = 0;   // frames, inclusive
+  std::vector<int> anchor;  // per frame from start: the anchor's index in Legs::points (0 ankle)
+  int reference = 0;        // the frame the plant is taken at
+};
+
+// The side's stances, and per frame the found contact (index into found.contacts) that holds
+// it: the foot's where it has one, else the toe's, else -1 (a joined gap, an extension).
+std::vector<Stance> FindStances(int side, const contacts::Result& found, const Legs& legs,
+                                const Vec3& up, int n, double frame_time,
+                                std::vector<int>* holder) {
+  std::vector<int> foot(U(n), -1), toe(U(n), -1);
   for (std::size_t i = 0; i < found.contacts.size(); ++i) {
     const contacts::Contact& c = found.contacts[i];
-    if (c.part != contacts::Part::kLeftFoot && c.part != contacts::Part::kRightFoot) continue;
-    ContactGoal g;
-    g.contact = static_cast<int>(i);
-    g.side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.normal = ground::NormalUnder(terrain, plan->axes, c.position);
-    g.turn = options.align_feet ? Quat::FromTwoVectors(up, g.normal) : Quat::Identity();
-    g.new_ground = ground::HeightUnder(terrain, plan->axes, c.position);
-    const int side = c.part == contacts::Part::kLeftFoot ? 0 : 1;
-    g.rise = Rise(terrain, plan->axes, plan->old_ground, c.position, g.turn,
-                  legs.points[side][U(c.calm_frame)]);
-    g.target = c.position + g.rise * up;
-    by_side[g.side].push_back(static_cast<int>(plan->contacts.size()));
-    plan->contacts.push_back(g);
+    std::vector<int>* mask = c.part == kFootPart[side]  ? &foot
+                             : c.part == kToePart[side] ? &toe
+                                                        : nullptr;
+    if (!mask) continue;
+    for (int f = c.start; f <= c.end; ++f) (*mask)[U(f)] = static_cast<int>(i);
   }
+  holder->assign(U(n), -1);
+  for (int f = 0; f < n; ++f) (*holder)[U(f)] = foot[U(f)] >= 0 ? foot[U(f)] : toe[U(f)];
+  // The sole: the foot's lowest point per frame, its index and its speed (the detector's
+  // central difference over kSpeedWindow).
+  const std::vector<std::vector<Vec3>>& points = legs.points[side];
+  std::vector<int> lowest(U(n), 0);
+  std::vector<double> sole(U(n)), speed(U(n));
+  for (int f = 0; f < n; ++f) {
+    for (std::size_t i = 0; i < points[U(f)].size(); ++i) {
+      if (up.dot(points[U(f)][i]) < up.dot(points[U(f)][U(lowest[U(f)])])) {
+        lowest[U(f)] = static_cast<int>(i);
+      }
+    }
+    sole[U(f)] = up.dot(legs.ankle[side][U(f)] + points[U(f)][U(lowest[U(f)])]);
+  }
+  const int w = std::max(1, static_cast<int>(std::lround(contacts::kSpeedWindow / frame_time)));
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - w), b = std::min(n - 1, f + w);
+    const std::size_t i = U(lowest[U(f)]);
+    const Vec3 qa = legs.ankle[side][U(a)] + points[U(a)][i];
+    const Vec3 qb = legs.ankle[side][U(b)] + points[U(b)][i];
+    speed[U(f)] = b > a ? (qb - qa).norm() / ((b - a) * frame_time) : 0.0;
+  }
+  // Runs of held frames, joined across short gaps where the foot stays down (its sole within the
+  // height threshold of the run's own sole level) and travels less than kJoinTravelShare of the
+  // figure's height (a split stance, not a step).
+  const int join = static_cast<int>(std::floor(kJoinSeconds / frame_time + 1e-9));
+  std::vector<Stance> stances;
+  std::vector<double> level;  // per stance: its lowest sole over its held frames
+  for (int f = 0; f < n; ++f) {
+    if ((*holder)[U(f)] < 0) continue;
+    if (!stances.empty() && f - stances.back().end - 1 <= join) {
+      const int e = stances.back().end;
+      bool joined = HorizontalNorm(legs.ankle[side][U(f)] - legs.ankle[side][U(e)], up) <=
+                    kJoinTravelShare * found.figure_height;
+      for (int g = e + 1; g < f && joined; ++g) {
+        joined = sole[U(g)] - level.back() <= found.height_threshold;
+      }
+      if (joined || f == e + 1) {
+        stances.back().end = f;
+        level.back() = std::min(level.back(), sole[U(f)]);
+        continue;
+      }
+    }
+    Stance s;
+    s.start = s.end = f;
+    stances.push_back(s);
+    level.push_back(sole[U(f)]);
+  }
+  // Each stance extended over the neighbouring frames where the foot is still down and slow (the
+  // detector's thresholds, against the stance's own sole level): a toe rolling before toe-off on
+  // a rig whose toe is an End Site.
+  for (std::size_t k = 0; k < stances.size(); ++k) {
+    Stance& s = stances[k];
+    auto still = [&](int f) {
+      return sole[U(f)] - level[k] <= found.height_threshold &&
+             speed[U(f)] <= found.speed_threshold;
+    };
+    const int lo = k == 0 ? 0 : stances[k - 1].end + 1;
+    const int hi = k + 1 == stances.size() ? n - 1 : stances[k + 1].start - 1;
+    while (s.start > lo && still(s.start - 1)) --s.start;
+    while (s.end < hi && still(s.end + 1)) ++s.end;
+  }
+  for (Stance& s : stances) {
+    // Anchors: the foot's lowest point (the sole: the heel or ankle while the foot is flat, the
+    // toes once the heel lifts, whichever contact the detector gives the frame).
+    s.anchor.assign(U(s.end - s.start + 1), 0);
+    for (int f = s.start; f <= s.end; ++f) s.anchor[U(f - s.start)] = lowest[U(f)];
+    // The reference: the calm frame of the stance's longest foot contact, else of its longest
+    // toe contact (the earliest of equals).
+    int best = -1, best_length = -1;
+    for (int pass = 0; pass < 2 && best < 0; ++pass) {
+      for (std::size_t i = 0; i < found.contacts.size(); ++i) {
+        const contacts::Contact& c = found.contacts[i];
+        if (c.part != (pass == 0 ? kFootPart[side] : kToePart[side])) continue;
+        if (c.start < s.start || c.end > s.end) continue;
+        if (c.end - c.start > best_length) {
+          best = static_cast<int>(i);
+          best_length = c.end - c.start;
+        }
+      }
+    }
+    s.reference = best >= 0 ? found.contacts[U(best)].calm_frame : s.start;
+  }
+  return stances;
 }
 
-// Step 2 during one side's contacts: horizontally at the plant, vertically as captured, raised by
-// the frame's own rise. Returns whether some rise is not 0.
-bool PlantFoot(int side, const std::vector<int>& list, const contacts::Result& found,
-               const ground::Terrain& terrain, const Plan& plan, const Legs& legs, Feet* feet) {
+// The planned world position of a foot point at frame f: captured ankle c, displacement d, the
+// point `q` (captured, world) turned about the ankle by `turn`.
+Vec3 Planned(const Vec3& c, const Vec3& d, const Quat& turn, const Vec3& q) {
+  return c + d + turn * (q - c);
+}
+
+// Steps 1-2 during one side's stances: one plant per stance. At the reference frame the anchor
+// (ankle or toe) stands horizontally where it was captured; each frame keeps its anchor's
+// horizontal position, and where the anchor changes the new one stays where the plan put it on
+// the frame before (so the plant never jumps). Vertically every frame rises by the least rise
+// that keeps the (turned) foot at its captured height above the new ground (Rise). Adds the
+// stances' contact goals to plan->contacts (foot contacts, and toe contacts that hold some
+// frame); returns whether some rise is not 0.
+bool PlantStances(int side, const std::vector<Stance>& stances, const std::vector<int>& holder,
+                  const contacts::Result& found, const ground::Terrain& terrain,
+                  const Options& options, const Legs& legs, Plan* plan, Feet* feet) {
   const Vec3 up = found.ground.up;
+  auto horizontal = [&](const Vec3& v) { return Vec3(v - up.dot(v) * up); };
+  auto point = [&](int anchor, int f) {
+    return Vec3(legs.ankle[side][U(f)] + legs.points[side][U(f)][U(anchor)]);
+  };
   bool moved = false;
-  for (int k : list) {
-    const contacts::Contact& c = found.contacts[U(plan.contacts[U(k)].contact)];
-    for (int f = c.start; f <= c.end; ++f) {
-      const ContactGoal& g = plan.contacts[U(k)];
-      const Vec3 to_plant = g.target - legs.ankle[side][U(f)];
-      const Vec3 at = legs.ankle[side][U(f)] + to_plant - up.dot(to_plant) * up;
+  std::vector<Vec3>& d = feet->d[side];
+  for (const Stance& s : stances) {
+    const int ref = s.reference;
+    const int ref_anchor = s.anchor[U(ref - s.start)];
+    const Vec3 plant = point(ref_anchor, ref);
+    const Vec3 normal = ground::NormalUnder(terrain, plan->axes, plant);
+    const Quat turn = options.align_feet ? Quat::FromTwoVectors(up, normal) : Quat::Identity();
+    // The displacement of frame f whose anchor must stand horizontally at `target`.
+    auto place = [&](int f, const Vec3& target) {
+      const int anchor = s.anchor[U(f - s.start)];
+      const Vec3& c = legs.ankle[side][U(f)];
+      const Vec3 dh = horizontal(target - Planned(c, Vec3::Zero(), turn, point(anchor, f)));
       const double rise =
-          Rise(terrain, plan.axes, plan.old_ground, at, g.turn, legs.points[side][U(f)]);
+          Rise(terrain, plan->axes, plan->old_ground, c + dh, turn, legs.points[side][U(f)]);
       moved = moved || rise != 0;
-      feet->d[side][U(f)] = to_plant - up.dot(to_plant) * up + rise * up;
-      feet->turn[side][U(f)] = plan.contacts[U(k)].turn;
-      feet->in_contact[side][U(f)] = k;
+      d[U(f)] = dh + rise * up;
+      feet->turn[side][U(f)] = turn;
+    };
+    place(ref, plant);
+    for (int step : {1, -1}) {
+      Vec3 target = horizontal(plant);
+      for (int f = ref + step; f >= s.start && f <= s.end; f += step) {
+        const int anchor = s.anchor[U(f - s.start)];
+        if (anchor != s.anchor[U(f - step - s.start)]) {
+          // The new anchor where the plan put it on the frame before.
+          const int g = f - step;
+          target = horizontal(Planned(legs.ankle[side][U(g)], d[U(g)], turn, point(anchor, g)));
+        }
+        place(f, target);
+      }
+    }
+    // The stance's goals: its foot contacts and the toe contacts that hold some frame (each
+    // frame's holder; a joined gap keeps the frame before's). in_contact holds found-contact
+    // indices here; MakePlan turns them into goal indices.
+    int last = -1;  // the stance's first holder, for the frames an extension adds before it
+    for (int f = s.start; f <= s.end && last < 0; ++f) last = holder[U(f)];
+    for (int f = s.start; f <= s.end; ++f) {
+      const int i = holder[U(f)];
+      if (i >= 0) {
+        bool known = false;
+        for (const ContactGoal& g : plan->contacts) known = known || g.contact == i;
+        if (!known) {
+          const contacts::Contact& c = found.contacts[U(i)];
+          const int cf = c.calm_frame;
+          ContactGoal g;
+          g.contact = i;
+          g.side = side;
+          g.normal = normal;
+          g.turn = turn;
+          g.target = Planned(legs.ankle[side][U(cf)], d[U(cf)], turn, c.position);
+          g.new_ground = ground::HeightUnder(terrain, plan->axes, g.target);
+          g.rise = up.dot(d[U(cf)]);
+          plan->contacts.push_back(g);
+        }
+      }
+      if (i >= 0) last = i;
+      feet->in_contact[side][U(f)] = last;
     }
   }
   return moved;
 }
 
-// Step 2 between one side's contacts: the displacement and turn held before the first contact
-// and after the last, and blended by a smoothstep from one contact's end to the next's start.
-void BlendBetweenContacts(int side, const std::vector<int>& list, const contacts::Result& found,
-                          const Plan& plan, int n, Feet* feet) {
+// Step 2 between one side's stances: before the first stance and after the last, the
+// horizontal displacement and the turn held and the foot riding the new ground (each frame's
+// Rise, so it keeps its captured height above the ground under it, as in a stance); between two
+// stances, blended by a smoothstep from one stance's end to the next's start.
+void BlendBetweenStances(int side, const std::vector<Stance>& stances, int n,
+                         const ground::Terrain& terrain, const Plan& plan, const Legs& legs,
+                         Feet* feet) {
   std::vector<Vec3>& d = feet->d[side];
   std::vector<Quat>& turn = feet->turn[side];
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const contacts::Contact& a = found.contacts[U(plan.contacts[U(list[i])].contact)];
+  const Vec3& up = plan.axes.up;
+  auto ride = [&](int f, const Vec3& edge, const Quat& t) {
+    const Vec3 dh = edge - up.dot(edge) * up;
+    const double rise = Rise(terrain, plan.axes, plan.old_ground, legs.ankle[side][U(f)] + dh, t,
+                             legs.points[side][U(f)]);
+    d[U(f)] = dh + rise * up;
+    turn[U(f)] = t;
+  };
+  for (std::size_t i = 0; i < stances.size(); ++i) {
+    const Stance& a = stances[i];
     const Vec3 da = d[U(a.end)];
     const Quat ta = turn[U(a.end)];
     if (i == 0) {
-      for (int f = 0; f < a.start; ++f) {
-        d[U(f)] = d[U(a.start)];
-        turn[U(f)] = turn[U(a.start)];
-      }
+      const Vec3 ds = d[U(a.start)];
+      const Quat ts = turn[U(a.start)];
+      for (int f = 0; f < a.start; ++f) ride(f, ds, ts);
     }
-    if (i + 1 == list.size()) {
-      for (int f = a.end + 1; f < n; ++f) {
-        d[U(f)] = da;
-        turn[U(f)] = ta;
-      }
+    if (i + 1 == stances.size()) {
+      for (int f = a.end + 1; f < n; ++f) ride(f, da, ta);
       continue;
     }
-    const contacts::Contact& b = found.contacts[U(plan.contacts[U(list[i + 1])].contact)];
+    const Stance& b = stances[i + 1];
     const Vec3 db = d[U(b.start)];
     const Quat tb = turn[U(b.start)];
     for (int f = a.end + 1; f < b.start; ++f) {
@@ -226,14 +380,17 @@ bool LiftSwingFoot(int side, const ground::Terrain& terrain, const Plan& plan, c
   for (int f = 0; f < n; ++f) {
     if (in_contact[U(f)] >= 0) continue;
     // Clearance lost to the terrain: the ground's rise under the target beyond the foot's own
-    // rise v, less what the blend itself lowers the foot (so a terrain at the old ground asks for
-    // nothing). Per point q of the (turned) foot: v is q's own vertical move.
+    // rise v (a terrain at the old ground, where nothing moves, asks for nothing). Per point q of
+    // the (turned) foot: v is q's own vertical move.
+    // The foot turned as planned and as captured: where a limit holds the ankle the solved
+    // orientation lies between the two.
     const Vec3 t = legs.ankle[side][U(f)] + d[U(f)];
-    const Quat& q = feet->turn[side][U(f)];
-    for (const Vec3& r : legs.points[side][U(f)]) {
-      const double v = up.dot(d[U(f)] + q * r - r);
-      const double rise = ground::HeightUnder(terrain, plan.axes, t + q * r) - plan.old_ground;
-      shortfall[U(f)] = std::max(shortfall[U(f)], std::max(0.0, rise - v) - std::max(0.0, -v));
+    for (const Quat& q : {feet->turn[side][U(f)], Quat::Identity()}) {
+      for (const Vec3& r : legs.points[side][U(f)]) {
+        const double v = up.dot(d[U(f)] + q * r - r);
+        const double rise = ground::HeightUnder(terrain, plan.axes, t + q * r) - plan.old_ground;
+        shortfall[U(f)] = std::max(shortfall[U(f)], rise - v);
+      }
     }
   }
   std::vector<double> lift = Spread(shortfall, w);
@@ -294,25 +451,36 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
   const Vec3 up = found.ground.up;
   const Legs legs = CaptureLegs(figure);
 
-  // 1. Contacts.
-  std::vector<int> by_side[2];
-  PlanContacts(found, terrain, options, legs, &plan, by_side);
-
-  // 2. Feet: displacements d(f) = target - captured, planted during contacts, blended between.
+  // 1-2. Stances planted, swings blended between them.
   bool moved = false;
-  for (const ContactGoal& g : plan.contacts) moved = moved || g.rise != 0;
   Feet feet;
+  bool has[2] = {false, false};
   const int w = std::max(1, static_cast<int>(std::lround(kLiftWindow / clip.frame_time)));
   for (int side = 0; side < 2; ++side) {
     feet.d[side].assign(U(n), Vec3::Zero());
     feet.turn[side].assign(U(n), Quat::Identity());
     feet.in_contact[side].assign(U(n), -1);
-    if (PlantFoot(side, by_side[side], found, terrain, plan, legs, &feet)) moved = true;
-    BlendBetweenContacts(side, by_side[side], found, plan, n, &feet);
+    std::vector<int> holder;
+    const std::vector<Stance> stances =
+        FindStances(side, found, legs, up, n, clip.frame_time, &holder);
+    has[side] = !stances.empty();
+    if (PlantStances(side, stances, holder, found, terrain, options, legs, &plan, &feet)) {
+      moved = true;
+    }
+    BlendBetweenStances(side, stances, n, terrain, plan, legs, &feet);
+  }
+  // The goals in the found contacts' order; frames name their goal.
+  std::sort(plan.contacts.begin(), plan.contacts.end(),
+            [](const ContactGoal& a, const ContactGoal& b) { return a.contact < b.contact; });
+  std::vector<int> goal_of(found.contacts.size(), -1);
+  for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
+    goal_of[U(plan.contacts[k].contact)] = static_cast<int>(k);
+  }
+  for (int side = 0; side < 2; ++side) {
+    for (int& k : feet.in_contact[side]) k = k < 0 ? -1 : goal_of[U(k)];
   }
 
   // 3. Hips: the mean of the feet's vertical displacements, smoothed.
-  const bool has[2] = {!by_side[0].empty(), !by_side[1].empty()};
   std::vector<double> o = HipsHeight(moved, has, feet, up, n, options.hips_sigma / clip.frame_time);
   // Feet without contacts move with the hips.
   for (int side = 0; side < 2; ++side) {

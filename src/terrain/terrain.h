@@ -7,29 +7,40 @@
 // Frames and units: world frame of the clip, file units; heights along the contacts' up axis
 // (ground/ground.h's axes for it). "Old ground": the contacts' ground plane (Ground::height).
 //
-// Per foot (left_foot, right_foot contacts; toes ride on their foot), with c(f) the captured
+// Per foot (left_foot and left_toe contacts, right_foot and right_toe), with c(f) the captured
 // ankle position and up the up vector:
-//  1. Contacts: a contact k planted at P_k (its calm-frame position) rises by D_k, the least
-//     rise that keeps every point of the foot (contacts::FootPoints at the calm frame, turned as
-//     below) at least its captured height above the old ground above the new ground under it: on
-//     even ground D_k = terrain(P_k) - old ground (the ankle at its captured height above the new
-//     ground); a foot across a step's edge stands on the higher step. Over its span the ankle is
-//     held horizontally at T_k = P_k + D_k up (no sliding) and vertically at its captured height
-//     raised by that frame's rise (the same rule on that frame's foot): the foot rests on the new
-//     ground at every frame as it rested on the old one, and a heel that lifts before toe-off
-//     lifts as captured, so the toes stay on the ground. With
-//     `align_feet` the foot also turns by the least rotation taking up to the terrain's normal at
-//     P_k (applied to the captured orientation of each frame, and blended from one contact's to the
-//     next's over a swing as d is); without it the foot keeps its captured world orientation.
-//  2. Swings: between two contacts the displacement d(f) = target(f) - c(f) blends from the one
+//  1. Stances: the frames of the side's foot and toe contacts, runs apart by at most
+//     kJoinSeconds joined when the foot stays down in between (the ankle or the toe within the
+//     detector's height threshold of its resting level, contacts.h), so a stance the detector
+//     split is planted once. Each frame of a stance has an anchor: the foot's lowest point on that
+//     frame as captured (the ankle or heel while the foot is flat, the toes in a heel-up stance
+//     and in the roll before toe-off). One plant per stance: at the reference frame
+//     (the calm frame of its longest foot contact, else of its longest toe contact) the anchor
+//     stands horizontally where it was captured, P; every frame keeps its anchor's horizontal
+//     position, and where the anchor changes the new anchor stays where the plan put it on the
+//     frame before, so the plant never jumps. Vertically each frame rises by the least rise that
+//     keeps every point of the foot (contacts::FootPoints, turned as below) at least its
+//     captured height above the old ground above the new ground under it: on even ground the
+//     ankle stands at its captured height above the new ground; a foot across a step's edge
+//     stands on the higher step; a heel that lifts before toe-off lifts as captured, so the toes
+//     stay on the ground. With `align_feet` the foot also turns by the least rotation taking up
+//     to the terrain's normal under P (applied to the captured orientation of each frame, and
+//     blended from one stance's to the next's over a swing as d is); without it the foot keeps
+//     its captured world orientation. Each foot contact, and each toe contact that holds some frame
+//     no foot contact holds, is a ContactGoal (target: its joint's planned position at its calm
+//     frame).
+//  2. Swings: between two stances the displacement d(f) = target(f) - c(f) blends from the one
 //     at the end of the first to the one at the start of the next with the smoothstep
-//     3x^2 - 2x^3; before the first and after the last contact it stays at their value (a foot
-//     without contacts moves with the hips). Clearance: where the ground under a point of the
+//     3x^2 - 2x^3; before the first and after the last stance its horizontal part and the turn
+//     stay at their value and the foot rides the new ground (each frame rises as in a stance,
+//     so it keeps its captured height above the ground under it: a stance the detector missed
+//     at either end of the clip stands on the ground; a foot without contacts moves with the
+//     hips). Clearance: where the ground under a point of the
 //     blended foot (contacts::FootPoints) rose by more than the point did (r - v with r the
-//     terrain's rise under it, v its vertical move), the foot is lifted by the largest shortfall
-//     (less what the blend itself lowers it, max(0, -v), so that a terrain at the old ground asks
-//     for nothing), spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of
-//     half that width, and never less than the shortfall itself).
+//     terrain's rise under it, v its vertical move), the foot is lifted by the largest shortfall,
+//     spread smoothly (a running maximum over kLiftWindow seconds, then a Gaussian of half that
+//     width, and never less than the shortfall itself): every point of a swing foot keeps at
+//     least its captured clearance over the new ground.
 //  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
 //     smoothed by a Gaussian of hips_sigma seconds, then lowered where a leg would otherwise
 //     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
@@ -57,6 +68,14 @@
 
 namespace mwarp::terrain {
 
+// Longest gap between two contacts of one side planted as one stance (step 1), seconds, when the
+// foot stays down in between: 0.25 s, about half a walking swing, whose foot rises well above the
+// detector's height threshold.
+inline constexpr double kJoinSeconds = 0.25;
+// Farthest the ankle may travel across such a gap, share of the figure's height: a stance split
+// by a pivot or a shuffle in place travels a few percent (7 % in CMU 131_01, frames 244-250), a
+// step a stride (30-50 %).
+inline constexpr double kJoinTravelShare = 0.1;
 // Width of the running maximum that spreads a clearance lift or a hips lowering, seconds.
 inline constexpr double kLiftWindow = 0.1;
 // Longest hip -> ankle distance asked of a leg, share of its length (thigh + shin), unless the
@@ -77,25 +96,25 @@ struct Options {
 };
 
 struct ContactGoal {
-  int contact = 0;               // index into contacts::Result::contacts
-  int side = 0;                  // 0 left, 1 right
-  Vec3 target;                   // T_k, world
-  double new_ground = 0;         // H_k
-  double rise = 0;               // D_k
-  Vec3 normal;                   // terrain normal at P_k (world, unit)
+  int contact = 0;        // index into contacts::Result::contacts (a foot or a toe contact)
+  int side = 0;           // 0 left, 1 right
+  Vec3 target;            // the contact's joint (ankle or toe) planned at its calm frame, world
+  double new_ground = 0;  // the new ground under `target`
+  double rise = 0;        // the foot's vertical displacement at the calm frame
+  Vec3 normal;            // terrain normal under the stance's plant P (world, unit)
   Quat turn = Quat::Identity();  // align_feet: the least rotation taking up to `normal`
 };
 
 struct FootGoal {
   Vec3 position = Vec3::Zero();     // ankle target, world
   std::optional<Quat> orientation;  // world_R_ankle goal (align_feet: every frame)
-  int contact = -1;                 // index into Plan::contacts during a contact, else -1
+  int contact = -1;                 // index into Plan::contacts during a stance, else -1
 };
 
 struct Plan {
   ground::Axes axes;
   double old_ground = 0;
-  std::vector<ContactGoal> contacts;  // the feet's contacts, in contacts::Result order
+  std::vector<ContactGoal> contacts;  // the planted contacts (step 1), in contacts::Result order
   std::vector<FootGoal> feet[2];      // per frame; [0] left, [1] right
   std::vector<double> root_offset;    // per frame, along up
   bool identity = false;              // nothing moves at all
