@@ -93,6 +93,7 @@ struct Feet {
   std::vector<Vec3> d[2];
   std::vector<Quat> turn[2];
   std::vector<int> in_contact[2];
+  std::vector<bool> planted[2];  // the stances' frames (step 1), with or without a contact
 };
 
 Legs CaptureLegs(const figure::Figure& figure) {
@@ -199,6 +200,36 @@ std::vector<Stance> FindStances(int side, const contacts::Result& found, const L
     while (s.start > lo && still(s.start - 1)) --s.start;
     while (s.end < hi && still(s.end + 1)) ++s.end;
   }
+  // Stances the clip's start or end cuts, which the detector may miss (a heel already rising, on a
+  // rig without toes): before the first stance and after the last, each run of at least
+  // min_duration of still frames (against that stance's level) is a stance of its own.
+  if (!stances.empty()) {
+    const int shortest =
+        std::max(1, static_cast<int>(std::ceil(found.options.min_duration / frame_time - 1e-9)));
+    std::vector<Stance> cut;
+    auto runs = [&](int lo, int hi, double at) {
+      int begin = -1;
+      for (int f = lo; f <= hi + 1; ++f) {
+        const bool still = f <= hi && sole[U(f)] - at <= found.height_threshold &&
+                           speed[U(f)] <= found.speed_threshold;
+        if (still && begin < 0) begin = f;
+        if (!still && begin >= 0) {
+          if (f - begin >= shortest) {
+            Stance r;
+            r.start = begin;
+            r.end = f - 1;
+            cut.push_back(r);
+          }
+          begin = -1;
+        }
+      }
+    };
+    runs(0, stances.front().start - 2, level.front());
+    runs(stances.back().end + 2, n - 1, level.back());
+    stances.insert(stances.end(), cut.begin(), cut.end());
+    std::sort(stances.begin(), stances.end(),
+              [](const Stance& a, const Stance& b) { return a.start < b.start; });
+  }
   for (Stance& s : stances) {
     // Anchors: the foot's lowest point (the sole: the heel or ankle while the foot is flat, the
     // toes once the heel lifts, whichever contact the detector gives the frame).
@@ -218,7 +249,15 @@ std::vector<Stance> FindStances(int side, const contacts::Result& found, const L
         }
       }
     }
-    s.reference = best >= 0 ? found.contacts[U(best)].calm_frame : s.start;
+    // A stance without contacts (cut by the clip's start or end): its slowest frame.
+    if (best < 0) {
+      s.reference = s.start;
+      for (int f = s.start; f <= s.end; ++f) {
+        if (speed[U(f)] < speed[U(s.reference)]) s.reference = f;
+      }
+    } else {
+      s.reference = found.contacts[U(best)].calm_frame;
+    }
   }
   return stances;
 }
@@ -252,9 +291,8 @@ bool PlantStances(int side, const std::vector<Stance>& stances, const std::vecto
     const Vec3 plant = point(ref_anchor, ref);
     const Vec3 normal = ground::NormalUnder(terrain, plan->axes, plant);
     const Quat turn = options.align_feet ? Quat::FromTwoVectors(up, normal) : Quat::Identity();
-    // The displacement of frame f whose anchor must stand horizontally at `target`.
-    auto place = [&](int f, const Vec3& target) {
-      const int anchor = s.anchor[U(f - s.start)];
+    // The displacement of frame f whose foot point `anchor` must stand horizontally at `target`.
+    auto place = [&](int f, int anchor, const Vec3& target) {
       const Vec3& c = legs.ankle[side][U(f)];
       const Vec3 dh = horizontal(target - Planned(c, Vec3::Zero(), turn, point(anchor, f)));
       const double rise =
@@ -263,17 +301,27 @@ bool PlantStances(int side, const std::vector<Stance>& stances, const std::vecto
       d[U(f)] = dh + rise * up;
       feet->turn[side][U(f)] = turn;
     };
-    place(ref, plant);
-    for (int step : {1, -1}) {
-      Vec3 target = horizontal(plant);
-      for (int f = ref + step; f >= s.start && f <= s.end; f += step) {
-        const int anchor = s.anchor[U(f - s.start)];
-        if (anchor != s.anchor[U(f - step - s.start)]) {
-          // The new anchor where the plan put it on the frame before.
-          const int g = f - step;
-          target = horizontal(Planned(legs.ankle[side][U(g)], d[U(g)], turn, point(anchor, g)));
-        }
-        place(f, target);
+    auto anchor = [&](int f) { return s.anchor[U(f - s.start)]; };
+    auto planned = [&](int a, int f) {
+      return horizontal(Planned(legs.ankle[side][U(f)], d[U(f)], turn, point(a, f)));
+    };
+    place(ref, anchor(ref), plant);
+    // Forward: where the anchor changes from A (frame f - 1) to B (frame f), B stays where the
+    // plan put it on frame f - 1.
+    Vec3 target = horizontal(plant);
+    for (int f = ref + 1; f <= s.end; ++f) {
+      if (anchor(f) != anchor(f - 1)) target = planned(anchor(f), f - 1);
+      place(f, anchor(f), target);
+    }
+    // Backward, the same pairs: frame f (anchor A) is placed by frame f + 1's anchor B, held where
+    // it stands on f + 1; A is held from there on.
+    target = horizontal(plant);
+    for (int f = ref - 1; f >= s.start; --f) {
+      if (anchor(f) != anchor(f + 1)) {
+        place(f, anchor(f + 1), target);
+        target = planned(anchor(f), f);
+      } else {
+        place(f, anchor(f), target);
       }
     }
     // The stance's goals: its foot contacts and the toe contacts that hold some frame (each
@@ -302,6 +350,7 @@ bool PlantStances(int side, const std::vector<Stance>& stances, const std::vecto
       }
       if (i >= 0) last = i;
       feet->in_contact[side][U(f)] = last;
+      feet->planted[side][U(f)] = true;
     }
   }
   return moved;
@@ -370,15 +419,15 @@ std::vector<double> HipsHeight(bool moved, const bool (&has)[2], const Feet& fee
 }
 
 // Step 2's clearance lifts of one side's swing frames (over `w` frames): the clearance the
-// terrain takes from the blended foot, spread smoothly and tapered to 0 next to a contact (whose
+// terrain takes from the blended foot, spread smoothly and tapered to 0 next to a stance (whose
 // frames are exact), never below the shortfall. Returns whether some lift is not 0.
 bool LiftSwingFoot(int side, const ground::Terrain& terrain, const Plan& plan, const Legs& legs,
                    const Vec3& up, int n, int w, Feet* feet) {
-  const std::vector<int>& in_contact = feet->in_contact[side];
+  const std::vector<bool>& planted = feet->planted[side];
   std::vector<Vec3>& d = feet->d[side];
   std::vector<double> shortfall(U(n), 0.0);
   for (int f = 0; f < n; ++f) {
-    if (in_contact[U(f)] >= 0) continue;
+    if (planted[U(f)]) continue;
     // Clearance lost to the terrain: the ground's rise under the target beyond the foot's own
     // rise v (a terrain at the old ground, where nothing moves, asks for nothing). Per point q of
     // the (turned) foot: v is q's own vertical move.
@@ -396,10 +445,10 @@ bool LiftSwingFoot(int side, const ground::Terrain& terrain, const Plan& plan, c
   std::vector<double> lift = Spread(shortfall, w);
   bool moved = false;
   for (int f = 0; f < n; ++f) {
-    if (in_contact[U(f)] >= 0) continue;
+    if (planted[U(f)]) continue;
     int gap = w;
     for (int g = std::max(0, f - w); g <= std::min(n - 1, f + w); ++g) {
-      if (in_contact[U(g)] >= 0) gap = std::min(gap, std::abs(g - f));
+      if (planted[U(g)]) gap = std::min(gap, std::abs(g - f));
     }
     const double taper = Smoothstep(static_cast<double>(gap) / w);
     const double l = std::max(shortfall[U(f)], taper * lift[U(f)]);
@@ -460,6 +509,7 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
     feet.d[side].assign(U(n), Vec3::Zero());
     feet.turn[side].assign(U(n), Quat::Identity());
     feet.in_contact[side].assign(U(n), -1);
+    feet.planted[side].assign(U(n), false);
     std::vector<int> holder;
     const std::vector<Stance> stances =
         FindStances(side, found, legs, up, n, clip.frame_time, &holder);
