@@ -15,7 +15,6 @@ namespace {
 using constraints::Constraint;
 using constraints::Effector;
 
-
 constraints::ConstraintSet ToConstraints(const Plan& plan, const Vec3& up, int k,
                                          const std::vector<Vec3> captured[2]) {
   constraints::ConstraintSet set;

@@ -458,6 +458,30 @@ bool LiftSwingFoot(int side, const ground::Terrain& terrain, const Plan& plan, c
   return moved;
 }
 
+// Step 3's fold: raises the hips' height `o` where a leg would fold (its hip -> ankle distance)
+// below both the capture's and kMinReachShare of its length, the raise spread smoothly over `wh`
+// frames.
+void RaiseHipsForFold(const figure::BodyMeasures& measures, const Legs& legs, const Feet& feet,
+                      const Vec3& up, int n, int wh, std::vector<double>* o) {
+  std::vector<double> deficit(U(n), 0.0);
+  for (int f = 0; f < n; ++f) {
+    double o_min = -std::numeric_limits<double>::infinity();
+    for (int side = 0; side < 2; ++side) {
+      const double length = measures.upper_leg[side] + measures.lower_leg[side];
+      const double fold =
+          std::min((legs.ankle[side][U(f)] - legs.hip[side][U(f)]).norm(), kMinReachShare * length);
+      const Vec3 v = legs.ankle[side][U(f)] + feet.d[side][U(f)] - legs.hip[side][U(f)];
+      const double z = up.dot(v);
+      const double h = (v - z * up).norm();
+      // |v - o up| >= fold with the ankle below the hip: o >= z + sqrt(fold^2 - h^2).
+      if (h < fold) o_min = std::max(o_min, z + std::sqrt(fold * fold - h * h));
+    }
+    deficit[U(f)] = std::max(0.0, o_min - (*o)[U(f)]);
+  }
+  const std::vector<double> raise = Spread(deficit, wh);
+  for (int f = 0; f < n; ++f) (*o)[U(f)] += raise[U(f)];
+}
+
 // Step 3's reach: lowers the hips' height `o` where a leg would stretch beyond the capture and
 // kMaxReachShare, the lowering spread smoothly over `wh` frames.
 void LowerHipsForReach(const figure::BodyMeasures& measures, const Legs& legs, const Feet& feet,
@@ -543,6 +567,7 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
   if (moved) {
     const int wh =
         std::max(1, static_cast<int>(std::lround(2 * options.hips_sigma / clip.frame_time)));
+    RaiseHipsForFold(figure.measures(), legs, feet, up, n, w, &o);
     LowerHipsForReach(figure.measures(), legs, feet, up, n, wh, &o);
   }
   for (double x : o) moved = moved || x != 0;

@@ -42,9 +42,11 @@
 //     width, and never less than the shortfall itself): every point of a swing foot keeps at
 //     least its captured clearance over the new ground.
 //  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
-//     smoothed by a Gaussian of hips_sigma seconds, then lowered where a leg would otherwise
+//     smoothed by a Gaussian of hips_sigma seconds, then raised where a leg would otherwise have
+//     to fold (hip to ankle) more than it did in the capture and below kMinReachShare of its
+//     length (a swing foot lifted onto a higher step), then lowered where a leg would otherwise
 //     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
-//     (the lowering spread smoothly as the clearance lift is, over
+//     (the lowering wins; each spread smoothly as the clearance lift is, over
 //     2 x hips_sigma instead of kLiftWindow). Horizontal hips motion and the
 //     upper body are left as captured.
 // When every rise, lift and hips move is exactly 0 (a flat terrain at the clip's own ground), the
@@ -81,6 +83,10 @@ inline constexpr double kLiftWindow = 0.1;
 // Longest hip -> ankle distance asked of a leg, share of its length (thigh + shin), unless the
 // capture stretched it further at that frame.
 inline constexpr double kMaxReachShare = 0.97;
+// Shortest hip -> ankle distance asked of a leg, share of its length, unless the capture folds it
+// more: a knee at about 35 degrees interior (its limit allows 20; near it the edit moves the hips
+// itself and miss the plan's hips keys).
+inline constexpr double kMinReachShare = 0.4;
 
 // The options of a plan, with their units, defaults and ranges.
 struct Options {
