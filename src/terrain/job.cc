@@ -85,6 +85,38 @@ void AnklesOf(const figure::Figure& fig, std::span<const double> values, std::ve
   }
 }
 
+// Per side and swing frame, how much of its captured clearance over the old ground the written
+// foot (contacts::FootPoints) lost over the new ground (file units, >= 0); whether some loss is
+// beyond kClearanceSlack x leg.
+bool ClearanceLost(const figure::Figure& fig, const Plan& plan, const ground::Terrain& terrain,
+                   std::span<const double> values, std::vector<double> (&lost)[2]) {
+  const std::size_t nc = static_cast<std::size_t>(fig.clip().num_channels);
+  const int n = fig.clip().num_frames;
+  const Vec3& up = plan.axes.up;
+  const figure::BodyMeasures& m = fig.measures();
+  bool any = false;
+  skeleton::Pose pose;
+  for (int s = 0; s < 2; ++s) lost[s].assign(U(n), 0.0);
+  for (int f = 0; f < n; ++f) {
+    if (plan.feet[0][U(f)].planted && plan.feet[1][U(f)].planted) continue;
+    skeleton::ComputePose(fig.skeleton(), values.subspan(U(f) * nc, nc), &pose);
+    const skeleton::Pose& was = fig.CapturedPoses()[U(f)];
+    for (int s = 0; s < 2; ++s) {
+      if (plan.feet[s][U(f)].planted) continue;
+      const int ankle = fig.roles()[kAnkleRole[s]];
+      const std::vector<Vec3> a = contacts::FootPoints(fig.skeleton(), ankle, was);
+      const std::vector<Vec3> b = contacts::FootPoints(fig.skeleton(), ankle, pose);
+      for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+        const double loss = (up.dot(a[i]) - plan.old_ground) -
+                            (up.dot(b[i]) - ground::HeightUnder(terrain, plan.axes, b[i]));
+        lost[s][U(f)] = std::max(lost[s][U(f)], loss);
+      }
+      any = any || lost[s][U(f)] > kClearanceSlack * (m.upper_leg[s] + m.lower_leg[s]);
+    }
+  }
+  return any;
+}
+
 // The plan's keys edited on the figure (edit::Run, every value kept).
 edit::Outcome EditPlan(const Request& request, const figure::Figure& fig, const Plan& plan,
                        const Vec3& up, const std::vector<Vec3> captured[2]) {
@@ -236,6 +268,14 @@ Outcome Run(const Request& request) {
     out.bvh = bvh::WriteRows(clip, none);
   } else {
     out.edit = EditPlan(request, fig, out.plan, up, captured);
+    // Swing clearance the edit lost (an ankle limit turning a foot toe down): lifted, edited again.
+    std::vector<double> lost[2];
+    for (int pass = 0; pass < kClearancePasses &&
+                       ClearanceLost(fig, out.plan, request.ground, out.edit.values, lost);
+         ++pass) {
+      LiftSwings(lost, clip.frame_time, &out.plan);
+      out.edit = EditPlan(request, fig, out.plan, up, captured);
+    }
     out.bvh = std::move(out.edit.bvh);
     out.exit = out.edit.exit;
     AnklesOf(fig, out.edit.values, written);

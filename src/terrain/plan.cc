@@ -458,18 +458,19 @@ bool LiftSwingFoot(int side, const ground::Terrain& terrain, const Plan& plan, c
   return moved;
 }
 
-// Step 3's fold: raises the hips' height `o` where a leg would fold (its hip -> ankle distance)
-// below both the capture's and kMinReachShare of its length, the raise spread smoothly over `wh`
-// frames.
+// Step 3's fold: raises the hips' height `o` where a leg the capture holds open (its hip -> ankle
+// distance at least kMinReachShare of its length) would fold below that, the raise spread
+// smoothly over `w` frames.
 void RaiseHipsForFold(const figure::BodyMeasures& measures, const Legs& legs, const Feet& feet,
-                      const Vec3& up, int n, int wh, std::vector<double>* o) {
+                      const Vec3& up, int n, int w, std::vector<double>* o) {
   std::vector<double> deficit(U(n), 0.0);
   for (int f = 0; f < n; ++f) {
     double o_min = -std::numeric_limits<double>::infinity();
     for (int side = 0; side < 2; ++side) {
       const double length = measures.upper_leg[side] + measures.lower_leg[side];
-      const double fold =
-          std::min((legs.ankle[side][U(f)] - legs.hip[side][U(f)]).norm(), kMinReachShare * length);
+      // Only a leg the capture holds open (a kneel folds as captured).
+      const double fold = kMinReachShare * length;
+      if ((legs.ankle[side][U(f)] - legs.hip[side][U(f)]).norm() < fold) continue;
       const Vec3 v = legs.ankle[side][U(f)] + feet.d[side][U(f)] - legs.hip[side][U(f)];
       const double z = up.dot(v);
       const double h = (v - z * up).norm();
@@ -478,7 +479,7 @@ void RaiseHipsForFold(const figure::BodyMeasures& measures, const Legs& legs, co
     }
     deficit[U(f)] = std::max(0.0, o_min - (*o)[U(f)]);
   }
-  const std::vector<double> raise = Spread(deficit, wh);
+  const std::vector<double> raise = Spread(deficit, w);
   for (int f = 0; f < n; ++f) (*o)[U(f)] += raise[U(f)];
 }
 
@@ -578,6 +579,7 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
     for (int f = 0; f < n; ++f) {
       FootGoal& g = plan.feet[side][U(f)];
       g.contact = feet.in_contact[side][U(f)];
+      g.planted = feet.planted[side][U(f)];
       g.position = legs.ankle[side][U(f)] + feet.d[side][U(f)];
       if (options.align_feet) {
         g.orientation = (feet.turn[side][U(f)] * Quat(legs.ankle_R[side][U(f)])).normalized();
@@ -586,6 +588,25 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
   }
   plan.root_offset = std::move(o);
   return plan;
+}
+
+void LiftSwings(const std::vector<double> (&lost)[2], double frame_time, Plan* plan) {
+  const int w = std::max(1, static_cast<int>(std::lround(kLiftWindow / frame_time)));
+  const Vec3& up = plan->axes.up;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<FootGoal>& feet = plan->feet[side];
+    const int n = static_cast<int>(feet.size());
+    const std::vector<double> lift = Spread(lost[side], w);
+    for (int f = 0; f < n; ++f) {
+      if (feet[U(f)].planted) continue;
+      int gap = w;
+      for (int g = std::max(0, f - w); g <= std::min(n - 1, f + w); ++g) {
+        if (feet[U(g)].planted) gap = std::min(gap, std::abs(g - f));
+      }
+      const double taper = Smoothstep(static_cast<double>(gap) / w);
+      feet[U(f)].position += std::max(lost[side][U(f)], taper * lift[U(f)]) * up;
+    }
+  }
 }
 
 }  // namespace mwarp::terrain

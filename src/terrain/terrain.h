@@ -42,12 +42,12 @@
 //     width, and never less than the shortfall itself): every point of a swing foot keeps at
 //     least its captured clearance over the new ground.
 //  3. Hips: the root moves along up by o(f): the mean of the two feet's vertical displacements,
-//     smoothed by a Gaussian of hips_sigma seconds, then raised where a leg would otherwise have
-//     to fold (hip to ankle) more than it did in the capture and below kMinReachShare of its
-//     length (a swing foot lifted onto a higher step), then lowered where a leg would otherwise
-//     have to stretch more than it did in the capture or beyond kMaxReachShare of its length
-//     (the lowering wins; each spread smoothly as the clearance lift is, over
-//     2 x hips_sigma instead of kLiftWindow). Horizontal hips motion and the
+//     smoothed by a Gaussian of hips_sigma seconds, then raised where a leg the capture holds open
+//     (hip to ankle at least kMinReachShare of its length) would otherwise fold below that (a
+//     swing foot lifted onto a higher step; the raise spread smoothly over kLiftWindow), then
+//     lowered where a leg would otherwise have to stretch more than it did in the capture or
+//     beyond kMaxReachShare of its length (the lowering wins; spread smoothly as the clearance
+//     lift is, over 2 x hips_sigma instead of kLiftWindow). Horizontal hips motion and the
 //     upper body are left as captured.
 // When every rise, lift and hips move is exactly 0 (a flat terrain at the clip's own ground), the
 // plan changes nothing (`identity`): `mwarp terrain` then writes the clip unchanged rather than
@@ -83,9 +83,10 @@ inline constexpr double kLiftWindow = 0.1;
 // Longest hip -> ankle distance asked of a leg, share of its length (thigh + shin), unless the
 // capture stretched it further at that frame.
 inline constexpr double kMaxReachShare = 0.97;
-// Shortest hip -> ankle distance asked of a leg, share of its length, unless the capture folds it
-// more: a knee at about 35 degrees interior (its limit allows 20; near it the edit moves the hips
-// itself and miss the plan's hips keys).
+// Shortest hip -> ankle distance asked of a leg the capture holds at least this open, share of
+// its length: a knee at about 47 degrees interior (its limit allows 20; near it the edit moves
+// the hips itself and misses the plan's hips keys: CMU 131_01 over steps). A leg the capture
+// folds further (a kneel) folds as captured.
 inline constexpr double kMinReachShare = 0.4;
 
 // The options of a plan, with their units, defaults and ranges.
@@ -115,6 +116,7 @@ struct FootGoal {
   Vec3 position = Vec3::Zero();     // ankle target, world
   std::optional<Quat> orientation;  // world_R_ankle goal (align_feet: every frame)
   int contact = -1;                 // index into Plan::contacts during a stance, else -1
+  bool planted = false;             // a stance frame (step 1), with or without a contact
 };
 
 struct Plan {
@@ -131,6 +133,13 @@ struct Plan {
 Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
               const ground::Terrain& terrain, const Options& options);
 
+// Step 2's clearance once more, on the edited motion: `lost[side][f]` (file units) is how much of
+// its captured clearance the written foot lost on a swing frame (an ankle limit that turns the
+// foot toe down, which the plan cannot foresee). Raises the swing targets by it, spread as the
+// clearance lift is (a running maximum over kLiftWindow, a Gaussian, tapered next to a stance,
+// never below `lost`).
+void LiftSwings(const std::vector<double> (&lost)[2], double frame_time, Plan* plan);
+
 // ---- The job ----
 // Constraints from a plan (one constraint set, file order): a root key (offset o(f) x up) at every
 // frame where o(f) != 0, then per foot a key at every frame where its target or the hips move
@@ -138,6 +147,11 @@ Plan MakePlan(const figure::Figure& figure, const contacts::Result& found,
 // kKeySeconds (so the edit fades in and out over it at the ends of a moved stretch and is exact at
 // every key). An identity plan gives none.
 inline constexpr double kKeySeconds = 0.2;
+// After the edit, a swing foot that lost more than kClearanceSlack x leg of its captured clearance
+// over the new ground (contacts::FootPoints) is lifted by LiftSwings and the plan edited again, at
+// most kClearancePasses times.
+inline constexpr double kClearanceSlack = 1e-3;
+inline constexpr int kClearancePasses = 3;
 
 struct Request {
   const bvh::Clip* clip = nullptr;  // decoded; not owned. Required.

@@ -74,13 +74,14 @@ TEST(Retarget, SlopeRaisesEachPlantByTheGroundUnderIt) {
                 1e-12);
     for (int f = k.start; f <= k.end; ++f) {
       const FootGoal& fg = p.feet[goal.side][static_cast<std::size_t>(f)];
-      // Planted: horizontally at the plant (no sliding), vertically the captured height plus
-      // the rise.
+      // Planted: horizontally at the plant (no sliding; the plan holds the sole, here the toe's
+      // End Site, so the ankle moves with the rounding of the file's six decimals of the foot's
+      // angles, 1e-6), vertically the captured height plus the rise.
       skeleton::ComputePose(c.clip.skeleton, c.clip.clip.Frame(f), &pose);
       const Vec3 captured = pose.p_world[static_cast<std::size_t>(
           c.clip.roles[goal.side == 0 ? figure::Role::kLeftAnkle : figure::Role::kRightAnkle])];
-      EXPECT_NEAR(fg.position.x(), goal.target.x(), 1e-12) << "frame " << f;
-      EXPECT_NEAR(fg.position.z(), goal.target.z(), 1e-12) << "frame " << f;
+      EXPECT_NEAR(fg.position.x(), goal.target.x(), 1e-6) << "frame " << f;
+      EXPECT_NEAR(fg.position.z(), goal.target.z(), 1e-6) << "frame " << f;
       // (Each frame's rise is its own foot's; this walk's feet are level to the rounding of the
       // file's six decimals, so it is the calm frame's within 1e-6.)
       EXPECT_NEAR(fg.position.y(), captured.y() + goal.rise, 1e-6) << "frame " << f;

@@ -4,6 +4,7 @@
 // own).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -22,7 +23,6 @@ namespace {
 
 using figure::Role;
 using testing::Loaded;
-
 
 // The walks of ../shared/mocap (SOURCES.md; it has no run) and data/walk_planted.bvh.
 std::vector<std::string> Walks() {
@@ -91,6 +91,101 @@ ground::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found) 
   return t;
 }
 
+// The bounds on a walk over new ground, shares of the leg (thigh + shin): a planted foot
+// slides at most kSlidePerFrame per frame within a stance, a swing foot keeps its captured
+// clearance within kClearance, and a stance's sole stands on the new ground as it stood on the
+// old within kClearance (the detector's contact frames are held to 1e-3 above).
+constexpr double kSlidePerFrame = 2e-3;
+constexpr double kClearance = 1e-2;
+
+// A stance of the captured clip, found here from the foot's points alone (not contacts::Find).
+struct Stance {
+  int side = 0;
+  int start = 0, end = 0;  // frames, inclusive
+  bool toe_only = false;   // heel up on every frame
+};
+
+// Per side, the frames whose sole (the foot's lowest point: ankle, toes, End Sites) lies within
+// 3 % of the figure's height H of its own level (the 10th percentile of the sole within 1.5 s:
+// each stance is judged against its own floor, capture floors tilt) and whose lowest point moves
+// slower than 0.25 H per second (half the detector's speed: clear stance frames only); runs apart
+// by at most 0.25 s with the sole down in between and the ankle moved by less than 0.1 H (not a
+// step) are one stance (a stance the detector may split); runs shorter than 0.05 s are dropped.
+// Heel up: the ankle more than 3 % of H above its flat-foot height over the stance's level (the
+// side's 10th percentile over stance frames).
+std::vector<Stance> CapturedStances(const Loaded& l, const std::vector<skeleton::Pose>& poses,
+                                    const Vec3& up, double height) {
+  const int n = l.clip.num_frames;
+  const double dt = l.clip.frame_time;
+  const int w = std::max(1, static_cast<int>(std::lround(1.0 / 30 / dt)));
+  const int window = static_cast<int>(std::lround(1.5 / dt));
+  const int join = static_cast<int>(std::floor(0.25 / dt));
+  const int shortest = static_cast<int>(std::ceil(0.05 / dt - 1e-9));
+  std::vector<Stance> out;
+  for (int s = 0; s < 2; ++s) {
+    const int ankle = l.roles[s == 0 ? Role::kLeftAnkle : Role::kRightAnkle];
+    std::vector<std::vector<Vec3>> points(U(n));
+    std::vector<double> sole(U(n)), above(U(n));
+    std::vector<int> lowest(U(n));
+    for (int f = 0; f < n; ++f) {
+      points[U(f)] = contacts::FootPoints(l.skeleton, ankle, poses[U(f)]);
+      lowest[U(f)] = 0;
+      for (std::size_t i = 0; i < points[U(f)].size(); ++i) {
+        if (up.dot(points[U(f)][i]) < up.dot(points[U(f)][U(lowest[U(f)])])) {
+          lowest[U(f)] = static_cast<int>(i);
+        }
+      }
+      sole[U(f)] = up.dot(points[U(f)][U(lowest[U(f)])]);
+    }
+    std::vector<double> level(U(n));
+    std::vector<bool> down(U(n)), low(U(n));
+    for (int f = 0; f < n; ++f) {
+      std::vector<double> near(sole.begin() + std::max(0, f - window),
+                               sole.begin() + std::min(n - 1, f + window) + 1);
+      const auto k =
+          static_cast<std::ptrdiff_t>(std::lround(0.1 * static_cast<double>(near.size() - 1)));
+      std::nth_element(near.begin(), near.begin() + k, near.end());
+      level[U(f)] = near[U(k)];
+      const int a = std::max(0, f - w), b = std::min(n - 1, f + w);
+      const std::size_t i = U(lowest[U(f)]);
+      const double speed = (points[U(b)][i] - points[U(a)][i]).norm() / ((b - a) * dt);
+      low[U(f)] = sole[U(f)] - level[U(f)] <= 0.03 * height;
+      down[U(f)] = low[U(f)] && speed <= 0.25 * height;
+      above[U(f)] = up.dot(poses[U(f)].p_world[U(ankle)]) - level[U(f)];
+    }
+    std::vector<Stance> side;
+    for (int f = 0; f < n; ++f) {
+      if (!down[U(f)]) continue;
+      if (!side.empty() && f - side.back().end - 1 <= join) {
+        const Vec3 travel =
+            poses[U(f)].p_world[U(ankle)] - poses[U(side.back().end)].p_world[U(ankle)];
+        bool joined = (travel - up.dot(travel) * up).norm() <= 0.1 * height;
+        for (int g = side.back().end + 1; g < f; ++g) joined = joined && low[U(g)];
+        if (joined) {
+          side.back().end = f;
+          continue;
+        }
+      }
+      side.push_back({s, f, f, false});
+    }
+    std::vector<double> flat;
+    for (const Stance& st : side) {
+      for (int f = st.start; f <= st.end; ++f) flat.push_back(above[U(f)]);
+    }
+    if (flat.empty()) continue;
+    std::sort(flat.begin(), flat.end());
+    const double heel =
+        flat[U(std::lround(0.1 * static_cast<double>(flat.size() - 1)))] + 0.03 * height;
+    for (Stance& st : side) {
+      if (st.end - st.start + 1 < shortest) continue;
+      st.toe_only = true;
+      for (int f = st.start; f <= st.end; ++f) st.toe_only = st.toe_only && above[U(f)] > heel;
+      out.push_back(st);
+    }
+  }
+  return out;
+}
+
 struct Walked {
   Loaded in;
   Outcome out;
@@ -130,15 +225,14 @@ void Check(const std::string& path, Kind kind) {
   double worst_plant = 0, worst_slide = 0, worst_below = 0;
   // 1. Contacts: at every frame of a span the foot stands on the new ground as it stood on the
   // old (the point of the foot nearest its captured clearance is at it, within 1e-3 x leg), and
-  // the ankle does not slide (horizontally at the calm frame's place within 1e-3 x leg, and less
-  // than that per frame; its height moves as the foot needs: a heel lifts before toe-off).
+  // its sole (the captured lowest point: the heel or ankle, the toes once the heel lifts) slides
+  // at most kSlidePerFrame x leg per frame.
   auto horizontal = [&](const Vec3& v) { return Vec3(v - up.dot(v) * up); };
   int limited = 0;
   for (const ContactReport& report : r.out.contacts) {
     const contacts::Contact& c = report.contact;
     const int s = report.goal.side;
     const double leg = m.upper_leg[s] + m.lower_leg[s];
-    const Vec3 planted = r.after[U(c.calm_frame)].p_world[U(ankle[s])];
     // A contact a joint limit held short is reported so (terrain/terrain.h ContactReport: not met,
     // with the joints held); the others meet the measures.
     if (!report.met) {
@@ -156,13 +250,16 @@ void Check(const std::string& path, Kind kind) {
       }
       worst_plant = std::max(worst_plant, std::abs(touch) / leg);
       EXPECT_LE(std::abs(touch), 1e-3 * leg) << contacts::PartName(c.part) << " frame " << f;
-      const Vec3 p = r.after[U(f)].p_world[U(ankle[s])];
-      EXPECT_LE(horizontal(p - planted).norm(), 1e-3 * leg)
-          << contacts::PartName(c.part) << " frame " << f;
+      std::size_t low = 0;  // the captured sole: the foot's lowest point
+      for (std::size_t i = 0; i < was.size(); ++i) {
+        if (up.dot(was[i]) < up.dot(was[low])) low = i;
+      }
       if (f > c.start) {
-        const double slide = horizontal(p - r.after[U(f - 1)].p_world[U(ankle[s])]).norm() / leg;
+        const std::vector<Vec3> then =
+            contacts::FootPoints(*r.skeleton, ankle[s], r.after[U(f - 1)]);
+        const double slide = horizontal(now[low] - then[low]).norm() / leg;
         worst_slide = std::max(worst_slide, slide);
-        EXPECT_LT(slide, 1e-3) << contacts::PartName(c.part) << " frame " << f;
+        EXPECT_LE(slide, kSlidePerFrame) << contacts::PartName(c.part) << " frame " << f;
       }
     }
   }
@@ -241,11 +338,98 @@ void Check(const std::string& path, Kind kind) {
     }
   }
   EXPECT_EQ(breaks, 0);
+  // 5. Stances (found on the capture, above): within each, the foot's lowest point does not
+  // slide, and the foot stands on the new ground as it stood on the old; toe-only stances too.
+  const std::vector<Stance> stances = CapturedStances(r.in, r.before, up, found.figure_height);
+  std::vector<std::vector<bool>> in_stance(2, std::vector<bool>(U(n), false));
+  double worst_stance_slide = 0, worst_sole = 0, worst_toe_sole = 0, worst_clearance = 0;
+  int stance_slides = 0, toe_only = 0;
+  for (const Stance& st : stances) {
+    const double leg = m.upper_leg[st.side] + m.lower_leg[st.side];
+    toe_only += st.toe_only ? 1 : 0;
+    for (int f = st.start; f <= st.end; ++f) {
+      in_stance[U(st.side)][U(f)] = true;
+      const std::vector<Vec3> was =
+          contacts::FootPoints(r.in.skeleton, ankle[st.side], r.before[U(f)]);
+      const std::vector<Vec3> now =
+          contacts::FootPoints(*r.skeleton, ankle[st.side], r.after[U(f)]);
+      std::size_t low = 0;
+      for (std::size_t i = 0; i < was.size(); ++i) {
+        if (up.dot(was[i]) < up.dot(was[low])) low = i;
+      }
+      // The foot rests on the new ground as on the old: the point nearest its captured
+      // clearance is at it (a rigid foot on a bump touches with one point, not with all).
+      double sole = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < was.size(); ++i) {
+        sole = std::min(sole, ((up.dot(now[i]) - ground::HeightUnder(ground, axes, now[i])) -
+                               (up.dot(was[i]) - found.ground.height)) /
+                                  leg);
+      }
+      worst_sole = std::max(worst_sole, std::abs(sole));
+      if (st.toe_only) worst_toe_sole = std::max(worst_toe_sole, std::abs(sole));
+      EXPECT_LE(std::abs(sole), kClearance)
+          << "stance " << st.start << ".." << st.end << " side " << st.side << " frame " << f
+          << (st.toe_only ? " (toe only)" : "");
+      if (f == st.start) continue;
+      const std::vector<Vec3> then =
+          contacts::FootPoints(*r.skeleton, ankle[st.side], r.after[U(f - 1)]);
+      const double slide = horizontal(now[low] - then[low]).norm() / leg;
+      worst_stance_slide = std::max(worst_stance_slide, slide);
+      if (slide > kSlidePerFrame && ++stance_slides <= 5) {
+        ADD_FAILURE() << "stance " << st.start << ".." << st.end << " side " << st.side
+                      << " slides " << slide << " x leg at frame " << f;
+      }
+    }
+  }
+  EXPECT_EQ(stance_slides, 0);
+  // 6. Swing clearance: outside the stances every point of the foot keeps its captured height
+  // above the ground (the old ground's plane before, the terrain under it after).
+  int shortfalls = 0;
+  for (int s = 0; s < 2; ++s) {
+    const double leg = m.upper_leg[s] + m.lower_leg[s];
+    for (int f = 0; f < n; ++f) {
+      if (in_stance[U(s)][U(f)]) continue;
+      const std::vector<Vec3> was = contacts::FootPoints(r.in.skeleton, ankle[s], r.before[U(f)]);
+      const std::vector<Vec3> now = contacts::FootPoints(*r.skeleton, ankle[s], r.after[U(f)]);
+      for (std::size_t i = 0; i < was.size(); ++i) {
+        const double lost = ((up.dot(was[i]) - found.ground.height) -
+                             (up.dot(now[i]) - ground::HeightUnder(ground, axes, now[i]))) /
+                            leg;
+        worst_clearance = std::max(worst_clearance, lost);
+        if (lost > kClearance && ++shortfalls <= 5) {
+          ADD_FAILURE() << "side " << s << " frame " << f << " point " << i << " lost " << lost
+                        << " x leg of its clearance";
+        }
+      }
+    }
+  }
+  EXPECT_EQ(shortfalls, 0);
+  // 7. Every key met, or reported with its reason.
+  int unmet = 0;
+  double worst_miss = 0;
+  std::string misses;
+  for (const report::ConstraintRecord& rec : r.out.edit.record.constraint_records) {
+    if (rec.met) continue;
+    ++unmet;
+    // Reported with its reason: the joints a limit held.
+    EXPECT_FALSE(rec.clamped.empty()) << rec.effector << " at " << rec.frame << ": " << rec.status;
+    const int s = rec.effector == "right_foot" ? 1 : 0;
+    const double miss = rec.error / (m.upper_leg[s] + m.lower_leg[s]);
+    if (miss > worst_miss) {
+      worst_miss = miss;
+      misses = rec.effector + " at " + std::to_string(rec.frame);
+      for (const std::string& j : rec.clamped) misses += " " + j;
+    }
+  }
   // At most one contact in ten held short by a limit.
   EXPECT_LE(limited * 10, static_cast<int>(r.out.contacts.size()));
-  std::printf("%-36s %-6s plant %.2e  slide %.2e  below %.2e (x leg), %d limited; %s\n",
-              std::filesystem::path(path).filename().string().c_str(), Name(kind), worst_plant,
-              worst_slide, worst_below, limited, r.out.summary.c_str());
+  std::printf(
+      "%-36s %-6s plant %.2e  slide %.2e  below %.2e (x leg), %d limited; stances %zu (%d toe "
+      "only): slide %.2e sole %.2e toe sole %.2e; swing clearance lost %.2e; unmet %d worst "
+      "%.2e (%s); %s\n",
+      std::filesystem::path(path).filename().string().c_str(), Name(kind), worst_plant, worst_slide,
+      worst_below, limited, stances.size(), toe_only, worst_stance_slide, worst_sole,
+      worst_toe_sole, worst_clearance, unmet, worst_miss, misses.c_str(), r.out.summary.c_str());
 }
 
 TEST(TerrainJob, WalksOverASlope) {
