@@ -1,3 +1,3 @@
-mwarp_module(ik SOURCES arm.cc chain.cc head.cc leg.cc root.cc swivel.cc
+mwarp_module(ik SOURCES arm.cc chain.cc head.cc leg.cc root.cc swivel.cc swivel_model.cc
              two_bone.cc
              DEPS mwarp::skeleton mwarp::figure)

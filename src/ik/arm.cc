@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "ik/chain3.h"
 #include "ik/geometry.h"
+#include "ik/swivel_model.h"
 #include "ik/two_bone.h"
 
 namespace mwarp::ik {
@@ -65,6 +66,10 @@ Vec3 ElbowPole(const ArmSolver& solver, const ArmFrame& f, const ArmGoal& goal,
       if (pole.norm() < 0.5) pole = SwivelDirection(sf, table_phi());
       if (goal.swivel == SwivelMode::kRelative) {
         const double delta = table_phi() - TablePhi(f.beta);
+        pole = SwivelDirection(sf, SwivelAngle(sf, pole) + delta);
+      } else if (goal.swivel == SwivelMode::kLearned) {
+        const double delta =
+            LearnedSwivelChange(solver, f, goal, S, cur.world_R[kChest], target_R, axis, pole);
         pole = SwivelDirection(sf, SwivelAngle(sf, pole) + delta);
       }
     }

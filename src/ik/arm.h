@@ -30,7 +30,10 @@
 //                 capture itself does best: README "Elbow swivel" compares the rules on the
 //                 shared clips;
 //       kRelative the same, then turned by TablePhi(beta_new) - TablePhi(beta_captured);
-//       kTable    the paper's absolute Table 1: phi = TablePhi(beta_new).
+//       kTable    the paper's absolute Table 1: phi = TablePhi(beta_new);
+//       kLearned  kKeep turned by swivel_model.h's change: with a hand orientation in the goal,
+//                 the swivel that keeps the hand's captured direction in the forearm's frame;
+//                 without one, a potential of the wrist's place learned from the shared clips.
 //     A straight captured arm has no elbow direction: it takes the one the rig's own hinge
 //     (anatomy.h) bends the straight arm to, and bends about that hinge (two_bone.h).
 //  4. Shoulder: the unique rotation putting elbow and wrist in place; the elbow's 1-DOF bend is
@@ -72,11 +75,13 @@ enum class SwivelMode {
   kKeep,      // the captured elbow carried by the least rotation (default)
   kRelative,  // kKeep turned by TablePhi(beta_new) - TablePhi(beta_captured)
   kTable,     // TablePhi(beta_new), the paper's absolute table
+  kLearned,   // kKeep turned by the learned change (swivel_model.h)
 };
 // The names of the command line, manifests and reports, in help order.
-inline constexpr NameTable<SwivelMode, 3> kSwivelModes = {{{SwivelMode::kKeep, "keep"},
+inline constexpr NameTable<SwivelMode, 4> kSwivelModes = {{{SwivelMode::kKeep, "keep"},
                                                            {SwivelMode::kRelative, "relative"},
-                                                           {SwivelMode::kTable, "table"}}};
+                                                           {SwivelMode::kTable, "table"},
+                                                           {SwivelMode::kLearned, "learned"}}};
 inline constexpr std::string_view SwivelModeName(SwivelMode m) { return NameOf(kSwivelModes, m); }
 
 struct ArmGoal {
