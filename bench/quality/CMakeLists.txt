@@ -5,3 +5,8 @@ target_compile_definitions(quality_bench PRIVATE MWARP_BINARY="$<TARGET_FILE:mwa
 add_dependencies(quality_bench mwarp)
 # Which elbow swivel rule predicts captured motion best (README "Elbow swivel").
 mwarp_bench(swivel_study SOURCES swivel_study.cc DEPS mwarp::ik mwarp::bvh)
+# The learned swivel model (src/ik/swivel_model.h): trains it (--write the coefficients header),
+# prints held-out figures.
+mwarp_bench(swivel_train SOURCES swivel_train.cc DEPS mwarp::ik mwarp::bvh)
+# Capture reconstruction: the solved elbow against the captured one 1/12 s to 1 s ahead, per rule.
+mwarp_bench(capture_reconstruction SOURCES capture_reconstruction.cc DEPS mwarp::ik mwarp::bvh)
