@@ -87,7 +87,7 @@ void AddEditOptions(CLI::App* cmd, edit::Options* o, bool solve_only) {
   cmd->add_option_function<std::string>(
          "--swivel", [o](const std::string& v) { o->swivel = *ValueOf(ik::kSwivelModes, v); },
          "Elbow swivel: keep (default: the captured elbow), relative or table (the paper's "
-         "Table 1 from the hand's roll)")
+         "Table 1 from the hand's roll), learned (the hand keeps its place on the forearm)")
       ->check(Member(ik::kSwivelModes));
   cmd->add_option("--soft-reach", o->soft_reach,
                   fmt::format("Approach full reach smoothly within this share of a limb's length, "
