@@ -17,11 +17,13 @@
 // of reweighting by 1 / max(|residual|, 0.02) (a robust, L1-like fit: the swivel's large jumps
 // would otherwise dominate). The built-in coefficients are fitted on the training subjects only;
 // the "leave one subject out" figures fit on every other subject for each held-out one. The hand
-// term has no fitted coefficients (two constants in swivel_model.h, fixed on the training
-// subjects), so its figures here are out of sample on the held-out subjects too.
+// term has no fitted coefficients (two constants in swivel_model.h, picked in an exploration over
+// all the shared clips, where neither mattered much).
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>

@@ -17,8 +17,9 @@
 //  - Reach (no hand orientation): a learned potential g(p) of the wrist's place p = (wrist -
 //    shoulder) / (upper + lower arm) in the chest's model coordinates (below), change =
 //    g(p_goal) - g(p_captured); g is quadratic, its 9 coefficients fitted (ridge, robust weights)
-//    on the shared clips by bench/quality/swivel_train, which writes them into
-//    swivel_model_coefficients.h and prints the held-out (leave one subject out) figures.
+//    on the training subjects of bench/quality/capture_samples.h by bench/quality/swivel_train,
+//    which writes them into swivel_model_coefficients.h and prints held-out figures (README
+//    "Swivel model").
 // Either way the change is 0 when the goal is the captured wrist and hand, so kLearned solves the
 // captured goal exactly as kKeep does (the captured pose), and a small goal change gives a small
 // swivel change.
@@ -39,7 +40,9 @@ class ArmSolver;
 struct ArmFrame;
 struct ArmGoal;
 
-// Hand term constants (header comment): full turn up to 150 degrees; weight floor 0.1.
+// Hand term constants (header comment): full turn up to 150 degrees; weight floor 0.1. Picked in
+// an exploration over all shared clips, where neither mattered much (median elbow error at 1 s
+// within 7.53-7.67 % of the arm for tapers of 120-170 degrees and floors of 0-0.2).
 inline constexpr double kModelHandTaper = 150.0 * kDegToRad;
 inline constexpr double kModelHandFloor = 0.1;
 
@@ -49,7 +52,7 @@ using SwivelReachTerms = std::array<double, kSwivelReachTerms>;
 struct SwivelModelCoefficients {
   SwivelReachTerms reach{};  // radians per term
 };
-// The coefficients fitted on every shared clip (swivel_model_coefficients.h).
+// The fitted coefficients (swivel_model_coefficients.h).
 const SwivelModelCoefficients& BuiltInSwivelModel();
 
 // One arm pose as the model reads it.
