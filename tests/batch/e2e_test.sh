@@ -203,7 +203,7 @@ EOF
       "{$ok, \"output\": \"out/a.bvh\"}"$'\n\n'"{$ok, \"output\":}"
     check 3 "me/m.jsonl:2: error: output 'out/a.bvh' is also the output of line 1" \
       "{$ok, \"output\": \"out/a.bvh\"}"$'\n'"{$ok, \"output\": \"out/./a.bvh\"}"
-    check 3 "me/m.jsonl:1: error: swivel: expected one of keep, relative, table, found string \"twist\"" \
+    check 3 "me/m.jsonl:1: error: swivel: expected one of keep, relative, table, learned, found string \"twist\"" \
       "{$ok, \"output\": \"out/a.bvh\", \"swivel\": \"twist\"}"
     check 3 "me/m.jsonl:1: error: soft_reach: expected a number from 0 to 0.5, found 0.7" \
       "{$ok, \"output\": \"out/a.bvh\", \"soft_reach\": 0.7}"
