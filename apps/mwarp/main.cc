@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
   cli::AddBatch(app, &commands);
   cli::AddContacts(app, &commands);
   cli::AddTerrain(app, &commands);
+  cli::AddRetarget(app, &commands);
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).

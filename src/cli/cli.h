@@ -52,5 +52,7 @@ void AddBatch(CLI::App& app, Commands* commands);
 void AddContacts(CLI::App& app, Commands* commands);
 // `mwarp terrain`: the clip walked over a terrain (terrain/terrain.h).
 void AddTerrain(CLI::App& app, Commands* commands);
+// `mwarp retarget`: a clip put on another character's skeleton (retarget/retarget.h).
+void AddRetarget(CLI::App& app, Commands* commands);
 
 }  // namespace mwarp::cli

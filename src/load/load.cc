@@ -196,6 +196,60 @@ void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome) {
   out.Commit();
 }
 
+// ---- Retargeting ----
+
+void CheckRetargetPaths(const RetargetFiles& f) {
+  if (f.source == "-" && f.target == "-") {
+    throw UsageError("the source and the target clip cannot both come from standard input");
+  }
+  CheckOutputs({f.source, f.target, f.map, f.source_roles, f.target_roles, f.limits},
+               {{"-o", f.output}, {"--report", f.report}, {"--write-map", f.write_map}});
+}
+
+LoadedRetarget LoadRetarget(const RetargetFiles& files) {
+  LoadedRetarget out;
+  retarget::Request& r = out.request;
+  if (!files.source_roles.empty()) {
+    r.source_roles = ReadRoles(files.source_roles);
+    r.source_roles_name = files.source_roles;
+  }
+  if (!files.target_roles.empty()) {
+    r.target_roles = ReadRoles(files.target_roles);
+    r.target_roles_name = files.target_roles;
+  }
+  if (!files.limits.empty()) {
+    r.limits = ReadLimits(files.limits);
+    r.limits_name = files.limits;
+  }
+  if (!files.map.empty()) {
+    r.map = retarget::ParseMap(ReadBytes(files.map), files.map);
+    r.map_name = files.map;
+  }
+  out.target = std::make_shared<const bvh::Clip>(ReadClip(files.target));
+  out.source = std::make_shared<const bvh::Clip>(ReadClip(files.source));
+  r.source = out.source.get();
+  r.target = out.target.get();
+  r.source_name = files.source;
+  r.target_name = files.target;
+  r.output_name = OutputPathInReport(files.output, files.report);
+  r.options = files.options;
+  r.position_channels = files.position_channels;
+  if (!files.report.empty()) {
+    r.report = EndsWithNoCase(files.report, ".csv") ? retarget::ReportFormat::kCsv
+                                                    : retarget::ReportFormat::kJson;
+  }
+  r.write_map = !files.write_map.empty();
+  return out;
+}
+
+void CommitRetarget(const RetargetFiles& files, retarget::Outcome* outcome) {
+  io::AtomicOutputs out;
+  out.Add(files.output, std::move(outcome->bvh));
+  if (!files.report.empty()) out.Add(files.report, std::move(outcome->report));
+  if (!files.write_map.empty()) out.Add(files.write_map, std::move(outcome->map_json));
+  out.Commit();
+}
+
 // ---- The page of an edit ----
 
 void CheckPlotPaths(const PlotFiles& f, const std::string& output) {

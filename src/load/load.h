@@ -23,6 +23,7 @@
 #include "figure/roles.h"
 #include "ground/ground.h"
 #include "plot/plot.h"
+#include "retarget/retarget.h"
 #include "terrain/terrain.h"
 
 namespace mwarp::load {
@@ -128,6 +129,40 @@ void CheckTerrainPaths(const TerrainFiles& files);
 LoadedTerrain LoadTerrain(const TerrainFiles& files);
 // Commits the walk's BVH and report atomically.
 void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome);
+
+// ---- Retargeting ----
+
+// One retarget's files and options: what `mwarp retarget` takes on its command line. A batch job
+// runs it as it runs an edit: fill these from the job's keys (the source from the clip, the target
+// from "to", the map from "map", the outputs from the job's), CheckRetargetPaths,
+// LoadRetarget, retarget::Run, CommitRetarget.
+struct RetargetFiles {
+  std::string source;     // the clip to retarget, "-" = standard input. Required.
+  std::string target;     // any BVH of the target character (--to). Required.
+  std::string output;     // the retargeted BVH, "-" = standard output. Required.
+  std::string report;     // ".csv" (any case) gives CSV, anything else JSON; empty = none
+  std::string map;        // --map: an earlier run's decisions (retarget::ParseMap); empty = decide
+  std::string write_map;  // --write-map: where this run's decisions go; empty = nowhere
+  std::string source_roles, target_roles;  // role overrides {"roles": {...}} per side
+  std::string limits;                      // joint limits; empty = built-in
+  retarget::Options options;
+  std::optional<skeleton::PositionMode> position_channels;
+};
+
+struct LoadedRetarget {
+  std::shared_ptr<const bvh::Clip> source, target;  // the request's clips
+  retarget::Request request;
+};
+
+// UsageError when an output (the BVH, the report, the map written) names an input (the clips, the
+// map read, the roles and limits files) or another output, or when both clips come from standard
+// input.
+void CheckRetargetPaths(const RetargetFiles& files);
+// Reads the roles, limits and map files, then the target and the source clip (decoded whole),
+// into a request.
+LoadedRetarget LoadRetarget(const RetargetFiles& files);
+// Commits the outcome's BVH, report and map (those asked for) atomically.
+void CommitRetarget(const RetargetFiles& files, retarget::Outcome* outcome);
 
 // ---- The page of an edit ----
 
