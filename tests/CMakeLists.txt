@@ -22,7 +22,7 @@ function(mwarp_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir core hash io json ground bvh skeleton figure contacts constraints ik warp report edit batch terrain plot load cli e2e bad regress pose fuzz/replay
+foreach(dir core hash io json ground bvh skeleton figure contacts constraints ik warp report edit batch terrain retarget plot load cli e2e bad regress pose fuzz/replay
             headers)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

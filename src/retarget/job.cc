@@ -250,7 +250,10 @@ Outcome Run(const Request& request) {
       const int ta = plan.target_roles[U(R(kAnkle[side]))];
       for (int f = c.start; f <= c.end; ++f) {
         const Vec3 at = detail::ToTarget(plan, sposes[U(f)].p_world[U(sa)]);
-        const double clearance = Lowest(ss, sa, sposes[U(f)], plan.source_up) - ground_s;
+        // Where the source's foot dipped below its ground (the median of its contacts' grounds),
+        // the target's rests on it: no sinking the source's ground did not have.
+        const double clearance =
+            std::max(0.0, Lowest(ss, sa, sposes[U(f)], plan.source_up) - ground_s);
         const double own = tposes[U(f)].p_world[U(ta)].dot(up) - Lowest(ts, ta, tposes[U(f)], up);
         detail::Hold h;
         h.frame = f;
@@ -278,6 +281,10 @@ Outcome Run(const Request& request) {
       c.frame = h.frame;
       c.effector = side == 0 ? constraints::Effector::kLeftFoot : constraints::Effector::kRightFoot;
       c.target = h.target;
+      // The foot keeps the transferred foot's world orientation (the source's, aligned): the
+      // ankle's height above the foot's lowest point that the key counts on stays what it was.
+      const int ta = plan.target_roles[U(R(kAnkle[side]))];
+      c.orientation = Quat(tposes[U(h.frame)].world_R_joint[U(ta)]).normalized();
       add(c);
     }
   }
