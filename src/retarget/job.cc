@@ -251,9 +251,10 @@ Outcome Run(const Request& request) {
       for (int f = c.start; f <= c.end; ++f) {
         const Vec3 at = detail::ToTarget(plan, sposes[U(f)].p_world[U(sa)]);
         // Where the source's foot dipped below its ground (the median of its contacts' grounds),
-        // the target's rests on it: no sinking the source's ground did not have.
-        const double clearance =
-            std::max(0.0, Lowest(ss, sa, sposes[U(f)], plan.source_up) - ground_s);
+        // the target's rests on it: no sinking the source's ground did not have. (Not onto the
+        // same skeleton, where the holds are the source's own positions.)
+        const double dip = Lowest(ss, sa, sposes[U(f)], plan.source_up) - ground_s;
+        const double clearance = plan.same_skeleton ? dip : std::max(0.0, dip);
         const double own = tposes[U(f)].p_world[U(ta)].dot(up) - Lowest(ts, ta, tposes[U(f)], up);
         detail::Hold h;
         h.frame = f;

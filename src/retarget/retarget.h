@@ -82,9 +82,11 @@
 // Contacts (Options::contacts keep). Each frame of a source foot contact (contacts::Find, parts
 // left_foot / right_foot) becomes a key on the target's ankle: horizontally Scale(C ankle_source)
 // (the source's own path, so the target slides no more than the source did, scaled), vertically
-// the target ground + the source's lowest foot point's clearance above its ground x s_v + the
-// target ankle's height above its own lowest foot point at that frame's foot orientation: the
-// target's foot rests on its ground as the source's rested on its. The keys are solved by
+// the target ground + the source's lowest foot point's clearance above its ground (0 where it
+// dipped below it, except onto the same skeleton) x s_v + the target ankle's height above its own
+// lowest foot point at that frame's foot orientation: the target's foot rests on its ground as the
+// source's rested on its. Each key also holds the ankle's world orientation of the transfer (the
+// source's foot, aligned), so that last height stays true. The keys are solved by
 // edit::Run on the target's figure (leg chains, hips where a foot is out of reach, warping with
 // radius Options::hold_seconds, limits held on every frame). `--hands body|world` adds a key per
 // frame on each wrist (body: the chest's position + the source's chest -> wrist vector times the
@@ -144,10 +146,13 @@
 
 namespace mwarp::retarget {
 
-// Reference-pose test (header comment), degrees.
-inline constexpr double kStandingLegDeg = 35.0;
-inline constexpr double kStandingBendDeg = 25.0;
-inline constexpr double kStandingElbowDeg = 35.0;
+// Reference-pose test (header comment), degrees. The leg and knee bounds admit Bandai's ready
+// stance of frame 0 (thighs 36 deg off its forward-leaning spine line, knees bent 34 deg); the
+// elbow bound MakeHuman's rest (elbows bent 43 deg): a reference only has to be a pose whose bones point where a human's do, the
+// transfer compares directions, not channel values.
+inline constexpr double kStandingLegDeg = 40.0;
+inline constexpr double kStandingBendDeg = 40.0;
+inline constexpr double kStandingElbowDeg = 45.0;
 inline constexpr double kStandingSpineDeg = 35.0;
 inline constexpr double kStandingLineDeg = 30.0;
 // A retargeted frame may break a limit widened by the source's frame by this much before it is
