@@ -206,7 +206,9 @@ Standing Stands(const std::array<int, figure::kNumRoles>& roles, const skeleton:
     legs = std::max({legs, t, sh});
     knees = std::max(knees, b);
     const double e = AngleDeg(p(elbow[k]) - p(shoulder[k]), p(wrist[k]) - p(elbow[k]));
-    check(e, kStandingElbowDeg, fmt::format("{} elbow bent", names[k]));
+    // Scored, not required: bent arms (Bandai's fighting stance) still give every bone a
+    // direction; among poses that stand, the straighter arms win.
+    out.score += e / kStandingElbowDeg;
     elbows = std::max(elbows, e);
   }
   const double bend = AngleDeg(spine, p(Role::kHead) - p(Role::kChest));

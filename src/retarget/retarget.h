@@ -17,10 +17,12 @@
 // its own file, or `auto`: the rest pose when it stands (PoseUsable below), else frame 0 when it
 // stands, else the frame of the file that stands best; none: InputError naming the file and the
 // limb that fails. A pose stands when, with u = the spine's line (hips -> chest): each thigh and
-// shank is within kStandingLegDeg of -u and each knee bent less than kStandingBendDeg; each elbow
-// bent less than kStandingElbowDeg; the spine (hips -> chest against chest -> head) bent less than
-// kStandingSpineDeg; the hip line and the shoulder line within kStandingLineDeg of perpendicular
-// to u. (A Bandai Namco rig, whose zero pose lays every bone along +X, takes a frame; a CMU,
+// shank is within kStandingLegDeg of -u and each knee bent less than kStandingBendDeg; the spine
+// (hips -> chest against chest -> head) bent less than kStandingSpineDeg; the hip line and the
+// shoulder line within kStandingLineDeg of perpendicular to u. Among frames that stand, the best is
+// the one with the least sum of each measure over its bound (the elbows' bend over
+// kStandingElbowDeg counted too: scored, not required, as bent arms still give every bone a
+// direction). (A Bandai Namco rig, whose zero pose lays every bone along +X, takes a frame; a CMU,
 // Daz, Mixamo or MakeHuman rig its rest.) The report says which pose each side used and why.
 //
 // Transfer, per frame f (world rotations; `D_s(f) = C world_R_s(f) world_R_s(ref)^T C^T` is the
@@ -147,9 +149,9 @@
 namespace mwarp::retarget {
 
 // Reference-pose test (header comment), degrees. The leg and knee bounds admit Bandai's ready
-// stance of frame 0 (thighs 36 deg off its forward-leaning spine line, knees bent 34 deg); the
-// elbow bound MakeHuman's rest (elbows bent 43 deg): a reference only has to be a pose whose bones point where a human's do, the
-// transfer compares directions, not channel values.
+// stance (thighs 36 deg off its forward-leaning spine line, knees bent 34 deg, elbows bent 133):
+// a reference only has to be a pose whose bones point where a human's do, as the transfer
+// compares directions, never channel values.
 inline constexpr double kStandingLegDeg = 40.0;
 inline constexpr double kStandingBendDeg = 40.0;
 inline constexpr double kStandingElbowDeg = 45.0;

@@ -1,4 +1,6 @@
-# `mwarp retarget` (src/retarget), measured by an FK of its own (retarget_support.h): the issue's
-# ground truth on the cmu_05_20 pair, and every shared human clip onto other rigs.
-mwarp_test(retarget_ground_truth_test SOURCES ground_truth_test.cc DEPS mwarp::retarget mwarp::bvh nlohmann_json::nlohmann_json
-           mwarp::skeleton mwarp::figure)
+# `mwarp retarget` (src / retarget), measured by an FK of its own(retarget_support.h) : the issue's
+#ground truth on the cmu_05_20 pair, and every shared human clip onto other rigs.
+mwarp_test(retarget_ground_truth_test SOURCES ground_truth_test.cc DEPS mwarp::retarget mwarp::bvh
+               nlohmann_json::nlohmann_json mwarp::skeleton mwarp::figure)
+    mwarp_test(retarget_rigs_test SOURCES rigs_test.cc DEPS mwarp::retarget mwarp::contacts
+                   mwarp::ik mwarp::bvh mwarp::skeleton mwarp::figure nlohmann_json::nlohmann_json)

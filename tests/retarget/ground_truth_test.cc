@@ -159,7 +159,7 @@ void Check(const std::string& source_name, const std::string& other_name) {
   r.target_name = other_name;
   r.output_name = "out.bvh";
   r.report = ReportFormat::kJson;
-  const Outcome out = Run(r);
+  const Outcome out = retarget::Run(r);
   EXPECT_EQ(out.exit, ExitCode::kOk) << out.summary_line;
   const Side got = Load(bvh::Parse(out.bvh, "out.bvh"));
   ASSERT_EQ(got.clip.num_frames, other.clip.num_frames);
