@@ -241,7 +241,7 @@ LoadedRetarget LoadRetarget(const RetargetFiles& files) {
   r.target = out.target.get();
   r.source_name = files.source;
   r.target_name = files.target;
-  r.output_name = OutputPathInReport(files.output, files.report);
+  r.output_name = OutputPathInReport(files.output, files.report, files.output, files.report);
   r.options = files.options;
   r.position_channels = files.position_channels;
   if (!files.report.empty()) {

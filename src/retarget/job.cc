@@ -102,7 +102,8 @@ std::vector<std::vector<std::string>> HoldLimits(const figure::Figure& target_fi
       if (v.empty()) break;
       for (const figure::LimitViolation& lv : v) {
         const figure::JointLimits widened = figure::WidenedLimits(limits, source, lv.side);
-        const figure::Anatomy::Correction c = ta.HoldLimit(widened, lv.angle, lv.side, pose);
+        const figure::Anatomy::Correction c =
+            ta.HoldLimit(widened, lv.angle, lv.side, pose, source);
         if (c.joint < 0 || !ts.joint(c.joint).euler_order) continue;
         const int p = ts.joint(c.joint).parent;
         const Mat3 local = p == kNoParent

@@ -250,6 +250,9 @@ rows = [json.loads(l) for l in open(sys.argv[1])]
 assert rows and len({r["shard"] for r in rows}) == 1, [r["shard"] for r in rows]
 assert [r["index"] for r in rows] == sorted(r["index"] for r in rows)
 EOF
+    # The killed rerun may leave the lock of the output it was committing (README Hardening: a
+    # lock stays after a kill until the next run on that output; --resume skipped them all).
+    find out -maxdepth 1 -name '.*.mwarp-*.lock' -delete
     no_temporaries .
     ;;
   merge_other_batch)  # merged a shard of another batch; "of": 2e9 allocated without bound
