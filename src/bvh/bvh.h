@@ -100,14 +100,17 @@ struct Clip {
 
 // Limits that keep a hostile file from costing a crash or unbounded memory.
 inline constexpr int kMaxDepth = 1000;  // nesting of ROOT/JOINT/End Site blocks (each a level)
+// Longest joint name, bytes (real rigs' names are under 100; every command copies names into its
+// messages, reports and role matching, so a 100 MB name cost `info` a minute and gigabytes).
+inline constexpr std::size_t kMaxNameBytes = 4096;
 
 enum class Decode : std::uint8_t { kAll, kLazy };
 
 // Parses `text` (the whole file). `source` names the file in error messages. Throws InputError with
 // 1-based line and column for every malformed input: truncated file, unknown keyword, a CHANNELS
 // count that does not match the names, a motion line with too few or too many numbers, a token
-// that is not a number, NaN or Inf, frame time <= 0, duplicate joint names, nesting deeper than
-// kMaxDepth, fewer frame lines than declared.
+// that is not a number, NaN or Inf, frame time <= 0, duplicate joint names, a joint name longer
+// than kMaxNameBytes, nesting deeper than kMaxDepth, fewer frame lines than declared.
 Clip Parse(std::string text, std::string source, Decode decode = Decode::kAll);
 
 // A joint's channel names, space-separated ("Zrotation Xrotation Yrotation").

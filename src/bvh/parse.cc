@@ -204,6 +204,11 @@ class Parser {
     if (name.empty()) {
       Fail(p_, "expected a joint name after " + std::string(keyword) + ", found end of line");
     }
+    if (name.size() > kMaxNameBytes) {
+      Fail(name.data(), "expected a joint name of at most " + std::to_string(kMaxNameBytes) +
+                            " bytes after " + std::string(keyword) + ", found " +
+                            std::to_string(name.size()) + " bytes: " + Quote(name));
+    }
     if (name.find_first_of("{}") != std::string_view::npos) {
       Fail(name.data(), "expected a joint name after " + std::string(keyword) +
                             " on its own line, found " + Quote(name));

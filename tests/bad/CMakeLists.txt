@@ -141,7 +141,8 @@ mwarp_bad_clip(bvh.frames_zero_declared_one_line ${CLIPS}/zero_frames_declared_o
   "warning: 'Frames:' declares 0 frames, but 1 frame lines follow; all 1 are kept")
 mwarp_bad(bvh.long_number_accepted GENERATE long_number RC 0 EXPECT "1 of 1 constraints met"
   ARGS edit @WORK@/generated.bvh ${JSON}/root_offset.json -o @OUT@)
-mwarp_bad(bvh.long_joint_name_accepted GENERATE long_name RC 0 EXPECT "1 of 1 constraints met"
+mwarp_bad(bvh.long_joint_name_refused GENERATE long_name RC 3
+  EXPECT "generated.bvh:6:7: error: expected a joint name of at most 4096 bytes after JOINT, found 200000 bytes"
   ARGS edit @WORK@/generated.bvh ${JSON}/root_offset.json -o @OUT@)
 # Arm degenerate geometry: a zero-length forearm gets a status, not a NaN.
 mwarp_bad_clip(bvh.zero_length_forearm_hand ${CLIPS}/zero_length_forearm.bvh 4

@@ -50,7 +50,7 @@ if(DEFINED GENERATE)
              "End Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.033333\n"
              "1.${zeros} 90 0\n0 90 0\n")
   elseif(GENERATE STREQUAL "long_name")
-    # A joint name of 200,000 characters: accepted, and quoted shortened in messages.
+    # A joint name of 200,000 characters: refused (bvh::kMaxNameBytes), quoted shortened.
     string(REPEAT "x" 200000 name)
     string(CONCAT text "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\n"
              "JOINT ${name}\n{\nOFFSET 0 1 0\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n}\n"

@@ -235,6 +235,19 @@ std::string Nested(int depth) {
   return s + "MOTION\nFrames: 0\nFrame Time: 1\n";
 }
 
+// A joint name past kMaxNameBytes (a hostile 100 MB name cost `info` a minute and gigabytes): an
+// input error at the name, the message quoting only its start.
+TEST(BvhErrors, JointNameLength) {
+  std::string ok = Nested(2);
+  ok.replace(ok.find("JOINT J1"), 8, "JOINT " + std::string(kMaxNameBytes, 'n'));
+  EXPECT_EQ(Parse(ok, "long.bvh").joints[1].name.size(), kMaxNameBytes);
+  std::string bad = Nested(2);
+  bad.replace(bad.find("JOINT J1"), 8, "JOINT " + std::string(kMaxNameBytes + 1, 'n'));
+  ExpectError(bad, 5, 7,
+              "expected a joint name of at most 4096 bytes after JOINT, found 4097 bytes: '" +
+                  std::string(40, 'n') + "...'");
+}
+
 TEST(BvhErrors, NestingDepth) {
   // kMaxDepth levels are fine.
   const Clip clip = Parse(Nested(kMaxDepth), "deep.bvh");
