@@ -327,7 +327,9 @@ EOF
   thread_limit)  # a thread that cannot be created was exit 1
     manifest m.jsonl out/a.bvh out/b.bvh out/c.bvh out/d.bvh
     chmod -R a+rwX . && chmod a+rx "$work"
-    setpriv --reuid=nobody --regid=nogroup --clear-groups bash -c \
+    # LeakSanitizer (the sanitizer suite) clones a tracer at exit, which ulimit -u 1 forbids.
+    ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 \
+      setpriv --reuid=nobody --regid=nogroup --clear-groups bash -c \
       'ulimit -u 1 && exec "$0" batch m.jsonl --jobs 4' "$mwarp" >out.txt 2>err.txt
     rc=$?
     ((rc == 7)) || fail "exit $rc, want 7: $(cat err.txt)"
