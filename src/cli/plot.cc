@@ -271,8 +271,9 @@ ExitCode RunBatchPage(const Args& options) {
     }
     rows.push_back(std::move(row));
   }
-  // The pages' folder, created only after the page path passed the refusals of an output.
-  if (!first_page.empty()) io::MakeOutputFolders(first_page);
+  // The pages' folder (or, with no job drawn, the overview's), created only after the path passed
+  // the refusals of an output.
+  io::MakeOutputFolders(first_page.empty() ? options.output : first_page);
   out.Add(options.output, plot::RenderOverviewHtml(options.batch, rows));
   out.Commit();
   return ExitCode::kOk;

@@ -62,7 +62,9 @@ check "jumps_50 (2,752 frames, 50 constraints): renders in under 1000 ms (best o
 # The overview of a batch's results (tests/plot/data/batch_results.jsonl: two golden edits and a
 # failed job): three rows, two thumbnails, two links, and the pages it links to pass too.
 rc=0
-(cd "$root" && "$mwarp" plot --batch tests/plot/data/batch_results.jsonl -o "$work/site/index.html" 2>/dev/null) || rc=$?
+# Its lines name their files from the source folder: --read-from allows it (tests/plot).
+(cd "$root" && "$mwarp" plot --batch tests/plot/data/batch_results.jsonl -o "$work/site/index.html" \
+  --read-from "$root" 2>/dev/null) || rc=$?
 check "batch overview: written (exit $rc)" test "$rc" -eq 0
 rc=0
 timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/site/index.html" --json "$work/index.json" \

@@ -111,6 +111,13 @@ elseif(CASE STREQUAL "batch_overview")
     message(FATAL_ERROR "expected 3 jobs (1 failed), 2 thumbnails, 2 links; found ${jobs} "
                         "(${failed}), ${thumbs}, ${links}")
   endif()
+  # Without --read-from no job is drawn: the overview still lists them, in folders it creates.
+  run(0 ${SOURCE_DIR} plot --batch tests/plot/data/batch_results.jsonl
+      -o ${WORK}/bare/site/index.html)
+  count(bare_jobs ${WORK}/bare/site/index.html "<tr class=\"job")
+  if(NOT bare_jobs EQUAL 3 OR NOT stderr MATCHES "is not drawn: ")
+    message(FATAL_ERROR "expected 3 jobs listed, none drawn; found ${bare_jobs}: ${stderr}")
+  endif()
   # Each job's page is the page of its edit: the golden page of that example.
   foreach(name kick_higher reach_and_wave)
     file(GLOB page ${WORK}/site/index_jobs/*_tests_golden_walk_${name}.bvh.html)
