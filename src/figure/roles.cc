@@ -246,7 +246,6 @@ class Detector {
     return hips;
   }
 
-
   bool IsAncestor(int a, int j) const {  // a is a strict ancestor of j
     for (int p = s_.joint(j).parent; p != kNoParent; p = s_.joint(p).parent) {
       if (p == a) return true;

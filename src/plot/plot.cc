@@ -25,7 +25,6 @@ using svg::Num;
 using svg::Point;
 using svg::Px;
 
-
 constexpr std::string_view kStyle = R"(<style>
 body{font:13px/1.45 "DejaVu Sans",Verdana,sans-serif;color:#111;background:#fff;margin:16px auto;max-width:1200px;padding:0 14px}
 h1{font-size:20px;margin:0 0 6px}h2{font-size:16px;border-bottom:1px solid #888;margin:26px 0 8px;padding-bottom:2px}
