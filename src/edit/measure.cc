@@ -246,11 +246,7 @@ void Pipeline::WarnSpeeds(const std::vector<std::int64_t>& held) {
   for (int j = 0; j < static_cast<int>(skeleton_.joints().size()); ++j) {
     if (!skeleton_.joint(j).rotation_channels.empty()) joints.push_back(j);
   }
-  std::set<std::int64_t> changed;
-  for (const std::int64_t f : held) {
-    const std::span<const double> a = Original(f), b = Current(f);
-    if (!std::equal(a.begin(), a.end(), b.begin(), SameBits)) changed.insert(f);
-  }
+  const std::vector<std::int64_t> changed = ChangedFrames();
   if (changed.empty() || joints.empty()) return;
   // Local rotations of `joints` at frame f, original (0) or edited (1), cached.
   std::map<std::int64_t, std::vector<Mat3>> cache[2];
