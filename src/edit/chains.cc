@@ -16,43 +16,48 @@ using constraints::Constraint;
 using constraints::Effector;
 using figure::Role;
 
-// Runs the solver the effector table names for the constraint.
-void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
-                        std::span<double> frame) {
-  const Constraint& c = *s->constraint;
+// The solve the effector table names for the constraint on `frame`, not applied.
+ik::ChainResult Pipeline::TrySolve(const Solved& s, bool hold_chest, std::span<const double> frame,
+                                   const Vec3& target) {
+  const Constraint& c = *s.constraint;
   switch (ChainOf(c.effector)) {
     case Chain::kArm: {
       ik::ArmGoal goal;
-      goal.p_world_wrist = s->target;
+      goal.p_world_wrist = target;
       goal.world_R_wrist = c.orientation;
       goal.p_world_elbow = c.elbow;
       goal.swivel = options_.swivel;
       goal.hold_chest = hold_chest;
       goal.soft_reach = options_.soft_reach;
       goal.free_hand = options_.free_hand;
-      s->result = Arm(SideOf(c.effector)).Solve(frame, goal);
-      break;
+      return Arm(SideOf(c.effector)).Solve(frame, goal);
     }
     case Chain::kLeg: {
       ik::LegGoal goal;
-      goal.p_world_ankle = s->target;
+      goal.p_world_ankle = target;
       goal.world_R_ankle = c.orientation;
       goal.soft_reach = options_.soft_reach;
       goal.free_foot = options_.free_foot;
-      s->result = Leg(SideOf(c.effector)).Solve(frame, goal);
-      break;
+      return Leg(SideOf(c.effector)).Solve(frame, goal);
     }
     case Chain::kHead: {
       ik::HeadGoal goal;
-      goal.p_world_head = s->target;
+      goal.p_world_head = target;
       goal.world_R_head = c.orientation;
       goal.free_head = options_.free_head;
-      s->result = Head().Solve(frame, goal);
-      break;
+      return Head().Solve(frame, goal);
     }
     case Chain::kRoot:
-      MWARP_ASSERT(false, "root constraints are not solved per chain");
+      break;
   }
+  MWARP_ASSERT(false, "root constraints are not solved per chain");
+  return {};
+}
+
+// Solves constraint s on `frame` and writes the rotations into it (nearest Euler branch to `ref`).
+void Pipeline::SolveOne(Solved* s, bool hold_chest, std::span<const double> ref,
+                        std::span<double> frame) {
+  s->result = TrySolve(*s, hold_chest, frame, s->target);
   ik::ApplyRotations(skeleton_, s->result, ref, frame);
   s->solved_error = s->result.position_error;
   s->solved_orientation = s->result.orientation_error_deg;

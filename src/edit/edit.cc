@@ -22,7 +22,9 @@ EditResult Pipeline::Run() {
   solved_.resize(set_.constraints.size());
   WarpRoot();
   ResolveTargets();
+  ReachWithBody();
   AdjustHips();
+  KeepFeet();
   SolveChains();
   SolveOnTop();
   HoldLimits();

@@ -14,6 +14,16 @@
 //     with no point at any other frame, so a key on another chain nearby is solved on top of it
 //     rather than forcing it back. Foot goals the curve itself carries out of reach get points of
 //     their own, up to four rounds.
+//     Body reach (reach.cc; EditOptions::body_reach): at a frame with no foot goal, hand and head
+//     goals its chains cannot meet (arm with collar and chest, head with the chest) move the hips
+//     first: lowered along the figure's up, shifted towards the first such goal and sideways, the
+//     pelvis pitched towards it about the hips joint, by the least move (a pattern search; move
+//     size weighs a thousandth of what the goals miss) that meets them with 2 % of each chain to
+//     spare while every leg the capture has planted there (contacts.h, default options) can still
+//     hold its ankle. The move is the frame's hips point with the largest k of its constraints;
+//     then, on every frame the hips' curve wrote, each planted foot without a goal of its own is
+//     held where layer 1 left it (foot holds solved in layers 3-4, not in the report); a foot in
+//     the air goes with the hips. Those constraints list "root" and "legs" in adjustments.
 //  3. Chains: at each constrained frame, on the motion of layers 1-2, the chains are solved in
 //     file order by the solver the effector table names (constraints.h; ik/arm.h, leg.h, head.h);
 //     when a later chain moved a joint an earlier chain shares (the chest, for two hands), the
@@ -92,6 +102,9 @@ struct EditOptions {
   ik::FreeEnd free_foot = ik::LegGoal{}.free_foot;
   ik::FreeEnd free_head = ik::HeadGoal{}.free_head;
   NumberFormat numbers = NumberFormat::kInput;
+  // Layer 2's body reach: hand and head goals beyond their chains' reach move the hips, the legs
+  // keeping the feet (the file's own foot goals at that frame turn it off there).
+  bool body_reach = true;
 };
 
 struct EditResult {

@@ -53,7 +53,7 @@ void Pipeline::AdjustHips() {
   for (int round = 0; round < 4; ++round) {
     bool added = false;
     for (const auto& [m, list] : by_frame_) {
-      if (AddHipsPoints(m, list, foot_keys, &hips)) added = any = true;
+      if (AddHipsPoints(m, list, foot_keys, round == 0, &hips)) added = any = true;
     }
     if (!added) break;
     for (int ch : hips.channels) Fit(&hips.moves[ch], &hips.base[ch]);
@@ -82,21 +82,31 @@ HipsTracks Pipeline::StartHipsTracks() {
   return t;
 }
 
-// The points of frame m when a foot goal there is out of reach: the hips' move that brings every
-// foot goal of m into reach, with the widest radius the foot keys' windows allow (one smooth
-// displacement over their span). Returns whether m got points.
+// The points of frame m when a foot goal there is out of reach, or (first round) the body reach
+// moved the hips there: the hips' move that brings every foot goal of m into reach, with the
+// widest radius the foot keys' windows allow (one smooth displacement over their span), or the
+// body move's radius. Returns whether m got points.
 bool Pipeline::AddHipsPoints(int m, const std::vector<Solved*>& list,
-                             const std::vector<const Constraint*>& foot_keys, HipsTracks* hips) {
+                             const std::vector<const Constraint*>& foot_keys, bool first_round,
+                             HipsTracks* hips) {
   int k = 0;
   bool feet = false;
   for (const Solved* s : list) {
     k = std::max(k, s->constraint->k);
     feet = feet || IsFoot(s->constraint->effector);
   }
-  if (!feet) return false;
+  // The body reach's move (reach.cc), once: later rounds stand on the curve through it.
+  const auto body = body_moves_.find(m);
+  if (!feet && body == body_moves_.end()) return false;
   std::vector<double> frame(Current(m).begin(), Current(m).end());
-  if (!AdjustFrame(m, frame)) return false;
-  k = SpanRadius(m, k, foot_keys);
+  bool moved = false;
+  if (first_round && body != body_moves_.end()) {
+    const std::vector<double> reference = frame;
+    moved = ik::ApplyRootAdjustment(skeleton_, HipsJoint(), body->second.move, reference, frame);
+  }
+  if (feet && AdjustFrame(m, frame)) moved = true;
+  if (!moved) return false;
+  k = body != body_moves_.end() ? std::max(k, body->second.k) : SpanRadius(m, k, foot_keys);
   for (int ch : hips->channels) {
     const std::size_t c = static_cast<std::size_t>(ch);
     hips->moves[ch].points[m] = {Vec3(frame[c] - BaseAt(&hips->base[ch], m, c), 0, 0), k};

@@ -107,6 +107,10 @@ void Pipeline::RecordSolve(const Solved& s, report::ConstraintRecord* r) {
   if (res.collar_moved) r->adjustments.push_back("collar");
   if (res.chest_moved) r->adjustments.push_back("chest");
   if (s.hips_adjusted && IsFoot(c.effector)) r->adjustments.push_back("root");
+  if (s.body_reach) {
+    r->adjustments.push_back("root");
+    r->adjustments.push_back("legs");
+  }
   r->clamped.clear();
   for (Role role : res.clamped) r->clamped.push_back(skeleton_.joint(roles_[role]).name);
   if (IsHand(c.effector)) {
@@ -168,7 +172,7 @@ void Pipeline::RecordFrames(const std::vector<std::int64_t>& held) {
 }
 
 // A foot goal that moved the hips moves every foot the frame does not hold: say so when an
-// unconstrained foot moves by more than 1e-3 of its leg.
+// unconstrained foot moves by more than 1e-3 of its leg (with a body move: a planted one).
 void Pipeline::WarnMovedFeet() {
   if (hips_windows_.empty()) return;
   skeleton::Pose before, after;
@@ -189,6 +193,8 @@ void Pipeline::WarnMovedFeet() {
       std::int64_t first = -1, last = -1;
       for (std::int64_t f = a; f <= b; ++f) {
         if (held.contains(static_cast<int>(f))) continue;
+        // With a body move (reach.cc) a foot in the air goes with the hips.
+        if (!body_moves_.empty() && !FootPlanted(side, f)) continue;
         skeleton::ComputePose(skeleton_, Original(f), &before);
         skeleton::ComputePose(skeleton_, Current(f), &after);
         const double d = (after.p_world[static_cast<std::size_t>(ankle)] -
@@ -203,15 +209,20 @@ void Pipeline::WarnMovedFeet() {
       if (first < 0) continue;
       // On the foot constraints whose hips adjustment lies in this window.
       for (Solved& s : solved_) {
-        if (!s.constraint || !s.hips_adjusted || s.constraint->frame < a ||
-            s.constraint->frame > b || !IsFoot(s.constraint->effector)) {
-          continue;
+        if (!s.constraint || s.constraint->frame < a || s.constraint->frame > b) continue;
+        if (s.body_reach) {
+          Record(*s.constraint)
+              .warnings.push_back(fmt::format(
+                  "the body moves to reach it, and the {} it keeps moves by up to {:.6g} "
+                  "(frames {}..{}): its leg cannot hold it there",
+                  constraints::EffectorName(foot), worst, first, last));
+        } else if (s.hips_adjusted && IsFoot(s.constraint->effector)) {
+          Record(*s.constraint)
+              .warnings.push_back(fmt::format(
+                  "the hips move to reach it, and the unconstrained {} moves by up to {:.6g} "
+                  "(frames {}..{}); constrain it to keep it planted",
+                  constraints::EffectorName(foot), worst, first, last));
         }
-        Record(*s.constraint)
-            .warnings.push_back(fmt::format(
-                "the hips move to reach it, and the unconstrained {} moves by up to {:.6g} "
-                "(frames {}..{}); constrain it to keep it planted",
-                constraints::EffectorName(foot), worst, first, last));
       }
     }
   }

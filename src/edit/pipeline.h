@@ -5,6 +5,7 @@
 //   pipeline.cc  what every layer uses: fits, solvers, records, spans, the result's values
 //   root.cc      layer 1 (root moves) and the other constraints' targets on the moved root
 //   hips.cc      layer 2 (hips moves for foot goals out of reach)
+//   reach.cc     layer 2's body reach (hips moves for hand and head goals, the feet kept)
 //   chains.cc    layers 3-4 (chain solves per frame, and again on top of other keys' curves)
 //   limits.cc    layer 5 (limits on every frame)
 //   numbers.cc   layer 6 (changed values rounded to their line's decimals)
@@ -12,10 +13,12 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -83,6 +86,7 @@ struct Solved {
   double solved_error = 0.0;          // position error of the solve itself
   double solved_orientation = 0.0;    // orientation error of the solve itself, degrees
   bool hips_adjusted = false;         // layer 2 moved the hips at its frame
+  bool body_reach = false;            // layer 2 moved the hips for it, the legs kept the feet
   std::vector<std::string> warnings;  // besides the solver's own
 };
 
@@ -243,10 +247,24 @@ class Pipeline {
   void AdjustHips();
   HipsTracks StartHipsTracks();
   bool AddHipsPoints(int m, const std::vector<Solved*>& list,
-                     const std::vector<const constraints::Constraint*>& foot_keys,
+                     const std::vector<const constraints::Constraint*>& foot_keys, bool first_round,
                      HipsTracks* hips);
   std::vector<int> HipsPositionChannels() const;
   bool AdjustFrame(int m, std::span<double> frame);
+
+  // --- reach.cc: layer 2's body reach (before AdjustHips, which applies its moves).
+  void ReachWithBody();
+  bool FindBodyMove(int m, const std::vector<Solved*>& goals, ik::RootAdjustment* move);
+  // An ankle the legs keep, and the hip-to-ankle distances its leg can hold it at.
+  struct KeptAnkle {
+    Vec3 p = Vec3::Zero();
+    double lo = 0.0, hi = 0.0;
+  };
+  double ReachShortfall(const std::vector<Solved*>& goals, std::span<const KeptAnkle> ankles,
+                        std::span<const double> base, const ik::RootAdjustment& move,
+                        std::vector<double>* scratch);
+  void KeepFeet();
+  bool FootPlanted(std::size_t side, std::int64_t f);
 
   // --- chains.cc: layers 3 (SolveChains) and 4 (SolveOnTop).
   void SolveChains();
@@ -254,6 +272,8 @@ class Pipeline {
   bool HoldsAsSolved(const Solved& s, const skeleton::Pose& pose);
   std::set<int> SolveFrame(int m, bool on_top);
   std::vector<int> SolveFrameChains(int m, bool on_top, std::span<double> frame);
+  ik::ChainResult TrySolve(const Solved& s, bool hold_chest, std::span<const double> frame,
+                           const Vec3& target);
   void SolveOne(Solved* s, bool hold_chest, std::span<const double> ref, std::span<double> frame);
   std::map<int, int> ChangedJointRadii(int m);
   void PinChainJoints(int m, const std::vector<int>& joints, std::span<const double> frame,
@@ -300,6 +320,18 @@ class Pipeline {
   std::map<int, std::set<int>> owned_;            // frame -> joints its own solves changed
   std::vector<double> reference_;                 // Fit's scratch frame
   std::vector<std::pair<std::int64_t, std::int64_t>> hips_windows_;
+  // Layer 2's body reach: frame -> the hips' move for its hand and head goals (applied in the
+  // first round of AdjustHips), and the foot holds that keep the feet where they were (in
+  // by_frame_, not in the report: the constraints they serve carry "legs" in adjustments).
+  struct BodyMove {
+    ik::RootAdjustment move;
+    int k = 0;  // the largest k of the frame's constraints: the move's radius
+  };
+  std::map<int, BodyMove> body_moves_;
+  std::map<int, std::array<Vec3, 2>> kept_ankles_;  // frame -> left, right ankle after layer 1
+  std::vector<std::uint8_t> planted_[2];            // per frame: the capture's foot contacts
+  std::deque<constraints::Constraint> kept_feet_;
+  std::deque<Solved> kept_solved_;
   std::map<std::int64_t, std::set<std::string>> corrected_;  // frame -> limits held
   std::map<std::int64_t, int> decimals_;  // frame -> how its changed numbers are written
   EditResult result_;

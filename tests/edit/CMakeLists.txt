@@ -6,3 +6,4 @@ mwarp_test(scale_free_test SOURCES scale_free_test.cc DEPS mwarp::edit mwarp::io
 mwarp_test(track_test SOURCES track_test.cc DEPS mwarp::edit mwarp::io)
 mwarp_test(numbers_test SOURCES numbers_test.cc DEPS mwarp::edit mwarp::io)
 mwarp_test(pops_test SOURCES pops_test.cc DEPS mwarp::edit mwarp::io)
+mwarp_test(reach_test SOURCES reach_test.cc DEPS mwarp::edit mwarp::contacts mwarp::io)

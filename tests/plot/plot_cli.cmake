@@ -70,7 +70,8 @@ elseif(CASE STREQUAL "constraints_without_report")
     message(FATAL_ERROR "the summary does not say the rows come from the constraint file")
   endif()
 elseif(CASE STREQUAL "unmet_rows_and_strict")
-  # A shared human clip, 2,752 frames, 50 constraints (the head's 10 out of reach): the page is
+  # A shared human clip, 2,752 frames, 50 constraints (the head's 10, two heights off, out of
+  # reach even with the body): the page is
   # written with exit 4, its unmet rows marked; with --strict nothing is written.
   run(4 ${WORK} edit ${CLIP} ${data}/cmu_01_01_jumps_50.json -o j.bvh --report j.json
       --plot j.html -q)
