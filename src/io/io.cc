@@ -5,9 +5,11 @@
 #include <pthread.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include <mutex>
 #include <new>
 #include <optional>
+#include <span>
 #include <thread>
 #include <tuple>
 #include <utility>
@@ -84,6 +87,51 @@ int WriteAll(int fd, std::string_view bytes) {
     }
     if (n == 0) return EIO;
     bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return 0;
+}
+
+// 0, or the errno of the failed write: `views` in order, up to IOV_MAX pieces per writev(2) (an
+// edit's output is thousands of pieces of the input and rewritten lines).
+int WriteViews(int fd, std::span<const std::string_view> views) {
+  constexpr std::size_t kMaxBatch = 1024;  // IOV_MAX on Linux
+  constexpr std::size_t kMaxBytes = std::size_t{1} << 30;
+  std::vector<struct iovec> iov;
+  std::size_t next = 0;
+  std::size_t skip = 0;  // bytes of views[next] already written
+  while (next < views.size()) {
+    iov.clear();
+    std::size_t bytes = 0;
+    for (std::size_t k = next; k < views.size() && iov.size() < kMaxBatch && bytes < kMaxBytes;
+         ++k) {
+      const std::string_view v = views[k].substr(k == next ? skip : 0);
+      const std::size_t take = std::min(v.size(), kMaxBytes - bytes);
+      if (take == 0 && !v.empty()) break;
+      iov.push_back({const_cast<char*>(v.data()), take});
+      bytes += take;
+    }
+    if (bytes == 0) {  // only empty views left
+      ++next;
+      skip = 0;
+      continue;
+    }
+    const ssize_t n = ::writev(fd, iov.data(), static_cast<int>(iov.size()));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    if (n == 0) return EIO;
+    std::size_t left = static_cast<std::size_t>(n);
+    while (next < views.size()) {  // past what was written
+      const std::size_t rest = views[next].size() - skip;
+      if (left < rest) {
+        skip += left;
+        break;
+      }
+      left -= rest;
+      ++next;
+      skip = 0;
+    }
   }
   return 0;
 }
@@ -864,21 +912,20 @@ struct AtomicOutputs::Pending {
   Target target;
   std::string temp;                        // the temporary file's name in target.dir, once made
   std::unique_ptr<CleanupNode> temp_node;  // linked while the temporary file may exist
+  UniqueFd temp_fd;  // the temporary file, open from its writing to its fsync (SyncTemporaries)
 
   Pending(std::string p, std::string b) : path(std::move(p)), bytes(std::move(b)) {}
   Pending(std::string p, std::vector<std::string_view> v)
       : path(std::move(p)), views(std::move(v)) {}
   int Write(int fd) const {
     if (const int err = WriteAll(fd, bytes)) return err;
-    for (const std::string_view v : views) {
-      if (const int err = WriteAll(fd, v)) return err;
-    }
-    return 0;
+    return WriteViews(fd, views);
   }
   Pending(const Pending&) = delete;
   Pending& operator=(const Pending&) = delete;
   ~Pending() { RemoveTemp(); }
   void RemoveTemp() {
+    temp_fd.Reset();
     if (!temp_node) return;
     ::unlinkat(target.dir.get(), temp.c_str(), 0);
     Unlink(temp_node.get());
@@ -1060,6 +1107,21 @@ void Recover(const std::vector<std::string>& paths) {
   LockRecoverAndClean(targets, &held, &folders);
 }
 
+namespace {
+
+// Asks for transparent huge pages over the whole 2 MiB pages inside [data, data + size) of a fresh
+// allocation (a hint: nothing happens where the kernel has none or the range holds no such page).
+void AdviseHugePages(char* data, std::size_t size) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = (begin + size) & ~(kHuge - 1);
+  if (size < 2 * kHuge || first >= last) return;
+  ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+}
+
+}  // namespace
+
 std::string ReadWholeFile(const std::string& path) {
   const bool stdin_path = path == "-";
   UniqueFd owned;
@@ -1090,7 +1152,31 @@ std::string ReadWholeFile(const std::string& path) {
   const bool sized = have_stat && S_ISREG(st.st_mode) && st.st_size > 0;
   std::string bytes;
   try {
-    if (sized) bytes.reserve(static_cast<std::size_t>(st.st_size));
+    if (sized) {
+      // Straight into the string, whole: no 64 KB buffer appended piece by piece, and the
+      // string's memory in huge pages where the kernel has them (a 100 MB clip takes 50 page
+      // faults instead of 25,000).
+      const auto size = static_cast<std::size_t>(st.st_size);
+      bytes.reserve(size);
+      AdviseHugePages(bytes.data(), size);
+      bytes.resize(size);
+      std::size_t got = 0;
+      while (got < size) {
+        const ssize_t n =
+            ::read(fd, bytes.data() + got, std::min<std::size_t>(size - got, std::size_t{1} << 30));
+        if (n < 0) {
+          if (errno == EINTR) continue;
+          throw IoError(path + ": error: cannot read: " + Reason(errno));
+        }
+        if (n == 0) break;
+        got += static_cast<std::size_t>(n);
+      }
+      if (got < size) {  // the file became shorter since fstat()
+        bytes.resize(got);
+        return bytes;
+      }
+      // A file that grew since fstat() is read on to its end below, as any other source.
+    }
     char buffer[1 << 16];
     while (true) {
       const ssize_t n = ::read(fd, buffer, sizeof buffer);
@@ -1210,7 +1296,7 @@ UniqueFd CreateTemporary(Pending* p, const Owner& self) {
 }
 
 // A replaced output's bytes in its temporary file, with the existing target's mode (and owner
-// and group, where permitted), fsync()ed and closed: complete and on disk before any rename.
+// and group, where permitted), left open for SyncTemporaries.
 void WriteTemporary(Pending* p, const Owner& self) {
   const Target& t = p->target;
   const bool keep_mode = t.exists;
@@ -1226,8 +1312,24 @@ void WriteTemporary(Pending* p, const Owner& self) {
       throw IoError(p->path + ": error: cannot set the file mode: " + Reason(errno));
     }
   }
-  if (::fsync(fd.get()) != 0) ThrowWriteError(p->path, errno);
-  if (const int err = fd.Close()) ThrowWriteError(p->path, err);
+  p->temp_fd = std::move(fd);
+}
+
+// The temporary files of one commit fsync()ed and closed: complete and on disk before any rename.
+// One sync point for all of them: the write-back of every file is started first
+// (sync_file_range, a hint), so that their blocks are allocated in one journal transaction and the
+// first fsync() commits it for all; each file is still fsync()ed, and its result checked.
+void SyncTemporaries(const std::vector<Pending*>& replaced) {
+  if (replaced.size() >= 2) {
+    for (Pending* p : replaced) {
+      [[maybe_unused]] const int hint =
+          ::sync_file_range(p->temp_fd.get(), 0, 0, SYNC_FILE_RANGE_WRITE);
+    }
+  }
+  for (Pending* p : replaced) {
+    if (::fsync(p->temp_fd.get()) != 0) ThrowWriteError(p->path, errno);
+    if (const int err = p->temp_fd.Close()) ThrowWriteError(p->path, err);
+  }
 }
 
 // An output that is not replaced, written where it is: a descriptor whole under the process-wide
@@ -1335,8 +1437,10 @@ void RenameTemporaries(const std::vector<Pending*>& replaced) {
 
 // The renames of the replaced outputs, holding every target's lock (interrupted commits to them
 // finished and their stale temporaries removed first), between the commit records (two or more
-// renames), then the folders fsync()ed. Leaving, the records go first, then the locks.
-void RenameIntoPlace(const std::vector<Pending*>& replaced, const Owner& self) {
+// renames), then the folders fsync()ed (or left to `folder_syncs`). Leaving, the records go first,
+// then the locks.
+void RenameIntoPlace(const std::vector<Pending*>& replaced, const Owner& self,
+                     FolderSyncs* folder_syncs) {
   std::vector<const Target*> targets;
   for (Pending* p : replaced) targets.push_back(&p->target);
   CommitLocks held;
@@ -1346,36 +1450,82 @@ void RenameIntoPlace(const std::vector<Pending*>& replaced, const Owner& self) {
   RecordsGuard records_guard{&records};
   if (replaced.size() >= 2) WriteCommitRecords(replaced, self, &records);
   RenameTemporaries(replaced);
-  for (const auto& [path, dirfd] : folders) ::fsync(dirfd);
+  for (const auto& [path, dirfd] : folders) {
+    if (folder_syncs == nullptr || !folder_syncs->Defer(dirfd)) ::fsync(dirfd);
+  }
   // records_guard removes the records (the commit point last), then `held` unlocks.
 }
 
 }  // namespace
 
-void AtomicOutputs::Commit() {
+void AtomicOutputs::Commit(FolderSyncs* folder_syncs) {
   InstallSignalHandlers();
   try {
     ResolveOutputs(pending_);
     // Every replaced output to its temporary file, complete and on disk, before anything else.
     const Owner self = Self();
+    std::vector<Pending*> replaced;
     for (auto& p : pending_) {
-      if (p->target.kind == Target::Kind::kReplace) WriteTemporary(p.get(), self);
+      if (p->target.kind == Target::Kind::kReplace) {
+        WriteTemporary(p.get(), self);
+        replaced.push_back(p.get());
+      }
     }
+    SyncTemporaries(replaced);
     // Then the outputs that are not replaced: descriptors and devices/FIFOs, written in place.
     for (auto& p : pending_) {
       if (p->target.kind != Target::Kind::kReplace) WriteInPlace(p.get());
     }
     // Last the renames, holding every target's lock.
-    std::vector<Pending*> replaced;
-    for (auto& p : pending_) {
-      if (p->target.kind == Target::Kind::kReplace) replaced.push_back(p.get());
-    }
-    if (!replaced.empty()) RenameIntoPlace(replaced, self);
+    if (!replaced.empty()) RenameIntoPlace(replaced, self, folder_syncs);
   } catch (...) {
     Abandon();
     throw;
   }
   pending_.clear();
+}
+
+// ---- folder syncs left to one point ----
+
+struct FolderSyncs::State {
+  std::mutex mutex;
+  struct Folder {
+    dev_t dev;
+    ino_t ino;
+    UniqueFd fd;
+    bool dirty;
+  };
+  std::vector<Folder> folders;
+};
+
+FolderSyncs::FolderSyncs() : state_(std::make_unique<State>()) {}
+
+FolderSyncs::~FolderSyncs() { Sync(); }
+
+bool FolderSyncs::Defer(int dirfd) {
+  struct stat st {};
+  if (::fstat(dirfd, &st) != 0) return false;
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  for (State::Folder& f : state_->folders) {
+    if (f.dev == st.st_dev && f.ino == st.st_ino) {
+      f.dirty = true;
+      return true;
+    }
+  }
+  if (state_->folders.size() >= kMaxFolders) return false;
+  UniqueFd fd(::fcntl(dirfd, F_DUPFD_CLOEXEC, 0));
+  if (fd.get() < 0) return false;
+  state_->folders.push_back({st.st_dev, st.st_ino, std::move(fd), true});
+  return true;
+}
+
+void FolderSyncs::Sync() {
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  for (State::Folder& f : state_->folders) {
+    if (!f.dirty) continue;
+    ::fsync(f.fd.get());
+    f.dirty = false;
+  }
 }
 
 // ---- places and identities of paths --------------------------------------------------------

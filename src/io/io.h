@@ -54,7 +54,10 @@
 // work. The temporary file is written and fsync()ed; if the target exists, its permission bits are
 // copied (and owner and group, where the process may); a new file gets 0666 minus the umask (the
 // umask is never read or changed). Then, holding the target's lock, the temporary file is renamed
-// over the target and the folder is fsync()ed.
+// over the target and the folder is fsync()ed (by a FolderSyncs, when the caller gives one: once
+// for a group of commits). The temporary files of one commit are written first, then synced
+// together (their write-back started at once, then each fsync()ed), so that one journal commit
+// of the file system covers them all.
 //
 // Several outputs of one AtomicOutputs are committed together: all temporary files complete, then
 // the in-place outputs, then the renames. While it renames, a commit holds an advisory lock
@@ -204,6 +207,30 @@ void InstallSignalHandlers();
 // Throws IoError / UsageError like Commit().
 void Recover(const std::vector<std::string>& paths);
 
+// The folder fsync()s of many commits left to one point (mwarp batch: a group of jobs), so that
+// a commit that renames into a folder already waiting for its sync costs no sync of its own. The
+// renames a commit made are durable once Sync() (or the destructor) returned; until then a power
+// loss may undo them (each output is still whole: its temporary file was fsync()ed before the
+// rename), never a crash or kill of the process. At most kMaxFolders distinct folders wait; a
+// commit into another is synced at once. Thread-safe.
+class FolderSyncs {
+ public:
+  static constexpr std::size_t kMaxFolders = 64;
+  FolderSyncs();
+  FolderSyncs(const FolderSyncs&) = delete;
+  FolderSyncs& operator=(const FolderSyncs&) = delete;
+  ~FolderSyncs();  // Sync()
+  // fsync()s every folder a commit renamed into since the last Sync(), once each.
+  void Sync();
+  // Takes the folder open as `dirfd` (kept open: a duplicate) into the next Sync(); false when it
+  // cannot (kMaxFolders reached, no descriptor left): then the caller syncs it itself.
+  bool Defer(int dirfd);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 // Collects outputs, then writes them all or none. Not copyable. Distinct objects may be used from
 // distinct threads at the same time (also on the same targets); one object is for one thread.
 // A destructor without Commit() removes whatever temporary files exist.
@@ -221,8 +248,9 @@ class AtomicOutputs {
   void Add(const std::string& path, std::vector<std::string_view> pieces);
   // Writes every queued output as described above. Throws IoError / ResourceError / UsageError
   // and leaves no temporary file behind. Outputs written to a file descriptor are written whole
-  // under a process-wide mutex, so concurrent commits to standard output do not interleave.
-  void Commit();
+  // under a process-wide mutex, so concurrent commits to standard output do not interleave. With
+  // `folder_syncs`, the folders' fsync() after the renames is left to it (see FolderSyncs).
+  void Commit(FolderSyncs* folder_syncs = nullptr);
 
   struct Pending;  // one queued output (io.cc)
 
