@@ -97,7 +97,8 @@ void MakeOutputFolders(const Job& job, const std::string& path) {
 
 // Runs one job and commits its outputs. `record` (a results file is kept): hash the inputs and
 // what was written, for the fingerprint and for --resume.
-JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool record) {
+JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool record,
+                 io::FolderSyncs* folder_syncs) {
   const auto start = std::chrono::steady_clock::now();
   JobResult r;
   r.index = index;
@@ -140,7 +141,7 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
       if (record && !job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
       MakeOutputFolders(job, job.edit.At(job.edit.output));
       MakeOutputFolders(job, job.edit.At(job.edit.report));
-      load::CommitEdit(job.edit, &o);
+      load::CommitEdit(job.edit, &o, {}, folder_syncs);
     }
   } catch (const InputError& e) {
     fail(ExitCode::kBadInput, e.what());
@@ -472,6 +473,11 @@ std::vector<std::size_t> CarryOver(const Plan& plan, std::vector<JobResult>* res
   return todo;
 }
 
+// A group of jobs whose output folders are fsync()ed together (RunPlan): at most this many jobs,
+// or this long since the first of them finished.
+constexpr int kJobsPerSync = 8;
+constexpr auto kSyncInterval = std::chrono::milliseconds(100);
+
 // `todo` ordered largest clip first (by file size; ties in plan order), so that the batch does
 // not end waiting on one long job (results and outputs do not depend on the order).
 std::vector<std::size_t> LargestFirst(const Plan& plan, const std::vector<std::size_t>& todo) {
@@ -505,10 +511,29 @@ std::vector<JobResult> RunPlan(
   for (JobResult& r : results) r.base = plan.base;  // the carried ones: this run's base
   if (on_done) on_done(nullptr, progress);
 
-  std::mutex mutex;  // results, progress, journal, on_done
+  std::mutex mutex;  // results, progress, journal, on_done, held
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};  // a worker could not be started: take no more jobs
   std::exception_ptr results_error;
+  // The jobs' output folders are fsync()ed once per group of jobs rather than once per job
+  // (io::FolderSyncs); a job's line goes to the journal only after the sync that made its renames
+  // durable, so that a line --resume trusts names outputs that a power loss cannot undo.
+  io::FolderSyncs folder_syncs;
+  std::string held;  // lines of jobs whose renames wait for the next sync
+  int held_jobs = 0;
+  auto held_since = std::chrono::steady_clock::now();
+  auto sync_held = [&] {  // with `mutex` held
+    folder_syncs.Sync();
+    if (journal && !results_error && !held.empty()) {
+      try {
+        journal->Append(held);
+      } catch (...) {
+        results_error = std::current_exception();
+      }
+    }
+    held.clear();
+    held_jobs = 0;
+  };
   auto work = [&] {
     for (;;) {
       if (stop.load()) return;
@@ -517,15 +542,17 @@ std::vector<JobResult> RunPlan(
       const std::size_t n = todo[t];
       const int index = plan.indices[n];
       JobResult r = RunOne(plan.jobs[static_cast<std::size_t>(index)], index, plan.total,
-                           options.shard, journal != nullptr);
+                           options.shard, journal != nullptr, &folder_syncs);
       r.batch = plan.batch;
       r.base = plan.base;
       const std::lock_guard<std::mutex> lock(mutex);
       if (journal && !results_error) {
-        try {
-          journal->Append(r.ToJson() + "\n");
-        } catch (...) {
-          results_error = std::current_exception();
+        if (held_jobs == 0) held_since = std::chrono::steady_clock::now();
+        held += r.ToJson() + "\n";
+        ++held_jobs;
+        if (held_jobs >= kJobsPerSync ||
+            std::chrono::steady_clock::now() - held_since >= kSyncInterval) {
+          sync_held();
         }
       }
       ++progress.done;
@@ -559,6 +586,7 @@ std::vector<JobResult> RunPlan(
     }
     if (!stop) work();
   }
+  sync_held();
   if (!thread_error.empty()) throw ResourceError(thread_error);
   if (results_error) std::rethrow_exception(results_error);
   if (journal) journal->Commit(ResultsText(results));

@@ -163,13 +163,14 @@ bool HasOutputs(const EditFiles& files, const edit::Outcome& outcome) {
 }
 
 void CommitEdit(const EditFiles& files, edit::Outcome* outcome,
-                std::vector<std::pair<std::string, std::string>> extra) {
+                std::vector<std::pair<std::string, std::string>> extra,
+                io::FolderSyncs* folder_syncs) {
   if (!HasOutputs(files, *outcome)) return;
   io::AtomicOutputs out;
   out.Add(files.At(files.output), outcome->bvh.Views());
   if (!files.report.empty()) out.Add(files.At(files.report), std::move(outcome->report));
   for (auto& [path, bytes] : extra) out.Add(path, std::move(bytes));
-  out.Commit();
+  out.Commit(folder_syncs);
 }
 
 // ---- The terrain walk ----

@@ -26,6 +26,10 @@
 #include "retarget/retarget.h"
 #include "terrain/terrain.h"
 
+namespace mwarp::io {
+class FolderSyncs;  // io/io.h
+}  // namespace mwarp::io
+
 namespace mwarp::load {
 
 // ---- Inputs ----
@@ -111,10 +115,12 @@ void LoadOptionFiles(const EditFiles& files, edit::Request* request, InputHashes
 // Whether CommitEdit writes anything for this outcome (not: strict and unmet).
 bool HasOutputs(const EditFiles& files, const edit::Outcome& outcome);
 // Commits the outcome's BVH and report (when files.report is set), with `extra` outputs ({path,
-// bytes}), atomically, unless it holds nothing to write. Throws IoError / ResourceError /
+// bytes}), atomically, unless it holds nothing to write; the folders' fsync() left to
+// `folder_syncs` when given (io::FolderSyncs: mwarp batch). Throws IoError / ResourceError /
 // UsageError (io.h).
 void CommitEdit(const EditFiles& files, edit::Outcome* outcome,
-                std::vector<std::pair<std::string, std::string>> extra = {});
+                std::vector<std::pair<std::string, std::string>> extra = {},
+                io::FolderSyncs* folder_syncs = nullptr);
 
 // ---- The terrain walk ----
 
