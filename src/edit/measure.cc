@@ -12,6 +12,7 @@
 #include <set>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -248,34 +249,53 @@ void Pipeline::WarnSpeeds(const std::vector<std::int64_t>& held) {
   }
   const std::vector<std::int64_t> changed = ChangedFrames();
   if (changed.empty() || joints.empty()) return;
-  // Local rotations of `joints` at frame f, original (0) or edited (1), cached.
-  std::map<std::int64_t, std::vector<Mat3>> cache[2];
-  std::vector<double> scratch(nc_);
-  auto locals = [&](std::int64_t f, int which) -> const std::vector<Mat3>& {
-    auto [it, fresh] = cache[which].try_emplace(f);
+  auto is_held = [&](std::int64_t f) { return std::binary_search(held.begin(), held.end(), f); };
+  // Local rotations of joint joints[i] at frame f, original (0) or edited (1), each computed on
+  // first use (a goal's warnings read the few joints it moved) and cached (a frame the store does
+  // not hold is the original in both, decoded once).
+  const auto nj = static_cast<std::int64_t>(joints.size());
+  std::unordered_map<std::int64_t, Mat3> mats;  // (f x nj + i) x 2 + which
+  std::unordered_map<std::int64_t, std::vector<double>> decoded;
+  auto local = [&](std::int64_t f, int which, std::size_t i) -> Mat3 {
+    const bool in_store = is_held(f);
+    if (!in_store) which = 0;
+    auto [it, fresh] = mats.try_emplace((f * nj + static_cast<std::int64_t>(i)) * 2 + which);
     if (fresh) {
       std::span<const double> frame;
-      if (std::binary_search(held.begin(), held.end(), f)) {
+      if (in_store) {
         frame = which ? std::span<const double>(Current(f)) : Original(f);
       } else {
-        bvh::DecodeFrame(clip_, static_cast<int>(f), scratch);
-        frame = scratch;
+        auto [d, first] = decoded.try_emplace(f);
+        if (first) {
+          d->second.resize(nc_);
+          bvh::DecodeFrame(clip_, static_cast<int>(f), d->second);
+        }
+        frame = d->second;
       }
-      it->second.reserve(joints.size());
-      for (const int j : joints) it->second.push_back(skeleton_.LocalRotation(j, frame));
+      it->second = skeleton_.LocalRotation(joints[i], frame);
     }
     return it->second;
   };
-  auto turn = [](const Mat3& a, const Mat3& b) { return AngleBetweenDeg(a, b) * kDegToRad; };
-  std::map<std::int64_t, std::vector<double>> captured_turns;  // per step g -> g + 1, per joint
-  auto captured_turn = [&](std::int64_t g, std::size_t i) {
-    auto [it, fresh] = captured_turns.try_emplace(g);
-    if (fresh) {
-      for (std::size_t k = 0; k < joints.size(); ++k) {
-        it->second.push_back(turn(locals(g, 0)[k], locals(g + 1, 0)[k]));
-      }
+  // Whether joint joints[i] has its captured rotation channels, bit for bit, at frame f.
+  auto unchanged = [&](std::int64_t f, std::size_t i) {
+    if (!is_held(f)) return true;
+    const std::span<const double> a = Original(f);
+    const std::span<double> b = Current(f);
+    for (const auto& [axis, ch] : skeleton_.joint(joints[i]).rotation_channels) {
+      (void)axis;
+      if (!SameBits(a[static_cast<std::size_t>(ch)], b[static_cast<std::size_t>(ch)])) return false;
     }
-    return it->second[i];
+    return true;
+  };
+  auto turn = [](const Mat3& a, const Mat3& b) { return AngleBetweenDeg(a, b) * kDegToRad; };
+  // The captured turn of joint joints[i] over the step g -> g + 1, on first use.
+  std::unordered_map<std::int64_t, double> turns;  // g x nj + i
+  auto captured_turn = [&](std::int64_t g, std::size_t i) {
+    const std::int64_t key = g * nj + static_cast<std::int64_t>(i);
+    if (const auto it = turns.find(key); it != turns.end()) return it->second;
+    const double t = turn(local(g, 0, i), local(g + 1, 0, i));
+    turns.emplace(key, t);
+    return t;
   };
   // The points between which the keys ask a displacement to change.
   std::vector<std::int64_t> points;
@@ -288,8 +308,8 @@ void Pipeline::WarnSpeeds(const std::vector<std::int64_t>& held) {
   std::sort(points.begin(), points.end());
   points.erase(std::unique(points.begin(), points.end()), points.end());
   auto disp = [&](std::size_t i, std::int64_t a, std::int64_t b) {
-    const Mat3 da = locals(a, 1)[i] * locals(a, 0)[i].transpose();
-    const Mat3 db = locals(b, 1)[i] * locals(b, 0)[i].transpose();
+    const Mat3 da = local(a, 1, i) * local(a, 0, i).transpose();
+    const Mat3 db = local(b, 1, i) * local(b, 0, i).transpose();
     return turn(da, db) / static_cast<double>(std::max<std::int64_t>(1, b - a));
   };
   std::map<std::int64_t, std::vector<std::string>> warned;
@@ -302,7 +322,10 @@ void Pipeline::WarnSpeeds(const std::vector<std::int64_t>& held) {
     const auto at = std::upper_bound(points.begin(), points.end(), f);
     const std::size_t seg = static_cast<std::size_t>(at - points.begin());  // points[seg-1] <= f
     for (std::size_t i = 0; i < joints.size(); ++i) {
-      const double edited = turn(locals(f, 1)[i], locals(f + 1, 1)[i]);
+      // A joint the edit left as captured at f and f + 1 turns exactly its captured turn of this
+      // step, which its bound holds (3 x at least that turn): nothing to compute.
+      if (unchanged(f, i) && unchanged(f + 1, i)) continue;
+      const double edited = turn(local(f, 1, i), local(f + 1, 1, i));
       if (edited <= 0.2 * kDegToRad) continue;
       double captured = 0.0;
       for (std::int64_t g = std::max<std::int64_t>(0, f - 2); g <= f + 2 && g + 1 < nf_; ++g) {
