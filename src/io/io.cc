@@ -1116,7 +1116,7 @@ void AdviseHugePages(char* data, std::size_t size) {
   const auto begin = reinterpret_cast<std::uintptr_t>(data);
   const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
   const std::uintptr_t last = (begin + size) & ~(kHuge - 1);
-  if (size < 2 * kHuge || first >= last) return;
+  if (first >= last) return;
   ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
 }
 

@@ -3,12 +3,14 @@
 // destinations (Linux; the names below are part of the contract, README "Hardening").
 //
 // Reading. ReadWholeFile reads a regular file of known size whole (a failed allocation is a
-// ResourceError). Streams are read only from "-" and the descriptor paths (/dev/stdin, /dev/fd/N,
-// /proc/self/fd/N, /proc/thread-self/fd/N: a shell's pipe or `<(...)`): a path naming a FIFO, a
-// character or block device or a socket is refused (IoError) without waiting for a writer, so
-// `mwarp terrain` on a FIFO named as a height map, or `mwarp info /dev/zero`, ends at once. A
-// source without a size (those streams, a /proc file) is read up to kMaxUnsizedInput bytes; more
-// is a ResourceError (`mwarp info - </dev/zero` ends instead of filling memory).
+// ResourceError), straight into the string it returns (one read(2) per GiB; transparent huge pages
+// asked for with madvise, so a 100 MB clip costs tens of page faults, not 25,000). Streams are read
+// only from "-" and the descriptor paths (/dev/stdin, /dev/fd/N, /proc/self/fd/N,
+// /proc/thread-self/fd/N: a shell's pipe or `<(...)`): a path naming a FIFO, a character or block
+// device or a socket is refused (IoError) without waiting for a writer, so `mwarp terrain` on a
+// FIFO named as a height map, or `mwarp info /dev/zero`, ends at once. A source without a size
+// (those streams, a /proc file) is read up to kMaxUnsizedInput bytes; more is a ResourceError
+// (`mwarp info - </dev/zero` ends instead of filling memory).
 //
 // Which file, and where (PathResolver): a path's place is where the kernel would take it, with
 // the symbolic links of the part that exists resolved (folders, and a final name that is a link,

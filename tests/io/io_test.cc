@@ -151,6 +151,87 @@ TEST_F(IoTest, PiecesAreWrittenInOrder) {
   EXPECT_EQ(read, a + big + c);
 }
 
+// More pieces than one writev(2) takes (IOV_MAX, 1024), of every size from empty to larger than a
+// pipe's buffer, come out in order: to a replaced file and through a FIFO (partial writes).
+TEST_F(IoTest, ThousandsOfPiecesAreWrittenInOrder) {
+  std::mt19937 rng(25);
+  std::vector<std::string> owned;
+  for (int i = 0; i < 5000; ++i) {
+    const std::size_t n = i % 997 == 0 ? (200u << 10) : rng() % 40;
+    owned.push_back(std::string(n, static_cast<char>('a' + i % 26)));
+  }
+  std::string expected;
+  std::vector<std::string_view> pieces;
+  for (const std::string& o : owned) {
+    expected += o;
+    pieces.push_back(o);
+  }
+  fs::path file = dir_ / "many.bvh";
+  {
+    AtomicOutputs out;
+    out.Add(file.string(), pieces);
+    out.Commit();
+  }
+  EXPECT_EQ(Slurp(file), expected);
+  fs::path fifo = dir_ / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string read;
+  std::thread reader([&] { read = Slurp(fifo); });
+  AtomicOutputs out;
+  out.Add(fifo.string(), pieces);
+  out.Commit();
+  reader.join();
+  EXPECT_EQ(read, expected);
+}
+
+// A file larger than the huge pages ReadWholeFile asks for (2 MiB) is read whole, byte for byte.
+TEST_F(IoTest, ReadWholeFileReadsLargeFilesExactly) {
+  std::string bytes(9 << 20, '\0');
+  std::mt19937 rng(2525);
+  for (char& c : bytes) c = static_cast<char>(rng());
+  Spit(dir_ / "big.bin", bytes);
+  EXPECT_EQ(ReadWholeFile((dir_ / "big.bin").string()), bytes);
+}
+
+// Commits whose folder syncs wait in a FolderSyncs write their outputs whole, leave no temporary,
+// and hold one descriptor per folder however many commits rename into it; past kMaxFolders
+// folders a commit syncs its own.
+TEST_F(IoTest, FolderSyncsTakeEachFolderOnce) {
+  FolderSyncs syncs;
+  const std::string names[] = {"a0", "a1", "a2"};
+  for (int i = 0; i < 3; ++i) {
+    AtomicOutputs out;
+    out.Add((dir_ / (names[i] + ".bvh")).string(), names[i]);
+    out.Add((dir_ / (names[i] + ".json")).string(), "report");
+    out.Commit(&syncs);
+  }
+  syncs.Sync();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(Slurp(dir_ / (names[i] + ".bvh")), names[i]);
+  }
+  EXPECT_TRUE(MwarpFiles(dir_).empty()) << Joined(MwarpFiles(dir_));
+  const int folder = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  ASSERT_GE(folder, 0);
+  EXPECT_TRUE(syncs.Defer(folder));  // the folder the commits renamed into: already held
+  std::vector<int> others;
+  for (std::size_t k = 1; k < FolderSyncs::kMaxFolders; ++k) {
+    const fs::path sub = dir_ / fs::path(std::string("d") + std::to_string(k));
+    fs::create_directory(sub);
+    others.push_back(::open(sub.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    ASSERT_GE(others.back(), 0);
+    EXPECT_TRUE(syncs.Defer(others.back())) << k;
+  }
+  fs::create_directory(dir_ / "one_too_many");
+  const int last = ::open((dir_ / "one_too_many").c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  ASSERT_GE(last, 0);
+  EXPECT_FALSE(syncs.Defer(last));
+  EXPECT_TRUE(syncs.Defer(others.front()));  // one it holds: still taken
+  syncs.Sync();
+  for (int fd : others) ::close(fd);
+  ::close(last);
+  ::close(folder);
+}
+
 TEST_F(IoTest, FailedOutputLeavesEveryTargetUntouched) {
   fs::path a = dir_ / "a.bvh";
   std::ofstream(a) << "old";
