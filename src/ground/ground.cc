@@ -230,7 +230,9 @@ void Bilinear(const HeightMap& m, double x, double y, double* h, double* dx, dou
   const int j0 = std::min(static_cast<int>(std::floor(y)), std::max(0, m.height - 2));
   const int i1 = std::min(i0 + 1, m.width - 1), j1 = std::min(j0 + 1, m.height - 1);
   const double tx = x - i0, ty = y - j0;
-  auto at = [&](int i, int j) { return m.values[U(std::int64_t{j} * m.width + i)]; };
+  auto at = [&](int i, int j) {
+    return static_cast<double>(m.values[U(std::int64_t{j} * m.width + i)]);
+  };
   const double h00 = at(i0, j0), h10 = at(i1, j0), h01 = at(i0, j1), h11 = at(i1, j1);
   *h = (1 - ty) * ((1 - tx) * h00 + tx * h10) + ty * ((1 - tx) * h01 + tx * h11);
   *dx = clamp_x ? 0.0 : (1 - ty) * (h10 - h00) + ty * (h11 - h01);
@@ -275,7 +277,7 @@ HeightMap DecodePgm(std::string_view b, const std::string& source) {
       Bad(source, fmt::format("PGM sample {} (column {}, row {}) = {} exceeds the maximum value {}",
                               k, k % w, k / w, v, maxval));
     }
-    m.values[U(k)] = v;
+    m.values[U(k)] = static_cast<std::uint16_t>(v);
   }
   return m;
 }
@@ -301,15 +303,16 @@ HeightMap DecodePng(std::string_view b, const std::string& source) {
   m.height = static_cast<int>(h);
   m.max_value = (1 << depth) - 1;
   if (depth == 16) {
-    std::vector<std::uint16_t> samples(n);
-    if (!png_image_finish_read(&image, nullptr, samples.data(), 0, nullptr)) fail();
-    m.values.assign(samples.begin(), samples.end());
+    m.values.resize(n);  // libpng writes the samples straight into the map
+    if (!png_image_finish_read(&image, nullptr, m.values.data(), 0, nullptr)) fail();
   } else {
     std::vector<std::uint8_t> samples(n);
     if (!png_image_finish_read(&image, nullptr, samples.data(), 0, nullptr)) fail();
     const int scale = 255 / m.max_value;
     m.values.resize(n);
-    for (std::size_t k = 0; k < n; ++k) m.values[k] = samples[k] / scale;
+    for (std::size_t k = 0; k < n; ++k) {
+      m.values[k] = static_cast<std::uint16_t>(samples[k] / scale);
+    }
   }
   // A warning is damage libpng read past (a CRC error in an ancillary chunk, image data beyond
   // the last row): a height map that is not exactly what was written is refused.

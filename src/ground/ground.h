@@ -31,7 +31,7 @@
 //   height): save the map as grayscale. At most 1000000 columns and rows (libpng's limit).
 // Limits, checked from the header with overflow-safe arithmetic before anything is allocated for
 //   the image (a header may claim 4294967295 x 4294967295): width and height each 1 ..
-//   kMaxSamples and their product at most kMaxSamples (2^26 samples: 512 MiB as doubles); a
+//   kMaxSamples and their product at most kMaxSamples (2^26 samples: 128 MiB as 16-bit samples); a
 //   PGM's data exactly width x height samples; a PNG's IDAT chunks at least 1/1032 of the
 //   samples' bytes (deflate's largest ratio), so a 70-byte file cannot cost 640 MB.
 // - slope: height + tan(angle_deg) x ((u, v) - origin) . d, d = direction normalised (non-zero);
@@ -63,11 +63,14 @@
 
 namespace mwarp::ground {
 
-// Samples of a grayscale image, row-major: value(i, j) = values[j * width + i], raw integers.
+// Samples of a grayscale image, row-major: value(i, j) = values[j * width + i], raw integers,
+// stored at the image's own precision (16 bits at most: 128 MiB for the largest map, not 512 as
+// doubles) and converted to double where they are read (exactly: every sample is an integer below
+// 2^16).
 struct HeightMap {
   int width = 0, height = 0;
   int max_value = 0;  // PGM maxval; PNG 2^bit depth - 1 (255 at 8 bits, 65535 at 16)
-  std::vector<double> values;
+  std::vector<std::uint16_t> values;
 };
 
 // Largest image accepted (width x height), against hostile headers: 2^26 samples. Checked before

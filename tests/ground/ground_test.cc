@@ -127,14 +127,19 @@ std::string Scanlines(int w, int h, int depth, const std::vector<int>& values, b
   return out;
 }
 
-std::vector<double> Doubles(const std::vector<int>& v) { return {v.begin(), v.end()}; }
+// The samples a map holds (HeightMap::values: 16-bit integers).
+std::vector<std::uint16_t> Samples(const std::vector<int>& v) {
+  std::vector<std::uint16_t> out;
+  for (int x : v) out.push_back(static_cast<std::uint16_t>(x));
+  return out;
+}
 
 TEST(TerrainMap, Pgm8BitSamplesAtTheirPositions) {
   // 3 x 2 samples: row 0 = 10 20 40, row 1 = 30 50 80.
   const HeightMap m = DecodePgm(Pgm8(3, 2, {10, 20, 40, 30, 50, 80}), "m.pgm");
   ASSERT_EQ(m.width, 3);
   ASSERT_EQ(m.height, 2);
-  EXPECT_EQ(m.values, (std::vector<double>{10, 20, 40, 30, 50, 80}));
+  EXPECT_EQ(m.values, (std::vector<std::uint16_t>{10, 20, 40, 30, 50, 80}));
   const Terrain t = Parse(
       R"({"version": 1, "height_map": "m.pgm", "origin": [100, -50], "cell_size": 2,
           "height_scale": 0.5, "height_offset": -3})",
@@ -167,7 +172,7 @@ TEST(TerrainMap, Pgm16BitIsBigEndian) {
   std::string s = "P5 2 1 65535\n";
   s += Bytes({0x01, 0x02, 0xFF, 0xFE});
   const HeightMap m = DecodePgm(s, "m.pgm");
-  EXPECT_EQ(m.values, (std::vector<double>{258, 65534}));
+  EXPECT_EQ(m.values, (std::vector<std::uint16_t>{258, 65534}));
   EXPECT_EQ(m.max_value, 65535);
 }
 
@@ -184,13 +189,13 @@ TEST(TerrainMap, PngGrayscale8And16BitWithEveryFilter) {
   //  90-255; x2: a=90 b=7 c=255, p=-158, pa=248 pb=165 pc=413 -> b=7: 80-7.
   lines += Bytes({4, 100, (90 - 255) & 0xFF, 80 - 7});
   const HeightMap m = DecodePng(Png(3, 5, 8, lines), "m.png");
-  EXPECT_EQ(m.values,
-            (std::vector<double>{10, 20, 40, 30, 50, 80, 31, 52, 90, 0, 255, 7, 100, 90, 80}));
+  EXPECT_EQ(m.values, (std::vector<std::uint16_t>{10, 20, 40, 30, 50, 80, 31, 52, 90, 0, 255, 7,
+                                                  100, 90, 80}));
   // 16-bit, 2 x 2, Sub filter on row 1 works bytewise with 2 bytes per pixel.
   std::string l16 = Bytes({0, 0x12, 0x34, 0xAB, 0xCD});
   l16 += Bytes({1, 0x00, 0x01, 0x00, 0x02});  // 0x0001, then 0x0001 + 0x0002 (bytes: 00+00, 02+01)
   const HeightMap m16 = DecodePng(Png(2, 2, 16, l16), "m16.png");
-  EXPECT_EQ(m16.values, (std::vector<double>{0x1234, 0xABCD, 0x0001, 0x0003}));
+  EXPECT_EQ(m16.values, (std::vector<std::uint16_t>{0x1234, 0xABCD, 0x0001, 0x0003}));
   EXPECT_EQ(DecodeImage(Png(2, 2, 16, l16), "x").values, m16.values);
 }
 
@@ -282,7 +287,7 @@ TEST(TerrainMap, PngHighlyCompressedMapIsAccepted) {
   const HeightMap m = DecodePng(Png(w, h, 8, lines), "zeros.png");
   EXPECT_EQ(m.width, w);
   EXPECT_EQ(m.height, h);
-  EXPECT_EQ(*std::max_element(m.values.begin(), m.values.end()), 0.0);
+  EXPECT_EQ(*std::max_element(m.values.begin(), m.values.end()), 0);
 }
 
 // Bit depths 1, 2 and 4: the raw integers 0 .. 2^depth - 1, interlaced (Adam7) or not.
@@ -304,7 +309,7 @@ TEST(TerrainMap, PngEveryGrayscaleDepthAndInterlacingGivesTheStoredIntegers) {
         EXPECT_EQ(m.width, w);
         EXPECT_EQ(m.height, h);
         EXPECT_EQ(m.max_value, (1 << depth) - 1);
-        EXPECT_EQ(m.values, Doubles(values));
+        EXPECT_EQ(m.values, Samples(values));
       }
     }
   }
@@ -333,12 +338,12 @@ TEST(TerrainMap, PngGammaColourSpaceAndTransparencyAreIgnored) {
     SCOPED_TRACE(chunks.empty() ? std::string("no chunks") : chunks.front().first);
     const HeightMap m8 =
         DecodePng(Png(16, 16, 8, Scanlines(16, 16, 8, all8, false), 0, 0, chunks), "m.png");
-    EXPECT_EQ(m8.values, Doubles(all8));
+    EXPECT_EQ(m8.values, Samples(all8));
     const int n = static_cast<int>(spread16.size());
     const HeightMap m16 = DecodePng(Png(static_cast<std::uint32_t>(n), 1, 16,
                                         Scanlines(n, 1, 16, spread16, true), 0, 1, chunks),
                                     "m.png");
-    EXPECT_EQ(m16.values, Doubles(spread16));
+    EXPECT_EQ(m16.values, Samples(spread16));
     EXPECT_EQ(m16.max_value, 65535);
   }
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -81,8 +82,8 @@ ground::Terrain Make(Kind kind, const Loaded& l, const contacts::Result& found) 
     t.origin[1] = start[a.v] - 32 * t.cell_size;
     for (int j = 0; j < 64; ++j) {
       for (int i = 0; i < 64; ++i) {
-        t.map.values.push_back(
-            std::round(30000 * (1 + std::sin(i * 2 * kPi / 9.0) * std::sin(j * 2 * kPi / 11.0))));
+        t.map.values.push_back(static_cast<std::uint16_t>(
+            std::round(30000 * (1 + std::sin(i * 2 * kPi / 9.0) * std::sin(j * 2 * kPi / 11.0)))));
       }
     }
     t.height_scale = 0.03 * height / 30000;
