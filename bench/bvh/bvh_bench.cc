@@ -6,8 +6,15 @@
 // BM_Parse times bvh::Parse alone (the per-iteration copy of the text it takes by value is
 // outside the timed region); BM_WriteUnchanged writes the parsed values back (every frame line is
 // copied); BM_WriteAllChanged changes every value, so every number is formatted by std::to_chars.
+// BM_BareFromChars is the yardstick of an eager parse (issue 25): the frame lines' numbers read
+// with std::from_chars into a reserved vector, nothing checked (no hierarchy, no line structure,
+// no error positions): BM_Parse's time over it is what the checks and the clip cost.
+//
+//   bvh_bench --benchmark_filter='Parse|BareFromChars' --benchmark_repetitions=5 \
+//     --benchmark_enable_random_interleaving=true
 #include <benchmark/benchmark.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +52,33 @@ void BM_Parse(benchmark::State& state) {
                           static_cast<int64_t>(clip.text.size()));
 }
 BENCHMARK(BM_Parse)->Unit(benchmark::kMillisecond);
+
+void BM_BareFromChars(benchmark::State& state) {
+  const mwarp::bvh::Clip& clip = Largest();
+  const std::string& text = clip.text;
+  const std::size_t motion = text.find("Frame Time:");
+  const std::size_t body = text.find('\n', motion) + 1;
+  for (auto _ : state) {
+    std::vector<double> values;
+    values.reserve(clip.values.size());
+    const char* p = text.data() + body;
+    const char* end = text.data() + text.size();
+    while (true) {
+      while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')) ++p;
+      if (p == end) break;
+      double v = 0;
+      const auto r = std::from_chars(p, end, v);
+      if (r.ec != std::errc()) break;
+      values.push_back(v);
+      p = r.ptr;
+    }
+    benchmark::DoNotOptimize(values.data());
+    if (values.size() != clip.values.size()) state.SkipWithError("the bare reader lost numbers");
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(clip.text.size()));
+}
+BENCHMARK(BM_BareFromChars)->Unit(benchmark::kMillisecond);
 
 void BM_WriteUnchanged(benchmark::State& state) {
   const mwarp::bvh::Clip& clip = Largest();
