@@ -10,8 +10,8 @@
 // with std::from_chars into a reserved vector, nothing checked (no hierarchy, no line structure,
 // no error positions): BM_Parse's time over it is what the checks and the clip cost.
 //
-//   bvh_bench --benchmark_filter='Parse|BareFromChars' --benchmark_repetitions=5 \
-//     --benchmark_enable_random_interleaving=true
+//   bvh_bench --benchmark_filter='Parse|BareFromChars' --benchmark_repetitions=5
+//             --benchmark_enable_random_interleaving=true
 #include <benchmark/benchmark.h>
 
 #include <charconv>

@@ -17,7 +17,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -184,11 +186,14 @@ TEST_F(IoTest, ThousandsOfPiecesAreWrittenInOrder) {
   EXPECT_EQ(read, expected);
 }
 
-// A file larger than the huge pages ReadWholeFile asks for (2 MiB) is read whole, byte for byte.
+// A file holding the huge pages ReadWholeFile asks for (2 MiB) is read whole, byte for byte.
 TEST_F(IoTest, ReadWholeFileReadsLargeFilesExactly) {
-  std::string bytes(9 << 20, '\0');
-  std::mt19937 rng(2525);
-  for (char& c : bytes) c = static_cast<char>(rng());
+  std::string bytes(5 << 20, '\0');  // at least one whole 2 MiB page wherever malloc puts it
+  std::mt19937_64 rng(2525);
+  for (std::size_t k = 0; k + 8 <= bytes.size(); k += 8) {
+    const std::uint64_t w = rng();
+    std::memcpy(bytes.data() + k, &w, 8);
+  }
   Spit(dir_ / "big.bin", bytes);
   EXPECT_EQ(ReadWholeFile((dir_ / "big.bin").string()), bytes);
 }

@@ -55,8 +55,13 @@ for ((k = 1; k <= kills; ++k)); do
   done
   if ((k % 2 == 0)); then
     # When a temporary exists: the run is inside its commit.
+    # (A shell glob, not ls | grep: a commit's temporaries live ~40 ms, less than two forks take
+    # on a loaded machine; and no more waiting once every run has ended.)
     for _ in $(seq 1 2000); do
-      ls -A "$work/out" | grep -q '\.mwarp-.*[0-9]$' && break
+      compgen -G "$work/out/.*.mwarp-*[0-9]" >/dev/null && break
+      alive=0
+      for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+      ((alive)) || break
       sleep 0.002
     done
     sleep "0.00$((RANDOM % 10))"
