@@ -37,7 +37,7 @@ using mwarp::ExitCode;
 constexpr const char* kExitCodes =
     "Exit codes:\n"
     "  0  success\n"
-    "  1  internal error (a bug in mwarp); mwarp diff: the clips differ\n"
+    "  1  mwarp diff: the clips differ\n"
     "  2  bad command line\n"
     "  3  bad input: a clip, constraint, roles or limits file is malformed or inconsistent\n"
     "  4  some constraints could not be met: output written anyway (with --strict: nothing "
@@ -46,7 +46,8 @@ constexpr const char* kExitCodes =
     "  6  mwarp info: some of the 18 roles could not be mapped\n"
     "  7  resource exhausted: out of memory, the file size limit (ulimit -f), a thread or\n"
     "     process limit, or a stream (pipe, '-') longer than 1 GiB (nothing was written)\n"
-    "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n";
+    "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n"
+    "  9  internal error (a bug in mwarp; a failed assertion aborts instead)\n";
 
 int RunGuarded(const std::function<ExitCode()>& run) {
   try {

@@ -21,7 +21,10 @@
 // Frame count: `Frames:` is a claim, not a size to allocate. Frame lines are counted as they are
 // read. More lines than declared: all are kept as frames and a warning is recorded (real files,
 // e.g. assimp's Boxing_Toes, have one extra). Fewer lines than declared: error "truncated" at the
-// end of the file: a clip with missing frames cannot be edited safely.
+// end of the file: a clip with missing frames cannot be edited safely. Write() and WriteRows()
+// write the count of the frame lines they write in place of a wrong declared one (the number's
+// own bytes replaced by the decimal count, everything around it kept), so every output is
+// consistent; a file whose count is right keeps its bytes.
 //
 // Decoding: Decode::kAll (the default) keeps every frame's values in Clip::values. Decode::kLazy
 // checks every frame line exactly as kAll does (the same errors, at the same places) but keeps no
@@ -76,6 +79,7 @@ struct Clip {
   std::vector<Joint> joints;  // file order; joints[0] is the (first) ROOT
   int num_channels = 0;       // sum of the joints' channel counts
   int declared_frames = 0;    // the number after "Frames:"
+  LineSpan frames_count;      // that number's bytes in `text` (Write() corrects it there)
   double frame_time = 0.0;    // seconds, > 0
   int num_frames = 0;         // frame lines actually present (>= declared_frames)
 

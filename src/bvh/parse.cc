@@ -360,7 +360,11 @@ class Parser {
 
   void ParseMotionHeader() {
     ExpectLabel("Frames", "'Frames:'");
+    const char* count_at = p_;
     clip_.declared_frames = IntegerToken("frame count", "after 'Frames:'");
+    count_at = std::find_if(count_at, p_, [](char c) { return !IsSpace(c) && c != '\n'; });
+    clip_.frames_count = {static_cast<std::uint64_t>(count_at - begin_),
+                          static_cast<std::uint64_t>(p_ - begin_)};
     const std::string_view frame = Next();
     if (frame != "Frame") {
       Fail(frame.data(), std::string(frame.empty() ? "truncated file: " : "") +
@@ -446,10 +450,11 @@ class Parser {
                      " frames, found " + std::to_string(clip_.num_frames) + " frame lines");
     }
     if (clip_.num_frames > clip_.declared_frames) {
-      clip_.warnings.push_back("'Frames:' declares " + std::to_string(clip_.declared_frames) +
-                               " frames, but " + std::to_string(clip_.num_frames) +
-                               " frame lines follow; all " + std::to_string(clip_.num_frames) +
-                               " are kept");
+      clip_.warnings.push_back(
+          "'Frames:' declares " + std::to_string(clip_.declared_frames) + " frames, but " +
+          std::to_string(clip_.num_frames) + " frame lines follow; all " +
+          std::to_string(clip_.num_frames) +
+          " are kept (an output says 'Frames: " + std::to_string(clip_.num_frames) + "')");
     }
   }
 

@@ -176,7 +176,14 @@ Output WriteRows(const Clip& clip, const FrameRows& changes) {
     }
   };
   std::vector<double> original(nc);
-  std::uint64_t copied = 0;  // clip.text[0, copied) is in pieces_
+  std::uint64_t copied = 0;                       // clip.text[0, copied) is in pieces_
+  if (clip.declared_frames != clip.num_frames) {  // the count of the lines written (bvh.h)
+    from_text(0, clip.frames_count.begin);
+    open_own();
+    out.lines_ += std::to_string(clip.num_frames);
+    out.pieces_.back().end = out.lines_.size();
+    copied = clip.frames_count.end;
+  }
   int last = -1;
   for (std::size_t i = 0; i < changes.frames.size(); ++i) {
     const int f = changes.frames[i];
@@ -217,7 +224,12 @@ std::string Write(const Clip& clip, std::span<const double> values) {
   const char* text = clip.text.data();
   std::string out;
   out.reserve(clip.text.size() + clip.text.size() / 8);
-  std::size_t copied = 0;  // clip.text[0, copied) is in `out`
+  std::size_t copied = 0;                         // clip.text[0, copied) is in `out`
+  if (clip.declared_frames != clip.num_frames) {  // the count of the lines written (bvh.h)
+    Append(out, text, text + clip.frames_count.begin);
+    out += std::to_string(clip.num_frames);
+    copied = clip.frames_count.end;
+  }
   for (std::size_t f = 0; f < clip.frame_lines.size(); ++f) {
     const std::span<const double> now = values.subspan(f * nc, nc);
     const std::span<const double> was = std::span<const double>(clip.values).subspan(f * nc, nc);

@@ -13,11 +13,13 @@
 
 namespace mwarp {
 
-// Process exit codes of `mwarp`, documented in README.md and in `mwarp --help`.
+// Process exit codes of `mwarp`, every command's: one table in README.md ("Exit codes") and in
+// `mwarp --help`. Each value means one thing.
 enum class ExitCode : int {
-  kOk = 0,               // everything asked for was done (all constraints met)
-  kInternal = 1,         // a bug in mwarp (assertion, unexpected exception)
-  kDifferent = 1,        // `mwarp diff`: the clips differ beyond the tolerance (as diff(1))
+  kOk = 0,  // everything asked for was done (all constraints met; `mwarp diff`: the same)
+  // `mwarp diff`: the clips differ beyond a tolerance, or in structure (as diff(1)). No other
+  // command returns it.
+  kDifferent = 1,
   kUsage = 2,            // bad command line
   kBadInput = 3,         // a clip, constraint, roles or limits file is malformed or inconsistent
   kUnreachable = 4,      // output written, but some constraints could not be met
@@ -30,6 +32,9 @@ enum class ExitCode : int {
   // `mwarp batch`: some jobs failed (bad input, I/O, resources): their outputs were not written,
   // every other job's were (batch.h).
   kJobsFailed = 8,
+  // A bug in mwarp: an unexpected exception (a failed MWARP_ASSERT aborts instead, SIGABRT). Its
+  // own code, so that a script never takes a bug for an answer (`diff`'s 1, `info`'s 6).
+  kInternal = 9,
 };
 
 class InputError : public std::runtime_error {

@@ -136,9 +136,9 @@ mwarp_bad_clip(bvh.value_1e308 ${CLIPS}/value_1e308.bvh 0 "1 of 1 constraints me
 mwarp_bad_clip(bvh.value_dbl_max ${CLIPS}/value_dbl_max.bvh 0 "1 of 1 constraints met")
 # More frame lines than "Frames:" says: all are kept, with a warning.
 mwarp_bad_clip(bvh.frames_declares_fewer ${CLIPS}/frames_declares_fewer.bvh 0
-  "warning: 'Frames:' declares 2 frames, but 3 frame lines follow; all 3 are kept")
+  "warning: 'Frames:' declares 2 frames, but 3 frame lines follow; all 3 are kept \\(an output says 'Frames: 3'\\)")
 mwarp_bad_clip(bvh.frames_zero_declared_one_line ${CLIPS}/zero_frames_declared_one_line.bvh 0
-  "warning: 'Frames:' declares 0 frames, but 1 frame lines follow; all 1 are kept")
+  "warning: 'Frames:' declares 0 frames, but 1 frame lines follow; all 1 are kept \\(an output says 'Frames: 1'\\)")
 mwarp_bad(bvh.long_number_accepted GENERATE long_number RC 0 EXPECT "1 of 1 constraints met"
   ARGS edit @WORK@/generated.bvh ${JSON}/root_offset.json -o @OUT@)
 mwarp_bad(bvh.long_joint_name_refused GENERATE long_name RC 3

@@ -52,9 +52,14 @@ TEST(BvhCorpus, EveryClipRoundTripsByteIdentical) {
     EXPECT_EQ(clip.values.size(), static_cast<std::size_t>(clip.num_frames) *
                                       static_cast<std::size_t>(clip.num_channels));
     EXPECT_EQ(clip.frame_lines.size(), static_cast<std::size_t>(clip.num_frames));
+    // The bytes of the file, but a wrong "Frames:" count says how many frame lines there are.
+    std::string want = clip.text;
+    if (clip.declared_frames != clip.num_frames) {
+      want.replace(clip.frames_count.begin, clip.frames_count.end - clip.frames_count.begin,
+                   std::to_string(clip.num_frames));
+    }
     const std::string out = Write(clip, clip.values);
-    EXPECT_TRUE(out == clip.text) << "round trip differs, sizes " << out.size() << " vs "
-                                  << clip.text.size();
+    EXPECT_TRUE(out == want) << "round trip differs, sizes " << out.size() << " vs " << want.size();
     // Joints are in depth-first order: parent index below the child's.
     for (std::size_t j = 0; j < clip.joints.size(); ++j) {
       EXPECT_LT(clip.joints[j].parent, static_cast<int>(j));
@@ -116,7 +121,21 @@ TEST(BvhCorpus, BoxingToesExtraLineIsAFrameWithAWarning) {
   const Clip clip = LoadMocap("assimp_boxing_toes.bvh");
   ASSERT_EQ(clip.warnings.size(), 1u);
   EXPECT_EQ(clip.warnings[0],
-            "'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept");
+            "'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept (an "
+            "output says 'Frames: 3070')");
+  // Written, even unchanged, the count is the lines': "Frames:    3069" becomes "Frames:    3070",
+  // every other byte kept.
+  const std::string declared = clip.text.substr(clip.frames_count.begin, 4);
+  EXPECT_EQ(declared, "3069");
+  const std::string out = Write(clip, clip.values);
+  ASSERT_EQ(out.size(), clip.text.size());
+  EXPECT_EQ(out.substr(clip.frames_count.begin, 4), "3070");
+  EXPECT_EQ(out.substr(0, clip.frames_count.begin), clip.text.substr(0, clip.frames_count.begin));
+  EXPECT_EQ(out.substr(clip.frames_count.end), clip.text.substr(clip.frames_count.end));
+  EXPECT_EQ(WriteRows(clip, FrameRows{}).str(), out);
+  const Clip back = Parse(out, "out.bvh");
+  EXPECT_TRUE(back.warnings.empty());
+  EXPECT_EQ(back.declared_frames, 3070);
   // First frame line (line 130): "-6.101614    91.753342    50.165031    1.327254 ...".
   EXPECT_EQ(clip.Frame(0)[0], -6.101614);
   EXPECT_EQ(clip.Frame(0)[1], 91.753342);

@@ -66,7 +66,10 @@ TEST(Lazy, SharedClipsDecodeAndWriteAsEager) {
     EXPECT_EQ(WriteRows(lazy, changes).str(), want) << name;
     EXPECT_EQ(WriteRows(all, changes).str(), want) << name;
     EXPECT_EQ(WriteRows(lazy, changes).size(), want.size()) << name;
-    EXPECT_EQ(WriteRows(lazy, FrameRows{}).str(), text) << name;
+    // Unchanged: the file's bytes (a wrong "Frames:" count corrected, as Write() does).
+    EXPECT_EQ(WriteRows(lazy, FrameRows{}).str(),
+              all.declared_frames == all.num_frames ? text : Write(all, all.values))
+        << name;
   }
 }
 

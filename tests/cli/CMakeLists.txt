@@ -30,7 +30,7 @@ endfunction()
 
 # --- help and command line ---
 mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
-  STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
+  STDOUT "Exit codes:.*0  success.*1  mwarp diff: the clips differ.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped.*9  internal error")
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
@@ -209,21 +209,41 @@ mwarp_cli_test(pose_one_selector RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --fr
 mwarp_cli_test(pose_unknown_joint RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints Hips,Tail
   STDERR "--joints: no joint 'Tail' in .*cmu_02_01_walk.bvh" ERRORS 1)
 
-# --- diff: 0 within the tolerance, 1 beyond it or when the structure differs ---
+# --- diff: 0 the same, 1 different (positions, End Sites, orientations, structure), else its own code ---
 set(GOLDEN ${PROJECT_SOURCE_DIR}/tests/golden)
 mwarp_cli_test(diff_same RC 0 ARGS diff ${GOLDEN}/walk_reach_and_wave.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  STDOUT "^0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nsame within tolerance\n$")
+  STDOUT "^positions: 0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nangles: 0 of 150 frames differ, 0 beyond the tolerance 1e-06 degrees; largest angle 0 degrees\nsame within tolerance\n$")
 mwarp_cli_test(diff_moved_wrist RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  STDOUT "^83 of 150 frames differ, 83 beyond the tolerance .*largest distance 91.4 \\(0.534 of the height\\)\n  frame 66: rWrist off by 91.4\n.*different\n$")
-mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100
-  STDOUT "83 of 150 frames differ, 0 beyond the tolerance 100")
+  STDOUT "^positions: 83 of 150 frames differ, 83 beyond the tolerance .*largest distance 91.4 \\(0.534 of the height\\)\n  frame 66: rWrist off by 91.4\n.*angles: 83 of 150 frames differ, 83 beyond the tolerance 1e-06 degrees; largest angle [0-9.]+ degrees\n  frame [0-9]+: [A-Za-z]+ turned by [0-9.]+ degrees\n.*different\n$")
+mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100 --angle-tolerance 180
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 100.*angles: 83 of 150 frames differ, 0 beyond the tolerance 180 degrees")
+mwarp_cli_test(diff_position_tolerance_alone_is_not_enough RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 100.*angles: 83 of 150 frames differ, 83 beyond.*different\n$")
 mwarp_cli_test(diff_structure RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${MOCAP}/cmu_02_01_walk.bvh
   STDOUT "^structure: joints: 19 against 31\nstructure: joint 0: 'Hip' against 'Hips'\n")
 mwarp_cli_test(diff_json RC 1 ARGS diff --json ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  JSON frames=150 frames_differing=83 frames_beyond_tolerance=83 worst_frames/0/frame=66
-       worst_frames/0/joint=rWrist within_tolerance=OFF)  # CMake prints a JSON false as OFF
+  JSON frames=150 positions/frames_differing=83 positions/frames_beyond_tolerance=83
+       positions/worst_frames/0/frame=66 positions/worst_frames/0/joint=rWrist
+       angles/frames_beyond_tolerance=83 same=OFF)  # CMake prints a JSON false as OFF
 mwarp_cli_test(diff_missing_file RC 5 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/no_such.bvh
   STDERR "no_such.bvh" ERRORS 1)
+mwarp_cli_test(diff_malformed_clip RC 3 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/trailing_comma.json
+  ERRORS 1)
+mwarp_cli_test(diff_negative_angle_tolerance RC 2 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm.bvh --angle-tolerance -1)
+# A wrist turned 40 degrees about its own bone moves no joint and no End Site: only its world
+# orientation tells (frame 2, RightWrist, 40 degrees).
+mwarp_cli_test(diff_wrist_twist_is_different RC 1 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh
+  STDOUT "^positions: 0 of 3 frames differ, 0 beyond .*\nangles: 1 of 3 frames differ, 1 beyond the tolerance 1e-06 degrees; largest angle 40 degrees\n  frame 2: RightWrist turned by 40 degrees\ndifferent\n$")
+mwarp_cli_test(diff_wrist_twist_json RC 1 ARGS diff --json ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh
+  JSON positions/frames_differing=0 angles/frames_beyond_tolerance=1 angles/worst_frames/0/frame=2
+       angles/worst_frames/0/joint=RightWrist same=OFF)
+mwarp_cli_test(diff_wrist_twist_within_angle_tolerance RC 0 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh --angle-tolerance 40.001
+  STDOUT "same within tolerance\n$")
+# A head nodded 30 degrees moves only its End Site (20 units from the joint: 2 x 20 x sin 15 = 10.4).
+mwarp_cli_test(diff_head_end_site_is_different RC 1 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_head_nod.bvh
+  STDOUT "^positions: 1 of 3 frames differ, 1 beyond .*largest distance 10.4 .*\n  frame 2: Head End Site off by 10.4\nangles: 1 of 3 frames differ, 1 beyond .*largest angle 30 degrees\n  frame 2: Head turned by 30 degrees\ndifferent\n$")
+mwarp_cli_test(diff_channels RC 1 ARGS diff --channels ${DATA}/diff_arm.bvh ${DATA}/diff_arm_head_nod.bvh
+  STDOUT "rotation channels: 1 of 3 frames differ, 1 beyond the tolerance 1e-06 degrees; largest difference 30 degrees\n  frame 2: Head Xrotation off by 30 degrees\nposition channels: 0 of 3 frames differ, 0 beyond .*\ndifferent\n$")
 
 # --- solve prints only channels that really changed ---
 mwarp_cli_test(solve_zero_offset_changes_nothing RC 0
@@ -253,3 +273,9 @@ mwarp_cli_test(terrain_without_terrain_is_usage_error RC 2
 mwarp_cli_test(check_names_track_keys_and_holds RC 0
   ARGS check ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh ${DATA}/hold_track.json
   STDOUT "constraints\\[0\\] \\(frame 3\\): left_foot at frame 3, k 20, hold \\(its captured position\\)\n  constraints\\[0\\] \\(frame 4\\): left_foot at frame 4.*constraints\\[1\\]: right_hand at frame 9, k 20, hold")
+
+# --- "Frames:": a wrong count is a warning on input and the right one on output ---
+mwarp_cli_test(edit_output_counts_frame_lines RC 0
+  ARGS edit ${MOCAP}/assimp_boxing_toes.bvh ${DATA}/right_hand_frame1.json -o -
+  STDOUT "\nFrames: +3070\r?\nFrame Time:"
+  STDERR "assimp_boxing_toes.bvh: warning: 'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept \\(an output says 'Frames: 3070'\\)")
