@@ -117,17 +117,20 @@ int main(int argc, char** argv) {
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).
+  const CLI::App* command = nullptr;
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
     if (word.starts_with('-')) continue;
     std::string known;
-    bool found = false;
+    std::vector<std::string> names;
     for (const cli::Command& c : commands) {
-      found = found || c.app->get_name() == word;
+      if (c.app->get_name() == word) command = c.app;
+      names.push_back(c.app->get_name());
       known += (known.empty() ? "" : ", ") + c.app->get_name();
     }
-    if (!found) {
-      spdlog::error("error: unknown command '{}'; the commands are {} (mwarp --help)", word, known);
+    if (command == nullptr) {
+      spdlog::error("error: unknown command '{}'{}; the commands are {} (mwarp --help)", word,
+                    cli::DidYouMean(word, names), known);
       return static_cast<int>(ExitCode::kUsage);
     }
     break;
@@ -136,6 +139,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // An unknown option is named with the nearest known one (CLI11 only lists the extras).
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+      if (const std::string m = cli::UnknownOptionMessage(app, command, argc, argv); !m.empty()) {
+        spdlog::error("error: {}", m);
+        return static_cast<int>(ExitCode::kUsage);
+      }
+    }
     const int rc = app.exit(e);  // prints help, or the error with a hint
     std::cout.flush();
     if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {

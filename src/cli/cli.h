@@ -15,6 +15,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -35,8 +37,9 @@ void AddInfo(CLI::App& app, Commands* commands);
 // `mwarp pose`: the world position and orientation of every joint, the chosen joints or the
 // effectors' joints at the chosen frames, by the FK the report uses.
 void AddPose(CLI::App& app, Commands* commands);
-// `mwarp diff`: two clips compared by structure and by world joint positions; kOk when the same,
-// kDifferent otherwise.
+// `mwarp diff`: two clips compared by structure, world joint and End Site positions, world joint
+// orientations and optionally channel values (compare/compare.h); kOk when the same, kDifferent
+// otherwise.
 void AddDiff(CLI::App& app, Commands* commands);
 // `mwarp check`: a constraint file resolved and checked against a clip, without solving.
 void AddCheck(CLI::App& app, Commands* commands);
@@ -54,5 +57,17 @@ void AddContacts(CLI::App& app, Commands* commands);
 void AddTerrain(CLI::App& app, Commands* commands);
 // `mwarp retarget`: a clip put on another character's skeleton (retarget/retarget.h).
 void AddRetarget(CLI::App& app, Commands* commands);
+
+// "Did you mean": the name in `known` nearest to `word` by edit distance (insertions, deletions,
+// substitutions and swaps of neighbours, each 1; letters compared without case), when that distance
+// is at most max(2, |word| / 3) and below |word|; "" otherwise. Ties: the first in `known`.
+std::string Nearest(std::string_view word, const std::vector<std::string>& known);
+// " (did you mean 'X'?)" for X = Nearest(word, known), or "" when there is none.
+std::string DidYouMean(std::string_view word, const std::vector<std::string>& known);
+// The message for the first word of argv[1..argc) that looks like an option ("-x", "--name",
+// "--name=value"; not a number) and that neither `command` (may be null) nor `app` takes:
+// "mwarp diff: unknown option '--tolerence' (did you mean '--tolerance'?)"; "" when there is none.
+std::string UnknownOptionMessage(const CLI::App& app, const CLI::App* command, int argc,
+                                 const char* const* argv);
 
 }  // namespace mwarp::cli

@@ -15,6 +15,75 @@
 
 namespace mwarp::cli {
 
+std::string Nearest(std::string_view word, const std::vector<std::string>& known) {
+  auto lower = [](char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; };
+  // Optimal string alignment distance, rows of (|b| + 1).
+  auto distance = [&](std::string_view a, std::string_view b) {
+    const std::size_t n = b.size();
+    std::vector<std::size_t> before(n + 1), last(n + 1), now(n + 1);
+    for (std::size_t j = 0; j <= n; ++j) last[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      now[0] = i;
+      for (std::size_t j = 1; j <= n; ++j) {
+        const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+        now[j] = std::min({last[j] + 1, now[j - 1] + 1, last[j - 1] + cost});
+        if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+            lower(a[i - 2]) == lower(b[j - 1])) {
+          now[j] = std::min(now[j], before[j - 2] + 1);
+        }
+      }
+      before.swap(last);
+      last.swap(now);
+    }
+    return last[n];
+  };
+  const std::size_t bound = std::max<std::size_t>(2, word.size() / 3);
+  std::string best;
+  std::size_t best_distance = bound + 1;
+  for (const std::string& k : known) {
+    // Names far longer or shorter cannot be near; skip them before the quadratic work.
+    const std::size_t gap = k.size() > word.size() ? k.size() - word.size() : word.size() - k.size();
+    if (gap > bound) continue;
+    const std::size_t d = distance(word, k);
+    if (d < best_distance && d < word.size()) {
+      best = k;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::string DidYouMean(std::string_view word, const std::vector<std::string>& known) {
+  const std::string near = Nearest(word, known);
+  return near.empty() ? "" : " (did you mean '" + near + "'?)";
+}
+
+std::string UnknownOptionMessage(const CLI::App& app, const CLI::App* command, int argc,
+                                 const char* const* argv) {
+  std::vector<std::string> names;  // "--name" and "-n" of every option either takes
+  for (const CLI::App* a : {&app, command}) {
+    if (a == nullptr) continue;
+    for (const CLI::Option* o : a->get_options()) {
+      for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+      for (const std::string& n : o->get_snames()) names.push_back("-" + n);
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") break;
+    if (arg.size() < 2 || arg[0] != '-' || arg == "-") continue;
+    // A negative number is a value ("--offset -3,0,0"), not an option.
+    if ((arg[1] >= '0' && arg[1] <= '9') || arg[1] == '.') continue;
+    const std::string_view word = arg.substr(0, arg.find('='));
+    if (std::find(names.begin(), names.end(), word) != names.end()) continue;
+    // "-qv": short flags given together are left to CLI11.
+    if (word.size() > 2 && word[1] != '-') continue;
+    const std::string where = command == nullptr ? "mwarp" : "mwarp " + command->get_name();
+    return where + ": unknown option '" + std::string(word) + "'" + DidYouMean(word, names);
+  }
+  return "";
+}
+
 void WriteStdout(const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
     throw IoError("-: error: cannot write to standard output");
@@ -58,6 +127,24 @@ void AddPositionChannels(CLI::App* cmd, std::optional<skeleton::PositionMode>* t
          "Read position channels as added to OFFSET or replacing it, on every joint "
          "(default: detected per clip, and reported by info)")
       ->check(Member(skeleton::kPositionModes));
+}
+
+CLI::Validator ReportName(bool csv) {
+  return CLI::Validator(
+      [csv](std::string& value) -> std::string {
+        const std::size_t slash = value.find_last_of('/');
+        const std::string name = slash == std::string::npos ? value : value.substr(slash + 1);
+        const std::size_t dot = name.find_last_of('.');
+        if (dot == std::string::npos || dot == 0) return "";
+        std::string ext = name.substr(dot);
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](char c) {
+          return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+        });
+        if (ext == ".json" || (csv && ext == ".csv")) return "";
+        return "unknown report extension '" + name.substr(dot) + "' in " + value + ": expected " +
+               (csv ? ".json or .csv" : ".json");
+      },
+      csv ? "REPORT.json|REPORT.csv" : "REPORT.json");
 }
 
 CLI::Validator NonNegativeInteger() {

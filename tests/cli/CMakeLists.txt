@@ -36,6 +36,12 @@ mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
   STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, plot, batch, contacts, terrain \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
+mwarp_cli_test(mistyped_subcommand_did_you_mean RC 2 ARGS dif a.bvh b.bvh
+  STDERR "^error: unknown command 'dif' \\(did you mean 'diff'\\?\\); the commands are ")
+mwarp_cli_test(mistyped_option_did_you_mean RC 2 ARGS diff --tolerence 1 a.bvh b.bvh
+  STDERR "^error: mwarp diff: unknown option '--tolerence' \\(did you mean '--tolerance'\\?\\)\n$")
+mwarp_cli_test(mistyped_option_with_value_did_you_mean RC 2 ARGS pose --frams=1:2 a.bvh
+  STDERR "^error: mwarp pose: unknown option '--frams' \\(did you mean '--frames'\\?\\)\n$")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
 mwarp_cli_test(bad_position_channels_value_is_usage_error RC 2
@@ -193,7 +199,7 @@ mwarp_cli_test(check_missing_constraints_file RC 5
 
 # --- pose (tests/pose/ checks its numbers against an independent FK) ---
 mwarp_cli_test(pose_text RC 0 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 5 --joints Hips,RightHand
-  STDOUT "^frame 5 \\(0.041665 s\\)\n  Hips +[-0-9.e]+ +[-0-9.e]+ +[-0-9.e]+   q [-0-9. ]+   ZYX [-0-9.e ]+\n  RightHand ")
+  STDOUT "^  joint +x +y +z   q +w +x +y +z   order euler_deg\nframe 5 \\(0.041665 s\\)\n  Hips +[-0-9.e]+ +[-0-9.e]+ +[-0-9.e]+   q [-0-9. ]+   ZYX [-0-9.e ]+\n  RightHand ")
 mwarp_cli_test(pose_json RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 1:2 --effectors
   JSON units=file frames/0/frame=1 frames/1/frame=2 frames/0/joints/0/effector=left_hand
        frames/0/joints/0/joint=LeftHand frames/0/joints/5/effector=root
@@ -203,7 +209,20 @@ mwarp_cli_test(pose_frame_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bv
 mwarp_cli_test(pose_time_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --time 10
   STDERR "--time 10 \\(frame 1200 at 0.008333 s per frame\\): the clip has 343 frames" ERRORS 1)
 mwarp_cli_test(pose_bad_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 9:3
-  STDERR "--frames 9:3: expected A:B, two frame numbers with A <= B" ERRORS 1)
+  STDERR "--frames 9:3: expected A:B, A: or A:B:S, frame numbers with A <= B and a step S >= 1" ERRORS 1)
+mwarp_cli_test(pose_open_range RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 340: --joints Hips
+  JSON frames/0/frame=340 frames/2/frame=342)
+mwarp_cli_test(pose_stepped_range RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 10:30:10 --joints Hips
+  JSON frames/0/frame=10 frames/1/frame=20 frames/2/frame=30)
+mwarp_cli_test(pose_zero_step RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 0:9:0
+  STDERR "--frames 0:9:0: expected A:B, A: or A:B:S" ERRORS 1)
+mwarp_cli_test(pose_range_past_end RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 343:
+  STDERR "--frames 343:: the clip has 343 frames \\(0..342\\)" ERRORS 1)
+mwarp_cli_test(pose_joints_by_role RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --joints right_wrist,left_foot,Hips
+  JSON frames/0/joints/0/role=right_wrist frames/0/joints/0/joint=RightHand
+       frames/0/joints/1/effector=left_foot frames/0/joints/1/joint=LeftFoot frames/0/joints/2/joint=Hips)
+mwarp_cli_test(pose_joint_did_you_mean RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints RightHnad
+  STDERR "--joints: no joint 'RightHnad' in .*cmu_02_01_walk.bvh \\(did you mean 'RightHand'\\?\\)" ERRORS 1)
 mwarp_cli_test(pose_one_selector RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 1 --time 0
   STDERR "give at most one of --frame, --frames and --time" ERRORS 1)
 mwarp_cli_test(pose_unknown_joint RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints Hips,Tail
@@ -279,3 +298,11 @@ mwarp_cli_test(edit_output_counts_frame_lines RC 0
   ARGS edit ${MOCAP}/assimp_boxing_toes.bvh ${DATA}/right_hand_frame1.json -o -
   STDOUT "\nFrames: +3070\r?\nFrame Time:"
   STDERR "assimp_boxing_toes.bvh: warning: 'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept \\(an output says 'Frames: 3070'\\)")
+
+# --- --report: the format follows the extension; an unknown one is refused, nothing written ---
+mwarp_cli_test(edit_report_unknown_extension RC 2
+  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh --report ${CMAKE_CURRENT_BINARY_DIR}/never.yaml
+  STDERR "unknown report extension '.yaml' in .*never.yaml: expected .json or .csv")
+mwarp_cli_test(terrain_report_unknown_extension RC 2
+  ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh --terrain ${PROJECT_SOURCE_DIR}/examples/terrain/stairs_slope.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh --report ${CMAKE_CURRENT_BINARY_DIR}/never.csv
+  STDERR "unknown report extension '.csv' in .*never.csv: expected .json")
