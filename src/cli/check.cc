@@ -56,10 +56,48 @@ std::string ResolvedLine(const constraints::Constraint& c) {
   return s;
 }
 
+// What --json resolves beyond ResolveOnClip, on the captured pose of each constraint's frame, as
+// `mwarp edit` resolves it (so edit gives the same bytes with either file): a hold becomes the
+// effector joint's captured world position; a position relative_to a joint becomes that joint's
+// captured world position plus it, when no constraint moves the root (edit takes the reference
+// on the pose after the root moved, which only the solve knows; with root constraints relative_to
+// is written as read).
+void ResolveHoldsAndReferences(const figure::Figure& fig, constraints::ConstraintSet* set) {
+  const bvh::Clip& clip = fig.clip();
+  const skeleton::Skeleton& skel = fig.skeleton();
+  const bool root_moves =
+      std::any_of(set->constraints.begin(), set->constraints.end(), [](const auto& c) {
+        return c.effector == constraints::Effector::kRoot;
+      });
+  skeleton::Pose pose;
+  int posed = -1;
+  for (constraints::Constraint& c : set->constraints) {
+    const bool reference = c.relative_to.has_value() && !root_moves;
+    if (!c.hold && !reference) continue;
+    if (posed != c.frame) {
+      skeleton::ComputePose(skel, clip.Frame(c.frame), &pose);
+      posed = c.frame;
+    }
+    if (c.hold) {
+      const std::optional<figure::Role> role = constraints::EffectorRole(c.effector);
+      const int j = role ? fig.roles()[*role] : 0;
+      c.hold = false;
+      c.is_offset = false;
+      c.target = pose.p_world[static_cast<std::size_t>(j)];
+    }
+    if (reference) {
+      const int ref = c.relative_to->role ? fig.roles()[*c.relative_to->role] : 0;
+      c.target = pose.p_world[static_cast<std::size_t>(ref)] + c.target;
+      c.relative_to.reset();
+    }
+  }
+}
+
 // Parses clip and constraints, applies skeleton.roles then --roles, resolves the file on the clip
 // as edit does (times, k_seconds, height units; then --k), runs constraints::CheckAgainstClip and
 // prints a summary line, the scale it resolved with and one line per constraint as resolved
-// (frame, k, target in file units); with --json the resolved file (constraints::ToJson) instead.
+// (frame, k, target in file units); with --json the resolved file (constraints::ToJson, holds and
+// references resolved: ResolveHoldsAndReferences) instead.
 ExitCode Run(const Args& options) {
   const bvh::Clip clip = load::ReadClip(options.clip);
   LogClipWarnings(clip);
@@ -72,6 +110,7 @@ ExitCode Run(const Args& options) {
   constraints::ApplyDefaultK(options.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), fig.skeleton());
   if (options.json) {
+    ResolveHoldsAndReferences(fig, &set);
     WriteStdout(constraints::ToJson(set));
     return ExitCode::kOk;
   }

@@ -306,3 +306,17 @@ mwarp_cli_test(edit_report_unknown_extension RC 2
 mwarp_cli_test(terrain_report_unknown_extension RC 2
   ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh --terrain ${PROJECT_SOURCE_DIR}/examples/terrain/stairs_slope.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh --report ${CMAKE_CURRENT_BINARY_DIR}/never.csv
   STDERR "unknown report extension '.csv' in .*never.csv: expected .json")
+
+# --- check --json resolves holds and relative_to: edit gives the same bytes with either file ---
+foreach(case "hold_track|${PROJECT_SOURCE_DIR}/data/walk_planted.bvh"
+             "relative_to_head|${MOCAP}/cmu_02_01_walk.bvh")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 clip)
+  add_test(NAME cli.check_json_resolves_${name}
+           COMMAND ${CMAKE_COMMAND} -DMWARP=$<TARGET_FILE:mwarp> -DCLIP=${clip}
+                   -DCONSTRAINTS=${DATA}/${name}.json
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/check_resolved/${name}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_resolved.cmake)
+  set_tests_properties(cli.check_json_resolves_${name} PROPERTIES TIMEOUT 60)
+endforeach()
