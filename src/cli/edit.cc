@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,9 +37,21 @@ ExitCode Run(const Args& args) {
   // The page needs every frame of both clips: the clip is decoded whole and the job keeps the
   // edited values.
   const bool plot = !args.plot.empty();
-  const load::LoadedEdit loaded =
-      load::LoadEdit(files, /*hash_inputs=*/false, /*full_values=*/plot);
-  edit::Outcome outcome = edit::Run(loaded.request);
+  // An error in another file (constraints, roles, limits) names the clip too, so that a message
+  // of one of many edits run at once says which.
+  const auto naming_clip = [&](const InputError& e) {
+    return e.file() == files.clip ? e
+                                  : InputError(e.file(), e.line(), e.column(),
+                                               e.message() + " (clip " + files.clip + ")");
+  };
+  std::optional<load::LoadedEdit> loaded;
+  edit::Outcome outcome;
+  try {
+    loaded.emplace(load::LoadEdit(files, /*hash_inputs=*/false, /*full_values=*/plot));
+    outcome = edit::Run(loaded->request);
+  } catch (const InputError& e) {
+    throw naming_clip(e);
+  }
   LogWarnings(outcome);
 
   const double ms =
@@ -47,7 +60,7 @@ ExitCode Run(const Args& args) {
       fmt::format("{}: {}, {:.1f} ms", files.output, edit::Summary(outcome), ms);
   if (files.options.strict && outcome.exit != ExitCode::kOk) {
     for (const std::string& m : edit::UnmetMessages(outcome)) {
-      spdlog::error("{}: error: {}", files.constraints, m);
+      spdlog::error("{}: error: {} (clip {})", files.constraints, m, files.clip);
     }
     spdlog::error("{} (--strict: nothing written)", summary);
     return outcome.exit;
@@ -59,7 +72,7 @@ ExitCode Run(const Args& args) {
   // Every unmet constraint named (unless -q), every constraint with -v.
   for (const std::string& m : edit::ConstraintMessages(outcome)) spdlog::debug("{}", m);
   for (const std::string& m : edit::UnmetMessages(outcome)) {
-    spdlog::warn("{}: warning: {}", files.constraints, m);
+    spdlog::warn("{}: warning: {} (clip {})", files.constraints, m, files.clip);
   }
   return outcome.exit;
 }

@@ -320,3 +320,11 @@ foreach(case "hold_track|${PROJECT_SOURCE_DIR}/data/walk_planted.bvh"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_resolved.cmake)
   set_tests_properties(cli.check_json_resolves_${name} PROPERTIES TIMEOUT 60)
 endforeach()
+
+# --- an edit's error in another file names the clip too (one of many edits run at once) ---
+mwarp_cli_test(edit_error_names_the_clip RC 3
+  ARGS edit ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
+  STDERR "^time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\) \\(clip .*cmu_02_01_walk.bvh\\)\n$")
+mwarp_cli_test(edit_error_in_the_clip_names_it_once RC 3
+  ARGS edit ${DATA}/trailing_comma.json ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
+  ERRORS 1)
