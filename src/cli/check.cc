@@ -66,9 +66,8 @@ void ResolveHoldsAndReferences(const figure::Figure& fig, constraints::Constrain
   const bvh::Clip& clip = fig.clip();
   const skeleton::Skeleton& skel = fig.skeleton();
   const bool root_moves =
-      std::any_of(set->constraints.begin(), set->constraints.end(), [](const auto& c) {
-        return c.effector == constraints::Effector::kRoot;
-      });
+      std::any_of(set->constraints.begin(), set->constraints.end(),
+                  [](const auto& c) { return c.effector == constraints::Effector::kRoot; });
   skeleton::Pose pose;
   int posed = -1;
   for (constraints::Constraint& c : set->constraints) {

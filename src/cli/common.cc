@@ -42,7 +42,8 @@ std::string Nearest(std::string_view word, const std::vector<std::string>& known
   std::size_t best_distance = bound + 1;
   for (const std::string& k : known) {
     // Names far longer or shorter cannot be near; skip them before the quadratic work.
-    const std::size_t gap = k.size() > word.size() ? k.size() - word.size() : word.size() - k.size();
+    const std::size_t gap =
+        k.size() > word.size() ? k.size() - word.size() : word.size() - k.size();
     if (gap > bound) continue;
     const std::size_t d = distance(word, k);
     if (d < best_distance && d < word.size()) {

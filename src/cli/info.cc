@@ -64,6 +64,57 @@ Json JointsJson(const bvh::Clip& clip) {
   return joints;
 }
 
+// How common clients read one group of joints' position channels (the ROOTs, or the others), and
+// whether their readings differ on this clip. Blender 3.4's importer (io_anim_bvh) and Assimp's
+// BVHLoader take the values as the joint's translation, replacing the OFFSET (Assimp axis by axis,
+// an axis without a channel keeping the OFFSET's coordinate); three.js's BVHLoader adds the OFFSET
+// to them. The readings differ only where a joint with position channels has a non-zero OFFSET
+// coordinate on an axis with a channel (scripts/blender_position_check.py checks Blender by hand).
+struct ClientReading {
+  const char* group;  // "root" or "others"
+  int joints = 0;     // joints of the group with position channels
+  int example = -1;   // the first of them whose OFFSET makes the readings differ, or -1
+  skeleton::PositionMode mwarp = skeleton::PositionMode::kAdd;  // mwarp's reading of the group
+  bool differs() const { return example >= 0; }
+};
+constexpr skeleton::PositionMode kBlender = skeleton::PositionMode::kReplace;
+constexpr skeleton::PositionMode kAssimp = skeleton::PositionMode::kReplace;
+constexpr skeleton::PositionMode kThreeJs = skeleton::PositionMode::kAdd;
+
+std::vector<ClientReading> ClientReadings(const bvh::Clip& clip,
+                                          const skeleton::PositionPolicy& policy) {
+  std::vector<ClientReading> out = {{"root", 0, -1, policy.root}, {"others", 0, -1, policy.others}};
+  for (std::size_t i = 0; i < clip.joints.size(); ++i) {
+    const bvh::Joint& j = clip.joints[i];
+    ClientReading& r = out[j.parent == kNoParent ? 0 : 1];
+    bool positions = false, differs = false;
+    for (bvh::Channel c : j.channels) {
+      if (bvh::IsRotation(c)) continue;
+      positions = true;
+      differs = differs || j.offset[bvh::AxisOf(c)] != 0.0;
+    }
+    if (positions) ++r.joints;
+    if (differs && r.example < 0) r.example = static_cast<int>(i);
+  }
+  return out;
+}
+
+std::string ReadingText(const bvh::Clip& clip, const ClientReading& r) {
+  if (r.joints == 0)
+    return fmt::format("  {}: no position channels: every client reads the same\n", r.group);
+  if (!r.differs()) {
+    return fmt::format(
+        "  {}: OFFSETs zero on the position channels' axes: every client reads the same\n",
+        r.group);
+  }
+  const bvh::Joint& j = clip.joints[static_cast<std::size_t>(r.example)];
+  return fmt::format(
+      "  {}: Blender {}, Assimp {}, three.js {}; mwarp {} ({} has OFFSET {:g} {:g} {:g})\n",
+      r.group, skeleton::PositionModeName(kBlender), skeleton::PositionModeName(kAssimp),
+      skeleton::PositionModeName(kThreeJs), skeleton::PositionModeName(r.mwarp), j.name,
+      j.offset.x(), j.offset.y(), j.offset.z());
+}
+
 std::string AsJson(const Described& d) {
   const bvh::Clip& clip = d.clip;
   const figure::RoleMap& map = d.figure.roles();
@@ -102,6 +153,18 @@ std::string AsJson(const Described& d) {
   j["position_channels"] = {{"root", skeleton::PositionModeName(policy.root)},
                             {"others", skeleton::PositionModeName(policy.others)},
                             {"reason", policy.reason}};
+  Json clients = Json::object();
+  for (const ClientReading& c : ClientReadings(clip, policy)) {
+    Json g;
+    g["joints_with_position_channels"] = c.joints;
+    g["readings_differ"] = c.differs();
+    g["blender"] = skeleton::PositionModeName(kBlender);
+    g["assimp"] = skeleton::PositionModeName(kAssimp);
+    g["threejs"] = skeleton::PositionModeName(kThreeJs);
+    g["mwarp"] = skeleton::PositionModeName(c.mwarp);
+    clients[c.group] = g;
+  }
+  j["client_readings"] = clients;
   j["warnings"] = clip.warnings;
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -117,6 +180,8 @@ std::string AsText(const Described& d) {
   out += fmt::format("position channels: root {}, others {}: {}\n",
                      skeleton::PositionModeName(policy.root),
                      skeleton::PositionModeName(policy.others), policy.reason);
+  out += "position channels in other clients (they differ on OFFSET plus position channels):\n";
+  for (const ClientReading& c : ClientReadings(clip, policy)) out += ReadingText(clip, c);
   out += fmt::format("joints: {}, channels: {}\n", clip.joints.size(), clip.num_channels);
   for (const bvh::Joint& bj : clip.joints) {
     const std::string parent =
@@ -148,6 +213,20 @@ ExitCode Run(const Args& args) {
   LogClipWarnings(clip);
   const figure::Figure fig(clip, FigureSpec(args.position_channels, {}, "", args.roles));
   Described d{clip, fig, fig.roles().Missing(), std::nullopt};
+  // mwarp's automatic reading against Blender's, where they differ on this clip.
+  if (!args.position_channels) {
+    for (const ClientReading& c : ClientReadings(clip, fig.skeleton().policy())) {
+      if (!c.differs() || c.mwarp == kBlender) continue;
+      spdlog::warn(
+          "{}: warning: mwarp reads the {} position channels as {}, Blender (and Assimp) as {}: "
+          "joint positions differ from Blender's import by the OFFSET of {} (--position-channels "
+          "{} reads them as Blender does)",
+          clip.source, c.group, skeleton::PositionModeName(c.mwarp),
+          skeleton::PositionModeName(kBlender),
+          clip.joints[static_cast<std::size_t>(c.example)].name,
+          skeleton::PositionModeName(kBlender));
+    }
+  }
   if (clip.num_frames > 0) d.measures = fig.measures();
   WriteStdout(args.json ? AsJson(d) : AsText(d));
   if (d.missing.empty()) return ExitCode::kOk;

@@ -30,9 +30,9 @@ struct Args {
   std::optional<double> time;
   // --joints A,B: these joints only (joint, role or effector names); empty = all
   std::vector<std::string> joints;
-  bool effectors = false;           // --effectors: one row per mapped effector instead of joints
-  std::string format = "text";      // --json, --csv: "json" | "csv" | "text"
-  std::string roles;                // --roles FILE (for --effectors)
+  bool effectors = false;       // --effectors: one row per mapped effector instead of joints
+  std::string format = "text";  // --json, --csv: "json" | "csv" | "text"
+  std::string roles;            // --roles FILE (for --effectors)
   std::optional<skeleton::PositionMode> position_channels;
 };
 
@@ -64,9 +64,8 @@ Frames ParseRange(const std::string& text, int frames) {
   out.last = frames - 1;
   bool ok = colon != std::string_view::npos && number(t.substr(0, colon), &out.first);
   if (ok) {
-    const std::string_view b = t.substr(colon + 1, second == std::string_view::npos
-                                                       ? std::string_view::npos
-                                                       : second - colon - 1);
+    const std::string_view b = t.substr(
+        colon + 1, second == std::string_view::npos ? std::string_view::npos : second - colon - 1);
     if (!b.empty()) ok = number(b, &out.last);
     if (ok && second != std::string_view::npos) {
       ok = number(t.substr(second + 1), &out.step) && out.step >= 1;

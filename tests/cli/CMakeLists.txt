@@ -328,3 +328,20 @@ mwarp_cli_test(edit_error_names_the_clip RC 3
 mwarp_cli_test(edit_error_in_the_clip_names_it_once RC 3
   ARGS edit ${DATA}/trailing_comma.json ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
   ERRORS 1)
+
+# --- info: how Blender, Assimp and three.js read the clip's position channels ---
+mwarp_cli_test(info_client_readings_same RC 0 ARGS info ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "position channels in other clients \\(they differ on OFFSET plus position channels\\):\n  root: OFFSETs zero on the position channels' axes: every client reads the same\n  others: no position channels: every client reads the same\n")
+mwarp_cli_test(info_client_readings_differ_and_agree RC 0 ARGS info ${MOCAP}/bvhtoolbox_walk01_root_offset.bvh
+  STDOUT "\n  root: Blender replace, Assimp replace, three.js add; mwarp replace \\(Hips has OFFSET 0 103.511 0\\)\n"
+  STDERR "^$")
+# MakeHuman's T-pose: zero position channels under non-zero OFFSETs, which mwarp adds (replacing
+# would collapse the rig) and Blender replaces: said, as a warning.
+mwarp_cli_test(info_warns_when_blender_reads_otherwise RC 0 ARGS info ${MOCAP}/makehuman_tpose_zup.bvh
+  STDOUT "\n  others: Blender replace, Assimp replace, three.js add; mwarp add "
+  STDERR "makehuman_tpose_zup.bvh: warning: mwarp reads the others position channels as add, Blender \\(and Assimp\\) as replace: joint positions differ from Blender's import by the OFFSET of [^ ]+ \\(--position-channels replace reads them as Blender does\\)\n")
+mwarp_cli_test(info_forced_reading_does_not_warn RC 0 ARGS info ${MOCAP}/makehuman_tpose_zup.bvh --position-channels add
+  STDERR "^$")
+mwarp_cli_test(info_json_client_readings RC 0 ARGS info --json ${MOCAP}/makehuman_tpose_zup.bvh
+  JSON client_readings/others/blender=replace client_readings/others/threejs=add
+       client_readings/others/mwarp=add client_readings/others/readings_differ=ON)
