@@ -40,8 +40,8 @@ mwarp_cli_test(mistyped_subcommand_did_you_mean RC 2 ARGS dif a.bvh b.bvh
   STDERR "^error: unknown command 'dif' \\(did you mean 'diff'\\?\\); the commands are ")
 mwarp_cli_test(mistyped_option_did_you_mean RC 2 ARGS diff --tolerence 1 a.bvh b.bvh
   STDERR "^error: mwarp diff: unknown option '--tolerence' \\(did you mean '--tolerance'\\?\\)\n$")
-mwarp_cli_test(mistyped_option_with_value_did_you_mean RC 2 ARGS pose --frams=1:2 a.bvh
-  STDERR "^error: mwarp pose: unknown option '--frams' \\(did you mean '--frames'\\?\\)\n$")
+mwarp_cli_test(mistyped_option_with_value_did_you_mean RC 2 ARGS pose --joins=Hips a.bvh
+  STDERR "^error: mwarp pose: unknown option '--joins' \\(did you mean '--joints'\\?\\)\n$")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
 mwarp_cli_test(bad_position_channels_value_is_usage_error RC 2
@@ -233,16 +233,16 @@ set(GOLDEN ${PROJECT_SOURCE_DIR}/tests/golden)
 mwarp_cli_test(diff_same RC 0 ARGS diff ${GOLDEN}/walk_reach_and_wave.bvh ${GOLDEN}/walk_reach_and_wave.bvh
   STDOUT "^positions: 0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nangles: 0 of 150 frames differ, 0 beyond the tolerance 1e-06 degrees; largest angle 0 degrees\nsame within tolerance\n$")
 mwarp_cli_test(diff_moved_wrist RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  STDOUT "^positions: 83 of 150 frames differ, 83 beyond the tolerance .*largest distance 91.4 \\(0.534 of the height\\)\n  frame 66: rWrist off by 91.4\n.*angles: 83 of 150 frames differ, 83 beyond the tolerance 1e-06 degrees; largest angle [0-9.]+ degrees\n  frame [0-9]+: [A-Za-z]+ turned by [0-9.]+ degrees\n.*different\n$")
-mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100 --angle-tolerance 180
-  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 100.*angles: 83 of 150 frames differ, 0 beyond the tolerance 180 degrees")
-mwarp_cli_test(diff_position_tolerance_alone_is_not_enough RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100
-  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 100.*angles: 83 of 150 frames differ, 83 beyond.*different\n$")
+  STDOUT "^positions: 83 of 150 frames differ, 83 beyond the tolerance .*largest distance 122 \\(0.711 of the height\\)\n  frame 66: rWrist End Site off by 122\n.*angles: 83 of 150 frames differ, 83 beyond the tolerance 1e-06 degrees; largest angle [0-9.]+ degrees\n  frame [0-9]+: [A-Za-z]+ turned by [0-9.]+ degrees\n.*different\n$")
+mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 200 --angle-tolerance 180
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 200.*angles: 83 of 150 frames differ, 0 beyond the tolerance 180 degrees")
+mwarp_cli_test(diff_position_tolerance_alone_is_not_enough RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 200
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 200.*angles: 83 of 150 frames differ, 83 beyond.*different\n$")
 mwarp_cli_test(diff_structure RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${MOCAP}/cmu_02_01_walk.bvh
   STDOUT "^structure: joints: 19 against 31\nstructure: joint 0: 'Hip' against 'Hips'\n")
 mwarp_cli_test(diff_json RC 1 ARGS diff --json ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
   JSON frames=150 positions/frames_differing=83 positions/frames_beyond_tolerance=83
-       positions/worst_frames/0/frame=66 positions/worst_frames/0/joint=rWrist
+       positions/worst_frames/0/frame=66 "positions/worst_frames/0/joint=rWrist End Site"
        angles/frames_beyond_tolerance=83 same=OFF)  # CMake prints a JSON false as OFF
 mwarp_cli_test(diff_missing_file RC 5 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/no_such.bvh
   STDERR "no_such.bvh" ERRORS 1)
@@ -324,7 +324,7 @@ endforeach()
 # --- an edit's error in another file names the clip too (one of many edits run at once) ---
 mwarp_cli_test(edit_error_names_the_clip RC 3
   ARGS edit ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
-  STDERR "^time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\) \\(clip .*cmu_02_01_walk.bvh\\)\n$")
+  STDERR "^[^\n]*time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\) \\(clip .*cmu_02_01_walk.bvh\\)\n$")
 mwarp_cli_test(edit_error_in_the_clip_names_it_once RC 3
   ARGS edit ${DATA}/trailing_comma.json ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
   ERRORS 1)
