@@ -225,7 +225,8 @@ TEST(BvhErrors, FrameCount) {
   EXPECT_EQ(clip.num_frames, 2);
   ASSERT_EQ(clip.warnings.size(), 1u);
   EXPECT_EQ(clip.warnings[0],
-            "'Frames:' declares 1 frames, but 2 frame lines follow; all 2 are kept (an output says 'Frames: 2')");
+            "'Frames:' declares 1 frames, but 2 frame lines follow; all 2 are kept (an output says "
+            "'Frames: 2')");
 }
 
 std::string Nested(int depth) {
