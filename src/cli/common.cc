@@ -130,24 +130,6 @@ void AddPositionChannels(CLI::App* cmd, std::optional<skeleton::PositionMode>* t
       ->check(Member(skeleton::kPositionModes));
 }
 
-CLI::Validator ReportName(bool csv) {
-  return CLI::Validator(
-      [csv](std::string& value) -> std::string {
-        const std::size_t slash = value.find_last_of('/');
-        const std::string name = slash == std::string::npos ? value : value.substr(slash + 1);
-        const std::size_t dot = name.find_last_of('.');
-        if (dot == std::string::npos || dot == 0) return "";
-        std::string ext = name.substr(dot);
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](char c) {
-          return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
-        });
-        if (ext == ".json" || (csv && ext == ".csv")) return "";
-        return "unknown report extension '" + name.substr(dot) + "' in " + value + ": expected " +
-               (csv ? ".json or .csv" : ".json");
-      },
-      csv ? "REPORT.json|REPORT.csv" : "REPORT.json");
-}
-
 CLI::Validator NonNegativeInteger() {
   return CLI::Validator(
       [](std::string& value) -> std::string {

@@ -34,12 +34,6 @@ void AddPositionChannels(CLI::App* cmd, std::optional<skeleton::PositionMode>* t
 // DBL_MAX in full).
 CLI::Validator NonNegativeInteger();
 
-// The check of a --report name: a file name whose extension (after the last '.' of its last
-// component, not a leading one) is not .json or, when `csv`, .csv (any case) is refused:
-// "unknown report extension '.yaml' in x.yaml: expected .json or .csv". A name without one
-// (/dev/stdout, /proc/self/fd/3) is JSON.
-CLI::Validator ReportName(bool csv);
-
 // The options of edit::Options that `mwarp edit`, `batch` and `solve` take, declared once with
 // their help: --swivel and --soft-reach always; --k, --strict and --numbers unless `solve_only`
 // (solve has k = 0 and prints JSON); --position-channels. Ranges are edit::Options::Validate's

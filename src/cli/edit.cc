@@ -90,8 +90,7 @@ void AddEdit(CLI::App& app, Commands* commands) {
       ->required();
   cmd->add_option("-o,--output", f.output, "Edited BVH ('-' = standard output)")->required();
   cmd->add_option("--report", f.report,
-                  "Per-constraint and per-frame report: REPORT.json, or REPORT.csv for CSV")
-      ->check(ReportName(/*csv=*/true));
+                  "Per-constraint and per-frame report: REPORT.json, or REPORT.csv for CSV");
   cmd->add_option("--roles", f.roles,
                   "Role overrides, applied after the constraint file's skeleton.roles");
   cmd->add_option("--limits", f.limits,

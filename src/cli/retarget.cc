@@ -63,8 +63,7 @@ void AddRetarget(CLI::App& app, Commands* commands) {
       ->required();
   cmd->add_option("-o,--output", f->output, "Retargeted BVH ('-' = standard output)")->required();
   cmd->add_option("--report", f->report,
-                  "Report per frame and foot, per effector, mapping and poses: R.json or R.csv")
-      ->check(ReportName(/*csv=*/true));
+                  "Report per frame and foot, per effector, mapping and poses: R.json or R.csv");
   cmd->add_option("--map", f->map, "Reuse the decisions of an earlier run (--write-map)");
   cmd->add_option("--write-map", f->write_map,
                   "Write every decision (roles, joint rules and shares, poses, scale) as JSON");

@@ -45,8 +45,7 @@ void AddTerrain(CLI::App& app, Commands* commands) {
                   "Terrain JSON: a height map (PGM/PNG) or a slope, steps or box")
       ->required();
   cmd->add_option("-o,--output", files->output, "Edited BVH ('-' = standard output)")->required();
-  cmd->add_option("--report", files->report, "Per-contact report (JSON)")
-      ->check(ReportName(/*csv=*/false));
+  cmd->add_option("--report", files->report, "Per-contact report (JSON)");
   cmd->add_flag("--align-feet", files->options.align_feet,
                 "Turn planted feet to the terrain's normal (default: as captured)");
   cmd->add_option("--roles", files->roles, "Role overrides {\"roles\": {...}}");

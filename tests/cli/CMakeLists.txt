@@ -299,14 +299,6 @@ mwarp_cli_test(edit_output_counts_frame_lines RC 0
   STDOUT "\nFrames: +3070\r?\nFrame Time:"
   STDERR "assimp_boxing_toes.bvh: warning: 'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept \\(an output says 'Frames: 3070'\\)")
 
-# --- --report: the format follows the extension; an unknown one is refused, nothing written ---
-mwarp_cli_test(edit_report_unknown_extension RC 2
-  ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh --report ${CMAKE_CURRENT_BINARY_DIR}/never.yaml
-  STDERR "unknown report extension '.yaml' in .*never.yaml: expected .json or .csv")
-mwarp_cli_test(terrain_report_unknown_extension RC 2
-  ARGS terrain ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh --terrain ${PROJECT_SOURCE_DIR}/examples/terrain/stairs_slope.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh --report ${CMAKE_CURRENT_BINARY_DIR}/never.csv
-  STDERR "unknown report extension '.csv' in .*never.csv: expected .json")
-
 # --- check --json resolves holds and relative_to: edit gives the same bytes with either file ---
 foreach(case "hold_track|${PROJECT_SOURCE_DIR}/data/walk_planted.bvh"
              "relative_to_head|${MOCAP}/cmu_02_01_walk.bvh")

@@ -227,7 +227,13 @@ int FuzzBvh(const std::uint8_t* data, std::size_t size) {
       Broken("DecodeFrame of a lazy clip differs from the eager clip's frame");
     }
   }
-  if (bvh::Write(clip, clip.values) != clip.text) Broken("Write(clip, clip.values) != the file");
+  // The file's bytes, but a wrong "Frames:" count is written as the count of the frame lines.
+  std::string want = clip.text;
+  if (clip.declared_frames != clip.num_frames) {
+    want.replace(clip.frames_count.begin, clip.frames_count.end - clip.frames_count.begin,
+                 std::to_string(clip.num_frames));
+  }
+  if (bvh::Write(clip, clip.values) != want) Broken("Write(clip, clip.values) != the file");
   // Change every other value (finite results only) and check the rewritten lines.
   std::vector<double> changed = clip.values;
   for (std::size_t i = 0; i < changed.size(); i += 2) {
