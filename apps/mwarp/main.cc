@@ -37,7 +37,7 @@ using mwarp::ExitCode;
 constexpr const char* kExitCodes =
     "Exit codes:\n"
     "  0  success\n"
-    "  1  internal error (a bug in mwarp); mwarp diff: the clips differ\n"
+    "  1  mwarp diff: the clips differ\n"
     "  2  bad command line\n"
     "  3  bad input: a clip, constraint, roles or limits file is malformed or inconsistent\n"
     "  4  some constraints could not be met: output written anyway (with --strict: nothing "
@@ -46,7 +46,8 @@ constexpr const char* kExitCodes =
     "  6  mwarp info: some of the 18 roles could not be mapped\n"
     "  7  resource exhausted: out of memory, the file size limit (ulimit -f), a thread or\n"
     "     process limit, or a stream (pipe, '-') longer than 1 GiB (nothing was written)\n"
-    "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n";
+    "  8  mwarp batch: some jobs failed (their outputs not written; every other job's were)\n"
+    "  9  internal error (a bug in mwarp; a failed assertion aborts instead)\n";
 
 int RunGuarded(const std::function<ExitCode()>& run) {
   try {
@@ -116,17 +117,20 @@ int main(int argc, char** argv) {
 
   // The first word that is not a flag names the command: an unknown one is named as such (CLI11
   // would only say that a subcommand is required).
+  const CLI::App* command = nullptr;
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
     if (word.starts_with('-')) continue;
     std::string known;
-    bool found = false;
+    std::vector<std::string> names;
     for (const cli::Command& c : commands) {
-      found = found || c.app->get_name() == word;
+      if (c.app->get_name() == word) command = c.app;
+      names.push_back(c.app->get_name());
       known += (known.empty() ? "" : ", ") + c.app->get_name();
     }
-    if (!found) {
-      spdlog::error("error: unknown command '{}'; the commands are {} (mwarp --help)", word, known);
+    if (command == nullptr) {
+      spdlog::error("error: unknown command '{}'{}; the commands are {} (mwarp --help)", word,
+                    cli::DidYouMean(word, names), known);
       return static_cast<int>(ExitCode::kUsage);
     }
     break;
@@ -135,6 +139,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // An unknown option is named with the nearest known one (CLI11 only lists the extras).
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+      if (const std::string m = cli::UnknownOptionMessage(app, command, argc, argv); !m.empty()) {
+        spdlog::error("error: {}", m);
+        return static_cast<int>(ExitCode::kUsage);
+      }
+    }
     const int rc = app.exit(e);  // prints help, or the error with a hint
     std::cout.flush();
     if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {

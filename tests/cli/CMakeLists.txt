@@ -30,12 +30,18 @@ endfunction()
 
 # --- help and command line ---
 mwarp_cli_test(help_lists_exit_codes RC 0 ARGS --help
-  STDOUT "Exit codes:.*0  success.*1  internal error.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped")
+  STDOUT "Exit codes:.*0  success.*1  mwarp diff: the clips differ.*2  bad command line.*3  bad input.*4  some constraints could not be met.*5  a file could not be read or written.*6  mwarp info: some of the 18 roles could not be mapped.*9  internal error")
 mwarp_cli_test(help_lists_subcommands RC 0 ARGS --help STDOUT "info.*check")
 mwarp_cli_test(no_subcommand_is_usage_error RC 2 ARGS)
 mwarp_cli_test(unknown_subcommand_is_usage_error RC 2 ARGS frobnicate
   STDERR "^error: unknown command 'frobnicate'; the commands are info, pose, diff, check, solve, edit, plot, batch, contacts, terrain \\(mwarp --help\\)\n$")
 mwarp_cli_test(unknown_subcommand_after_flags RC 2 ARGS -q frobnicate STDERR "unknown command 'frobnicate'")
+mwarp_cli_test(mistyped_subcommand_did_you_mean RC 2 ARGS dif a.bvh b.bvh
+  STDERR "^error: unknown command 'dif' \\(did you mean 'diff'\\?\\); the commands are ")
+mwarp_cli_test(mistyped_option_did_you_mean RC 2 ARGS diff --tolerence 1 a.bvh b.bvh
+  STDERR "^error: mwarp diff: unknown option '--tolerence' \\(did you mean '--tolerance'\\?\\)\n$")
+mwarp_cli_test(mistyped_option_with_value_did_you_mean RC 2 ARGS pose --joins=Hips a.bvh
+  STDERR "^error: mwarp pose: unknown option '--joins' \\(did you mean '--joints'\\?\\)\n$")
 mwarp_cli_test(version RC 0 ARGS --version STDOUT "^mwarp [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 mwarp_cli_test(info_without_clip_is_usage_error RC 2 ARGS info STDERR "clip is required")
 mwarp_cli_test(bad_position_channels_value_is_usage_error RC 2
@@ -193,7 +199,7 @@ mwarp_cli_test(check_missing_constraints_file RC 5
 
 # --- pose (tests/pose/ checks its numbers against an independent FK) ---
 mwarp_cli_test(pose_text RC 0 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 5 --joints Hips,RightHand
-  STDOUT "^frame 5 \\(0.041665 s\\)\n  Hips +[-0-9.e]+ +[-0-9.e]+ +[-0-9.e]+   q [-0-9. ]+   ZYX [-0-9.e ]+\n  RightHand ")
+  STDOUT "^  joint +x +y +z   q +w +x +y +z   order euler_deg\nframe 5 \\(0.041665 s\\)\n  Hips +[-0-9.e]+ +[-0-9.e]+ +[-0-9.e]+   q [-0-9. ]+   ZYX [-0-9.e ]+\n  RightHand ")
 mwarp_cli_test(pose_json RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 1:2 --effectors
   JSON units=file frames/0/frame=1 frames/1/frame=2 frames/0/joints/0/effector=left_hand
        frames/0/joints/0/joint=LeftHand frames/0/joints/5/effector=root
@@ -203,27 +209,60 @@ mwarp_cli_test(pose_frame_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bv
 mwarp_cli_test(pose_time_out_of_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --time 10
   STDERR "--time 10 \\(frame 1200 at 0.008333 s per frame\\): the clip has 343 frames" ERRORS 1)
 mwarp_cli_test(pose_bad_range RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 9:3
-  STDERR "--frames 9:3: expected A:B, two frame numbers with A <= B" ERRORS 1)
+  STDERR "--frames 9:3: expected A:B, A: or A:B:S, frame numbers with A <= B and a step S >= 1" ERRORS 1)
+mwarp_cli_test(pose_open_range RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 340: --joints Hips
+  JSON frames/0/frame=340 frames/2/frame=342)
+mwarp_cli_test(pose_stepped_range RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --frames 10:30:10 --joints Hips
+  JSON frames/0/frame=10 frames/1/frame=20 frames/2/frame=30)
+mwarp_cli_test(pose_zero_step RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 0:9:0
+  STDERR "--frames 0:9:0: expected A:B, A: or A:B:S" ERRORS 1)
+mwarp_cli_test(pose_range_past_end RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frames 343:
+  STDERR "--frames 343:: the clip has 343 frames \\(0..342\\)" ERRORS 1)
+mwarp_cli_test(pose_joints_by_role RC 0 ARGS pose --json ${MOCAP}/cmu_02_01_walk.bvh --joints right_wrist,left_foot,Hips
+  JSON frames/0/joints/0/role=right_wrist frames/0/joints/0/joint=RightHand
+       frames/0/joints/1/effector=left_foot frames/0/joints/1/joint=LeftFoot frames/0/joints/2/joint=Hips)
+mwarp_cli_test(pose_joint_did_you_mean RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints RightHnad
+  STDERR "--joints: no joint 'RightHnad' in .*cmu_02_01_walk.bvh \\(did you mean 'RightHand'\\?\\)" ERRORS 1)
 mwarp_cli_test(pose_one_selector RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --frame 1 --time 0
   STDERR "give at most one of --frame, --frames and --time" ERRORS 1)
 mwarp_cli_test(pose_unknown_joint RC 2 ARGS pose ${MOCAP}/cmu_02_01_walk.bvh --joints Hips,Tail
   STDERR "--joints: no joint 'Tail' in .*cmu_02_01_walk.bvh" ERRORS 1)
 
-# --- diff: 0 within the tolerance, 1 beyond it or when the structure differs ---
+# --- diff: 0 the same, 1 different (positions, End Sites, orientations, structure), else its own code ---
 set(GOLDEN ${PROJECT_SOURCE_DIR}/tests/golden)
 mwarp_cli_test(diff_same RC 0 ARGS diff ${GOLDEN}/walk_reach_and_wave.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  STDOUT "^0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nsame within tolerance\n$")
+  STDOUT "^positions: 0 of 150 frames differ, 0 beyond the tolerance 1.71e-07 \\(1e-09 of the height 171.363\\); largest distance 0 \\(0 of the height\\)\nangles: 0 of 150 frames differ, 0 beyond the tolerance 1e-06 degrees; largest angle 0 degrees\nsame within tolerance\n$")
 mwarp_cli_test(diff_moved_wrist RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  STDOUT "^83 of 150 frames differ, 83 beyond the tolerance .*largest distance 91.4 \\(0.534 of the height\\)\n  frame 66: rWrist off by 91.4\n.*different\n$")
-mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 100
-  STDOUT "83 of 150 frames differ, 0 beyond the tolerance 100")
+  STDOUT "^positions: 83 of 150 frames differ, 83 beyond the tolerance .*largest distance 122 \\(0.711 of the height\\)\n  frame 66: rWrist End Site off by 122\n.*angles: 83 of 150 frames differ, 83 beyond the tolerance 1e-06 degrees; largest angle [0-9.]+ degrees\n  frame [0-9]+: [A-Za-z]+ turned by [0-9.]+ degrees\n.*different\n$")
+mwarp_cli_test(diff_tolerance RC 0 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 200 --angle-tolerance 180
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 200.*angles: 83 of 150 frames differ, 0 beyond the tolerance 180 degrees")
+mwarp_cli_test(diff_position_tolerance_alone_is_not_enough RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh --tolerance 200
+  STDOUT "positions: 83 of 150 frames differ, 0 beyond the tolerance 200.*angles: 83 of 150 frames differ, 83 beyond.*different\n$")
 mwarp_cli_test(diff_structure RC 1 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${MOCAP}/cmu_02_01_walk.bvh
   STDOUT "^structure: joints: 19 against 31\nstructure: joint 0: 'Hip' against 'Hips'\n")
 mwarp_cli_test(diff_json RC 1 ARGS diff --json ${PROJECT_SOURCE_DIR}/data/walk.bvh ${GOLDEN}/walk_reach_and_wave.bvh
-  JSON frames=150 frames_differing=83 frames_beyond_tolerance=83 worst_frames/0/frame=66
-       worst_frames/0/joint=rWrist within_tolerance=OFF)  # CMake prints a JSON false as OFF
+  JSON frames=150 positions/frames_differing=83 positions/frames_beyond_tolerance=83
+       positions/worst_frames/0/frame=66 "positions/worst_frames/0/joint=rWrist End Site"
+       angles/frames_beyond_tolerance=83 same=OFF)  # CMake prints a JSON false as OFF
 mwarp_cli_test(diff_missing_file RC 5 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/no_such.bvh
   STDERR "no_such.bvh" ERRORS 1)
+mwarp_cli_test(diff_malformed_clip RC 3 ARGS diff ${PROJECT_SOURCE_DIR}/data/walk.bvh ${DATA}/trailing_comma.json
+  ERRORS 1)
+mwarp_cli_test(diff_negative_angle_tolerance RC 2 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm.bvh --angle-tolerance -1)
+# A wrist turned 40 degrees about its own bone moves no joint and no End Site: only its world
+# orientation tells (frame 2, RightWrist, 40 degrees).
+mwarp_cli_test(diff_wrist_twist_is_different RC 1 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh
+  STDOUT "^positions: 0 of 3 frames differ, 0 beyond .*\nangles: 1 of 3 frames differ, 1 beyond the tolerance 1e-06 degrees; largest angle 40 degrees\n  frame 2: RightWrist turned by 40 degrees\ndifferent\n$")
+mwarp_cli_test(diff_wrist_twist_json RC 1 ARGS diff --json ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh
+  JSON positions/frames_differing=0 angles/frames_beyond_tolerance=1 angles/worst_frames/0/frame=2
+       angles/worst_frames/0/joint=RightWrist same=OFF)
+mwarp_cli_test(diff_wrist_twist_within_angle_tolerance RC 0 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_wrist_twist.bvh --angle-tolerance 40.001
+  STDOUT "same within tolerance\n$")
+# A head nodded 30 degrees moves only its End Site (20 units from the joint: 2 x 20 x sin 15 = 10.4).
+mwarp_cli_test(diff_head_end_site_is_different RC 1 ARGS diff ${DATA}/diff_arm.bvh ${DATA}/diff_arm_head_nod.bvh
+  STDOUT "^positions: 1 of 3 frames differ, 1 beyond .*largest distance 10.4 .*\n  frame 2: Head End Site off by 10.4\nangles: 1 of 3 frames differ, 1 beyond .*largest angle 30 degrees\n  frame 2: Head turned by 30 degrees\ndifferent\n$")
+mwarp_cli_test(diff_channels RC 1 ARGS diff --channels ${DATA}/diff_arm.bvh ${DATA}/diff_arm_head_nod.bvh
+  STDOUT "rotation channels: 1 of 3 frames differ, 1 beyond the tolerance 1e-06 degrees; largest difference 30 degrees\n  frame 2: Head Xrotation off by 30 degrees\nposition channels: 0 of 3 frames differ, 0 beyond .*\ndifferent\n$")
 
 # --- solve prints only channels that really changed ---
 mwarp_cli_test(solve_zero_offset_changes_nothing RC 0
@@ -253,3 +292,48 @@ mwarp_cli_test(terrain_without_terrain_is_usage_error RC 2
 mwarp_cli_test(check_names_track_keys_and_holds RC 0
   ARGS check ${PROJECT_SOURCE_DIR}/data/walk_planted.bvh ${DATA}/hold_track.json
   STDOUT "constraints\\[0\\] \\(frame 3\\): left_foot at frame 3, k 20, hold \\(its captured position\\)\n  constraints\\[0\\] \\(frame 4\\): left_foot at frame 4.*constraints\\[1\\]: right_hand at frame 9, k 20, hold")
+
+# --- "Frames:": a wrong count is a warning on input and the right one on output ---
+mwarp_cli_test(edit_output_counts_frame_lines RC 0
+  ARGS edit ${MOCAP}/assimp_boxing_toes.bvh ${DATA}/right_hand_frame1.json -o -
+  STDOUT "\nFrames: +3070\r?\nFrame Time:"
+  STDERR "assimp_boxing_toes.bvh: warning: 'Frames:' declares 3069 frames, but 3070 frame lines follow; all 3070 are kept \\(an output says 'Frames: 3070'\\)")
+
+# --- check --json resolves holds and relative_to: edit gives the same bytes with either file ---
+foreach(case "hold_track|${PROJECT_SOURCE_DIR}/data/walk_planted.bvh"
+             "relative_to_head|${MOCAP}/cmu_02_01_walk.bvh")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 clip)
+  add_test(NAME cli.check_json_resolves_${name}
+           COMMAND ${CMAKE_COMMAND} -DMWARP=$<TARGET_FILE:mwarp> -DCLIP=${clip}
+                   -DCONSTRAINTS=${DATA}/${name}.json
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/check_resolved/${name}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_resolved.cmake)
+  set_tests_properties(cli.check_json_resolves_${name} PROPERTIES TIMEOUT 60)
+endforeach()
+
+# --- an edit's error in another file names the clip too (one of many edits run at once) ---
+mwarp_cli_test(edit_error_names_the_clip RC 3
+  ARGS edit ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/time_beyond_clip.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
+  STDERR "^[^\n]*time_beyond_clip.json: error: constraints\\[0\\].time = 3 s is frame 360, outside \\[0, 342\\] \\(the clip has 343 frames, 2.858 s\\) \\(clip .*cmu_02_01_walk.bvh\\)\n$")
+mwarp_cli_test(edit_error_in_the_clip_names_it_once RC 3
+  ARGS edit ${DATA}/trailing_comma.json ${DATA}/right_hand_frame1.json -o ${CMAKE_CURRENT_BINARY_DIR}/never.bvh
+  ERRORS 1)
+
+# --- info: how Blender, Assimp and three.js read the clip's position channels ---
+mwarp_cli_test(info_client_readings_same RC 0 ARGS info ${MOCAP}/cmu_02_01_walk.bvh
+  STDOUT "position channels in other clients \\(they differ on OFFSET plus position channels\\):\n  root: OFFSETs zero on the position channels' axes: every client reads the same\n  others: no position channels: every client reads the same\n")
+mwarp_cli_test(info_client_readings_differ_and_agree RC 0 ARGS info ${MOCAP}/bvhtoolbox_walk01_root_offset.bvh
+  STDOUT "\n  root: Blender replace, Assimp replace, three.js add; mwarp replace \\(Hips has OFFSET 0 103.511 0\\)\n"
+  STDERR "^$")
+# MakeHuman's T-pose: zero position channels under non-zero OFFSETs, which mwarp adds (replacing
+# would collapse the rig) and Blender replaces: said, as a warning.
+mwarp_cli_test(info_warns_when_blender_reads_otherwise RC 0 ARGS info ${MOCAP}/makehuman_tpose_zup.bvh
+  STDOUT "\n  others: Blender replace, Assimp replace, three.js add; mwarp add "
+  STDERR "makehuman_tpose_zup.bvh: warning: mwarp reads the others position channels as add, Blender \\(and Assimp\\) as replace: joint positions differ from Blender's import by the OFFSET of [^ ]+ \\(--position-channels replace reads them as Blender does\\)\n")
+mwarp_cli_test(info_forced_reading_does_not_warn RC 0 ARGS info ${MOCAP}/makehuman_tpose_zup.bvh --position-channels add
+  STDERR "^$")
+mwarp_cli_test(info_json_client_readings RC 0 ARGS info --json ${MOCAP}/makehuman_tpose_zup.bvh
+  JSON client_readings/others/blender=replace client_readings/others/threejs=add
+       client_readings/others/mwarp=add client_readings/others/readings_differ=ON)
