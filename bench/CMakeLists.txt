@@ -11,7 +11,7 @@ function(mwarp_bench name)
   target_compile_definitions(${name} PRIVATE MWARP_SHARED_MOCAP_DIR="${MWARP_SHARED_DIR}/mocap")
 endfunction()
 
-foreach(dir bvh skeleton ik warp edit quality cost hash io json batch ground terrain)
+foreach(dir bvh skeleton ik warp edit quality cost hash io json batch ground terrain retarget)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

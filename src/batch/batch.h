@@ -35,6 +35,18 @@
 //   "replace"), "numbers" ("input" | "shortest"). A key a line does not set takes the batch's value
 //   (the command line's --k,
 //   --swivel, ...). Unknown keys are errors.
+// - Retarget jobs: a line with "to" (the target character's BVH, `mwarp retarget --to`) is a
+//   retarget of its "clip" onto that character (load::RetargetFiles, retarget::Run with the
+//   default retarget::Options), optionally with "map" (an earlier run's --write-map); it takes no
+//   "constraints" and none of the edit's options (k, swivel, soft_reach, strict, numbers); its
+//   "roles" are the source's role overrides (--source-roles), "limits" and
+//   "position_channels" as `mwarp retarget`'s. The folder form with --to TARGET (and --map MAP)
+//   instead of --constraints retargets every clip. A retarget job's outputs are those of `mwarp
+//   retarget CLIP --to TO [--map MAP] -o OUTPUT [--report REPORT]` given the same paths; its
+//   results line has "to" and "map" (edit lines have neither), "constraints_total" and "met"
+//   count the hold keys, "worst_error" is the worst hold error, "summary" the retarget's line;
+//   its fingerprint covers "to", "map" and their bytes too. Resume, shards and merge treat both
+//   kinds alike.
 // - Manifest, CSV (a name ending ".csv", any case): RFC 4180 (commas, double quotes, "" inside
 //   quotes; LF or CRLF), a header row naming columns from the keys above (any order; "clip",
 //   "constraints" and "output" required), one job per row; an empty cell leaves that key unset.
@@ -116,10 +128,20 @@ namespace mwarp::batch {
 
 // ---- A batch ----
 
+// A retarget job's own files, as the job names them (paths as EditFiles' are): the target
+// character ("to", --to) and an earlier run's map ("map", --map; empty = decide).
+struct RetargetJob {
+  std::string to, map;
+};
+
 struct Job {
   std::string key;       // unique in the batch: shard and resume key (see above)
   int line = 0;          // manifest line, 1-based; 0 in the folder form
   load::EditFiles edit;  // the job's files as it names them, with the folder they are in (base)
+  // A retarget job (retarget jobs above): the source is edit.clip, the outputs edit.output and
+  // edit.report, the source's role overrides edit.roles, the limits edit.limits; nullopt = an
+  // edit job.
+  std::optional<RetargetJob> retarget;
   // The place (io::PathResolver::Where) its output and report must lie in, checked again before
   // their folders are created; empty = anywhere.
   std::string contain;
@@ -137,11 +159,13 @@ std::vector<Job> ParseManifest(std::string_view text, const std::string& source,
                                const std::string& base, const load::EditFiles& defaults,
                                const std::string& contain = "");
 // The folder form. `reports` empty = no reports; `contain` empty = no containment beyond the
-// form's own. Throws IoError (a folder that cannot be read), InputError (no clip found, a file
-// name with a control character or not UTF-8).
+// form's own; `retarget` given (--to, --map): retarget jobs, `constraints` empty. Throws IoError (a
+// folder that cannot be read), InputError (no clip found, a file name with a control character or
+// not UTF-8).
 std::vector<Job> FolderJobs(const std::string& clips, const std::string& constraints,
                             const std::string& out, const std::string& reports,
-                            const load::EditFiles& defaults, const std::string& contain = "");
+                            const load::EditFiles& defaults, const std::string& contain = "",
+                            const std::optional<RetargetJob>& retarget = std::nullopt);
 // The id of a batch: SHA-256 (64 hex digits) over its jobs in order (key, the paths as the jobs
 // name them, options). The same for every shard and spelling of the manifest's path; another
 // job, path or option gives another id.
@@ -165,10 +189,12 @@ struct JobResult {
   std::string key;
   Shard shard;
   load::EditFiles job;
+  std::optional<RetargetJob> retarget;  // a retarget job's "to" and "map"
   load::InputHashes inputs;
-  std::string fingerprint;        // empty when the inputs could not be read
-  ExitCode exit = ExitCode::kOk;  // what `mwarp edit` would exit with for this job
-  std::string error;              // the error message (exit not 0 or 4), else empty
+  load::RetargetHashes retarget_inputs;  // a retarget job's: of "to" and "map"
+  std::string fingerprint;               // empty when the inputs could not be read
+  ExitCode exit = ExitCode::kOk;         // what `mwarp edit` would exit with for this job
+  std::string error;                     // the error message (exit not 0 or 4), else empty
   int constraints = 0, met = 0, unreachable = 0, limited = 0;
   std::vector<int> unmet;    // indices of the unmet constraints, file order
   double worst_error = 0.0;  // file units
@@ -192,8 +218,11 @@ struct JobResult {
   static std::optional<JobResult> FromJson(std::string_view line);
 };
 
-// Fingerprint of a job (see above) from its input hashes.
-std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs);
+// Fingerprint of a job (see above) from its input hashes; a retarget job's also over its "to"
+// and "map" paths, their hashes and its retarget options.
+std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs,
+                        const std::optional<RetargetJob>& retarget = std::nullopt,
+                        const load::RetargetHashes& retarget_inputs = {});
 
 struct BatchOptions {
   int threads = 1;           // --jobs N (>= 1)

@@ -118,7 +118,7 @@ constexpr auto kNumbers = Names(edit::kNumberFormats);
 // The keys of a manifest job, in the order they are checked.
 constexpr json_text::Key kJobKeys[] = {
     {"clip", json_text::kRequired, json_text::type::String()},
-    {"constraints", json_text::kRequired, json_text::type::String()},
+    {"constraints", json_text::kOptional, json_text::type::String()},  // edit jobs: required
     {"output", json_text::kRequired, json_text::type::String()},
     {"report", json_text::kOptional, json_text::type::String()},
     {"roles", json_text::kOptional, json_text::type::String()},
@@ -129,6 +129,8 @@ constexpr json_text::Key kJobKeys[] = {
     {"strict", json_text::kOptional, json_text::type::Any()},
     {"position_channels", json_text::kOptional, json_text::type::OneOf(kPositionModes)},
     {"numbers", json_text::kOptional, json_text::type::OneOf(kNumbers)},
+    {"to", json_text::kOptional, json_text::type::String()},  // retarget jobs (batch.h)
+    {"map", json_text::kOptional, json_text::type::String()},
 };
 
 // The job from a checked JSON object.
@@ -139,7 +141,28 @@ Job JobFromObject(const json_text::Object& o, const std::string& base,
   job.edit = defaults;
   job.edit.base = base;
   job.edit.clip = PathOf(o, "clip");
-  job.edit.constraints = PathOf(o, "constraints");
+  if (o.Has("to")) {
+    // A retarget job (batch.h): the edit's keys mean nothing to it.
+    for (const char* key : {"constraints", "k", "swivel", "soft_reach", "strict", "numbers"}) {
+      if (o.Has(key)) {
+        o.FailAt(key, "a retarget job (with \"to\") takes no " + std::string(key) +
+                          ": it is a key of edit jobs");
+      }
+    }
+    RetargetJob r;
+    r.to = PathOf(o, "to");
+    if (r.to.empty()) o.FailAt("to", "expected a path, found an empty string");
+    if (o.Has("map")) r.map = PathOf(o, "map");
+    if (o.Has("map") && r.map.empty()) o.FailAt("map", "expected a path, found an empty string");
+    job.retarget = std::move(r);
+    // The batch's edit options are not a retarget's; its position channels are.
+    const auto channels = job.edit.options.position_channels;
+    job.edit.options = edit::Options{};
+    job.edit.options.position_channels = channels;
+  } else {
+    if (o.Has("map")) o.FailAt("map", "a map belongs to a retarget job: give \"to\" too");
+    job.edit.constraints = PathOf(o, "constraints");
+  }
   const std::string output = PathOf(o, "output");
   if (output.empty()) o.FailAt("output", "expected a path, found an empty string");
   job.edit.output = output;
@@ -148,6 +171,12 @@ Job JobFromObject(const json_text::Object& o, const std::string& base,
   if (o.Has("roles")) job.edit.roles = PathOf(o, "roles");
   if (o.Has("limits")) job.edit.limits = PathOf(o, "limits");
   edit::Options& opt = job.edit.options;
+  if (job.retarget) {
+    if (o.Has("position_channels")) {
+      opt.position_channels = skeleton::kPositionModes[o.OneOf("position_channels")].value;
+    }
+    return job;
+  }
   if (o.Has("k")) opt.k = static_cast<int>(o.Integer("k"));
   if (o.Has("swivel")) opt.swivel = ik::kSwivelModes[o.OneOf("swivel")].value;
   if (o.Has("soft_reach")) opt.soft_reach = o.Number("soft_reach");
@@ -361,8 +390,11 @@ void CheckJobs(std::vector<Job>* jobs_in, const std::string& source, const std::
   }
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const Job& j = jobs[i];
+    const std::string none;
+    const std::string& to = j.retarget ? j.retarget->to : none;
+    const std::string& map = j.retarget ? j.retarget->map : none;
     for (const std::string* in :
-         {&j.edit.clip, &j.edit.constraints, &j.edit.roles, &j.edit.limits}) {
+         {&j.edit.clip, &j.edit.constraints, &j.edit.roles, &j.edit.limits, &to, &map}) {
       if (in->empty() || *in == "-") continue;
       const std::string at = j.edit.At(*in);
       const std::string id = resolver.Identity(at);
@@ -403,8 +435,14 @@ std::vector<Job> ReadManifest(const std::string& path, const load::EditFiles& de
 
 std::vector<Job> FolderJobs(const std::string& clips_given, const std::string& constraints_given,
                             const std::string& out_given, const std::string& reports_given,
-                            const load::EditFiles& defaults, const std::string& contain) {
+                            const load::EditFiles& defaults, const std::string& contain,
+                            const std::optional<RetargetJob>& retarget_given) {
   const std::string clips = FromHere(clips_given), constraints = FromHere(constraints_given);
+  std::optional<RetargetJob> retarget = retarget_given;
+  if (retarget) {
+    retarget->to = FromHere(retarget->to);
+    retarget->map = FromHere(retarget->map);
+  }
   const std::string out = FromHere(out_given), reports = FromHere(reports_given);
   std::error_code ec;
   if (!fs::is_directory(clips, ec)) {
@@ -454,6 +492,13 @@ std::vector<Job> FolderJobs(const std::string& clips_given, const std::string& c
     job.edit = defaults;
     job.edit.clip = (fs::path(clips) / rel).generic_string();
     job.edit.constraints = constraints;
+    if (retarget) {
+      job.retarget = retarget;
+      job.edit.constraints.clear();
+      const auto channels = job.edit.options.position_channels;
+      job.edit.options = edit::Options{};
+      job.edit.options.position_channels = channels;
+    }
     job.edit.output = (fs::path(out) / rel).generic_string();
     if (!reports.empty()) {
       job.edit.report =

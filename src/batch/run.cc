@@ -23,6 +23,8 @@
 #include "core/version.h"
 #include "hash/sha256.h"
 #include "io/io.h"
+#include "load/load.h"
+#include "retarget/retarget.h"
 
 namespace mwarp::batch {
 
@@ -50,9 +52,44 @@ ordered_json Options(const load::EditFiles& j) {
   return o;
 }
 
-ordered_json Inputs(const load::InputHashes& h) {
-  return {
+// The input hashes as a results line and a fingerprint hold them (a retarget job's with "to"
+// and "map"; an edit job's exactly as before retarget jobs existed).
+ordered_json Inputs(const load::InputHashes& h, const load::RetargetHashes* retarget) {
+  ordered_json o = {
       {"clip", h.clip}, {"constraints", h.constraints}, {"roles", h.roles}, {"limits", h.limits}};
+  if (retarget) {
+    o["to"] = retarget->to;
+    o["map"] = retarget->map;
+  }
+  return o;
+}
+
+// The retarget options of a batch's retarget job (retarget::Options' defaults: a manifest sets
+// none of them), by name, for its fingerprint.
+ordered_json RetargetOptions() {
+  const retarget::Options o;
+  return {{"source_pose", retarget::PoseChoiceName(o.source_pose)},
+          {"target_pose", retarget::PoseChoiceName(o.target_pose)},
+          {"scale", retarget::ScaleChoiceName(o.scale)},
+          {"contacts", NameOf(retarget::kContactsModes, o.contacts)},
+          {"hands", NameOf(retarget::kHandsModes, o.hands)},
+          {"fps", retarget::FpsChoiceName(o.fps)},
+          {"hold_seconds", o.hold_seconds}};
+}
+
+// The files of a retarget job, as `mwarp retarget` takes them (batch.h).
+load::RetargetFiles RetargetFilesOf(const Job& job) {
+  load::RetargetFiles f;
+  f.source = job.edit.clip;
+  f.target = job.retarget->to;
+  f.map = job.retarget->map;
+  f.output = job.edit.output;
+  f.report = job.edit.report;
+  f.source_roles = job.edit.roles;
+  f.limits = job.edit.limits;
+  f.position_channels = job.edit.options.position_channels;
+  f.base = job.edit.base;
+  return f;
 }
 
 // SHA-256 of a regular file's bytes; empty when it is not one or cannot be read.
@@ -67,11 +104,20 @@ std::string HashFile(const std::string& path) {
 }
 
 // The input hashes of a job, as load::LoadEdit computes them; nullopt when a file cannot be read.
-std::optional<load::InputHashes> HashInputs(const load::EditFiles& job) {
-  load::InputHashes h;
+struct Hashes {
+  load::InputHashes inputs;
+  load::RetargetHashes retarget;
+};
+std::optional<Hashes> HashInputs(const Job& j) {
+  const load::EditFiles& job = j.edit;
+  Hashes h;
+  const std::string none;
+  const std::string& to = j.retarget ? j.retarget->to : none;
+  const std::string& map = j.retarget ? j.retarget->map : none;
   for (auto [path, out] :
-       {std::pair{&job.clip, &h.clip}, std::pair{&job.constraints, &h.constraints},
-        std::pair{&job.roles, &h.roles}, std::pair{&job.limits, &h.limits}}) {
+       {std::pair{&job.clip, &h.inputs.clip}, std::pair{&job.constraints, &h.inputs.constraints},
+        std::pair{&job.roles, &h.inputs.roles}, std::pair{&job.limits, &h.inputs.limits},
+        std::pair{&to, &h.retarget.to}, std::pair{&map, &h.retarget.map}}) {
     if (path->empty()) continue;
     *out = HashFile(job.At(*path));
     if (out->empty()) return std::nullopt;
@@ -95,6 +141,74 @@ void MakeOutputFolders(const Job& job, const std::string& path) {
   io::MakeOutputFolders(path);
 }
 
+// An edit job (RunOne): `mwarp edit`'s calls, its outcome into `r`.
+void RunEdit(const Job& job, bool record, JobResult* out) {
+  JobResult& r = *out;
+  load::CheckEditPaths(job.edit);
+  const load::LoadedEdit loaded = load::LoadEdit(job.edit, /*hash_inputs=*/record);
+  r.inputs = loaded.inputs;
+  if (record) r.fingerprint = Fingerprint(job.edit, loaded.inputs);
+  edit::Outcome o = edit::Run(loaded.request);
+  const report::Report& rep = o.record;
+  r.exit = o.exit;
+  r.constraints = static_cast<int>(rep.constraint_records.size());
+  r.met = rep.met;
+  r.unreachable = rep.unreachable;
+  r.limited = rep.limited;
+  r.unmet = o.unmet;
+  r.worst_error = rep.worst_error;
+  r.frames = o.frames;
+  r.frames_changed = rep.frames_changed;
+  r.warnings = o.warnings;
+  r.summary = edit::Summary(o);
+  r.unmet_messages = edit::UnmetMessages(o);
+  if (load::HasOutputs(job.edit, o)) {
+    if (record && rep.output) {
+      r.output_sha256 = rep.output->sha256;  // the report's hash of the BVH (edit.h)
+    } else if (record) {
+      hash::Sha256 sha;
+      for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
+      r.output_sha256 = hash::Hex(sha.Finish());
+    }
+    if (record && !job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
+    MakeOutputFolders(job, job.edit.At(job.edit.output));
+    MakeOutputFolders(job, job.edit.At(job.edit.report));
+    load::CommitEdit(job.edit, &o);
+  }
+}
+
+// A retarget job (RunOne): `mwarp retarget`'s calls, its outcome into `r`: the hold keys count
+// as its constraints.
+void RunRetarget(const Job& job, bool record, JobResult* out) {
+  JobResult& r = *out;
+  const load::RetargetFiles files = RetargetFilesOf(job);
+  load::CheckRetargetPaths(files);
+  const load::LoadedRetarget loaded = load::LoadRetarget(files, /*hash_inputs=*/record);
+  r.inputs = loaded.inputs;
+  r.retarget_inputs = loaded.retarget_inputs;
+  if (record) {
+    r.fingerprint = Fingerprint(job.edit, loaded.inputs, job.retarget, loaded.retarget_inputs);
+  }
+  retarget::Outcome o = retarget::Run(loaded.request);
+  const retarget::Summary& s = o.summary;
+  r.exit = o.exit;
+  r.constraints = s.keys;
+  r.met = s.keys_met;
+  r.unreachable = s.keys - s.keys_met;
+  r.limited = s.frames_limit_held;
+  r.worst_error = s.worst_hold_error;
+  r.frames = s.frames;
+  r.warnings = o.warnings;
+  r.summary = o.summary_line;
+  if (record) {
+    r.output_sha256 = hash::Sha256Hex(o.bvh);
+    if (!job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
+  }
+  MakeOutputFolders(job, files.At(files.output));
+  MakeOutputFolders(job, files.At(files.report));
+  load::CommitRetarget(files, &o);
+}
+
 // Runs one job and commits its outputs. `record` (a results file is kept): hash the inputs and
 // what was written, for the fingerprint and for --resume.
 JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool record) {
@@ -105,42 +219,17 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
   r.key = job.key;
   r.shard = shard;
   r.job = job.edit;
+  r.retarget = job.retarget;
   r.version = std::string(kVersion);
   auto fail = [&](ExitCode code, std::string message) {
     r.exit = code;
     r.error = std::move(message);
   };
   try {
-    load::CheckEditPaths(job.edit);
-    const load::LoadedEdit loaded = load::LoadEdit(job.edit, /*hash_inputs=*/record);
-    r.inputs = loaded.inputs;
-    if (record) r.fingerprint = Fingerprint(job.edit, loaded.inputs);
-    edit::Outcome o = edit::Run(loaded.request);
-    const report::Report& rep = o.record;
-    r.exit = o.exit;
-    r.constraints = static_cast<int>(rep.constraint_records.size());
-    r.met = rep.met;
-    r.unreachable = rep.unreachable;
-    r.limited = rep.limited;
-    r.unmet = o.unmet;
-    r.worst_error = rep.worst_error;
-    r.frames = o.frames;
-    r.frames_changed = rep.frames_changed;
-    r.warnings = o.warnings;
-    r.summary = edit::Summary(o);
-    r.unmet_messages = edit::UnmetMessages(o);
-    if (load::HasOutputs(job.edit, o)) {
-      if (record && rep.output) {
-        r.output_sha256 = rep.output->sha256;  // the report's hash of the BVH (edit.h)
-      } else if (record) {
-        hash::Sha256 sha;
-        for (const std::string_view piece : o.bvh.Views()) sha.Update(piece);
-        r.output_sha256 = hash::Hex(sha.Finish());
-      }
-      if (record && !job.edit.report.empty()) r.report_sha256 = hash::Sha256Hex(o.report);
-      MakeOutputFolders(job, job.edit.At(job.edit.output));
-      MakeOutputFolders(job, job.edit.At(job.edit.report));
-      load::CommitEdit(job.edit, &o);
+    if (job.retarget) {
+      RunRetarget(job, record, &r);
+    } else {
+      RunEdit(job, record, &r);
     }
   } catch (const InputError& e) {
     fail(ExitCode::kBadInput, e.what());
@@ -165,11 +254,21 @@ JobResult RunOne(const Job& job, int index, int of, const Shard& shard, bool rec
 
 }  // namespace
 
-std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs) {
-  const ordered_json j = {
-      {"version", kVersion},     {"clip", job.clip},     {"constraints", job.constraints},
-      {"output", job.output},    {"report", job.report}, {"options", Options(job)},
-      {"inputs", Inputs(inputs)}};
+std::string Fingerprint(const load::EditFiles& job, const load::InputHashes& inputs,
+                        const std::optional<RetargetJob>& retarget,
+                        const load::RetargetHashes& retarget_inputs) {
+  ordered_json j = {{"version", kVersion},
+                    {"clip", job.clip},
+                    {"constraints", job.constraints},
+                    {"output", job.output},
+                    {"report", job.report},
+                    {"options", Options(job)},
+                    {"inputs", Inputs(inputs, retarget ? &retarget_inputs : nullptr)}};
+  if (retarget) {
+    j["to"] = retarget->to;
+    j["map"] = retarget->map;
+    j["retarget"] = RetargetOptions();
+  }
   return hash::Sha256Hex(j.dump(-1, ' ', false, ordered_json::error_handler_t::replace));
 }
 
@@ -187,6 +286,11 @@ std::string BatchId(const std::vector<Job>& jobs) {
       field(*p);
     }
     field(Options(e).dump(-1, ' ', false, ordered_json::error_handler_t::replace));
+    if (j.retarget) {  // (edit jobs hash as they did before retarget jobs)
+      field("retarget");
+      field(j.retarget->to);
+      field(j.retarget->map);
+    }
   }
   return hash::Hex(sha.Finish());
 }
@@ -209,6 +313,10 @@ std::string JobResult::ToJson() const {
   j["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
   j["clip"] = job.clip;
   j["constraints"] = job.constraints;
+  if (retarget) {
+    j["to"] = retarget->to;
+    j["map"] = text_or_null(retarget->map);
+  }
   j["output"] = job.output;
   j["report"] = text_or_null(job.report);
   j["options"] = Options(job);
@@ -228,7 +336,7 @@ std::string JobResult::ToJson() const {
   j["warnings"] = warnings;
   j["output_sha256"] = text_or_null(output_sha256);
   j["report_sha256"] = text_or_null(report_sha256);
-  j["inputs"] = Inputs(inputs);
+  j["inputs"] = Inputs(inputs, retarget ? &retarget_inputs : nullptr);
   j["fingerprint"] = fingerprint;
   j["version"] = version;
   j["seconds"] = seconds;
@@ -254,6 +362,7 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
     r.shard = ParseShard(shard);
     r.job.clip = text("clip");
     r.job.constraints = text("constraints");
+    if (j.contains("to")) r.retarget = RetargetJob{text("to"), text("map")};
     r.job.output = text("output");
     r.job.report = text("report");
     const auto& o = j.at("options");
@@ -291,6 +400,7 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
     const auto& in = j.at("inputs");
     r.inputs = {in.at("clip").get<std::string>(), in.at("constraints").get<std::string>(),
                 in.at("roles").get<std::string>(), in.at("limits").get<std::string>()};
+    r.retarget_inputs = {in.value("to", std::string()), in.value("map", std::string())};
     r.fingerprint = j.at("fingerprint").get<std::string>();
     r.version = j.at("version").get<std::string>();
     r.seconds = j.at("seconds").get<double>();
@@ -354,8 +464,11 @@ void CheckResultsPath(const std::vector<Job>& jobs, const BatchOptions& options)
                      " is the manifest; choose another results file");
   }
   for (const Job& j : jobs) {
+    const std::string none;
+    const std::string& to = j.retarget ? j.retarget->to : none;
+    const std::string& map = j.retarget ? j.retarget->map : none;
     for (const std::string* p : {&j.edit.clip, &j.edit.constraints, &j.edit.output, &j.edit.report,
-                                 &j.edit.roles, &j.edit.limits}) {
+                                 &j.edit.roles, &j.edit.limits, &to, &map}) {
       if (!p->empty() && *p != "-" && resolver.Identity(j.edit.At(*p)) == results) {
         throw UsageError("--results " + options.results_path + " is the file " + j.edit.At(*p) +
                          " of job '" + j.key + "'; choose another results file");
@@ -415,8 +528,11 @@ Plan MakePlan(std::vector<Job> jobs, const BatchOptions& options) {
       if (it == last.end()) continue;
       const JobResult& r = it->second;
       if (r.status() == JobStatus::kFailed || r.output_sha256.empty()) continue;
-      const std::optional<load::InputHashes> inputs = HashInputs(j.edit);
-      if (!inputs || Fingerprint(j.edit, *inputs) != r.fingerprint) continue;
+      const std::optional<Hashes> hashes = HashInputs(j);
+      if (!hashes ||
+          Fingerprint(j.edit, hashes->inputs, j.retarget, hashes->retarget) != r.fingerprint) {
+        continue;
+      }
       if (HashFile(j.edit.At(j.edit.output)) != r.output_sha256) continue;
       if (!j.edit.report.empty() && HashFile(j.edit.At(j.edit.report)) != r.report_sha256) {
         continue;

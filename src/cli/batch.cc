@@ -27,6 +27,8 @@ struct Args {
   // --clips DIR --constraints FILE --out DIR [--reports DIR]; exactly one of the two.
   std::string manifest;
   std::string clips_dir, constraints_path, out_dir, reports_dir;
+  // Folder form of retarget jobs: --to TARGET (instead of --constraints) [--map MAP].
+  std::string to, map;
   load::EditFiles defaults;        // --k, --swivel, --soft-reach, --strict, --roles, --limits, ...
   std::optional<int> jobs;         // --jobs N; default: the cores
   std::string shard;               // --shard I/N; empty = the whole batch
@@ -139,17 +141,24 @@ ExitCode Run(const Args& o) {
   ValidateEditOptions(o.defaults.options);
   const auto start = std::chrono::steady_clock::now();
   const bool folder = !o.clips_dir.empty() || !o.out_dir.empty() || !o.constraints_path.empty() ||
-                      !o.reports_dir.empty();
+                      !o.reports_dir.empty() || !o.to.empty() || !o.map.empty();
   if (o.manifest.empty() == !folder) {
     throw UsageError(
         "mwarp batch: give a manifest (mwarp batch MANIFEST) or the folder form (--clips DIR "
-        "--constraints FILE --out DIR [--reports DIR]), not both");
+        "--constraints FILE or --to TARGET --out DIR [--reports DIR]), not both (a manifest's "
+        "retarget jobs name their own \"to\" and \"map\")");
   }
-  if (folder && (o.clips_dir.empty() || o.out_dir.empty() || o.constraints_path.empty())) {
+  if (folder &&
+      (o.clips_dir.empty() || o.out_dir.empty() || o.constraints_path.empty() == o.to.empty())) {
     throw UsageError(
-        "mwarp batch: the folder form needs --clips DIR, --constraints FILE and "
-        "--out DIR");
+        "mwarp batch: the folder form needs --clips DIR, --out DIR and one of --constraints "
+        "FILE (edits) or --to TARGET (retargets)");
   }
+  if (!o.map.empty() && o.to.empty()) {
+    throw UsageError("mwarp batch: --map is a retarget's: give --to TARGET too");
+  }
+  std::optional<batch::RetargetJob> retarget;
+  if (!o.to.empty()) retarget = batch::RetargetJob{o.to, o.map};
   batch::BatchOptions options;
   options.threads =
       o.jobs.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -159,10 +168,10 @@ ExitCode Run(const Args& o) {
   options.manifest = o.manifest;
   options.dry_run = o.dry_run;
   batch::CheckOptions(options);
-  std::vector<batch::Job> jobs = folder
-                                     ? batch::FolderJobs(o.clips_dir, o.constraints_path, o.out_dir,
-                                                         o.reports_dir, o.defaults, o.contain)
-                                     : batch::ReadManifest(o.manifest, o.defaults, o.contain);
+  std::vector<batch::Job> jobs =
+      folder ? batch::FolderJobs(o.clips_dir, o.constraints_path, o.out_dir, o.reports_dir,
+                                 o.defaults, o.contain, retarget)
+             : batch::ReadManifest(o.manifest, o.defaults, o.contain);
   const batch::Plan plan = batch::MakePlan(std::move(jobs), options);
   const std::string scope = options.shard.count > 1
                                 ? fmt::format(" (shard {}/{}: {} of {} jobs)", options.shard.index,
@@ -174,7 +183,8 @@ ExitCode Run(const Args& o) {
     for (std::size_t n = 0; n < plan.indices.size(); ++n) {
       const batch::Job& j = plan.jobs[static_cast<std::size_t>(plan.indices[n])];
       out += fmt::format("{}\t{}\t{}\t{}\t{}\n", plan.carried[n] ? "skip" : "run", j.key,
-                         j.edit.At(j.edit.clip), j.edit.At(j.edit.constraints),
+                         j.edit.At(j.edit.clip),
+                         j.retarget ? j.edit.At(j.retarget->to) : j.edit.At(j.edit.constraints),
                          j.edit.At(j.edit.output));
     }
     WriteStdout(out);
@@ -213,11 +223,17 @@ void AddBatch(CLI::App& app, Commands* commands) {
       "shardable (exit 0 all met, 4 some unmet, 8 some jobs failed)");
   cmd->add_option("manifest", options->manifest,
                   "Jobs, one per line: JSON Lines {\"clip\", \"constraints\", \"output\", "
-                  "\"report\", ...} or CSV (*.csv) with those columns; paths relative to its "
+                  "\"report\", ...} (a retarget: \"to\" and \"map\" instead of "
+                  "\"constraints\") or CSV (*.csv) with those columns; paths relative to its "
                   "folder");
   cmd->add_option("--clips", options->clips_dir, "Folder form: every *.bvh under DIR (recursing)");
   cmd->add_option("--constraints", options->constraints_path,
                   "Folder form: the constraint file for every clip");
+  cmd->add_option("--to", options->to,
+                  "Folder form: retarget every clip onto this character's BVH (instead of "
+                  "--constraints; mwarp retarget --to)");
+  cmd->add_option("--map", options->map,
+                  "Folder form with --to: reuse this map of an earlier retarget (--write-map)");
   cmd->add_option("--out", options->out_dir, "Folder form: edited clips go to DIR/<same path>");
   cmd->add_option("--reports", options->reports_dir,
                   "Folder form: reports go to DIR/<same path>.report.json");

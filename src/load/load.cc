@@ -208,40 +208,56 @@ void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome) {
 
 // ---- Retargeting ----
 
+std::string RetargetFiles::At(const std::string& path) const {
+  namespace fs = std::filesystem;
+  if (base.empty() || path.empty() || path == "-" || fs::path(path).is_absolute()) return path;
+  return (fs::path(base) / path).lexically_normal().generic_string();
+}
+
 void CheckRetargetPaths(const RetargetFiles& f) {
   if (f.source == "-" && f.target == "-") {
     throw UsageError("the source and the target clip cannot both come from standard input");
   }
-  CheckOutputs({f.source, f.target, f.map, f.source_roles, f.target_roles, f.limits},
-               {{"-o", f.output}, {"--report", f.report}, {"--write-map", f.write_map}});
+  CheckOutputs(
+      {f.At(f.source), f.At(f.target), f.At(f.map), f.At(f.source_roles), f.At(f.target_roles),
+       f.At(f.limits)},
+      {{"-o", f.At(f.output)}, {"--report", f.At(f.report)}, {"--write-map", f.At(f.write_map)}});
 }
 
-LoadedRetarget LoadRetarget(const RetargetFiles& files) {
+LoadedRetarget LoadRetarget(const RetargetFiles& files, bool hash_inputs) {
   LoadedRetarget out;
+  InputHashes* h = hash_inputs ? &out.inputs : nullptr;
+  RetargetHashes* rh = hash_inputs ? &out.retarget_inputs : nullptr;
   retarget::Request& r = out.request;
   if (!files.source_roles.empty()) {
-    r.source_roles = ReadRoles(files.source_roles);
+    r.source_roles = figure::ParseRolesFile(
+        ReadBytes(files.At(files.source_roles), h ? &h->roles : nullptr), files.source_roles);
     r.source_roles_name = files.source_roles;
   }
   if (!files.target_roles.empty()) {
-    r.target_roles = ReadRoles(files.target_roles);
+    r.target_roles =
+        figure::ParseRolesFile(ReadBytes(files.At(files.target_roles)), files.target_roles);
     r.target_roles_name = files.target_roles;
   }
   if (!files.limits.empty()) {
-    r.limits = ReadLimits(files.limits);
+    r.limits = figure::ParseJointLimits(ReadBytes(files.At(files.limits), h ? &h->limits : nullptr),
+                                        files.limits);
     r.limits_name = files.limits;
   }
   if (!files.map.empty()) {
-    r.map = retarget::ParseMap(ReadBytes(files.map), files.map);
+    r.map = retarget::ParseMap(ReadBytes(files.At(files.map), rh ? &rh->map : nullptr), files.map);
     r.map_name = files.map;
   }
-  out.target = std::make_shared<const bvh::Clip>(ReadClip(files.target));
-  out.source = std::make_shared<const bvh::Clip>(ReadClip(files.source));
+  out.target = std::make_shared<const bvh::Clip>(
+      bvh::Parse(ReadBytes(files.At(files.target), rh ? &rh->to : nullptr), files.target));
+  out.source = std::make_shared<const bvh::Clip>(
+      bvh::Parse(ReadBytes(files.At(files.source), h ? &h->clip : nullptr), files.source));
   r.source = out.source.get();
   r.target = out.target.get();
   r.source_name = files.source;
   r.target_name = files.target;
-  r.output_name = OutputPathInReport(files.output, files.report, files.output, files.report);
+  r.output_name = OutputPathInReport(files.output, files.report, files.At(files.output),
+                                     files.At(files.report));
   r.options = files.options;
   r.position_channels = files.position_channels;
   if (!files.report.empty()) {
@@ -254,9 +270,9 @@ LoadedRetarget LoadRetarget(const RetargetFiles& files) {
 
 void CommitRetarget(const RetargetFiles& files, retarget::Outcome* outcome) {
   io::AtomicOutputs out;
-  out.Add(files.output, std::move(outcome->bvh));
-  if (!files.report.empty()) out.Add(files.report, std::move(outcome->report));
-  if (!files.write_map.empty()) out.Add(files.write_map, std::move(outcome->map_json));
+  out.Add(files.At(files.output), std::move(outcome->bvh));
+  if (!files.report.empty()) out.Add(files.At(files.report), std::move(outcome->report));
+  if (!files.write_map.empty()) out.Add(files.At(files.write_map), std::move(outcome->map_json));
   out.Commit();
 }
 

@@ -88,6 +88,10 @@ struct EditFiles {
 struct InputHashes {
   std::string clip, constraints, roles, limits;
 };
+// A retarget's other inputs' SHA-256: its target clip and its map (RetargetFiles).
+struct RetargetHashes {
+  std::string to, map;
+};
 
 // A request with the inputs it views.
 struct LoadedEdit {
@@ -157,11 +161,20 @@ struct RetargetFiles {
   std::string limits;                      // joint limits; empty = built-in
   retarget::Options options;
   std::optional<skeleton::PositionMode> position_channels;
+  // The folder the relative paths above are taken from; empty = the current folder (as
+  // EditFiles::base: a batch job gives the manifest's folder and its spellings, and the report and
+  // messages name the files as spelt above).
+  std::string base;
+  std::string At(const std::string& path) const;  // as EditFiles::At
 };
 
 struct LoadedRetarget {
   std::shared_ptr<const bvh::Clip> source, target;  // the request's clips
   retarget::Request request;
+  // With hash_inputs: the source as `clip`, the source roles as `roles`, the limits; the target
+  // and the map in `retarget_inputs`.
+  InputHashes inputs;
+  RetargetHashes retarget_inputs;
 };
 
 // UsageError when an output (the BVH, the report, the map written) names an input (the clips, the
@@ -169,8 +182,8 @@ struct LoadedRetarget {
 // input.
 void CheckRetargetPaths(const RetargetFiles& files);
 // Reads the roles, limits and map files, then the target and the source clip (decoded whole),
-// into a request.
-LoadedRetarget LoadRetarget(const RetargetFiles& files);
+// into a request; with `hash_inputs` their SHA-256 too.
+LoadedRetarget LoadRetarget(const RetargetFiles& files, bool hash_inputs = false);
 // Commits the outcome's BVH, report and map (those asked for) atomically.
 void CommitRetarget(const RetargetFiles& files, retarget::Outcome* outcome);
 

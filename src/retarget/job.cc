@@ -413,6 +413,7 @@ Outcome Run(const Request& request) {
   const auto output = ParseOwn(out.bvh, request.output_name);
   const auto output_fig = figure_of(*output);
   w.output = output_fig.get();
+  w.limits_anatomy = transferred_fig.get();
   detail::Measure(w, &out);
   out.exit = out.summary.keys_met == out.summary.keys ? ExitCode::kOk : ExitCode::kUnreachable;
   for (const ContactHold& c : out.contacts) {

@@ -116,8 +116,9 @@ double ReadBack(const NumberStyle& style, double v);
 // A BVH text: `layout`'s bytes up to its first frame line with the Frames and Frame Time numbers
 // replaced by `frames` and `frame_time` (text), then one line per frame of `values`. Where
 // `same_lines` is given (a clip of the same layout), a frame whose values are bitwise its frame's
-// is written as that clip's line. `digits` (empty, or one per frame) gives a frame more digits
-// than the style's (-1: the style's; kShortestDigits: shortest).
+// is written as that clip's line, and every frame line it has ends as its line does (its own LF or
+// CRLF, and after its last line the rest of its text). `digits` (empty, or one per frame) gives a
+// frame more digits than the style's (-1: the style's; kShortestDigits: shortest).
 inline constexpr int kShortestDigits = 100;
 std::string WriteText(const bvh::Clip& layout, int frames, std::string_view frame_time,
                       std::span<const double> values, const NumberStyle& style,
@@ -141,6 +142,12 @@ struct Written {
   const Plan* plan = nullptr;
   const figure::Figure* source = nullptr;  // the source's motion as retargeted (resampled or not)
   const figure::Figure* output = nullptr;  // the written clip read back, the target's roles
+  // The figure whose anatomy (its hinges, measured from its motion: figure.h) the limits pass and
+  // the holds' edit held the limits in: the transferred motion's. The output's limits are measured
+  // in it too, so that a limit the edit held is measured as the edit measured it (the output's own
+  // motion, with its legs moved by the holds, would estimate the knee hinges, and so the hip
+  // twists, a little otherwise).
+  const figure::Figure* limits_anatomy = nullptr;
   const contacts::Result* found = nullptr;
   double ground_source = 0, ground_target = 0;
   std::vector<Hold> holds;

@@ -154,7 +154,7 @@ void Measure(const Written& w, Outcome* out) {
 
   // Limits: held by the transfer, and left in the output (against the source's frame).
   out->limits.clear();
-  const figure::Anatomy& ta = w.output->anatomy();
+  const figure::Anatomy& ta = (w.limits_anatomy ? w.limits_anatomy : w.output)->anatomy();
   const figure::Anatomy& sa = w.source->anatomy();
   const figure::JointLimits& limits = w.output->limits();
   const double tol = kLimitToleranceDeg * kDegToRad;

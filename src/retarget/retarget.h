@@ -95,11 +95,15 @@
 // arm length ratio; world: Scale(C wrist_source)), orientation kept.
 //
 // Limits. Each written frame is measured against the joint limits (figure/limits.h, measured in
-// the anatomy of the target's figure on the written motion) widened by the source's angles at the
-// same frame (measured in the source's anatomy); an angle beyond them by more than
+// the anatomy of the target's figure on the transferred motion) widened by the source's angles at
+// the same frame (measured in the source's anatomy); an angle beyond them by more than
 // kLimitToleranceDeg is held at the widened limit (figure::Anatomy::HoldLimit) before the
 // contacts are solved; the edit then holds them on every frame it changes. The report lists the
-// frames and angles held and the violations left (none expected).
+// frames and angles held and the violations left (none expected), measured in the anatomy the
+// edit held them in: that of the transferred motion with the limits held (an anatomy's knee
+// hinges are estimated from its motion, and the holds move the legs; measured on the written
+// motion instead, mocapbank_test_crlf onto the Mixamo rig showed 79 hip twists "left" that the
+// edit had held).
 //
 // Frame rate. By default the source's frame count and frame time (its own text). `--fps target`
 // or `--fps N`: the source is resampled first at t_i = i dt, i = 0 .. floor(duration / dt): each

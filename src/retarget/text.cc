@@ -61,6 +61,21 @@ std::size_t MotionAt(const bvh::Clip& clip) {
   return at;
 }
 
+// The line ending written after frame `f` of `frames`: that of the same frame of `same_lines`
+// where it has one (the text between its line and the next, or the rest of the file after its last
+// line), as edit keeps each line's own ending (a file may mix LF and CRLF); else the style's.
+std::string_view Ending(int f, int frames, const NumberStyle& style, const bvh::Clip* same_lines) {
+  if (same_lines && f < same_lines->num_frames) {
+    const std::string_view text(same_lines->text);
+    const std::size_t from = same_lines->frame_lines[U(f)].end;
+    if (f + 1 < frames && f + 1 < same_lines->num_frames) {
+      return text.substr(from, same_lines->frame_lines[U(f + 1)].begin - from);
+    }
+    if (f + 1 == frames && f + 1 == same_lines->num_frames) return text.substr(from);
+  }
+  return f + 1 < frames || style.final_eol ? std::string_view(style.eol) : std::string_view();
+}
+
 }  // namespace
 
 NumberStyle StyleOf(const bvh::Clip& clip) {
@@ -194,7 +209,7 @@ std::string WriteText(const bvh::Clip& layout, int frames, std::string_view fram
       }
       out += s.trail;
     }
-    if (f + 1 < frames || style.final_eol) out += style.eol;
+    out += Ending(f, frames, style, same_lines);
   }
   return out;
 }

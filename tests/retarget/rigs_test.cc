@@ -227,9 +227,8 @@ INSTANTIATE_TEST_SUITE_P(HumanClips, OntoFourRigs, ::testing::ValuesIn(Clips()),
                          });
 
 // Onto its own skeleton: `--contacts off` writes the source's frame lines as they were; with the
-// contacts kept, every joint within 1e-6 x height of the source's (mwarp diff's measure). Not
-// cmu_05_20_dance_mb: its first frame line ends in LF among CRLF lines, and the output writes it
-// with CRLF (one byte more; every number the same): a known shortfall.
+// contacts kept, every joint within 1e-6 x height of the source's (mwarp diff's measure).
+// cmu_05_20_dance_mb's first frame line ends in LF among CRLF lines: each line keeps its own.
 class OwnSkeleton : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(OwnSkeleton, GivesTheSourceMotion) {
@@ -262,7 +261,8 @@ TEST_P(OwnSkeleton, GivesTheSourceMotion) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rigs, OwnSkeleton,
-                         ::testing::Values("cmu_05_20_dance_daz.bvh", "mixamorig_test_freebvh.bvh",
+                         ::testing::Values("cmu_05_20_dance_daz.bvh", "cmu_05_20_dance_mb.bvh",
+                                           "mixamorig_test_freebvh.bvh",
                                            "bandai2_raise_up_right_hand_normal_001.bvh",
                                            "pybvh_test1_zup_mixed_orders.bvh"),
                          [](const ::testing::TestParamInfo<std::string>& p) {
