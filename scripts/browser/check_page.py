@@ -23,6 +23,22 @@ Reports (one JSON object on stdout, or in --json FILE):
   screenshot{}     path, width, height, background (RGBA of the most common pixel), ink (share of
                    pixels that differ from it, 0..1), blank (ink < --min-ink)
   browser          Chromium's version string
+  interactive      (in timing{}) ms from Page.navigate until the page's player says it is ready
+                   (<html data-player="ready">), when the page has a player (section#player)
+  labels{}         --labels: text boxes measured on every <svg> (their client rectangles): count,
+                   overlaps[] (figure, the two texts, the overlap in px)
+  player{}         --pose-original/--pose-edited: per frame checked, the largest distance (px)
+                   between a joint the page drew and the projection of the given FK through the
+                   page's camera, both clips; the label and data-frame after scrubbing there;
+                   ink_share: of the edited joints' projections, the share whose screenshot pixel
+                   (within 1 px) has the edited figure's colour; --play-check: frames advanced per
+                   second of playing against the clip's rate
+Player checks (--pose-original FILE --pose-edited FILE: `mwarp pose --json --frames A:B` or
+--frame F outputs of the original and the edited clip; the frames in both are checked): the frame is
+set by the scrub bar (its value and an input event, as a user's drag does), then the label must name
+that frame and its time, and every joint drawn must lie within --player-px (1) of the projection
+of the FK. --play-check presses play for --play-ms and requires the frame rate within 15 % of
+the clip's.
 Checks (each failure is listed in failures[] and makes the exit status 1): no console error or
 assert, no uncaught exception, no log entry of level error except those caused by a blocked request,
 no network request, every --expect, the screenshot not blank. Exit 2: the checker itself could not
@@ -331,6 +347,159 @@ def analyse_png(data):
 
 # --- The check -------------------------------------------------------------------------------------
 
+LABELS_JS = """(() => {
+    const out = {count: 0, overlaps: []};
+    for (const svg of document.querySelectorAll('svg')) {
+        const boxes = [];
+        for (const t of svg.querySelectorAll('text')) {
+            const r = t.getBoundingClientRect();
+            if (r.width > 0 && r.height > 0 && t.textContent.trim()) boxes.push([r, t.textContent]);
+        }
+        out.count += boxes.length;
+        for (let i = 0; i < boxes.length; i++) for (let j = i + 1; j < boxes.length; j++) {
+            const a = boxes[i][0], b = boxes[j][0];
+            const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+            const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+            // Glyph boxes include line spacing: an overlap of a pixel or less is no collision.
+            if (w > 1 && h > 1 && out.overlaps.length < 50)
+                out.overlaps.push({figure: svg.getAttribute('aria-label') || svg.getAttribute('class'),
+                                   a: boxes[i][1], b: boxes[j][1], w: Math.round(w * 10) / 10,
+                                   h: Math.round(h * 10) / 10});
+        }
+    }
+    return out;
+})()"""
+
+
+def load_pose(paths):
+    """Frame -> [(joint name, world position)], from `mwarp pose --json` outputs."""
+    out = {}
+    for path in paths:
+        with open(path) as f:
+            data = json.load(f)
+        out.update({fr["frame"]: [(j["joint"], j["position"]) for j in fr["joints"]]
+                    for fr in data["frames"]})
+    return out
+
+
+def main_eval(browser, session, expression):
+    """Evaluates in the page's own world (the player's API lives there)."""
+    result = browser.call("Runtime.evaluate", {"expression": expression, "returnByValue": True,
+                                               "awaitPromise": True}, session)
+    if "exceptionDetails" in result:
+        raise CheckerError(f"checker script failed: {result['exceptionDetails'].get('text')}")
+    return result["result"].get("value")
+
+
+EDITED_RGB = (0x0b, 0x2e, 0x6b)
+
+
+def check_player(args, browser, session, evaluate, failures):
+    out = {"frames": [], "max_px": 0.0}
+    if not (args.pose_original and args.pose_edited):
+        raise CheckerError("--pose-original and --pose-edited go together")
+    po, pe = load_pose(args.pose_original), load_pose(args.pose_edited)
+    info = main_eval(browser, session, """(() => { const p = window.mwarpPlayer;
+        return p ? {frames: p.frames, dt: p.frameTime,
+                    joints: JSON.parse(document.getElementById('mwarp-player-data').textContent).joints}
+                 : null; })()""")
+    if not info:
+        failures.append("no player (window.mwarpPlayer) on the page")
+        return out
+    frames = sorted(set(po) & set(pe))
+    if not frames:
+        raise CheckerError("the pose files share no frame")
+    worst_ink = 1.0
+    for f in frames:
+        # A user's scrub: the range input's value, then its input event.
+        state = evaluate(f"""new Promise(r => {{
+            const s = document.getElementById('mw-scrub');
+            s.value = '{f}'; s.dispatchEvent(new Event('input', {{bubbles: true}}));
+            requestAnimationFrame(() => r({{label: document.getElementById('mw-time').textContent,
+                frame: document.getElementById('player').getAttribute('data-frame')}}));
+        }})""")
+        drawn = main_eval(browser, session, """(() => { const p = window.mwarpPlayer;
+            return {camera: p.camera, drawn: p.drawn, frame: p.frame}; })()""")
+        want_label = f"frame {f} / {info['frames'] - 1} \u00b7 {f * info['dt']:.3f} s"
+        row = {"frame": f, "label": state["label"], "data_frame": state["frame"]}
+        if state["label"] != want_label or state["frame"] != str(f) or drawn["frame"] != f:
+            failures.append(f"scrubbed to frame {f}: label '{state['label']}', data-frame "
+                            f"{state['frame']}, player frame {drawn['frame']} (want '{want_label}')")
+        cam = drawn["camera"]
+
+        def project(p):
+            d = [p[i] - cam["t"][i] for i in range(3)]
+            return (cam["cx"] + cam["zoom"] * sum(d[i] * cam["r"][i] for i in range(3)),
+                    cam["cy"] - cam["zoom"] * sum(d[i] * cam["s"][i] for i in range(3)))
+
+        worst = 0.0
+        for clip, pose in (("original", po[f]), ("edited", pe[f])):
+            shown = drawn["drawn"][clip]
+            if len(pose) != info["joints"]:
+                raise CheckerError(f"frame {f}: the pose file has {len(pose)} joints, the page "
+                                   f"{info['joints']}")
+            for k, (name, p) in enumerate(pose):
+                x, y = project(p)
+                err = ((x - shown[k][0]) ** 2 + (y - shown[k][1]) ** 2) ** 0.5
+                if err > worst:
+                    worst = err
+                if err > args.player_px:
+                    failures.append(f"frame {f}: {clip} {name} drawn at ({shown[k][0]:.2f}, "
+                                    f"{shown[k][1]:.2f}), FK projects to ({x:.2f}, {y:.2f}): "
+                                    f"{err:.2f} px")
+        row["max_px"] = round(worst, 4)
+        # The pixels: the edited joints' projections on a screenshot of the canvas.
+        box = evaluate("""(() => { const r = document.getElementById('mw-canvas').getBoundingClientRect();
+            return {x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height}; })()""")
+        shot = browser.call("Page.captureScreenshot", {
+            "format": "png", "captureBeyondViewport": True,
+            "clip": {"x": box["x"], "y": box["y"], "width": box["w"], "height": box["h"],
+                     "scale": 1}}, session)
+        rows = list(_png_rows(base64.b64decode(shot["data"])))
+        width, height, bpp = rows[0][:3]
+        hits = total = 0
+        for name, p in pe[f]:
+            x, y = project(p)
+            if not (1 <= x < width - 1 and 1 <= y < height - 1):
+                continue
+            total += 1
+            near = False
+            for dy in (-1, 0, 1):
+                for dx in (-1, 0, 1):
+                    px = rows[int(y) + dy][3][(int(x) + dx) * bpp:(int(x) + dx) * bpp + 3]
+                    if sum(abs(px[i] - EDITED_RGB[i]) for i in range(3)) < 60:
+                        near = True
+            hits += near
+        row["ink_share"] = round(hits / total, 3) if total else None
+        if total:
+            worst_ink = min(worst_ink, hits / total)
+        out["frames"].append(row)
+        out["max_px"] = max(out["max_px"], row["max_px"])
+    if worst_ink < 0.9:
+        failures.append(f"the screenshot shows the edited colour at only {worst_ink:.0%} of the "
+                        f"edited joints' projections (want >= 90 %)")
+    if args.play_check:
+        ms = min(args.play_ms, 0.8 * (info["frames"] - 1) * info["dt"] * 1000)
+        rate = main_eval(browser, session, f"""new Promise(r => {{
+            const p = window.mwarpPlayer; p.setFrame(0);
+            document.getElementById('mw-play').click();
+            const t0 = performance.now(), f0 = p.frame;
+            setTimeout(() => {{ const f1 = p.frame, t1 = performance.now();
+                document.getElementById('mw-play').click();
+                r({{frames: f1 - f0, seconds: (t1 - t0) / 1000, playing: p.playing}}); }}, {ms});
+        }})""")
+        want = 1.0 / info["dt"]
+        got = rate["frames"] / rate["seconds"] if rate["seconds"] > 0 else 0
+        out["play"] = {"frames_per_s": round(got, 2), "clip_rate": round(want, 2),
+                       "seconds": round(rate["seconds"], 3)}
+        if abs(got - want) > 0.15 * want + 1.0 / rate["seconds"]:
+            failures.append(f"play advanced {rate['frames']} frames in {rate['seconds']:.3f} s: "
+                            f"{got:.1f} frames/s, the clip's rate is {want:.1f}")
+        if rate["playing"]:
+            failures.append("pressing play a second time did not pause")
+    return out
+
+
 EXPECT = re.compile(r"^(?P<sel>.+?)\s*(?P<op>>=|<=|=)\s*(?P<n>\d+)$")
 
 
@@ -451,6 +620,17 @@ def check(args):
 
         evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(0))))")
         report["timing"]["rendered"] = round((time.monotonic() - t_nav) * 1000, 1)
+        has_player = evaluate("!!document.querySelector('section#player')")
+        if has_player:
+            ready = evaluate("""new Promise(r => { const t = performance.now();
+                (function poll() {
+                    if (document.documentElement.getAttribute('data-player') === 'ready') r(true);
+                    else if (performance.now() - t > 5000) r(false);
+                    else requestAnimationFrame(poll);
+                })(); })""")
+            report["timing"]["interactive"] = round((time.monotonic() - t_nav) * 1000, 1)
+            if not ready:
+                report["failures"].append("the player never became ready (data-player)")
         # Late errors (timers, rejected promises) get a moment to arrive.
         browser.drain(min(deadline, time.monotonic() + args.settle_ms / 1000))
 
@@ -468,6 +648,15 @@ def check(args):
         }})""")
         report["counts"] = dict(zip(selectors, counts))
         report["counts"]["*"] = evaluate("document.getElementsByTagName('*').length")
+
+        if args.labels:
+            report["labels"] = evaluate(LABELS_JS)
+            for o in report["labels"]["overlaps"]:
+                report["failures"].append(
+                    f"labels overlap in '{o['figure']}': '{o['a']}' and '{o['b']}' "
+                    f"({o['w']} x {o['h']} px)")
+        if args.pose_original or args.pose_edited:
+            report["player"] = check_player(args, browser, session, evaluate, report["failures"])
 
         shot = browser.call("Page.captureScreenshot", {"format": "png", "optimizeForSpeed": True},
                             session)
@@ -542,6 +731,17 @@ def main():
     parser.add_argument("--timeout", type=float, default=30, help="whole run, seconds (30)")
     parser.add_argument("--chromium", help="browser binary (default $MWARP_CHROMIUM or Debian's)")
     parser.add_argument("--json", help="write the report here instead of stdout")
+    parser.add_argument("--labels", action="store_true",
+                        help="fail when two text boxes of one <svg> overlap")
+    parser.add_argument("--pose-original", action="append", default=[],
+                        help="`mwarp pose --json` of the original clip (repeatable: frames merge)")
+    parser.add_argument("--pose-edited", action="append", default=[],
+                        help="`mwarp pose --json` of the edited clip (repeatable)")
+    parser.add_argument("--player-px", type=float, default=1.0,
+                        help="largest distance of a drawn joint from FK's projection (1 px)")
+    parser.add_argument("--play-check", action="store_true",
+                        help="press play and check the frame rate against the clip's")
+    parser.add_argument("--play-ms", type=float, default=800, help="how long to play (800 ms)")
     args = parser.parse_args()
     # SIGTERM (a CI timeout) unwinds like an error, so Chromium is still closed and its profile removed.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))

@@ -229,6 +229,8 @@ ExitCode RunBatchPage(const Args& options) {
     row.job = r.key;
     row.status = r.status;
     row.detail = !r.error.empty() ? r.error : r.summary;
+    row.clip = r.clip;
+    row.constraints = r.constraints;
     if (r.status == "ok" || r.status == "unmet") {
       try {
         std::vector<std::string> allowed = readable;

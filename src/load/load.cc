@@ -174,8 +174,10 @@ void CommitEdit(const EditFiles& files, edit::Outcome* outcome,
 
 // ---- The terrain walk ----
 
-void CheckTerrainPaths(const TerrainFiles& f) {
-  CheckOutputs({f.clip, f.terrain, f.roles, f.limits}, {{"-o", f.output}, {"--report", f.report}});
+void CheckTerrainPaths(const TerrainFiles& f, const std::vector<FlaggedPath>& extra) {
+  std::vector<FlaggedPath> outputs = {{"-o", f.output}, {"--report", f.report}};
+  outputs.insert(outputs.end(), extra.begin(), extra.end());
+  CheckOutputs({f.clip, f.terrain, f.roles, f.limits}, outputs);
 }
 
 LoadedTerrain LoadTerrain(const TerrainFiles& files) {
@@ -199,10 +201,12 @@ LoadedTerrain LoadTerrain(const TerrainFiles& files) {
   return out;
 }
 
-void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome) {
+void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome,
+                   std::vector<std::pair<std::string, std::string>> extra) {
   io::AtomicOutputs out;
   out.Add(files.output, outcome->bvh.Views());
   if (!files.report.empty()) out.Add(files.report, std::move(outcome->report));
+  for (auto& [path, bytes] : extra) out.Add(path, std::move(bytes));
   out.Commit();
 }
 

@@ -133,12 +133,14 @@ struct LoadedTerrain {
   terrain::Request request;
 };
 
-// UsageError when an output names an input or the other output.
-void CheckTerrainPaths(const TerrainFiles& files);
+// UsageError when an output (the BVH, the report, each of `extra`: {"--plot", path}) names an
+// input or another output.
+void CheckTerrainPaths(const TerrainFiles& files, const std::vector<FlaggedPath>& extra = {});
 // Reads the clip (decoded whole), the terrain and its map, the --roles and --limits files.
 LoadedTerrain LoadTerrain(const TerrainFiles& files);
-// Commits the walk's BVH and report atomically.
-void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome);
+// Commits the walk's BVH and report, with `extra` outputs ({path, bytes}), atomically.
+void CommitTerrain(const TerrainFiles& files, terrain::Outcome* outcome,
+                   std::vector<std::pair<std::string, std::string>> extra = {});
 
 // ---- Retargeting ----
 

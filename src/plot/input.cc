@@ -77,6 +77,38 @@ struct Field {
   }
 };
 
+// A terrain report (`mwarp terrain --report`, terrain/terrain.h): one row per planted contact,
+// its span as the window and its middle as the frame; the contact's target, its largest error over
+// the span, met, and the joints a limit held. The summary: contacts met / not met, limited
+// contacts, worst error, frames changed.
+report::Report ParseTerrainReport(const Field& top, report::Report r) {
+  const Field summary = top.At("summary");
+  summary.At("limited_contacts").Int();  // checked; the rows give limited (unmet at a limit)
+  r.worst_error = summary.At("worst_error").Number();
+  r.frames_changed = summary.At("frames_changed").Int();
+  const Field list = top.At("contacts");
+  const std::size_t n = list.ArraySize();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Field c = list.Index(i);
+    report::ConstraintRecord rec;
+    rec.index = static_cast<int>(i);
+    rec.window_first = c.At("start").Int();
+    rec.window_last = c.At("end").Int();
+    rec.frame = rec.window_first + (rec.window_last - rec.window_first) / 2;
+    rec.effector = c.At("effector").String();
+    rec.target = c.At("target").Vector();
+    rec.achieved = rec.target;
+    rec.error = c.At("max_error").Number();
+    rec.met = c.At("met").Bool();
+    rec.status = rec.met ? "met" : "unmet";
+    rec.clamped = c.At("limited").Strings();
+    rec.adjustments.push_back(fmt::format("rise {:.4g}", c.At("rise").Number()));
+    (rec.met ? r.met : rec.clamped.empty() ? r.unreachable : r.limited) += 1;
+    r.constraint_records.push_back(std::move(rec));
+  }
+  return r;
+}
+
 }  // namespace
 
 report::Report ParseReport(std::string_view text, const std::string& source) {
@@ -87,6 +119,7 @@ report::Report ParseReport(std::string_view text, const std::string& source) {
   if (!j.is_object()) top.Fail("a JSON object at the top level (a report of mwarp edit)");
   report::Report r;
   if (top.Has("clip")) r.clip = top.At("clip").String();
+  if (top.Has("terrain")) return ParseTerrainReport(top, r);
   if (top.Has("constraints_file")) r.constraints = top.At("constraints_file").String();
   const Field summary = top.At("summary");
   r.met = summary.At("met").Int();

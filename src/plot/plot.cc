@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "figure/anatomy.h"
+#include "plot/player.h"
 #include "plot/svg.h"
 
 namespace mwarp::plot {
@@ -271,10 +272,11 @@ std::string FrameMarks(const Chart& c, const std::vector<Key>& keys) {
   return s.empty() ? s : s + "\n";
 }
 
-std::string Polyline(std::string_view css_class, const std::vector<Point>& px) {
+std::string Polyline(std::string_view css_class, const std::vector<Point>& px,
+                     double epsilon = 0.3) {
   if (px.empty()) return "";
   return fmt::format("<polyline class=\"{}\" points=\"{}\"/>\n", css_class,
-                     svg::PolylinePoints(px));
+                     svg::PolylinePoints(px, epsilon));
 }
 
 // A curve over frames [a, b] of the chart. Where frames are denser than one per pixel column,
@@ -330,10 +332,70 @@ std::optional<std::pair<int, int>> FocusRange(int frames, const std::function<bo
   return std::pair{std::max(0, first - pad), std::min(frames - 1, last + pad)};
 }
 
+// The changes of a long clip, one range each: runs of frames where `changed(f)` holds, merged
+// where they are less than kMergeGap frames (or a tenth of the clip) apart, each padded as
+// FocusRange pads. A channel changed by several keys far apart gets one chart per change.
+inline constexpr int kMergeGap = 30;
+// A chain's speed counts as changed where edited and original differ by more than this (deg/s or
+// file units/s): above the rounding of re-written decimals divided by a frame time.
+inline constexpr double kSpeedChange = 1e-6;
+std::vector<std::pair<int, int>> FocusRanges(int frames, const std::function<bool(int)>& changed) {
+  std::vector<std::pair<int, int>> runs;
+  const int gap = std::max(kMergeGap, frames / 10);
+  for (int f = 0; f < frames; ++f) {
+    if (!changed(f)) continue;
+    if (!runs.empty() && f - runs.back().second <= gap) {
+      runs.back().second = f;
+    } else {
+      runs.push_back({f, f});
+    }
+  }
+  for (auto& [first, last] : runs) {
+    const int pad = std::max(3, (last - first) / 8);
+    first = std::max(0, first - pad);
+    last = std::min(frames - 1, last + pad);
+  }
+  return runs;
+}
+
+// A text's box in pixels (an estimate of the 9 px key labels: 5.6 px per digit, 11 px high).
+struct LabelBox {
+  double x0, y0, x1, y1;
+  bool Hits(const LabelBox& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+// Where a label of `chars` characters goes beside the point `p` of chart `c`: the first of a ring
+// of places (right above, right below, left above, left below, then twice as far) inside the plot
+// area whose box hits no box in `placed` (then added to it), as the text's baseline start; nullopt
+// when none is free.
+std::optional<Point> PlaceLabel(const Chart& c, const Point& p, std::size_t chars,
+                                std::vector<LabelBox>* placed) {
+  const double w = 5.6 * static_cast<double>(chars) + 2, h = 11;
+  for (const double far : {1.0, 2.0, 3.0}) {
+    for (const auto& [dx, dy] : {std::pair{1, -1}, {1, 1}, {-1, -1}, {-1, 1}, {0, -1}, {0, 1}}) {
+      const double x = dx > 0 ? p.x + 5 * far : dx < 0 ? p.x - 5 * far - w : p.x - 0.5 * w;
+      const double base = dy < 0 ? p.y - 6 * far : p.y + 6 * far + h - 2;
+      const LabelBox box{x - 1, base - h + 2, x + w, base + 2};
+      if (box.x0 < c.plot_left() || box.x1 > c.plot_right() || box.y0 < c.plot_top() ||
+          box.y1 > c.plot_bottom()) {
+        continue;
+      }
+      if (std::any_of(placed->begin(), placed->end(),
+                      [&](const LabelBox& o) { return o.Hits(box); })) {
+        continue;
+      }
+      placed->push_back(box);
+      return Point{x, base};
+    }
+  }
+  return std::nullopt;
+}
+
 // Frame range of a chart: [a, b], at least one frame wide.
-void SetFrames(int a, int b, Chart* c) {
+void SetFrames(int a, int b, double frame_time, Chart* c) {
   c->x0 = a;
   c->x1 = b > a ? b : a + 1;
+  c->seconds_per_x = frame_time;
 }
 
 // ---- The page ----
@@ -350,13 +412,17 @@ class Page {
     s += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
     s += fmt::format("<title>mwarp plot: {}</title>\n", Escape(Title()));
     s += kStyle;
+    s += fmt::format("<style>\n{}</style>\n", player::kStyle);
     s += "</head>\n<body>\n";
+    s += fmt::format("<h1>mwarp plot: {}</h1>\n", Escape(Title()));
+    s += Player();
     s += Header();
     s += Trajectories();
     s += Channels();
     s += Limits();
     s += Poses();
     s += Speeds();
+    s += player::Script();
     s += "</body>\n</html>\n";
     return s;
   }
@@ -374,9 +440,21 @@ class Page {
   std::string Title() const {
     return in_.edited_name.empty() ? in_.original_name : in_.edited_name;
   }
-  // The joint a key's target is on (the first ROOT for root or an unknown name).
+  // The joint a key's target is on: its joint; a terrain report's contact (joint "", effector
+  // left_foot / left_toe / right_...) is on its side's ankle; else the first ROOT.
   int KeyJoint(const Key& k) const {
-    const int j = k.record.joint.empty() ? 0 : sk().Find(k.record.joint);
+    if (k.record.joint.empty()) {
+      const std::string& e = k.record.effector;
+      const bool left = e == "left_foot" || e == "left_toe";
+      const bool right = e == "right_foot" || e == "right_toe";
+      if (left || right) {
+        const int j =
+            in_.figure->roles()[left ? figure::Role::kLeftAnkle : figure::Role::kRightAnkle];
+        if (j >= 0) return j;
+      }
+      return 0;
+    }
+    const int j = sk().Find(k.record.joint);
     return j < 0 ? 0 : j;
   }
 
@@ -389,10 +467,26 @@ class Page {
     side_ = {h1, m_.up, AxisName(h1), AxisName(m_.up)};
   }
 
+  // ---- 0. Player ----
+  std::string Player() const {
+    player::Input p;
+    p.figure = in_.figure;
+    p.original = in_.original;
+    p.edited = in_.edited;
+    p.up = m_.up;
+    p.h1 = side_.right;
+    p.height = m_.height;
+    for (const Key& k : in_.keys) {
+      p.marks.push_back({k.record.frame, k.record.window_first, k.record.window_last,
+                         k.record.target,
+                         fmt::format("#{} {}", k.record.index, k.record.effector)});
+    }
+    return player::Section(p);
+  }
+
   // ---- 1. Header ----
   std::string Header() const {
-    std::string s = fmt::format("<h1>mwarp plot: {}</h1>\n", Escape(Title()));
-    s += "<table class=\"inputs\">";
+    std::string s = "<table class=\"inputs\">";
     const auto row = [&](std::string_view what, const std::string& v) {
       if (!v.empty()) s += fmt::format("<tr><th>{}</th><td>{}</td></tr>", what, Escape(v));
     };
@@ -477,16 +571,16 @@ class Page {
       const report::ConstraintRecord& r = k.record;
       const bool unmet = k.reported && !r.met;
       s += fmt::format(
-          "<tr{}><td class=\"n\">{}</td><td class=\"n\"><a href=\"#pose-{}\">{}</a></td><td>{}"
+          "<tr{}><td class=\"n\">{}</td><td class=\"n\"><a href=\"#pose-{}\" "
+          "data-frame=\"{}\">{}</a></td><td>{}"
           "</td><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}..{}</td><td>{}</td><td>{}"
           "</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td><td>{}</td><td "
           "class=\"w\">{}</td></tr>\n",
-          unmet ? " class=\"unmet\"" : "", r.index, r.frame, r.frame, Escape(r.effector),
-          Escape(r.joint.empty() ? sk().joint(0).name : r.joint), r.k, r.window_first,
-          r.window_last, k.reported ? Escape(r.status) : "-",
-          k.reported ? (r.met ? "yes" : "NO") : "-", Num(r.error, 3),
-          r.orientation_error_deg ? Num(*r.orientation_error_deg, 3) : "-", list(r.adjustments),
-          list(r.clamped), list(r.warnings));
+          unmet ? " class=\"unmet\"" : "", r.index, r.frame, r.frame, r.frame, Escape(r.effector),
+          Escape(sk().joint(KeyJoint(k)).name), r.k, r.window_first, r.window_last,
+          k.reported ? Escape(r.status) : "-", k.reported ? (r.met ? "yes" : "NO") : "-",
+          Num(r.error, 3), r.orientation_error_deg ? Num(*r.orientation_error_deg, 3) : "-",
+          list(r.adjustments), list(r.clamped), list(r.warnings));
     }
     return s + "</table>\n";
   }
@@ -511,35 +605,86 @@ class Page {
     if (joints.empty()) return "";
     std::string s = fmt::format(
         "<h2>Trajectories</h2>\n<p class=\"note\">World paths of the constrained joints over all "
-        "{} frames, file units. Top view: {} to the right, {} up (seen from above); side view: "
+        "{} frames (on a clip of more than 600 frames: around their keys, the whole clip below), "
+        "file units. Top view: {} to the right, {} up (seen from above); side view: "
         "{} to the right, {} up. Bands: the constraints' windows along the edited path.</p>\n"
         "<div class=\"figs\">\n",
         m_.frames, top_.right_name, top_.up_name, side_.right_name, side_.up_name);
+    bool cropped = false;
     for (const int j : joints) {
+      cropped = cropped || PathRanges(j).size() > 0;
       for (const View* v : {&top_, &side_}) {
-        s += "<figure>" + Trajectory(j, effector[j], *v, v == &top_) + "</figure>\n";
+        s += "<figure>" + Trajectory(j, effector[j], *v, v == &top_, false) + "</figure>\n";
       }
     }
-    return s + "</div>\n";
+    s += "</div>\n";
+    if (cropped) {
+      s += "<details class=\"whole-clip\"><summary>The trajectories over the whole clip</summary>"
+           "\n<div class=\"figs\">\n";
+      for (const int j : joints) {
+        for (const View* v : {&top_, &side_}) {
+          s += "<figure>" + Trajectory(j, effector[j], *v, v == &top_, true) + "</figure>\n";
+        }
+      }
+      s += "</div></details>\n";
+    }
+    return s;
   }
 
-  std::string Trajectory(int j, const std::string& effector, const View& v, bool top) const {
+  // The frames the trajectory of joint j draws by default on a long clip: its keys' windows, each
+  // widened by half its length on both sides, merged; empty (= the whole clip) when the clip has
+  // at most kCropFrames frames, the joint no key, or the ranges would cover half the clip.
+  static constexpr int kCropFrames = 600;
+  std::vector<std::pair<int, int>> PathRanges(int j) const {
+    std::vector<std::pair<int, int>> ranges;
+    if (m_.frames <= kCropFrames) return ranges;
+    for (const Key& k : in_.keys) {
+      if (KeyJoint(k) != j) continue;
+      const int pad = std::max(3, (k.record.window_last - k.record.window_first) / 2);
+      ranges.push_back({std::max(0, k.record.window_first - pad),
+                        std::min(m_.frames - 1, k.record.window_last + pad)});
+    }
+    std::sort(ranges.begin(), ranges.end());
+    std::vector<std::pair<int, int>> merged;
+    int covered = 0;
+    for (const auto& r : ranges) {
+      if (!merged.empty() && r.first <= merged.back().second + 1) {
+        merged.back().second = std::max(merged.back().second, r.second);
+      } else {
+        merged.push_back(r);
+      }
+    }
+    for (const auto& [a, b] : merged) covered += b - a + 1;
+    if (2 * covered > m_.frames) merged.clear();
+    return merged;
+  }
+
+  std::string Trajectory(int j, const std::string& effector, const View& v, bool top,
+                         bool whole) const {
     std::vector<const Key*> keys;
     for (const Key& k : in_.keys) {
       if (KeyJoint(k) == j) keys.push_back(&k);
     }
+    std::vector<std::pair<int, int>> ranges =
+        whole ? std::vector<std::pair<int, int>>{} : PathRanges(j);
+    const bool cropped = !ranges.empty();
+    if (!cropped) ranges.push_back({0, m_.frames - 1});
     Box box;
-    for (int f = 0; f < m_.frames; ++f) {
-      box.Add(v.Of(m_.P(false, f, j)));
-      box.Add(v.Of(m_.P(true, f, j)));
+    for (const auto& [a, b] : ranges) {
+      for (int f = a; f <= b; ++f) {
+        box.Add(v.Of(m_.P(false, f, j)));
+        box.Add(v.Of(m_.P(true, f, j)));
+      }
     }
     for (const Key* k : keys) box.Add(v.Of(k->record.target));
     Chart c;
     c.width = 580;
     FitEqual(box, 150, 360, &c);
-    const std::string title =
+    std::string title =
         fmt::format("{} ({}), {} view", effector, sk().joint(j).name, top ? "top" : "side");
-    std::string s = c.Open("trajectory", title);
+    if (cropped) title += ", around its keys";
+    if (whole) title += ", whole clip";
+    std::string s = c.Open(whole ? "trajectory whole" : "trajectory", title);
     s += c.Axes(v.right_name + ", file units", v.up_name + ", file units", title);
     s += "<g class=\"paths\">";
     std::set<std::pair<int, int>> windows;
@@ -552,9 +697,14 @@ class Page {
       }
       return px;
     };
-    for (const auto& [a, b] : windows) s += Polyline("winpath", path(true, a, b));
-    s += Polyline("orig", path(false, 0, m_.frames - 1));
-    s += Polyline("edit", path(true, 0, m_.frames - 1));
+    // The whole clip of a long one (behind <details>) at 1 px: its page stays within 3 MB.
+    const double epsilon = whole ? 1.0 : 0.3;
+    for (const auto& [a, b] : windows) s += Polyline("winpath", path(true, a, b), epsilon);
+    for (const auto& [a, b] : ranges) s += Polyline("orig", path(false, a, b), epsilon);
+    for (const auto& [a, b] : ranges) s += Polyline("edit", path(true, a, b), epsilon);
+    std::vector<LabelBox> placed;
+    std::string labels;
+    int dropped = 0;
     for (std::size_t i = 0; i < keys.size(); ++i) {
       const Key* k = keys[i];
       const int f = k->record.frame;
@@ -563,9 +713,20 @@ class Page {
       s += Circle("mark-orig", {c.X(po.x), c.Y(po.y)}, 3.2);
       s += Circle("mark-edit", {c.X(pe.x), c.Y(pe.y)}, 3.2);
       s += Cross({c.X(pt.x), c.Y(pt.y)}, 4.5);
-      // Frame labels of neighbouring keys alternate above and below their targets.
-      s += fmt::format("<text class=\"keylabel\" x=\"{}\" y=\"{}\">{}</text>", Px(c.X(pt.x) + 5),
-                       Px(c.Y(pt.y) + (i % 2 == 0 ? -6.0 : 13.0)), f);
+      // The frame label beside its target where it overlaps no label placed before it.
+      const std::string text = std::to_string(f);
+      const std::optional<Point> at = PlaceLabel(c, {c.X(pt.x), c.Y(pt.y)}, text.size(), &placed);
+      if (at) {
+        labels += fmt::format("<text class=\"keylabel\" x=\"{}\" y=\"{}\">{}</text>", Px(at->x),
+                              Px(at->y), text);
+      } else {
+        ++dropped;
+      }
+    }
+    s += labels;
+    if (dropped > 0) {
+      s += fmt::format("<desc>{} key label{} left out (no free place beside the target)</desc>",
+                       dropped, dropped == 1 ? "" : "s");
     }
     return s + "</g></svg>";
   }
@@ -579,9 +740,11 @@ class Page {
       std::string figs;
       for (std::size_t i = 0; i < bj.channels.size(); ++i) {
         const int ch = bj.first_channel + static_cast<int>(i);
-        const auto range = FocusRange(m_.frames, [&](int f) { return Changed(f, ch); });
-        if (!range) continue;
-        figs += "<figure>" + ChannelFigure(bj, bj.channels[i], ch, *range) + "</figure>\n";
+        const auto ranges = FocusRanges(m_.frames, [&](int f) { return Changed(f, ch); });
+        if (ranges.empty()) continue;
+        for (const auto& range : ranges) {
+          figs += "<figure>" + ChannelFigure(bj, bj.channels[i], ch, range) + "</figure>\n";
+        }
         ++shown;
       }
       if (!figs.empty()) {
@@ -605,7 +768,7 @@ class Page {
     c.width = 380;
     c.height = 224;
     c.bottom = c.height - (c.top + 104);
-    SetFrames(a, b, &c);
+    SetFrames(a, b, in_.figure->clip().frame_time, &c);
     Chart d = c;
     d.top = c.height - c.bottom + 18;
     d.bottom = 34;
@@ -627,11 +790,14 @@ class Page {
     const double worst = std::max(-dlo, dhi);
     const std::string title = fmt::format("{} {}: largest change {} {}", bj.name,
                                           bvh::ChannelName(channel), Num(worst, 3), unit);
+    c.attrs = fmt::format(" data-channel=\"{}\"", ch);
+    c.attrs += player::CursorAttrs(c.x0, c.x1, c.plot_left(), c.plot_right(), c.plot_top(),
+                                   d.plot_bottom());
     std::string s = c.Open("channel", title);
     s += FrameMarks(c, in_.keys);
     s += FrameMarks(d, in_.keys);
     s += c.Axes("", unit, title, false);
-    s += d.Axes("frame", "", "edited \u2212 original, " + unit);
+    s += d.Axes("frame (time)", "", "edited \u2212 original, " + unit);
     s += FrameCurve(c, "orig", a, b, [&](int f) { return Orig(f, ch); });
     s += FrameCurve(c, "edit", a, b, [&](int f) { return Edit(f, ch); });
     s += fmt::format("<line class=\"zero\" x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n",
@@ -659,7 +825,7 @@ class Page {
       Chart c;
       c.width = 380;
       c.height = 160;
-      SetFrames(a, b, &c);
+      SetFrames(a, b, in_.figure->clip().frame_time, &c);
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (int f = a; f <= b; ++f) {
         lo = std::min({lo, *value(false, f), *value(true, f)});
@@ -684,9 +850,11 @@ class Page {
       c.PadY(0.08, 1e-6);
       const std::string title =
           fmt::format("{}{}", d.name, off.empty() ? "" : " (" + off + ", off the chart)");
+      c.attrs = player::CursorAttrs(c.x0, c.x1, c.plot_left(), c.plot_right(), c.plot_top(),
+                                    c.plot_bottom());
       std::string s = c.Open("limit", title);
       s += FrameMarks(c, in_.keys);
-      s += c.Axes("frame", d.unit, title);
+      s += c.Axes("frame (time)", d.unit, title);
       for (const double l : drawn) {
         s += fmt::format("<line class=\"limit\" x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n",
                          Px(c.plot_left()), Px(c.Y(l)), Px(c.plot_right()));
@@ -905,43 +1073,57 @@ class Page {
           se.push_back(ve / in_.figure->clip().frame_time);
         }
       }
+      const auto ranges = FocusRanges(
+          m_.frames, [&](int f) { return std::abs(se[U(f)] - so[U(f)]) > kSpeedChange; });
+      if (ranges.empty()) continue;
       ++shown;
-      figs += "<figure>" + SpeedFigure(chain, so, se) + "</figure>\n";
+      for (const auto& range : ranges) {
+        figs += "<figure>" + SpeedFigure(chain, so, se, range) + "</figure>\n";
+      }
     }
     std::string s = fmt::format(
-        "<h2>Speed</h2>\n<p class=\"note\">Per chain the edit changed ({}): the largest angular "
-        "speed of its joints' local rotations between consecutive frames, deg/s (root: the "
-        "root joint's linear speed, file units/s), original and edited, over all frames.</p>\n",
+        "<h2>Speed</h2>\n<p class=\"note\">Per chain the edit changed ({}): how the edit "
+        "changed its speed, edited \u2212 original, of the largest angular speed of its joints' "
+        "local rotations between consecutive frames, deg/s (root: the root joint's linear speed, "
+        "file units/s), over the frames around each change (the captured speed's own spikes "
+        "cancel out).</p>\n",
         shown);
     if (!figs.empty()) s += "<div class=\"figs\">\n" + figs + "</div>\n";
     return s;
   }
 
   std::string SpeedFigure(const Chain& chain, const std::vector<double>& so,
-                          const std::vector<double>& se) const {
+                          const std::vector<double>& se, std::pair<int, int> range) const {
+    const auto [a, b] = range;
     Chart c;
-    c.width = 580;
-    c.height = 180;
-    SetFrames(0, m_.frames - 1, &c);
-    double hi = 0, max_o = 0, max_e = 0;
-    for (std::size_t f = 0; f < so.size(); ++f) {
-      max_o = std::max(max_o, so[f]);
-      max_e = std::max(max_e, se[f]);
+    c.width = 380;
+    c.height = 170;
+    SetFrames(a, b, in_.figure->clip().frame_time, &c);
+    double lo = 0, hi = 0, max_o = 0, max_e = 0;
+    for (int f = a; f <= b; ++f) {
+      max_o = std::max(max_o, so[U(f)]);
+      max_e = std::max(max_e, se[U(f)]);
+      lo = std::min(lo, se[U(f)] - so[U(f)]);
+      hi = std::max(hi, se[U(f)] - so[U(f)]);
     }
-    hi = std::max(max_o, max_e);
-    c.y0 = 0;
-    c.y1 = hi > 0 ? hi * 1.05 : 1.0;
+    c.y0 = lo;
+    c.y1 = hi;
+    c.PadY(0.08, 1e-6);
     std::string joints;
     for (const int j : chain.joints) joints += (joints.empty() ? "" : ", ") + sk().joint(j).name;
     const std::string unit = chain.joints.empty() ? "file units/s" : "deg/s";
-    const std::string title = fmt::format("{}: peak {} original, {} edited ({})", chain.name,
-                                          Num(max_o, 4), Num(max_e, 4), unit);
-    std::string s = c.Open("speed", title + (joints.empty() ? "" : "; joints " + joints));
+    const std::string title = fmt::format("{}: edited \u2212 original, up to {} {}", chain.name,
+                                          Num(std::max(-lo, hi), 3), unit);
+    c.attrs = player::CursorAttrs(c.x0, c.x1, c.plot_left(), c.plot_right(), c.plot_top(),
+                                  c.plot_bottom());
+    std::string s = c.Open("speed", fmt::format("{}; frames {}..{}: peak {} original, {} edited{}",
+                                                title, a, b, Num(max_o, 4), Num(max_e, 4),
+                                                joints.empty() ? "" : "; joints " + joints));
     s += FrameMarks(c, in_.keys);
-    s += c.Axes("frame", unit, title);
-    const int last = m_.frames - 1;
-    s += FrameCurve(c, "orig", 0, last, [&](int f) { return so[U(f)]; });
-    s += FrameCurve(c, "edit", 0, last, [&](int f) { return se[U(f)]; });
+    s += c.Axes("frame (time)", unit, title);
+    s += fmt::format("<line class=\"zero\" x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n",
+                     Px(c.plot_left()), Px(c.Y(0)), Px(c.plot_right()));
+    s += FrameCurve(c, "edit", a, b, [&](int f) { return se[U(f)] - so[U(f)]; });
     return s + "</svg>";
   }
 };
@@ -964,55 +1146,131 @@ Outcome Run(const Request& request) {
   return {page.Html()};
 }
 
+constexpr const char* kOverviewScript = R"JS(
+(function () {
+  'use strict';
+  var table = document.querySelector('table.jobs'), bar = document.getElementById('jobs-bar');
+  if (!table || !bar) return;
+  var body = table.tBodies[0], rows = Array.prototype.slice.call(body.rows);
+  var status = document.getElementById('jobs-status'), text = document.getElementById('jobs-text');
+  var shown = document.getElementById('jobs-shown');
+  function filter() {
+    var s = status.value, t = text.value.toLowerCase(), n = 0;
+    rows.forEach(function (r) {
+      var on = (!s || r.getAttribute('data-status') === s) &&
+               (!t || r.textContent.toLowerCase().indexOf(t) >= 0);
+      r.hidden = !on; n += on ? 1 : 0;
+    });
+    shown.textContent = n + ' of ' + rows.length + ' shown';
+  }
+  var order = {key: '', dir: 1};
+  Array.prototype.forEach.call(table.querySelectorAll('th[data-sort]'), function (th) {
+    var b = document.createElement('button');
+    b.type = 'button'; b.textContent = th.textContent; th.textContent = ''; th.appendChild(b);
+    b.addEventListener('click', function () {
+      var key = th.getAttribute('data-sort');
+      order.dir = order.key === key ? -order.dir : 1; order.key = key;
+      var num = key === 'error' || key === 'index';
+      rows.sort(function (a, c) {
+        var x = a.getAttribute('data-' + key), y = c.getAttribute('data-' + key);
+        if (num) {
+          x = x === '' ? Infinity : +x; y = y === '' ? Infinity : +y;
+          return (x < y ? -1 : x > y ? 1 : 0) * order.dir;
+        }
+        return x.localeCompare(y) * order.dir;
+      });
+      rows.forEach(function (r) { body.appendChild(r); });
+    });
+  });
+  status.addEventListener('change', filter);
+  text.addEventListener('input', filter);
+  bar.hidden = false;
+  filter();
+})();
+)JS";
+
 std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows) {
   std::string s = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   s += fmt::format("<title>mwarp plot: {}</title>\n", Escape(title));
   s += kStyle;
+  s += "<style>\n.jobs th button{font:inherit;font-weight:bold;border:0;background:none;padding:0;"
+       "cursor:pointer}.jobs th button::after{content:\" \\2195\";color:#888}"
+       "#jobs-bar{margin:6px 0;font-size:12px}\n@media print{#jobs-bar{display:none}}\n</style>\n";
   s += "</head>\n<body>\n";
   s += fmt::format("<h1>mwarp plot: {}</h1>\n", Escape(title));
   std::map<std::string, int> counts;
   for (const OverviewRow& r : rows) ++counts[r.status];
-  std::string summary;
+  std::string summary, options;
   for (const auto& [status, n] : counts) {
     summary += fmt::format("{}{} {}", summary.empty() ? "" : ", ", n, Escape(status));
+    options += fmt::format("<option value=\"{0}\">{0} ({1})</option>", Escape(status), n);
   }
   s += fmt::format("<p class=\"summary\">{} job{}: {}</p>\n", rows.size(),
                    rows.size() == 1 ? "" : "s", summary);
-  s += "<table class=\"jobs\"><tr><th>job</th><th>status</th><th>path (side view)</th>"
-       "<th>detail</th></tr>\n";
+  s += fmt::format(
+      "<div id=\"jobs-bar\" hidden><label>status <select id=\"jobs-status\"><option value=\"\">"
+      "all</option>{}</select></label> <label>filter <input type=\"search\" id=\"jobs-text\" "
+      "placeholder=\"job, clip, constraints, error\"></label> <span id=\"jobs-shown\"></span> "
+      "\u00b7 click a column's title to sort</div>\n",
+      options);
+  s += "<table class=\"jobs\"><thead><tr><th data-sort=\"index\">#</th><th data-sort=\"job\">job"
+       "</th><th data-sort=\"status\">status</th><th data-sort=\"clip\">clip</th>"
+       "<th data-sort=\"constraints\">constraints</th><th data-sort=\"error\">worst error</th>"
+       "<th>how far the edit moved the joint, per frame</th><th>detail</th></tr></thead>"
+       "<tbody>\n";
+  int index = 0;
   for (const OverviewRow& r : rows) {
     std::string thumb;
-    if (!r.original_path.empty()) {
-      // The page's side view: most edits move a joint up or down.
-      const Vec3 up = NearestAxis(r.up);
-      const Vec3 h1 = TravelAxis(r.original_path, up);
-      const View v{h1, up, "", ""};
-      Box box;
-      for (const Vec3& p : r.original_path) box.Add(v.Of(p));
-      for (const Vec3& p : r.edited_path) box.Add(v.Of(p));
-      Chart c;
-      c.width = 140;
-      c.left = c.right = c.top = c.bottom = 4;
-      FitEqual(box, 40, 60, &c);
-      thumb = c.Open("thumbnail", r.job + ": path, side view");
-      for (int e = 0; e < 2; ++e) {
-        std::vector<Point> px;
-        for (const Vec3& p : e ? r.edited_path : r.original_path) {
-          const Point d = v.Of(p);
-          px.push_back({c.X(d.x), c.Y(d.y)});
-        }
-        thumb += Polyline(e ? "edit" : "orig", px);
+    if (!r.original_path.empty() && r.original_path.size() == r.edited_path.size()) {
+      // One line: |edited - original| of the joint per frame, scaled to its largest move; flat
+      // where the edit left the joint, so the polyline simplifies to a few points.
+      double most = 0;
+      std::vector<double> move(r.original_path.size());
+      for (std::size_t f = 0; f < move.size(); ++f) {
+        move[f] = (r.edited_path[f] - r.original_path[f]).norm();
+        most = std::max(most, move[f]);
       }
-      thumb += "</svg>";
+      Chart c;
+      c.width = 150;
+      c.height = 24;
+      c.left = c.right = 2;
+      c.top = c.bottom = 2;
+      c.x0 = 0;
+      c.x1 = std::max<double>(1, static_cast<double>(move.size() - 1));
+      c.y0 = 0;
+      c.y1 = most > 0 ? most : 1;
+      thumb =
+          c.Open("thumbnail", fmt::format("{}: largest move {} (file units)", r.job, Num(most, 3)));
+      std::vector<Point> px;
+      const double cols = c.plot_right() - c.plot_left();
+      // One point per pixel column (its largest move), the first and last frames kept.
+      std::vector<double> column(static_cast<std::size_t>(cols) + 1, 0.0);
+      for (std::size_t f = 0; f < move.size(); ++f) {
+        const auto col =
+            static_cast<std::size_t>(std::floor(c.X(static_cast<double>(f)) - c.plot_left()));
+        column[std::min(col, column.size() - 1)] =
+            std::max(column[std::min(col, column.size() - 1)], move[f]);
+      }
+      for (std::size_t i = 0; i < column.size(); ++i) {
+        px.push_back({c.plot_left() + static_cast<double>(i), c.Y(column[i])});
+      }
+      thumb += Polyline("edit", px) + "</svg>";
     }
     const std::string name =
         r.link.empty() ? Escape(r.job)
                        : fmt::format("<a href=\"{}\">{}</a>", Escape(r.link), Escape(r.job));
     s += fmt::format(
-        "<tr class=\"job{}\"><td>{}</td><td>{}</td><td>{}</td><td class=\"w\">{}</td></tr>\n",
-        r.status == "ok" ? "" : " unmet", name, Escape(r.status), thumb, Escape(r.detail));
+        "<tr class=\"job{}\" data-index=\"{}\" data-job=\"{}\" data-status=\"{}\" data-clip=\"{}\" "
+        "data-constraints=\"{}\" data-error=\"{}\"><td class=\"n\">{}</td><td>{}</td><td>{}</td>"
+        "<td>{}</td><td>{}</td><td class=\"n\">{}</td><td>{}</td><td class=\"w\">{}</td></tr>\n",
+        r.status == "ok" ? "" : " unmet", index, Escape(r.job), Escape(r.status), Escape(r.clip),
+        Escape(r.constraints), r.worst_error ? fmt::format("{:.6g}", *r.worst_error) : "", index,
+        name, Escape(r.status), Escape(r.clip), Escape(r.constraints),
+        r.worst_error ? Num(*r.worst_error, 3) : "-", thumb, Escape(r.detail));
+    ++index;
   }
-  s += "</table>\n</body>\n</html>\n";
+  s += "</tbody></table>\n";
+  s += std::string("<script>") + kOverviewScript + "</script>\n</body>\n</html>\n";
   return s;
 }
 
@@ -1026,6 +1284,7 @@ void SetThumbnail(const Request& input, OverviewRow* row) {
   }
   const int frames = static_cast<int>(input.original.size() / n);
   row->up = input.figure->measures().up;
+  if (input.report) row->worst_error = input.report->worst_error;
   skeleton::Pose pose;
   for (int f = 0; f < frames; ++f) {
     skeleton::ComputePose(sk, input.original.subspan(U(f) * n, n), &pose);

@@ -1,20 +1,31 @@
 // Pictures of an edit: one self-contained HTML page with inline SVG (`mwarp plot`, `mwarp edit
-// --plot`), drawn here from the original and the edited motion, without any script, font or
-// request: it opens in any browser, offline, and prints (A4 or Letter, portrait).
+// --plot`, `mwarp terrain --plot`), drawn here from the original and the edited motion, without
+// any external script, font or request: it opens in any browser, offline, and prints (A4 or
+// Letter, portrait). Its one inline script is the player (player.h); with scripts off, or
+// printed, the page is its static figures.
 //
 // What the page holds, in this order (each figure an <svg> with a class the browser tests count):
+//  0. The player (section#player, shown by its script): both figures in 3D on a canvas, a scrub
+//     bar with the keys and windows, play/pause, step, speed, orbit/zoom, follow-root, jump to a
+//     key (also from the constraint table's frame links), keyboard controls; one time cursor on
+//     every frame chart below (svg[data-cursor]; hovering a chart moves the frame).
 //  1. Header: the inputs as given, the summary (constraints met / limited / unreachable, worst
 //     error, frames changed) and one row per constraint: frame, effector, joint, k and window,
 //     status, error, orientation error, adjustments, clamps, warnings.
 //  2. Trajectories (svg.trajectory): per constrained effector (first appearance order), then per
 //     joint of Request::paths not among them, its joint's world path over every frame, original and
 //     edited, in a top view and a side view; windows shaded along the path, each key's original
-//     and edited position and its target marked.
-//  3. Displacement curves (svg.channel): one per channel that changed (|edited - original| >
-//     kChangeThreshold on some frame), grouped by joint in file order: the original and the edited
-//     value over the frames around the change, keys and windows drawn. Joint limits
-//     (svg.limit): every limited angle of figure/limits.h that the edit changed by more than
-//     kLimitChangeDeg on some frame, original and edited, with the limit (not widened) drawn.
+//     and edited position and its target marked, its frame labelled where the label overlaps no
+//     other. On a clip of more than 600 frames a joint's paths are cropped to its keys' windows
+//     (each widened by half its length) when they cover less than half the clip; the whole-clip
+//     figures (svg.trajectory.whole) then follow in a closed <details>.
+//  3. Displacement curves (svg.channel, data-channel = its channel): per channel that changed
+//     (|edited - original| > kChangeThreshold on some frame), grouped by joint in file order, one
+//     per change (runs of changed frames less than max(30, frames / 10) apart merged): the
+//     original and the edited value over the frames around the change, keys and windows drawn.
+//     Joint limits (svg.limit): every limited angle of figure/limits.h that the edit changed by
+//     more than kLimitChangeDeg on some frame, original and edited, with the limit (not widened)
+//     drawn.
 //  4. Poses (svg.pose): for each key frame (distinct constrained frames, ascending), a front and a
 //     side view, each with two stick figures (g.stick-figure.original, g.stick-figure.edited:
 //     a line per bone, End Sites included), the constrained joints circled and their targets
@@ -22,7 +33,9 @@
 //  5. Speed (svg.speed): per chain the edit changed (left/right arm: collar to wrist; left/right
 //     leg: hip to ankle; spine and head: hips to head; root: the root joint's position), the
 //     largest angular speed of the chain's joints' local rotations (deg/s, between consecutive
-//     frames; root: linear speed in file units/s), original and edited, over every frame.
+//     frames; root: linear speed in file units/s), drawn as edited - original over the frames
+//     around each change (as the channels group them), so the capture's own spikes cancel.
+// Frame axes label their ticks with the time too: "720 (6 s)".
 //
 // Axes and units: positions in the clip's file units, world frame; angles in degrees; frames
 // 0-based, time = frame x frame time. Views: `up` is the clip's up axis (figure::Measure, e.g.
@@ -111,8 +124,13 @@ Outcome Run(const Request& request);
 // shows: constraints[] (index, frame, k, window, effector, joint, target, achieved, error,
 // orientation_error_deg, status, met, adjustments, clamped, warnings) and summary (met, limited,
 // unreachable, worst_error, frames_changed). Other keys are ignored (a report of a newer mwarp
-// still reads). Broken JSON throws InputError(source, line, column, ...); a missing or mistyped
-// field throws InputError(source, 0, 0, "<json path>: expected ..., found ...").
+// still reads). A terrain report (`mwarp terrain --report`: a "terrain" key) reads too: one row
+// per planted contact (contacts[]: effector, start, end, target, max_error, met, limited, rise),
+// its span the window, its middle frame the frame, joint "" (the page puts a foot's row on its
+// side's ankle); summary: met / limited (unmet, a joint at a limit) / unreachable counted from the
+// rows, worst_error, frames_changed. Broken JSON throws InputError(source, line, column, ...); a
+// missing or mistyped field throws InputError(source, 0, 0, "<json path>: expected ..., found
+// ...").
 report::Report ParseReport(std::string_view text, const std::string& source);
 
 // Rows from a report's constraint records (reported = true), checked against the clip: every
@@ -135,14 +153,19 @@ std::vector<Key> KeysFromConstraints(const constraints::ConstraintSet& set,
                                      std::span<const double> edited);
 
 // The batch overview (`mwarp plot --batch`): the jobs' counts by status, then one row per job
-// (tr.job; bold unless its status is "ok") with its status, a small thumbnail (svg.thumbnail: the
-// first constrained joint's world path, original and edited, in the side view of the page) when
-// its clips can be drawn, its summary or error, and a link to its own page.
+// (tr.job; bold unless its status is "ok") with its status, clip, constraint file, worst error, a
+// one-line sparkline (svg.thumbnail: how far the edit moved the first constrained joint, per
+// frame, |edited - original| in file units, scaled to its own largest move) when its clips can be
+// drawn, its summary or error, and a link to its own page (pages are linked, never inlined: a
+// 1,000-job index stays under 2 MB). A small inline script sorts the rows by any column and
+// filters them by status and by text; without it the table is in batch order.
 struct OverviewRow {
-  std::string job;     // the job's name as the results file gives it
-  std::string status;  // the results file's status word
-  std::string detail;  // one line: summary or error message ("" = none)
-  std::string link;    // the job's page, relative to the overview ("" = no page)
+  std::string job;                    // the job's name as the results file gives it
+  std::string status;                 // the results file's status word
+  std::string detail;                 // one line: summary or error message ("" = none)
+  std::string link;                   // the job's page, relative to the overview ("" = no page)
+  std::string clip, constraints;      // the job's files as its results line names them
+  std::optional<double> worst_error;  // the report's worst error (file units) when drawn
   // Thumbnail path (world positions, file units), original and edited; empty = no thumbnail.
   std::vector<Vec3> original_path;
   std::vector<Vec3> edited_path;
@@ -150,7 +173,8 @@ struct OverviewRow {
 };
 std::string RenderOverviewHtml(std::string_view title, const std::vector<OverviewRow>& rows);
 // Fills row->original_path, edited_path and up from an edit's input: the world path of the first
-// key's joint (the first ROOT when there is no key) over every frame, and the clip's up axis.
+// key's joint (the first ROOT when there is no key) over every frame, and the clip's up axis; and
+// row->worst_error from its report, when it has one.
 void SetThumbnail(const Request& input, OverviewRow* row);
 
 }  // namespace mwarp::plot

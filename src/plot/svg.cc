@@ -138,9 +138,9 @@ std::vector<Point> Simplify(const std::vector<Point>& points, double epsilon) {
   return out;
 }
 
-std::string PolylinePoints(const std::vector<Point>& points) {
+std::string PolylinePoints(const std::vector<Point>& points, double epsilon) {
   std::string out;
-  for (const Point& p : Simplify(points, 0.3)) {
+  for (const Point& p : Simplify(points, epsilon)) {
     if (!out.empty()) out += ' ';
     out += Px(p.x);
     out += ',';
@@ -193,8 +193,8 @@ void Chart::PadY(double margin, double min_span) {
 std::string Chart::Open(std::string_view css_class, std::string_view title) const {
   return fmt::format(
       "<svg class=\"{}\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 {} {}\" width=\"{}\" "
-      "height=\"{}\" role=\"img\" aria-label=\"{}\"><title>{}</title>\n",
-      css_class, Px(width), Px(height), Px(width), Px(height), Escape(title), Escape(title));
+      "height=\"{}\" role=\"img\" aria-label=\"{}\"{}><title>{}</title>\n",
+      css_class, Px(width), Px(height), Px(width), Px(height), Escape(title), attrs, Escape(title));
 }
 
 std::string Chart::Axes(std::string_view x_label, std::string_view y_label, std::string_view title,
@@ -214,8 +214,11 @@ std::string Chart::Axes(std::string_view x_label, std::string_view y_label, std:
     s += fmt::format("<line class=\"grid\" x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>", Px(px),
                      Px(plot_top()), Px(plot_bottom()));
     if (x_tick_labels) {
-      s += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>", Px(px),
-                       Px(plot_bottom() + 13), Escape(Num(t, 6)));
+      s += fmt::format(
+          "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>", Px(px),
+          Px(plot_bottom() + 13),
+          Escape(seconds_per_x > 0 ? fmt::format("{} ({} s)", Num(t, 6), Num(t * seconds_per_x, 3))
+                                   : Num(t, 6)));
     }
   }
   for (const double t : Ticks(y0, y1, ny)) {

@@ -23,8 +23,9 @@ struct Point {
 // The points of `points` that a Ramer-Douglas-Peucker simplification with tolerance `epsilon`
 // keeps (first and last always), in order; deterministic.
 std::vector<Point> Simplify(const std::vector<Point>& points, double epsilon);
-// "x,y x,y ..." of the simplified points (epsilon 0.3 px).
-std::string PolylinePoints(const std::vector<Point>& points);
+// "x,y x,y ..." of the simplified points (epsilon 0.3 px; the whole-clip trajectories of a long
+// clip, behind their <details>, 1 px).
+std::string PolylinePoints(const std::vector<Point>& points, double epsilon = 0.3);
 
 // Axis ticks: values lo <= t <= hi at a step of 1, 2 or 5 x 10^n giving about `count` ticks.
 std::vector<double> Ticks(double lo, double hi, int count);
@@ -34,7 +35,9 @@ struct Chart {
   double width = 560, height = 180;
   double left = 56, right = 12, top = 22, bottom = 34;  // margins around the plot area
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;                // data range shown
-  double X(double x) const;                             // data -> pixel
+  double seconds_per_x = 0;  // > 0: x is frames, tick labels give the time too ("720 (6 s)")
+  std::string attrs;         // more attributes of the <svg> (" data-cursor=..."), written by Open
+  double X(double x) const;  // data -> pixel
   double Y(double y) const;
   double plot_left() const { return left; }
   double plot_right() const { return width - right; }

@@ -26,7 +26,21 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/mwarp-plot-test.XXXXXX")
 trap 'if ((infra_failed == 0)); then rm -rf "$work"; else echo "$infra_name: work directory kept: $work"; fi' EXIT
 shared=${MWARP_SHARED_DIR:-$root/../shared}/mocap
 
-# page NAME CLIP CONSTRAINTS [edit exit status]: edit --plot, then check the page; sets $report.
+# poses NAME CLIP EDITED F...: `mwarp pose --json` of both clips at frames F (the player's truth);
+# sets the array $poses to the checker's options.
+poses() {
+  local name=$1 clip=$2 edited=$3 f
+  shift 3
+  poses=()
+  for f in "$@"; do
+    "$mwarp" pose "$clip" --frame "$f" --json >"$work/$name.o$f.json"
+    "$mwarp" pose "$edited" --frame "$f" --json >"$work/$name.e$f.json"
+    poses+=(--pose-original "$work/$name.o$f.json" --pose-edited "$work/$name.e$f.json")
+  done
+}
+
+# page NAME CLIP CONSTRAINTS [edit exit status]: edit --plot, then check the page (with its
+# player at frame 0, the first key's frame and the last frame, and play once); sets $report.
 page() {
   local name=$1 clip=$2 constraints=$3 want=${4:-0} rc=0
   "$mwarp" edit "$clip" "$constraints" -o "$work/$name.bvh" --report "$work/$name.report.json" \
@@ -34,13 +48,20 @@ page() {
   check "$name: edit --plot exits $want (got $rc)" test "$rc" -eq "$want"
   mapfile -t expects < <("$py" "$root/tests/infra/plot_expect.py" "$clip" "$work/$name.bvh" \
     "$work/$name.report.json")
+  local frames key
+  frames=$("$py" -c \
+    'import re,sys; print(re.search(r"Frames:\s*(\d+)", open(sys.argv[1]).read()).group(1))' "$clip")
+  key=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["constraints"][0]["frame"])' \
+    "$work/$name.report.json")
+  poses "$name" "$clip" "$work/$name.bvh" 0 "$key" $((frames - 1))
   rc=0
   timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/$name.html" --json "$work/$name.json" \
-    --screenshot "$work/$name.png" --width 1280 --height 900 "${expects[@]}" 2>"$work/$name.stderr" || rc=$?
-  check "$name: page passes (no console error, not blank, ${expects[*]//--expect=/})" test "$rc" -eq 0
+    --screenshot "$work/$name.png" --width 1280 --height 900 "${expects[@]}" --labels \
+    "${poses[@]}" --play-check 2>"$work/$name.stderr" || rc=$?
+  check "$name: page passes (no console error, not blank, no overlapping labels, player = FK within 1 px at frames 0, $key, $((frames - 1)), plays at the clip's rate, ${expects[*]//--expect=/})" test "$rc" -eq 0
   if ((rc != 0)); then "$py" -c 'import json,sys; print(json.load(open(sys.argv[1])).get("failures"))' "$work/$name.json" || true; fi
   report=$work/$name.json
-  echo "$infra_name: $name: $(stat -c %s "$work/$name.html") bytes, $("$py" -c 'import json,sys; t=json.load(open(sys.argv[1]))["timing"]; print("rendered %s ms, load event %s ms" % (t["rendered"], t["load_event"]))' "$report")"
+  echo "$infra_name: $name: $(stat -c %s "$work/$name.html") bytes, $("$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); t=r["timing"]; p=r.get("player",{}); print("rendered %s ms, load event %s ms, interactive %s ms, player within %s px, plays %s" % (t.get("rendered"), t.get("load_event"), t.get("interactive"), p.get("max_px"), p.get("play")))' "$report")"
 }
 
 for example in "$root"/examples/constraints/*.json; do
@@ -57,6 +78,24 @@ for i in 2 3; do
   echo "$infra_name: jumps_50: load $i: rendered $t ms"
 done
 check "jumps_50 (2,752 frames, 50 constraints): renders in under 1000 ms (best of 3: $best ms)" \
+  "$py" -c "import sys; sys.exit(0 if $best < 1000 else 1)"
+
+# The longest shared clip (4,511 frames, 120 fps) with 11 keys 0.5 s wide far apart: at most 3 MB,
+# interactive (the player ready) within 1 s of navigation, best of 3; the player against FK at
+# three key frames; no overlapping labels.
+page climb_11 "$shared/cmu_01_03_climb_swing.bvh" "$root/tests/plot/data/cmu_01_03_climb_11.json" \
+  "$climb_rc"
+size=$(stat -c %s "$work/climb_11.html")
+check "climb_11 (4,511 frames, 11 keys): page of at most 3 MB ($size bytes)" test "$size" -le 3000000
+best=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["interactive"])' "$report")
+for i in 2 3; do
+  timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/climb_11.html" --json "$work/again.json" \
+    --width 1280 --height 900 >/dev/null 2>&1 || true
+  t=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["interactive"])' "$work/again.json")
+  best=$("$py" -c "print(min($best, $t))")
+  echo "$infra_name: climb_11: load $i: interactive $t ms"
+done
+check "climb_11: interactive in under 1000 ms (best of 3: $best ms)" \
   "$py" -c "import sys; sys.exit(0 if $best < 1000 else 1)"
 
 # The overview of a batch's results (tests/plot/data/batch_results.jsonl: two golden edits and a

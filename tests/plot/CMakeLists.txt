@@ -3,7 +3,7 @@
 # headless-browser checks are tests/infra/plot_selftest.sh (tests/infra/run.sh plot).
 mwarp_test(plot_test SOURCES plot_test.cc DEPS mwarp::plot mwarp::io)
 target_link_libraries(plot_test PRIVATE mwarp::edit mwarp::constraints mwarp::figure mwarp::skeleton
-                                        mwarp::bvh)
+                                        mwarp::bvh nlohmann_json::nlohmann_json)
 
 set(shared ${MWARP_SHARED_DIR}/mocap)
 function(plot_cli name case)

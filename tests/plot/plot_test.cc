@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
@@ -176,14 +179,110 @@ TEST(Plot, PageHasOneFigurePerChangedChannelAndTwoPosesPerKeyFrame) {
     EXPECT_GE(Count(page, "<svg class=\"speed\""), 1u);
     // One constraint row per record.
     EXPECT_EQ(Count(page, "<a href=\"#pose-"), g.report.constraint_records.size());
-    // Self-contained: no script, no stylesheet or image from elsewhere, no URL but SVG's namespace.
-    EXPECT_EQ(Count(page, "<script"), 0u);
+    // Self-contained: the player's data and its inline script only, no stylesheet or image from
+    // elsewhere, no URL but SVG's namespace.
+    EXPECT_EQ(Count(page, "<script"), 2u);
+    EXPECT_EQ(Count(page, "<script type=\"application/json\" id=\"mwarp-player-data\">"), 1u);
+    EXPECT_EQ(Count(page, "<script>"), 1u);
+    EXPECT_EQ(Count(page, " src="), 0u);
     EXPECT_EQ(Count(page, "<link"), 0u);
     EXPECT_EQ(Count(page, "<img"), 0u);
     EXPECT_EQ(Count(page, "url("), 0u);
     EXPECT_EQ(Count(page, "http"), Count(page, "xmlns=\"http://www.w3.org/2000/svg\""));
     EXPECT_TRUE(page.ends_with("</html>\n"));
     EXPECT_EQ(page, plot::Run(g.MakeInput()).html) << "the same input gives the same bytes";
+  }
+}
+
+std::vector<std::uint8_t> DecodeBase64(const std::string& s) {
+  std::vector<std::uint8_t> out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (const char c : s) {
+    int v = -1;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    if (c >= '0' && c <= '9') v = c - '0' + 52;
+    if (c == '+') v = 62;
+    if (c == '/') v = 63;
+    if (v < 0) continue;  // '=' padding
+    acc = (acc << 6) | static_cast<std::uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+// The player's embedded positions, decoded as the page's script decodes them (root float32 plus
+// int16 steps of q, edited frames in `spans` only), against FK of both clips at every frame and
+// every joint and End Site: within half a step per axis plus float32 rounding of the root.
+TEST(Plot, PlayerDataDecodesToForwardKinematics) {
+  for (const std::string name : {"several_effectors", "root_step_up"}) {
+    SCOPED_TRACE(name);
+    const Golden g(name);
+    const std::string page = plot::Run(g.MakeInput()).html;
+    const std::string open = "<script type=\"application/json\" id=\"mwarp-player-data\">";
+    const std::size_t a = page.find(open);
+    ASSERT_NE(a, std::string::npos);
+    const std::size_t b = page.find("</script>", a);
+    const nlohmann::json d =
+        nlohmann::json::parse(page.substr(a + open.size(), b - a - open.size()));
+    const int frames = d["frames"], points = static_cast<int>(d["parents"].size());
+    ASSERT_EQ(frames, g.original.num_frames);
+    const double q = d["q"];
+    const auto floats = [](const std::vector<std::uint8_t>& bytes) {
+      std::vector<float> v(bytes.size() / 4);
+      std::memcpy(v.data(), bytes.data(), v.size() * 4);
+      return v;
+    };
+    const auto shorts = [](const std::vector<std::uint8_t>& bytes) {
+      std::vector<std::int16_t> v(bytes.size() / 2);
+      std::memcpy(v.data(), bytes.data(), v.size() * 2);
+      return v;
+    };
+    const std::vector<float> root_o = floats(DecodeBase64(d["root_o"])),
+                             root_e = floats(DecodeBase64(d["root_e"]));
+    const std::vector<std::int16_t> rel_o = shorts(DecodeBase64(d["rel_o"])),
+                                    rel_e = shorts(DecodeBase64(d["rel_e"]));
+    std::vector<int> edit_at(static_cast<std::size_t>(frames), -1);
+    int n = 0;
+    for (const auto& span : d["spans"]) {
+      for (int f = span[0]; f <= span[1].get<int>(); ++f)
+        edit_at[static_cast<std::size_t>(f)] = n++;
+    }
+    ASSERT_EQ(root_o.size(), static_cast<std::size_t>(frames) * 3);
+    ASSERT_EQ(root_e.size(), static_cast<std::size_t>(n) * 3);
+    EXPECT_GT(n, 0) << "the edit changes frames";
+    double worst = 0;
+    skeleton::Pose pose;
+    for (int e = 0; e < 2; ++e) {
+      const bvh::Clip& clip = e == 0 ? g.original : g.edited;
+      for (int f = 0; f < frames; ++f) {
+        skeleton::ComputePose(*g.skeleton, clip.Frame(f), &pose);
+        std::vector<Vec3> truth(pose.p_world.begin(), pose.p_world.end());
+        for (int j = 0; j < g.skeleton->size(); ++j) {
+          if (g.skeleton->joint(j).has_end_site) truth.push_back(pose.EndSite(*g.skeleton, j));
+        }
+        ASSERT_EQ(static_cast<int>(truth.size()), points);
+        const bool stored = e == 1 && edit_at[static_cast<std::size_t>(f)] >= 0;
+        const int i = stored ? edit_at[static_cast<std::size_t>(f)] : f;
+        const std::vector<float>& root = stored ? root_e : root_o;
+        const std::vector<std::int16_t>& rel = stored ? rel_e : rel_o;
+        for (int k = 0; k < points; ++k) {
+          for (int c = 0; c < 3; ++c) {
+            const auto at = static_cast<std::size_t>((i * points + k) * 3 + c);
+            const double got = root[static_cast<std::size_t>(i * 3 + c)] + q * rel[at];
+            worst = std::max(worst, std::abs(got - truth[static_cast<std::size_t>(k)][c]));
+          }
+        }
+      }
+    }
+    // Half a step, plus float32's rounding of a root coordinate (|x| < 1e3: 6e-5), plus a step
+    // for an edited frame whose change is below a step (it shows the original's).
+    EXPECT_LE(worst, 1.5 * q + 6e-5);
   }
 }
 
