@@ -3,7 +3,8 @@
 know of a self-contained page (the page `mwarp plot` will write: one HTML file with inline SVG).
 
 Usage:
-  scripts/browser/check_page.py PAGE.html [--screenshot OUT.png] [--width 1280] [--height 720]
+  scripts/browser/check_page.py PAGE.html [--screenshot OUT.png [--element CSS]] [--width 1280]
+      [--height 720] [--labels] [--pose-original POSE.json --pose-edited POSE.json]... [--play-check]
       [--count CSS]... [--expect 'CSS>=N' | 'CSS=N' | 'CSS<=N']... [--min-ink 0.005]
       [--allow-console-errors] [--allow-network] [--settle-ms 250] [--timeout 30] [--json OUT.json]
 
@@ -595,6 +596,8 @@ def check(args):
                   "mobile": False})):
             browser.call(method, params, session)
 
+        if args.no_script:
+            browser.call("Emulation.setScriptExecutionDisabled", {"value": True}, session)
         t_nav = time.monotonic()
         nav = browser.call("Page.navigate", {"url": url}, session)
         if nav.get("errorText"):
@@ -621,7 +624,11 @@ def check(args):
         evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(0))))")
         report["timing"]["rendered"] = round((time.monotonic() - t_nav) * 1000, 1)
         has_player = evaluate("!!document.querySelector('section#player')")
-        if has_player:
+        if has_player and args.no_script:
+            # The static page: the player stays hidden (its script never ran).
+            if not evaluate("document.querySelector('section#player').hidden"):
+                report["failures"].append("with scripts disabled the player is not hidden")
+        elif has_player:
             ready = evaluate("""new Promise(r => { const t = performance.now();
                 (function poll() {
                     if (document.documentElement.getAttribute('data-player') === 'ready') r(true);
@@ -658,8 +665,19 @@ def check(args):
         if args.pose_original or args.pose_edited:
             report["player"] = check_player(args, browser, session, evaluate, report["failures"])
 
-        shot = browser.call("Page.captureScreenshot", {"format": "png", "optimizeForSpeed": True},
-                            session)
+        params = {"format": "png", "optimizeForSpeed": True}
+        if args.element:
+            # The first element matching --element, whole (beyond the viewport if need be).
+            box = evaluate(f"""(() => {{ const e = document.querySelector({json.dumps(args.element)});
+                if (!e) return null; const r = e.getBoundingClientRect();
+                return {{x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height}};
+            }})()""")
+            if not box:
+                raise CheckerError(f"--element '{args.element}': no such element")
+            params.update({"captureBeyondViewport": True,
+                           "clip": {"x": box["x"], "y": box["y"], "width": box["w"],
+                                    "height": box["h"], "scale": 1}})
+        shot = browser.call("Page.captureScreenshot", params, session)
         png = base64.b64decode(shot["data"])
         if args.screenshot:
             tmp = args.screenshot + ".tmp"
@@ -731,6 +749,10 @@ def main():
     parser.add_argument("--timeout", type=float, default=30, help="whole run, seconds (30)")
     parser.add_argument("--chromium", help="browser binary (default $MWARP_CHROMIUM or Debian's)")
     parser.add_argument("--json", help="write the report here instead of stdout")
+    parser.add_argument("--element", metavar="CSS",
+                        help="screenshot the first element matching CSS instead of the viewport")
+    parser.add_argument("--no-script", action="store_true",
+                        help="load the page with scripts disabled (the static page)")
     parser.add_argument("--labels", action="store_true",
                         help="fail when two text boxes of one <svg> overlap")
     parser.add_argument("--pose-original", action="append", default=[],

@@ -68,6 +68,14 @@ for example in "$root"/examples/constraints/*.json; do
   page "walk_$(basename "$example" .json)" "$root/data/walk.bvh" "$example"
 done
 
+# With scripts disabled the page is its static figures (the player stays hidden).
+mapfile -t expects < <("$py" "$root/tests/infra/plot_expect.py" "$root/data/walk.bvh" \
+  "$work/walk_reach_and_wave.bvh" "$work/walk_reach_and_wave.report.json")
+rc=0
+timeout 60 "$py" "$root/scripts/browser/check_page.py" "$work/walk_reach_and_wave.html" --no-script \
+  --json "$work/noscript.json" "${expects[@]}" >/dev/null 2>&1 || rc=$?
+check "walk_reach_and_wave with scripts disabled: the static figures, the player hidden" test "$rc" -eq 0
+
 page jumps_50 "$shared/cmu_01_01_jumps.bvh" "$root/tests/plot/data/cmu_01_01_jumps_50.json" 4
 best=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["rendered"])' "$report")
 for i in 2 3; do
@@ -84,7 +92,7 @@ check "jumps_50 (2,752 frames, 50 constraints): renders in under 1000 ms (best o
 # interactive (the player ready) within 1 s of navigation, best of 3; the player against FK at
 # three key frames; no overlapping labels.
 page climb_11 "$shared/cmu_01_03_climb_swing.bvh" "$root/tests/plot/data/cmu_01_03_climb_11.json" \
-  "$climb_rc"
+  4
 size=$(stat -c %s "$work/climb_11.html")
 check "climb_11 (4,511 frames, 11 keys): page of at most 3 MB ($size bytes)" test "$size" -le 3000000
 best=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["interactive"])' "$report")

@@ -56,6 +56,25 @@ elseif(CASE STREQUAL "edit_plot_is_plot_of_its_outputs")
         -o ${WORK}/${name}.plot.html)
     expect_same(${WORK}/${name}.edit.html ${WORK}/${name}.plot.html)
   endforeach()
+elseif(CASE STREQUAL "terrain_plot_is_plot_of_its_report")
+  # terrain --plot draws what plot draws from the walk's BVH and its terrain report (rows: one per
+  # planted contact, feet on their ankles); -o naming an input is refused, nothing written.
+  run(0 ${SOURCE_DIR} terrain data/walk_planted.bvh --terrain examples/terrain/stairs_slope.json
+      -o ${WORK}/t.bvh --report ${WORK}/t.json --plot ${WORK}/t.terrain.html -q)
+  run(0 ${SOURCE_DIR} plot data/walk_planted.bvh ${WORK}/t.bvh --report ${WORK}/t.json
+      -o ${WORK}/t.plot.html)
+  expect_same(${WORK}/t.terrain.html ${WORK}/t.plot.html)
+  file(READ ${WORK}/t.json report)
+  string(JSON contacts LENGTH "${report}" contacts)
+  count(rows ${WORK}/t.plot.html "<a href=\"#pose-")
+  if(NOT rows EQUAL contacts OR contacts LESS 2)
+    message(FATAL_ERROR "expected one row per contact (${contacts}), found ${rows}")
+  endif()
+  run(2 ${SOURCE_DIR} terrain data/walk_planted.bvh --terrain examples/terrain/stairs_slope.json
+      -o ${WORK}/u.bvh --plot data/walk_planted.bvh -q)
+  if(EXISTS ${WORK}/u.bvh)
+    message(FATAL_ERROR "terrain --plot over its input wrote the BVH")
+  endif()
 elseif(CASE STREQUAL "constraints_without_report")
   # Rows from the constraint file alone: no status column values, targets still drawn.
   run(0 ${SOURCE_DIR} plot data/walk.bvh tests/golden/walk_step_on_box.bvh
