@@ -3,7 +3,7 @@
 # headless-browser checks are tests/infra/plot_selftest.sh (tests/infra/run.sh plot).
 mwarp_test(plot_test SOURCES plot_test.cc DEPS mwarp::plot mwarp::io)
 target_link_libraries(plot_test PRIVATE mwarp::edit mwarp::constraints mwarp::figure mwarp::skeleton
-                                        mwarp::bvh)
+                                        mwarp::bvh nlohmann_json::nlohmann_json)
 
 set(shared ${MWARP_SHARED_DIR}/mocap)
 function(plot_cli name case)
@@ -18,6 +18,7 @@ foreach(example ${example_files})
   plot_cli(golden.${name} golden -DNAME=${name})
 endforeach()
 plot_cli(edit_plot_is_plot_of_its_outputs edit_plot_is_plot_of_its_outputs)
+plot_cli(terrain_plot_is_plot_of_its_report terrain_plot_is_plot_of_its_report)
 plot_cli(constraints_without_report constraints_without_report)
 plot_cli(batch_overview batch_overview)
 plot_cli(unmet_rows_and_strict unmet_rows_and_strict -DCLIP=${shared}/cmu_01_01_jumps.bvh)
