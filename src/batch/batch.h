@@ -32,7 +32,8 @@
 //   "constraints", "output" (strings, required), "report" (string: ".csv" gives CSV, else JSON),
 //   "roles", "limits" (paths), "k" (integer >= 0), "swivel" ("keep" | "relative" | "table"),
 //   "soft_reach" (number in [0, 0.5]), "strict" (true | false), "position_channels" ("add" |
-//   "replace"), "numbers" ("input" | "shortest"). A key a line does not set takes the batch's value
+//   "replace"), "numbers" ("input" | "shortest"), "out_of_range" ("error" | "skip" | "clamp"),
+//   "far_targets" ("warn" | "error"). A key a line does not set takes the batch's value
 //   (the command line's --k,
 //   --swivel, ...). Unknown keys are errors.
 // - Manifest, CSV (a name ending ".csv", any case): RFC 4180 (commas, double quotes, "" inside

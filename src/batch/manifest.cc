@@ -114,6 +114,8 @@ std::string PathOf(const json_text::Object& o, std::string_view key) {
 constexpr auto kSwivels = Names(ik::kSwivelModes);
 constexpr auto kPositionModes = Names(skeleton::kPositionModes);
 constexpr auto kNumbers = Names(edit::kNumberFormats);
+constexpr auto kOutOfRanges = Names(constraints::kOutOfRanges);
+constexpr std::string_view kFarTargets[] = {"warn", "error"};
 
 // The keys of a manifest job, in the order they are checked.
 constexpr json_text::Key kJobKeys[] = {
@@ -129,6 +131,8 @@ constexpr json_text::Key kJobKeys[] = {
     {"strict", json_text::kOptional, json_text::type::Any()},
     {"position_channels", json_text::kOptional, json_text::type::OneOf(kPositionModes)},
     {"numbers", json_text::kOptional, json_text::type::OneOf(kNumbers)},
+    {"out_of_range", json_text::kOptional, json_text::type::OneOf(kOutOfRanges)},
+    {"far_targets", json_text::kOptional, json_text::type::OneOf(kFarTargets)},
 };
 
 // The job from a checked JSON object.
@@ -160,6 +164,10 @@ Job JobFromObject(const json_text::Object& o, const std::string& base,
     opt.position_channels = skeleton::kPositionModes[o.OneOf("position_channels")].value;
   }
   if (o.Has("numbers")) opt.numbers = edit::kNumberFormats[o.OneOf("numbers")].value;
+  if (o.Has("out_of_range")) {
+    opt.out_of_range = constraints::kOutOfRanges[o.OneOf("out_of_range")].value;
+  }
+  if (o.Has("far_targets")) opt.far_targets_error = o.OneOf("far_targets") == 1;
   // The ranges of edit::Options, in its words ("soft_reach: expected a number from 0 to 0.5").
   if (const std::string m = opt.Validate(); !m.empty()) {
     const std::size_t colon = m.find(": ");

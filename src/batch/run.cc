@@ -47,6 +47,11 @@ ordered_json Options(const load::EditFiles& j) {
   o["limits"] = j.limits;
   o["position_channels"] = PositionName(e.position_channels);
   o["numbers"] = NameOf(edit::kNumberFormats, e.numbers);
+  // Written only when not the default, so that results of earlier runs keep their bytes.
+  if (e.out_of_range != constraints::OutOfRange::kError) {
+    o["out_of_range"] = NameOf(constraints::kOutOfRanges, e.out_of_range);
+  }
+  if (e.far_targets_error) o["far_targets"] = "error";
   return o;
 }
 
@@ -273,6 +278,11 @@ std::optional<JobResult> JobResult::FromJson(std::string_view line) {
         ValueOf(edit::kNumberFormats, o.value("numbers", std::string("input")));
     if (!numbers) return std::nullopt;
     opt.numbers = *numbers;
+    const std::optional<constraints::OutOfRange> out_of_range =
+        ValueOf(constraints::kOutOfRanges, o.value("out_of_range", std::string("error")));
+    if (!out_of_range) return std::nullopt;
+    opt.out_of_range = *out_of_range;
+    opt.far_targets_error = o.value("far_targets", std::string("warn")) == "error";
     r.exit = static_cast<ExitCode>(j.at("exit").get<int>());
     r.error = text("error");
     r.constraints = j.at("constraints_total").get<int>();

@@ -1,5 +1,6 @@
 // `mwarp check`: a constraint file resolved on a clip and checked, without solving (cli.h).
 #include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <map>
@@ -24,6 +25,7 @@ struct Args {
   std::optional<skeleton::PositionMode> position_channels;
   std::optional<int> k;  // --k, as edit takes it
   bool json = false;     // --json: print the resolved constraint file instead
+  edit::Options checks;  // --out-of-range and --far-targets, as edit takes them
 };
 
 std::string VectorText(const Vec3& v) {
@@ -65,12 +67,25 @@ ExitCode Run(const Args& options) {
   LogClipWarnings(clip);
   constraints::ConstraintSet set = load::ReadConstraints(options.constraints);
   const bool height_units = set.units == constraints::Units::kHeight;
+  const constraints::Axes axes = set.axes;
   const figure::Figure fig(clip, FigureSpec(options.position_channels, set.role_overrides,
                                             options.constraints, options.roles));
   const constraints::ClipScale scale = edit::ScaleOf(fig);
-  constraints::ResolveOnClip(scale, &set);
+  constraints::ResolveOnClip(scale, &set, options.checks.out_of_range);
   constraints::ApplyDefaultK(options.k, &set);
   constraints::CheckAgainstClip(set, clip.num_frames, fig.roles(), fig.skeleton());
+  for (const std::string& w : edit::FarTargets(fig, set)) {
+    if (options.checks.far_targets_error) {
+      throw InputError(set.source, 0, 0, w + " (on " + clip.source + "; --far-targets error)");
+    }
+    spdlog::warn("{}: warning: {} (on {})", set.source, w, clip.source);
+  }
+  for (const constraints::ConstraintSet::OutOfRangeKey& k : set.out_of_range) {
+    spdlog::warn("{}: warning: {} ({} at frame {}{}) is past the clip's end (frame {}): {}",
+                 set.source, k.path, constraints::EffectorName(k.effector), k.frame,
+                 k.time ? fmt::format(", {:g} s", *k.time) : "", clip.num_frames - 1,
+                 k.skipped ? "skipped" : fmt::format("clamped to frame {}", k.clamped_to));
+  }
   if (options.json) {
     WriteStdout(constraints::ToJson(set));
     return ExitCode::kOk;
@@ -95,11 +110,20 @@ ExitCode Run(const Args& options) {
   if (!set.constraints.empty()) {
     out += fmt::format(", frames {}..{}, effectors: {}", first, last, effectors);
   }
+  const figure::BodyMeasures& body = fig.measures();
+  const std::string axes_text =
+      axes == constraints::Axes::kWorld ? std::string("world (the clip's own)")
+      : axes == constraints::Axes::kUp
+          ? fmt::format("up (file +Y = the clip's up axis {})", body.up_label)
+          : fmt::format(
+                "figure (file +X = the figure's left, +Y = the clip's up axis {}, +Z = "
+                "its forward, at each key's frame)",
+                body.up_label);
   out += fmt::format(
-      "\nresolved on {}: lengths {} (figure height {:.6g} file units), frame time {:g} s ({:.6g} "
-      "fps)\n",
+      "\nresolved on {}: lengths {} (figure height {:.6g} file units), axes {}, frame time {:g} s "
+      "({:.6g} fps)\n",
       clip.source, height_units ? "in heights, x the figure's height" : "in file units",
-      scale.height, clip.frame_time, 1.0 / clip.frame_time);
+      scale.height, axes_text, clip.frame_time, 1.0 / clip.frame_time);
   for (const constraints::Constraint& c : set.constraints) out += "  " + ResolvedLine(c) + "\n";
   WriteStdout(out);
   return ExitCode::kOk;
@@ -121,6 +145,7 @@ void AddCheck(CLI::App& app, Commands* commands) {
   cmd->add_flag("--json", args->json,
                 "Print the file as resolved on the clip (frames, file units), a file edit takes");
   AddPositionChannels(cmd, &args->position_channels);
+  AddConstraintChecks(cmd, &args->checks);
   commands->push_back({cmd, [args] { return Run(*args); }});
 }
 

@@ -78,6 +78,21 @@ CLI::Validator NonNegativeInteger() {
       "INT>=0");
 }
 
+void AddConstraintChecks(CLI::App* cmd, edit::Options* o) {
+  cmd->add_option_function<std::string>(
+         "--out-of-range",
+         [o](const std::string& v) { o->out_of_range = *ValueOf(constraints::kOutOfRanges, v); },
+         "Keys past the clip's last frame: error (default: exit 3), skip (leave them out) or "
+         "clamp (move them to the last frame); the report lists each")
+      ->check(Member(constraints::kOutOfRanges));
+  cmd->add_option_function<std::string>(
+         "--far-targets", [o](const std::string& v) { o->far_targets_error = v == "error"; },
+         fmt::format("A target more than {:g}x its chain's reach away (a file in the wrong unit?): "
+                     "warn (default) or error (exit 3)",
+                     edit::kFarFactor))
+      ->check(CLI::IsMember({"warn", "error"}));
+}
+
 void AddEditOptions(CLI::App* cmd, edit::Options* o, bool solve_only) {
   if (!solve_only) {
     cmd->add_option("--k", o->k,
@@ -103,6 +118,7 @@ void AddEditOptions(CLI::App* cmd, edit::Options* o, bool solve_only) {
            "Changed numbers: input (default: with the decimals of their line, more at a key "
            "that needs them) or shortest (every digit of the exact value)")
         ->check(Member(edit::kNumberFormats));
+    AddConstraintChecks(cmd, o);
   }
   AddPositionChannels(cmd, &o->position_channels);
 }

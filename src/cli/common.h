@@ -39,6 +39,8 @@ CLI::Validator NonNegativeInteger();
 // (solve has k = 0 and prints JSON); --position-channels. Ranges are edit::Options::Validate's
 // (ValidateEditOptions).
 void AddEditOptions(CLI::App* cmd, edit::Options* options, bool solve_only = false);
+// --out-of-range and --far-targets (edit::Options), for edit, batch and check.
+void AddConstraintChecks(CLI::App* cmd, edit::Options* options);
 // UsageError with edit::Options::Validate's message, the option named by its flag
 // ("--soft-reach: expected a number from 0 to 0.5, found 0.7").
 void ValidateEditOptions(const edit::Options& options);

@@ -75,6 +75,7 @@ constexpr json_text::Bound kMaxMagnitude{1e12, "1e12"};
 // a double's exact integers for any frame time a clip can have.
 constexpr json_text::Bound kMaxSeconds{1e9, "1e9"};
 constexpr std::string_view kUnitNames[] = {"file", "height"};
+constexpr std::string_view kAxesNames[] = {"world", "up", "figure"};
 
 constexpr json_text::Type kNonNegativeInt =
     type::Integer(0, std::numeric_limits<int>::max(), "an integer >= 0");
@@ -83,8 +84,8 @@ constexpr json_text::Type kVector = type::Numbers(3, kMaxMagnitude);
 // The file's schema (constraints.h). Order: as messages list the keys.
 constexpr Key kFileKeys[] = {
     {"version", kRequired, type::Integer(1, 1, "1")}, {"units", kOptional, type::OneOf(kUnitNames)},
-    {"skeleton", kOptional, type::Object()},          {"defaults", kOptional, type::Object()},
-    {"constraints", kRequired, type::Array()},
+    {"axes", kOptional, type::OneOf(kAxesNames)},     {"skeleton", kOptional, type::Object()},
+    {"defaults", kOptional, type::Object()},          {"constraints", kRequired, type::Array()},
 };
 constexpr Key kSkeletonKeys[] = {{"roles", kOptional, type::Any()}};  // figure::ReadOverrides
 constexpr Key kDefaultsKeys[] = {{"k", kOptional, kNonNegativeInt},
@@ -355,9 +356,14 @@ Constraint ReadConstraint(const json_text::Value& v, int index, int default_k) {
 
 std::span<const EffectorInfo> Effectors() { return kEffectors; }
 
+std::string_view AxesName(Axes a) { return kAxesNames[static_cast<std::size_t>(a)]; }
+
 std::string PathOf(const Constraint& c, std::string_view key) {
   std::string p = "constraints[" + std::to_string(c.entry) + "]";
-  if (!key.empty()) p += "." + std::string(c.track_offset && key == "frame" ? "frames" : key);
+  if (!key.empty()) {
+    p += '.';
+    p += c.track_offset && key == "frame" ? std::string_view("frames") : key;
+  }
   if (c.track_offset) p += " (frame " + std::to_string(c.frame) + ")";
   return p;
 }
@@ -402,6 +408,8 @@ ConstraintSet Parse(std::string_view text, const std::string& source) {
     if (const auto r = sk.Find("roles")) set.role_overrides = figure::ReadOverrides(*r);
   }
   if (file.Has("units")) set.units = file.OneOf("units") == 1 ? Units::kHeight : Units::kFile;
+  set.axes = set.units == Units::kHeight ? Axes::kUp : Axes::kWorld;
+  if (file.Has("axes")) set.axes = static_cast<Axes>(file.OneOf("axes"));
   if (const auto defaults = file.Find("defaults")) {
     const json_text::Object d = defaults->AsObject(kDefaultsKeys);
     if (d.Has("k") || d.Has("k_seconds")) {
@@ -434,7 +442,30 @@ std::optional<figure::Role> EffectorRole(Effector e) {
   return chain.back();
 }
 
-void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
+namespace {
+
+// world_R_file of "axes": "up": the fixed turn carrying +Y onto the clip's up axis (constraints.h).
+Mat3 UpTurn(const Vec3& up) {
+  const int axis = up.cwiseAbs().maxCoeff() == std::abs(up.x())   ? 0
+                   : up.cwiseAbs().maxCoeff() == std::abs(up.y()) ? 1
+                                                                  : 2;
+  const bool negative = up[axis] < 0;
+  Mat3 r = Mat3::Identity();
+  if (axis == 1) {
+    if (negative) r = Vec3(1, -1, -1).asDiagonal();  // 180 degrees about +X
+  } else if (axis == 2) {
+    const double s = negative ? -1.0 : 1.0;  // +-90 degrees about +X: Y -> +-Z, Z -> -+Y
+    r << 1, 0, 0, 0, 0, -s, 0, s, 0;
+  } else {
+    const double s = negative ? 1.0 : -1.0;  // -+90 degrees about +Z: Y -> +-X, X -> -+Y
+    r << 0, -s, 0, s, 0, 0, 0, 0, 1;
+  }
+  return r;
+}
+
+}  // namespace
+
+void ResolveOnClip(const ClipScale& clip, ConstraintSet* set, OutOfRange out_of_range) {
   auto fail = [&](const std::string& msg) { throw InputError(set->source, 0, 0, msg); };
   // Seconds to the nearest frame; a time beyond the last frame is left for the range check.
   auto frames = [&](double seconds) {
@@ -459,17 +490,55 @@ void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
     fail("units: \"height\" needs the figure's height, and this clip has none (" +
          (clip.num_frames == 0 ? std::string("no frames") : "every joint at one height") + ")");
   }
+  const Axes axes = set->axes;
+  if (axes == Axes::kFigure && !clip.figure_axes) {
+    fail("axes: \"figure\" needs the figure's hips or shoulders, and this clip has none");
+  }
+  const Mat3 up_turn = UpTurn(clip.up);
+  const bool turn_up = axes == Axes::kUp && !up_turn.isIdentity(0.0);
+  std::map<std::pair<int, Effector>, bool> keyed;  // (frame, effector) of the kept keys
+  if (out_of_range == OutOfRange::kClamp) {
+    for (const Constraint& c : set->constraints) {
+      const double f = c.time ? frames(*c.time) : c.frame;
+      if (f < clip.num_frames) keyed[{static_cast<int>(f), c.effector}] = true;
+    }
+  }
+  std::vector<Constraint> kept;
+  kept.reserve(set->constraints.size());
+  int figure_frame = -1;
+  Mat3 world_R_figure = Mat3::Identity();
   for (Constraint& c : set->constraints) {
-    const std::string path = PathOf(c);
+    std::int64_t frame = c.frame;
     if (c.time) {
       const double f = frames(*c.time);
       if (f >= clip.num_frames) {
-        fail(PathOf(c, "time") + " = " + seconds(*c.time) + " is frame " +
-             fmt::format("{:.0f}", f) + ", outside [0, " + std::to_string(clip.num_frames - 1) +
-             "] (the clip has " + std::to_string(clip.num_frames) + " frames, " +
-             fmt::format("{:.3f}", clip.num_frames * clip.frame_time) + " s)");
+        if (out_of_range == OutOfRange::kError) {
+          fail(PathOf(c, "time") + " = " + seconds(*c.time) + " is frame " +
+               fmt::format("{:.0f}", f) + ", outside [0, " + std::to_string(clip.num_frames - 1) +
+               "] (the clip has " + std::to_string(clip.num_frames) + " frames, " +
+               fmt::format("{:.3f}", clip.num_frames * clip.frame_time) + " s)");
+        }
+        frame = static_cast<std::int64_t>(std::min(f, 9e18));
+      } else {
+        c.frame = static_cast<int>(f);
+        frame = c.frame;
       }
-      c.frame = static_cast<int>(f);
+    }
+    if (frame >= clip.num_frames && out_of_range != OutOfRange::kError) {
+      ConstraintSet::OutOfRangeKey key;
+      key.path = PathOf(c);
+      key.effector = c.effector;
+      key.frame = frame;
+      key.time = c.time;
+      if (out_of_range == OutOfRange::kClamp && clip.num_frames > 0 &&
+          keyed.emplace(std::make_pair(clip.num_frames - 1, c.effector), true).second) {
+        key.skipped = false;
+        key.clamped_to = clip.num_frames - 1;
+        c.frame = clip.num_frames - 1;
+        c.clamped_from = frame;
+      }
+      set->out_of_range.push_back(key);
+      if (key.skipped) continue;
     }
     if (c.k_seconds) {
       const double k = frames(*c.k_seconds);
@@ -483,8 +552,42 @@ void ResolveOnClip(const ClipScale& clip, ConstraintSet* set) {
       c.target *= scale;
       if (c.elbow) *c.elbow *= scale;
     }
+    if (axes == Axes::kFigure || turn_up) {
+      if (axes == Axes::kFigure && c.frame < clip.num_frames && c.frame != figure_frame) {
+        const std::optional<Mat3> r = clip.figure_axes(c.frame);
+        if (!r) {
+          fail(
+              PathOf(c, "frame") + ": axes \"figure\" need the figure's left and right hips or " +
+              "shoulders (roles left_hip and right_hip, left_shoulder and right_shoulder) mapped " +
+              "and apart across the up axis, and at frame " + std::to_string(c.frame) +
+              " they are not");
+        }
+        world_R_figure = *r;
+        figure_frame = c.frame;
+      }
+      const Mat3& turn = axes == Axes::kFigure ? world_R_figure : up_turn;
+      const bool absolute = !c.hold && !c.is_offset && !c.relative_to;
+      if (axes == Axes::kFigure && (absolute || c.elbow)) {
+        const std::string key = absolute ? (c.track_offset ? "positions" : "position") : "elbow";
+        fail(PathOf(c, key) + ": an absolute position in axes \"figure\" (they turn with the " +
+             "figure and have no origin); give an offset or a position relative_to a joint, or " +
+             "write the file in axes \"up\" or \"world\"");
+      }
+      if (!c.hold) c.target = turn * c.target;
+      if (c.elbow) *c.elbow = turn * *c.elbow;
+      if (c.orientation)
+        c.orientation = Quat(turn * c.orientation->toRotationMatrix()).normalized();
+      if (c.relative && !c.relative->parent_frame)
+        c.relative->rotation = turn * c.relative->rotation;
+    }
+    kept.push_back(std::move(c));
   }
+  if (kept.size() != set->constraints.size()) {
+    for (std::size_t i = 0; i < kept.size(); ++i) kept[i].index = static_cast<int>(i);
+  }
+  set->constraints = std::move(kept);
   set->units = Units::kFile;
+  set->axes = Axes::kWorld;
 }
 
 std::string ToJson(const ConstraintSet& set) {

@@ -2,7 +2,8 @@
 //
 //   { "version": 1,
 //     "units": "file" | "height",                                    optional, default "file"
-//     "skeleton": { "roles": { "right_wrist": "RightHand" } },      optional role overrides
+//     "axes": "world" | "up" | "figure",      optional, default "up" with "units": "height", else
+//     "world" "skeleton": { "roles": { "right_wrist": "RightHand" } },      optional role overrides
 //     "defaults": { "k": 20 } | { "k_seconds": 0.5 },                 optional
 //     "constraints": [
 //       { "frame": 120 | "time": 1.5, "effector": "right_hand",
@@ -33,13 +34,29 @@
 //   counts expanded constraints; Constraint::entry and track_offset say where a key came from).
 // - relative_to (with position, not on root): the position is relative to another joint's world
 //   position at the constraint's frame, on the captured pose once root constraints moved the body,
-//   in world axes. Names: an effector's joint (left_hand ... head; root: the first ROOT joint) or a
-//   role of roles.h ("chest", "left_knee", ...). Lets one file put a hand "10 cm in front of the
-//   head" on any clip.
+//   in the file's axes. Names: an effector's joint (left_hand ... head; root: the first ROOT joint)
+//   or a role of roles.h ("chest", "left_knee", ...). Lets one file put a hand "10 cm in front of
+//   the head" on any clip.
 // - Lengths (position, offset, elbow) are in file units, or with "units": "height" in figure
 //   heights (figure::Measure at frame 0, what `mwarp info` prints): 0.05 is 5 % of the figure's
 //   height, whatever the clip's unit. A file with times, k_seconds and height units applies to
 //   clips of any scale and frame rate.
+// - axes: the frame the file's vectors and rotations are written in (Axes below). Everything
+//   directional goes through them: position, offset, positions, elbow, an absolute orientation
+//   (world_R_joint = world_R_file * file_R_joint) and a rotate_deg in the world frame (its axis
+//   turned into world axes); a rotate_deg in the parent frame is the parent's and is not turned.
+//   "world": the clip's own axes (the file as written). "up": the file's +Y is the clip's up axis
+//   (figure::BodyMeasures::up) and the rest a fixed turn of the world: the identity on a +Y clip,
+//   90 degrees about +X on a +Z clip (file +Z is world -Y), -90 degrees about +X on -Z, 180
+//   degrees about +X on -Y, -90 / +90 degrees about +Z on +X / -X. "figure": at each key's frame,
+//   on the captured pose, the file's +Y is the clip's up axis, +X the figure's left and +Z its
+//   forward: left = the part perpendicular to up of (left_hip - right_hip) + (left_shoulder -
+//   right_shoulder) (the joints' world positions; a pair whose roles are not mapped is left out),
+//   normalised; forward = left x up. (+X left, +Y up, +Z forward is a right-handed frame, and it
+//   is the world frame of a Y-up figure facing +Z, as CMU clips stand.) Figure axes have no
+//   origin: an absolute position (position without relative_to, positions, elbow) is an error in
+//   them; offsets and positions relative_to a joint are not. A key whose frame has neither pair
+//   mapped, or both across the up axis (|left| below 1e-6 of the pairs' lengths), is an error.
 // - orientation: the effector joint's world orientation (world_R_joint). A quaternion is [w, x, y,
 //   z], non-zero, normalised on reading; euler_deg uses the BVH convention of core/euler.h
 //   (intrinsic, listed order, degrees). Relative forms (RelativeOrientation) turn the captured
@@ -59,12 +76,15 @@
 // and file units for one clip (what edit solves and `mwarp check` prints).
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/names.h"
 #include "core/types.h"
 #include "figure/roles.h"
 
@@ -119,6 +139,9 @@ struct Reference {
 };
 
 enum class Units { kFile, kHeight };
+// The frame of a file's vectors and rotations ("axes", see the header comment).
+enum class Axes { kWorld, kUp, kFigure };
+std::string_view AxesName(Axes a);  // "world", "up", "figure"
 
 struct Constraint {
   // Position in the file's "constraints" array (solve order at one frame), with every track
@@ -130,6 +153,8 @@ struct Constraint {
   bool hold = false;  // "hold": the target is the captured position (edit resolves it)
   int frame = 0;
   std::optional<double> time;  // "time" (seconds) when given instead of frame; frame then resolved
+  // The frame asked for when ResolveOnClip clamped the key to the clip's last frame (OutOfRange).
+  std::optional<std::int64_t> clamped_from;
   Effector effector = Effector::kRightHand;
   bool is_offset = false;           // true: `target` is an offset from the original position
   Vec3 target = Vec3::Zero();       // world frame, file units (position or offset)
@@ -146,9 +171,22 @@ struct ConstraintSet {
   std::string source;                    // file name as given, for messages
   figure::RoleOverrides role_overrides;  // skeleton.roles
   Units units = Units::kFile;            // of target and elbow; kFile once resolved
+  // Of target, elbow and rotations: as read (default kUp with kHeight units, else kWorld);
+  // kWorld once resolved.
+  Axes axes = Axes::kWorld;
   int default_k = 20;
   std::optional<double> default_k_seconds;  // defaults.k_seconds (until resolved)
   std::vector<Constraint> constraints;      // file order
+  // The keys ResolveOnClip skipped or clamped (OutOfRange), file order; empty as parsed.
+  struct OutOfRangeKey {
+    std::string path;  // PathOf the key: "constraints[3]", "constraints[2] (frame 80)"
+    Effector effector = Effector::kRightHand;
+    std::int64_t frame = 0;      // the frame it asked for (>= the clip's frame count)
+    std::optional<double> time;  // its time when given in seconds
+    bool skipped = true;         // false: clamped to `clamped_to`
+    int clamped_to = -1;
+  };
+  std::vector<OutOfRangeKey> out_of_range;
 };
 
 // How messages name a key of a constraint: "constraints[3].frame"; for a track's key the track's
@@ -166,15 +204,34 @@ struct ClipScale {
   int num_frames = 0;
   double frame_time = 0.0;  // seconds, > 0
   double height = 0.0;      // figure height in file units (figure::Measure at frame 0); 0: none
+  // The clip's up axis: a signed unit world axis (figure::BodyMeasures::up). For "axes": "up".
+  Vec3 up = Vec3::UnitY();
+  // world_R_figure at a frame (columns: the figure's left, up, forward; see the header comment)
+  // for "axes": "figure"; nullopt where the frame's pose cannot give it. Empty: the clip has no
+  // figure axes (a file in them is an error). Called once per key frame, in file order.
+  std::function<std::optional<Mat3>(int frame)> figure_axes = nullptr;
 };
 
-// Resolves times into frames, k_seconds and defaults.k_seconds into frames, and height units into
-// file units (set->units becomes kFile), for one clip; the written times stay in Constraint::time
+// What ResolveOnClip does with a key past the clip's last frame (its frame, or its time's nearest
+// frame, >= num_frames; the command line's --out-of-range, a manifest's "out_of_range"). kError:
+// an InputError naming the key (the default). kSkip: the key is left out. kClamp: the key moves to
+// the last frame; a clamped key that lands where the same effector already has a key (an earlier
+// one in file order, in range or clamped) is left out instead. A track's keys are handled one by
+// one. Left-out and moved keys are listed in ConstraintSet::out_of_range; the kept constraints
+// are renumbered (Constraint::index) in file order, Constraint::entry keeps naming the file.
+enum class OutOfRange { kError, kSkip, kClamp };
+inline constexpr NameTable<OutOfRange, 3> kOutOfRanges = {
+    {{OutOfRange::kError, "error"}, {OutOfRange::kSkip, "skip"}, {OutOfRange::kClamp, "clamp"}}};
+
+// Resolves times into frames, k_seconds and defaults.k_seconds into frames, height units into
+// file units (set->units becomes kFile) and the file's axes into world axes (set->axes becomes
+// kWorld), for one clip; the written times stay in Constraint::time
 // and k_seconds for messages. Idempotent. Throws InputError(source, 0, 0, "<json path>: ...") for
 // a time beyond the clip ("constraints[2].time = 9 s is frame 270, outside [0, 149] (the clip has
 // 150 frames, 4.97 s)") and for height units on a clip without a height (no frames, or all joints
 // at one height).
-void ResolveOnClip(const ClipScale& clip, ConstraintSet* set);
+void ResolveOnClip(const ClipScale& clip, ConstraintSet* set,
+                   OutOfRange out_of_range = OutOfRange::kError);
 
 // A resolved set (ResolveOnClip) as a constraint file (version 1, file units, frames and k in
 // frames; pretty-printed JSON with a final newline): what `mwarp check --json` prints, so a

@@ -143,6 +143,12 @@ struct Options {
   // "position_channels": the reading of position channels (skeleton.h; names
   // skeleton::kPositionModes). Default: detected per clip (skeleton::DetectPositionPolicy).
   std::optional<skeleton::PositionMode> position_channels;
+  // "out_of_range": keys past the clip's last frame (constraints::OutOfRange; names
+  // constraints::kOutOfRanges). Default error.
+  constraints::OutOfRange out_of_range = constraints::OutOfRange::kError;
+  // "far_targets": what a target far beyond its chain's reach is (FarTargets): "warn" (a warning
+  // on Outcome::warnings) or "error" (an InputError, exit 3). Default warn.
+  bool far_targets_error = false;
 
   // The failure message, or "" when valid. Rules: 1. soft_reach is a number from 0 to
   // kMaxSoftReach ("soft_reach: expected a number from 0 to 0.5, found 0.7"); 2. k, when set, is
@@ -205,7 +211,24 @@ struct Outcome {
 
 // What constraints::ResolveOnClip needs of a clip: its frames, frame time and figure height
 // (the figure's measures at frame 0, as `mwarp info` prints them).
+// Also the clip's up axis and its figure axes (constraints.h "axes"), measured on the captured
+// pose of a frame; the figure must outlive the result.
 constraints::ClipScale ScaleOf(const figure::Figure& figure);
+
+// Targets far beyond their chain's reach, on a resolved set (ResolveOnClip): one message per
+// constraint whose target lies more than kFarFactor x the chain's reach from where the chain
+// starts at its frame (arm: shoulder, reach upper + lower arm; leg: hip, upper + lower leg;
+// head: neck, chest-to-neck + neck-to-head; root: the figure's height, for the move itself),
+// naming the factor and, when the clip's height reads as a human (1.0 to 2.3 m) in exactly one
+// unit of mm, cm, dm, m, inches and feet, the other unit in which the length would be nearest to
+// the reach: "constraints[0] (right_hand at frame 40): offset 60.6 is 51.3× the figure height
+// 1.18 and 149× the arm's reach 0.406 — is the file in centimetres (the clip looks like
+// metres)?". Lengths compared: the offset's length for an offset (and a position relative_to),
+// else the target's distance from the chain's start; holds and absolute root positions are not
+// checked.
+inline constexpr double kFarFactor = 4.0;
+std::vector<std::string> FarTargets(const figure::Figure& figure,
+                                    const constraints::ConstraintSet& resolved);
 
 // Runs one edit: Validate() (a UsageError with its message when it fails), resolves the
 // constraints on the clip (constraints::ResolveOnClip), then options.k, then checks them against

@@ -102,6 +102,20 @@ std::string ToJson(const Report& r) {
   nlohmann::ordered_json constraints = nlohmann::ordered_json::array();
   for (const ConstraintRecord& c : r.constraint_records) constraints.push_back(ConstraintToJson(c));
   j["constraints"] = std::move(constraints);
+  if (!r.out_of_range.empty()) {
+    nlohmann::ordered_json keys = nlohmann::ordered_json::array();
+    for (const Report::OutOfRangeRecord& k : r.out_of_range) {
+      nlohmann::ordered_json key;
+      key["constraint"] = k.constraint;
+      key["effector"] = k.effector;
+      key["frame"] = k.frame;
+      if (k.time) key["time"] = *k.time;
+      key["action"] = k.skipped ? "skipped" : "clamped";
+      if (!k.skipped) key["to"] = k.to;
+      keys.push_back(std::move(key));
+    }
+    j["out_of_range"] = std::move(keys);
+  }
   // The frames, one compact object per line: written directly, since a JSON tree of thousands of
   // small objects costs more than the whole edit (bench/edit). Numbers as in nlohmann's output.
   // Joint names come from the BVH file and may be any bytes: invalid UTF-8 becomes U+FFFD.

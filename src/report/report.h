@@ -7,6 +7,7 @@
 // byte-identical reruns); the one-line stderr summary carries them.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -112,6 +113,20 @@ struct Report {
   bool fit_tolerance_met = true;   // every displacement point met within the fit tolerance
   double max_fit_residual = 0.0;   // worst |d - b(t)| at a constrained frame, degrees / file units
   int frames_limit_corrected = 0;  // frames with limit_corrections
+  // Keys past the clip's end that --out-of-range skip or clamp left out or moved
+  // (constraints::OutOfRange), file order. JSON: "out_of_range" after "constraints", only when
+  // non-empty: [{"constraint": "constraints[3]", "effector", "frame" (asked), "time" (when given),
+  // "action": "skipped" | "clamped", "to" (clamped: the frame used)}]; CSV: not written (a clamped
+  // key's constraint row carries a warning).
+  struct OutOfRangeRecord {
+    std::string constraint;
+    std::string effector;
+    std::int64_t frame = 0;
+    std::optional<double> time;
+    bool skipped = true;
+    int to = -1;
+  };
+  std::vector<OutOfRangeRecord> out_of_range;
 };
 
 nlohmann::ordered_json ConstraintToJson(const ConstraintRecord& r);

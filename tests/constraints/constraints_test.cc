@@ -165,7 +165,7 @@ const BadCase kBadCases[] = {
     {R"({"version": "1", "constraints": []})", "version: expected 1, found string \"1\""},
     {R"({"version": 1.0, "constraints": []})", "version: expected 1, found 1.0"},
     {R"({"version": 1, "constraints": [], "extra": 1})",
-     "extra: unknown key; expected one of version, units, skeleton, defaults, constraints"},
+     "extra: unknown key; expected one of version, units, axes, skeleton, defaults, constraints"},
     {R"({"version": 1, "units": "cm", "constraints": []})",
      "units: expected one of file, height, found string \"cm\""},
     {R"({"version": 1, "defaults": {"k": 2, "k_seconds": 1}, "constraints": []})",
