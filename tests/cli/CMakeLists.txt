@@ -112,7 +112,7 @@ mwarp_cli_test(info_malformed_clip_is_bad_input RC 3 ARGS info ${DATA}/roles_che
 
 # --- check ---
 mwarp_cli_test(check_ok RC 0 ARGS check ${MOCAP}/cmu_02_01_walk.bvh ${DATA}/cmu_02_01_ok.json
-  STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\nresolved on .*cmu_02_01_walk.bvh: lengths in file units \\(figure height [0-9.]+ file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 120, k 30, offset 0 1.5 0\n")
+  STDOUT "cmu_02_01_ok.json: ok: 5 constraints on .*cmu_02_01_walk.bvh \\(343 frames\\), frames 50..300, effectors: left_hand 1, right_hand 1, left_foot 1, head 1, root 1\nresolved on .*cmu_02_01_walk.bvh: lengths in file units \\(figure height [0-9.]+ file units\\), axes world \\(the clip's own\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 120, k 30, offset 0 1.5 0\n")
 # --numbers: input (default, the line's decimals) or shortest (the exact doubles).
 mwarp_cli_test(edit_numbers_must_be_input_or_shortest RC 2
   ARGS edit ${PROJECT_SOURCE_DIR}/data/walk.bvh ${PROJECT_SOURCE_DIR}/examples/constraints/reach_and_wave.json
@@ -149,7 +149,7 @@ mwarp_cli_test(plot_paths_unknown_effector RC 2
 set(LIBRARY ${PROJECT_SOURCE_DIR}/examples/constraints/library_reach.json)
 mwarp_cli_test(check_library_file_on_metres_at_120_fps RC 0
   ARGS check ${PROJECT_SOURCE_DIR}/data/walk_m120.bvh ${LIBRARY}
-  STDOUT "library_reach.json: ok: 3 constraints on .*walk_m120.bvh \\(600 frames\\), frames 96..288, effectors: right_hand 1, left_foot 1, head 1\nresolved on .*walk_m120.bvh: lengths in heights, x the figure's height \\(figure height 1.71363 file units\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 96 \\(0.8 s\\), k 48, offset 0 0.13709 0, orientation keep\n  constraints\\[1\\]: head at frame 192 \\(1.6 s\\), k 72 \\(0.6 s\\), offset 0 0 0, orientation turned 0 25 0 deg \\(world\\)\n  constraints\\[2\\]: left_foot at frame 288 \\(2.4 s\\), k 48, offset 0 0.0342725 0\n$")
+  STDOUT "library_reach.json: ok: 3 constraints on .*walk_m120.bvh \\(600 frames\\), frames 96..288, effectors: right_hand 1, left_foot 1, head 1\nresolved on .*walk_m120.bvh: lengths in heights, x the figure's height \\(figure height 1.71363 file units\\), axes figure \\(file \\+X = the figure's left, \\+Y = the clip's up axis \\+Y, \\+Z = its forward, at each key's frame\\), frame time 0.008333 s \\(120.005 fps\\)\n  constraints\\[0\\]: right_hand at frame 96 \\(0.8 s\\), k 48, offset 0 0.13709 0, orientation keep\n  constraints\\[1\\]: head at frame 192 \\(1.6 s\\), k 72 \\(0.6 s\\), offset 0 0 0, orientation turned 0 25 0 deg \\(world\\)\n  constraints\\[2\\]: left_foot at frame 288 \\(2.4 s\\), k 48, offset 0 0.0342725 0\n$")
 mwarp_cli_test(check_json_prints_the_resolved_file RC 0
   ARGS check ${PROJECT_SOURCE_DIR}/data/walk.bvh ${LIBRARY} --json --k 5
   STDOUT "^{\"version\": 1,\n \"defaults\": {\"k\": 5},\n \"constraints\": \\[\n  {\"frame\":24,\"effector\":\"right_hand\",\"offset\":\\[0.0,13.709[0-9]+,0.0\\],\"orientation\":\"keep\"},\n  {\"frame\":48,\"effector\":\"head\",\"orientation\":{\"rotate_deg\":\\[0.0,25.0,0.0\\],\"frame\":\"world\"},\"k\":18},\n  {\"frame\":72,\"effector\":\"left_foot\",\"offset\":\\[0.0,3.427[0-9]+,0.0\\]}\n \\]}\n$")

@@ -68,7 +68,7 @@ struct Golden {
         SourcePath("tests/golden/walk_" + name + ".report.json").string();
     report = ParseReport(io::ReadWholeFile(report_path), report_path);
     height = figure::Measure(*skeleton, roles, original.Frame(0)).height;
-    constraints::ResolveOnClip({original.num_frames, original.frame_time, height}, &set);
+    constraints::ResolveOnClip(edit::ScaleOf(*figure), &set);  // heights, figure axes
   }
   Request MakeInput() const {
     Request in;
@@ -130,7 +130,7 @@ TEST(Plot, RelativeTargetsResolveAsTheEditResolvesThem) {
   request.constraints = set;
   request.keep_values = true;
   const edit::Outcome outcome = edit::Run(request);
-  constraints::ResolveOnClip({g.original.num_frames, g.original.frame_time, g.height}, &set);
+  constraints::ResolveOnClip(edit::ScaleOf(*g.figure), &set);
   const std::vector<Key> keys = KeysFromConstraints(
       set, *g.skeleton, g.roles, g.original.num_frames, g.original.values, outcome.values);
   ASSERT_EQ(keys.size(), 3u);
