@@ -203,7 +203,7 @@ EOF
     ok='"clip": "a.bvh", "constraints": "c.json"'
     check 3 "me/m.jsonl:2: error: output: missing; expected a string" \
       "{$ok, \"output\": \"out/a.bvh\"}"$'\n'"{$ok}"$'\n'
-    check 3 "me/m.jsonl:1: error: colour: unknown key; expected one of clip, constraints, output, report, roles, limits, k, swivel, soft_reach, strict, position_channels, numbers" \
+    check 3 "me/m.jsonl:1: error: colour: unknown key; expected one of clip, constraints, output, report, roles, limits, k, swivel, soft_reach, strict, position_channels, numbers, out_of_range, far_targets" \
       "{$ok, \"output\": \"out/a.bvh\", \"colour\": 1}"
     check 3 "me/m.jsonl:3:53: error: invalid JSON: syntax error while parsing value - unexpected '}'; expected '[', '{', or a literal" \
       "{$ok, \"output\": \"out/a.bvh\"}"$'\n\n'"{$ok, \"output\":}"
