@@ -24,12 +24,12 @@ using figure::Role;
 
 namespace {
 
-// The body move's parameters: the hips lowered along -up, shifted towards the goal and sideways
-// (file units), and the pelvis pitched towards the goal (radians), with their bounds as shares of
-// the figure's height (the pitch in radians): a deep squat lowers the hips by about half the
+// The body move's four parameters: the hips moved along up (negative: lowered), towards the goal
+// and sideways, as shares of the figure's height, and the pelvis pitched towards the goal
+// (radians, about `side`), with their bounds: a deep squat lowers the hips by about half the
 // height; a bow pitches the pelvis by about 90 degrees.
 struct Frame3 {
-  Vec3 up, forward, side;
+  Vec3 up, forward, side;  // side = up x forward
 };
 constexpr std::array<double, 4> kLow = {-0.6, -0.4, -0.3, -0.35};
 constexpr std::array<double, 4> kHigh = {0.1, 0.4, 0.3, 1.6};
@@ -46,7 +46,7 @@ ik::RootAdjustment MoveOf(const std::array<double, 4>& x, double height, const F
   a.feasible = true;
   a.pivot = pivot;
   a.translation = height * (x[0] * axes.up + x[1] * axes.forward + x[2] * axes.side);
-  a.world_R_turn = Mat3(Eigen::AngleAxisd(x[3], axes.up.cross(axes.forward).normalized()));
+  a.world_R_turn = Mat3(Eigen::AngleAxisd(x[3], axes.side));
   return a;
 }
 

@@ -40,8 +40,12 @@ struct Result {
   std::string out, err;
 };
 
+// A file in this test's own folder: CTest runs the cases of this binary as separate processes
+// at once, so a shared folder would let one case read another's stdout.txt.
 fs::path Temp(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "mwarp_constraints_e2e";
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::path(::testing::TempDir()) / "mwarp_constraints_e2e" /
+                       (std::string(test->test_suite_name()) + "." + test->name());
   fs::create_directories(dir);
   return dir / name;
 }
