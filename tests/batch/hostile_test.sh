@@ -223,6 +223,7 @@ case $case in
     done
     kill -KILL "$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
+    killed=$pid
     unchanged r.jsonl r.saved
     # A second shard on the same results file while the first runs: refused at once (exit 5),
     # the first's lines all there.
@@ -250,9 +251,11 @@ rows = [json.loads(l) for l in open(sys.argv[1])]
 assert rows and len({r["shard"] for r in rows}) == 1, [r["shard"] for r in rows]
 assert [r["index"] for r in rows] == sorted(r["index"] for r in rows)
 EOF
-    # The killed rerun may leave the lock of the output it was committing (README Hardening: a
-    # lock stays after a kill until the next run on that output; --resume skipped them all).
+    # The killed rerun may leave the lock and the temporary of the output it was committing
+    # (README Hardening: they stay after a kill until the next run on that output; --resume
+    # skipped them all). The temporary names its owner's pid: only the killed run's are removed.
     find out -maxdepth 1 -name '.*.mwarp-*.lock' -delete
+    find out -maxdepth 1 -name ".*.mwarp-*-*-$killed-*" -delete
     no_temporaries .
     ;;
   merge_other_batch)  # merged a shard of another batch; "of": 2e9 allocated without bound
