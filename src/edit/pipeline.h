@@ -260,9 +260,9 @@ class Pipeline {
     Vec3 p = Vec3::Zero();
     double lo = 0.0, hi = 0.0;
   };
-  double ReachShortfall(const std::vector<Solved*>& goals, std::span<const KeptAnkle> ankles,
-                        std::span<const double> base, const ik::RootAdjustment& move,
-                        std::vector<double>* scratch);
+  double ReachShortfall(const std::vector<Solved*>& goals, std::span<const int> roots,
+                        std::span<const KeptAnkle> ankles, std::span<const double> base,
+                        const ik::RootAdjustment& move, std::vector<double>* scratch);
   void KeepFeet();
   bool FootPlanted(std::size_t side, std::int64_t f);
 

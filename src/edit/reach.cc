@@ -64,9 +64,10 @@ bool Pipeline::FootPlanted(std::size_t side, std::int64_t f) {
 }
 
 // How far the goals stay out of reach after `move` on `base` (the sum of their solves' position
-// errors, each sought kReachMargin of its chain farther out than its target, over the figure's
-// height); +inf where a leg could no longer keep its ankle (`ankles`, left and right).
-double Pipeline::ReachShortfall(const std::vector<Solved*>& goals,
+// errors, each sought kReachMargin of its chain farther out than its target, away from its
+// chain's root joint `roots[i]`, over the figure's height); +inf where a leg could no longer keep
+// its ankle (`ankles`, left and right).
+double Pipeline::ReachShortfall(const std::vector<Solved*>& goals, std::span<const int> roots,
                                 std::span<const KeptAnkle> ankles, std::span<const double> base,
                                 const ik::RootAdjustment& move, std::vector<double>* scratch) {
   scratch->assign(base.begin(), base.end());
@@ -81,9 +82,9 @@ double Pipeline::ReachShortfall(const std::vector<Solved*>& goals,
     if (d > ankles[side].hi || d < ankles[side].lo) return std::numeric_limits<double>::infinity();
   }
   double shortfall = 0.0;
-  for (const Solved* s : goals) {
-    const int root = ChainJoints(*s->constraint).front();
-    Vec3 out = s->target - pose.p_world[static_cast<std::size_t>(root)];
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    const Solved* s = goals[i];
+    Vec3 out = s->target - pose.p_world[static_cast<std::size_t>(roots[i])];
     const double n = out.norm();
     if (n > 0.0) out *= kReachMargin * s->result.chain_length / n;
     const ik::ChainResult r = TrySolve(*s, false, *scratch, s->target + out);
@@ -144,10 +145,13 @@ bool Pipeline::FindBodyMove(int m, const std::vector<Solved*>& goals, ik::RootAd
   axes.forward = towards.normalized();
   axes.side = axes.up.cross(axes.forward).normalized();
 
+  std::vector<int> roots;
+  for (const Solved* s : goals) roots.push_back(ChainJoints(*s->constraint).front());
   std::vector<double> scratch;
   std::array<double, 4> x = {0, 0, 0, 0};
   auto cost = [&](const std::array<double, 4>& p, double* shortfall) {
-    *shortfall = ReachShortfall(goals, ankles, base, MoveOf(p, height, axes, hips), &scratch);
+    *shortfall =
+        ReachShortfall(goals, roots, ankles, base, MoveOf(p, height, axes, hips), &scratch);
     const double size = std::abs(p[0]) + std::abs(p[1]) + std::abs(p[2]) + 0.3 * std::abs(p[3]);
     return *shortfall + 1e-3 * size;
   };
@@ -226,11 +230,13 @@ void Pipeline::ReachWithBody() {
   std::vector<std::pair<int, std::vector<Solved*>>> todo;
   for (auto& [m, list] : by_frame_) {
     // The frame's hand and head goals, those missed first: the move must not cost the others.
+    // A frame with a foot goal is layer 2's foot rule's: no probe solves there.
+    const bool feet = std::any_of(list.begin(), list.end(),
+                                  [](const Solved* s) { return IsFoot(s->constraint->effector); });
+    if (feet) continue;
     std::vector<Solved*> missed, met;
-    bool feet = false;
     for (Solved* s : list) {
       const Chain chain = ChainOf(s->constraint->effector);
-      feet = feet || chain == Chain::kLeg;
       if (chain == Chain::kArm || chain == Chain::kHead) {
         // The solve's chain length is what ReachShortfall's margin is a share of; layer 3
         // solves again.
@@ -240,7 +246,7 @@ void Pipeline::ReachWithBody() {
         (miss ? missed : met).push_back(s);
       }
     }
-    if (feet || missed.empty()) continue;
+    if (missed.empty()) continue;
     missed.insert(missed.end(), met.begin(), met.end());
     todo.emplace_back(m, std::move(missed));
   }
